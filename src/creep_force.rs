@@ -1,0 +1,219 @@
+//! Creep force of one wheel: Kalker's linear theory saturated by Shen–Hedrick–Elkins
+//! (spec `bogie-model.md`, "Creep force, one wheel"), exactly as specified.
+
+use crate::contact::{ContactAngles, WheelsetMotion};
+use crate::table::WheelGeometry;
+
+/// Creepages of one wheel (dimensionless; spin in 1/m).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Creepages {
+    pub longitudinal: f64,
+    pub lateral: f64,
+    pub spin: f64,
+}
+
+/// The creep force of one wheel.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CreepForce {
+    /// Saturated force in the contact plane, (Fx, Fy) [N].
+    pub contact: [f64; 2],
+    /// F in the track system [N].
+    pub track: [f64; 3],
+}
+
+/// ξx, ξy, ξsp of the spec for speed `speed` (> 0) and nominal spin ω = V/r0.
+#[inline]
+pub fn creepages(
+    geometry: &WheelGeometry,
+    motion: &WheelsetMotion,
+    angles: &ContactAngles,
+    speed: f64,
+    nominal_spin: f64,
+) -> Creepages {
+    let g = geometry;
+    let m = motion;
+    let spin = nominal_spin + m.beta_dot;
+    let inv_speed = 1.0 / speed;
+    Creepages {
+        longitudinal: 1.0 + (m.psi * m.y_dot + g.rwz * spin - g.rwy * m.psi_dot) * inv_speed,
+        lateral: (m.y_dot - m.psi * speed + m.phi * m.z_dot - m.phi_dot * g.rwz) * inv_speed
+            / angles.cos_delta,
+        spin: (-angles.sin_delta * spin + angles.cos_delta * m.psi_dot) * inv_speed,
+    }
+}
+
+/// Shen–Hedrick–Elkins reduction ε = |F| / |F̃| for u = |F̃| / (μN):
+/// |F| = μN (u − u²/3 + u³/27) for u < 3, μN otherwise. Written as a factor of F̃ so
+/// that F̃ = 0 (u = 0, ε = 1) needs no 0/0.
+#[inline]
+pub fn shen_hedrick_elkins_factor(u: f64) -> f64 {
+    // Multiplications by 1/3 and 1/27: on the hot path divisions cost several times more.
+    const THIRD: f64 = 1.0 / 3.0;
+    const TWENTY_SEVENTH: f64 = 1.0 / 27.0;
+    if u < 3.0 {
+        1.0 - u * THIRD + u * u * TWENTY_SEVENTH
+    } else {
+        1.0 / u
+    }
+}
+
+/// The spec's creep force. `normal` is the wheel's normal force magnitude N and
+/// `penetration` its qpen; with N = 0 there is no contact and no creep force.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn creep_force(
+    geometry: &WheelGeometry,
+    creep: &Creepages,
+    angles: &ContactAngles,
+    psi: f64,
+    normal: f64,
+    penetration: f64,
+    shear_modulus: f64,
+    friction: f64,
+) -> CreepForce {
+    if !(normal > 0.0 && penetration > 0.0) {
+        return CreepForce::default();
+    }
+    let g = geometry;
+    // Contact ellipse area scaling ab = a0 b0 (qpen / qpen0).
+    let ab = g.a0 * g.b0 * (penetration / g.qpen0);
+    let fx_linear = -shear_modulus * ab * g.c11 * creep.longitudinal;
+    let fy_linear = -shear_modulus * ab * (g.c22 * creep.lateral + ab.sqrt() * g.c23 * creep.spin);
+    let limit = friction * normal;
+    // sqrt rather than hypot: forces are far from overflow, and hypot is slow.
+    let u = (fx_linear * fx_linear + fy_linear * fy_linear).sqrt() / limit;
+    let eps = shen_hedrick_elkins_factor(u);
+    let fx = eps * fx_linear;
+    let fy = eps * fy_linear;
+    let (s, c) = (angles.sin_phi_delta, angles.cos_phi_delta);
+    CreepForce {
+        contact: [fx, fy],
+        track: [fx - psi * c * fy, psi * fx + c * fy, s * fy],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn geometry() -> WheelGeometry {
+        WheelGeometry {
+            n0: 66_661.236_634,
+            delta: 0.014_223_235,
+            a0: 5.951_85e-3,
+            b0: 6.652_56e-3,
+            rwy: 0.756_300_641_8,
+            rwz: -0.424_882_9,
+            c11: 4.124_565_272_8,
+            c22: 3.563_104_846_3,
+            c23: 1.370_321_886_9,
+            rrz: -5.905_589_1e-5,
+            qpen0: 7.010_77e-5,
+            rry: 0.756_300_641_8,
+        }
+    }
+
+    fn motion() -> WheelsetMotion {
+        WheelsetMotion {
+            y: 2e-3,
+            y_dot: 0.05,
+            z: -2.4e-4,
+            z_dot: 0.001,
+            psi: 5e-4,
+            psi_dot: 0.02,
+            phi: 1e-4,
+            phi_dot: 0.004,
+            beta_dot: 0.3,
+        }
+    }
+
+    #[test]
+    fn creepages_match_hand_computed_values() {
+        let g = geometry();
+        let m = motion();
+        let v = 40.0;
+        let omega = v / 0.425;
+        let angles = ContactAngles::new(g.delta, m.phi);
+        let c = creepages(&g, &m, &angles, v, omega);
+        let xi_x = 1.0 + (5e-4 * 0.05 + g.rwz * (omega + 0.3) - g.rwy * 0.02) / 40.0;
+        let xi_y = (0.05 - 5e-4 * 40.0 + 1e-4 * 0.001 - 0.004 * g.rwz) / (40.0 * g.delta.cos());
+        let xi_sp = (-g.delta.sin() * (omega + 0.3) + g.delta.cos() * 0.02) / 40.0;
+        assert!((c.longitudinal - xi_x).abs() < 1e-15);
+        assert!((c.lateral - xi_y).abs() < 1e-15);
+        assert!((c.spin - xi_sp).abs() < 1e-15);
+        // Rolling at the nominal radius with no motion: no longitudinal creepage.
+        let centred = WheelGeometry { rwz: -0.425, ..g };
+        let rest = WheelsetMotion::default();
+        let c = creepages(&centred, &rest, &ContactAngles::new(g.delta, 0.0), v, omega);
+        assert!(c.longitudinal.abs() < 1e-15);
+        assert_eq!(c.lateral, 0.0);
+    }
+
+    #[test]
+    fn unsaturated_force_matches_kalker_and_the_she_polynomial() {
+        let g = geometry();
+        let m = motion();
+        let angles = ContactAngles::new(g.delta, m.phi);
+        let creep = Creepages {
+            longitudinal: 1e-4,
+            lateral: -2e-4,
+            spin: 0.03,
+        };
+        let qpen = 7.5e-5;
+        let n = 70_000.0;
+        let gm = 2.1e11 / (2.0 * 1.27);
+        let f = creep_force(&g, &creep, &angles, m.psi, n, qpen, gm, 0.15);
+        let ab = g.a0 * g.b0 * qpen / g.qpen0;
+        let fx_lin = -gm * ab * g.c11 * 1e-4;
+        let fy_lin = -gm * ab * (g.c22 * -2e-4 + ab.sqrt() * g.c23 * 0.03);
+        let u = fx_lin.hypot(fy_lin) / (0.15 * n);
+        assert!(u < 3.0, "this case is meant to be unsaturated, u = {u}");
+        let magnitude = 0.15 * n * (u - u * u / 3.0 + u.powi(3) / 27.0);
+        let f_mag = f.contact[0].hypot(f.contact[1]);
+        assert!((f_mag - magnitude).abs() < 1e-9 * magnitude);
+        // Direction of F̃ is kept.
+        assert!((f.contact[0] / f.contact[1] - fx_lin / fy_lin).abs() < 1e-12);
+        let (s, c) = ((m.phi + g.delta).sin(), (m.phi + g.delta).cos());
+        let (fx, fy) = (f.contact[0], f.contact[1]);
+        assert!((f.track[0] - (fx - m.psi * c * fy)).abs() < 1e-9);
+        assert!((f.track[1] - (m.psi * fx + c * fy)).abs() < 1e-9);
+        assert!((f.track[2] - s * fy).abs() < 1e-9);
+    }
+
+    #[test]
+    fn saturated_force_is_mu_n() {
+        let g = geometry();
+        let angles = ContactAngles::new(g.delta, 0.0);
+        let creep = Creepages {
+            longitudinal: 0.05,
+            lateral: 0.05,
+            spin: 0.0,
+        };
+        let f = creep_force(&g, &creep, &angles, 0.0, 60_000.0, 7e-5, 8.2677e10, 0.15);
+        let magnitude = f.contact[0].hypot(f.contact[1]);
+        assert!((magnitude - 0.15 * 60_000.0).abs() < 1e-6);
+        // At u = 3 both branches agree: u − u²/3 + u³/27 = 1.
+        assert!((shen_hedrick_elkins_factor(3.0 - 1e-12) * (3.0 - 1e-12) - 1.0).abs() < 1e-11);
+        assert!((shen_hedrick_elkins_factor(3.0) * 3.0 - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn no_nan_at_zero_load_or_zero_creepage() {
+        let g = geometry();
+        let angles = ContactAngles::new(g.delta, 0.0);
+        let zero = Creepages::default();
+        let f = creep_force(&g, &zero, &angles, 0.0, 60_000.0, 7e-5, 8.2677e10, 0.15);
+        assert_eq!(f.track, [0.0; 3]);
+        let some = Creepages {
+            longitudinal: 1e-3,
+            lateral: 0.0,
+            spin: 0.0,
+        };
+        for (n, q) in [(0.0, 7e-5), (0.0, 0.0), (0.0, -1e-5), (1e3, -1e-5)] {
+            let f = creep_force(&g, &some, &angles, 0.0, n, q, 8.2677e10, 0.15);
+            assert_eq!(f.track, [0.0; 3], "N = {n}, qpen = {q}");
+            assert_eq!(f.contact, [0.0; 2]);
+        }
+        assert_eq!(shen_hedrick_elkins_factor(0.0), 1.0);
+    }
+}

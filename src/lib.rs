@@ -1,0 +1,31 @@
+//! The Cooperrider bogie: a frame and two wheelsets of a four-axle wagon on straight,
+//! perfect track (14 degrees of freedom, 26 first-order states), with Hertz normal
+//! forces, Kalker creep saturated by Shen–Hedrick–Elkins and wheel/rail geometry from an
+//! RSGEO contact table. The reference is `shared/spec/bogie-model.md`.
+//!
+//! The physics knows nothing of FMI: the FMU layer and the `bogie` command line are
+//! thin users of [`simulation::Setup`] and [`simulation::Simulation`].
+
+// `!(x > 0.0)` is the deliberate way to reject NaN together with the out-of-range values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod bench;
+pub mod contact;
+pub mod creep_force;
+pub mod equilibrium;
+pub mod integrator;
+pub mod model;
+pub mod normal_force;
+pub mod params;
+pub mod report;
+pub mod simulation;
+pub mod speed;
+pub mod state;
+pub mod suspension;
+pub mod table;
+
+pub use model::{Bogie, ModelError, ModelOptions};
+pub use params::Parameters;
+pub use simulation::{Disturbance, Setup, Simulation, SimulationError};
+pub use speed::SpeedProfile;
+pub use table::ContactTable;

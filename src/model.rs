@@ -1,0 +1,374 @@
+//! The bogie's equations of motion (spec `bogie-model.md`, "Equations of motion"):
+//! the right-hand side of the 26 first-order states, allocation-free.
+
+use std::sync::Arc;
+
+use crate::contact::{evaluate_wheel, ContactConstants, WheelContact, WheelsetMotion};
+use crate::params::{ParameterError, Parameters};
+use crate::speed::SpeedProfile;
+use crate::state::{Body, STATES};
+use crate::suspension::{suspension_forces, SuspensionForces};
+use crate::table::{ContactTable, OutOfTable, Side};
+
+/// Why the right-hand side cannot be evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A wheel's table lookup fell outside the contact table: flange climbing or
+    /// derailment, outside the region the model is valid for.
+    #[error(
+        "{} {} wheel left the contact table: wheelset lateral displacement {wheelset_y} m \
+         needs the table at y = {} m, outside its range [{}, {}] m",
+        wheelset.name(), side.name(), out.lookup_y, metres(out.y_min), metres(out.y_max)
+    )]
+    LeftTable {
+        wheelset: Body,
+        side: Side,
+        wheelset_y: f64,
+        out: OutOfTable,
+    },
+    /// The speed profile gave a speed the creepages cannot be computed with.
+    #[error("speed V = {speed} m/s at t = {time} s is not positive and finite")]
+    Speed { time: f64, speed: f64 },
+}
+
+/// A length rounded to 0.1 nm for messages: the table's grid is only defined to 1e-9 m,
+/// and `0.016999999999999994` reads worse than `0.017`.
+fn metres(value: f64) -> f64 {
+    (value * 1e10).round() / 1e10
+}
+
+/// Switches for the spec's component checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ModelOptions {
+    /// Normal and creep forces on (the default); off, every wheel force is zero.
+    pub contact_forces: bool,
+    /// Bodies held fixed at their initial state: front, rear, frame.
+    pub fixed: [bool; 3],
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        Self {
+            contact_forces: true,
+            fixed: [false; 3],
+        }
+    }
+}
+
+impl ModelOptions {
+    pub fn is_fixed(&self, body: Body) -> bool {
+        self.fixed[body_slot(body)]
+    }
+
+    pub fn set_fixed(&mut self, body: Body, fixed: bool) {
+        self.fixed[body_slot(body)] = fixed;
+    }
+}
+
+fn body_slot(body: Body) -> usize {
+    match body {
+        Body::Front => 0,
+        Body::Rear => 1,
+        Body::Frame => 2,
+    }
+}
+
+/// The model: parameters, contact table, speed and switches.
+#[derive(Debug, Clone)]
+pub struct Bogie {
+    params: Parameters,
+    table: Arc<ContactTable>,
+    speed: SpeedProfile,
+    options: ModelOptions,
+    constants: ContactConstants,
+    static_load: f64,
+    inverse_inertia: InverseInertia,
+}
+
+/// Reciprocal masses and inertias: the right-hand side multiplies instead of dividing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct InverseInertia {
+    m_w: f64,
+    i_wx: f64,
+    i_wy: f64,
+    i_wz: f64,
+    m_f: f64,
+    i_fx: f64,
+    i_fz: f64,
+}
+
+impl InverseInertia {
+    fn of(p: &Parameters) -> Self {
+        Self {
+            m_w: 1.0 / p.m_w,
+            i_wx: 1.0 / p.i_wx,
+            i_wy: 1.0 / p.i_wy,
+            i_wz: 1.0 / p.i_wz,
+            m_f: 1.0 / p.m_f,
+            i_fx: 1.0 / p.i_fx,
+            i_fz: 1.0 / p.i_fz,
+        }
+    }
+}
+
+/// Both wheels' contacts of one wheelset, left then right.
+pub type WheelsetContacts = [WheelContact; 2];
+
+/// The wheel/rail terms of one wheelset's equations, summed over its two wheels
+/// (spec "Equations of motion", the Σ_j terms).
+#[derive(Debug, Clone, Copy, Default)]
+struct WheelsetLoads {
+    /// Σ T_y.
+    lateral: f64,
+    /// Σ T_z.
+    vertical: f64,
+    /// Σ Rwy (F_x + ψ T_y).
+    yaw: f64,
+    /// Σ Rwy (T_z − φ T_y) − Σ Rwz (−ψ F_x + T_y + φ T_z).
+    roll: f64,
+    /// Σ Rwz (F_x + ψ T_y).
+    spin: f64,
+}
+
+impl WheelsetLoads {
+    #[inline(always)]
+    fn add(&mut self, c: &WheelContact, psi: f64, phi: f64) {
+        let t = c.total();
+        let g = &c.geometry;
+        let fx = c.creep[0];
+        self.lateral += t[1];
+        self.vertical += t[2];
+        self.yaw += g.rwy * (fx + psi * t[1]);
+        self.roll += g.rwy * (t[2] - phi * t[1]) - g.rwz * (-psi * fx + t[1] + phi * t[2]);
+        self.spin += g.rwz * (fx + psi * t[1]);
+    }
+}
+
+impl Bogie {
+    /// Builds the model after validating the parameters and the speed profile.
+    pub fn new(
+        params: Parameters,
+        table: Arc<ContactTable>,
+        speed: SpeedProfile,
+        options: ModelOptions,
+    ) -> Result<Self, ParameterError> {
+        params.validate()?;
+        let mut bogie = Self {
+            params,
+            table,
+            speed: SpeedProfile::constant(1.0),
+            options,
+            constants: contact_constants(&params),
+            static_load: params.wheelset_static_load(),
+            inverse_inertia: InverseInertia::of(&params),
+        };
+        bogie.set_speed(speed)?;
+        Ok(bogie)
+    }
+
+    pub fn params(&self) -> &Parameters {
+        &self.params
+    }
+
+    pub fn table(&self) -> &Arc<ContactTable> {
+        &self.table
+    }
+
+    pub fn speed(&self) -> &SpeedProfile {
+        &self.speed
+    }
+
+    pub fn options(&self) -> &ModelOptions {
+        &self.options
+    }
+
+    /// Replaces the speed profile (e.g. a new input from a co-simulation master).
+    pub fn set_speed(&mut self, speed: SpeedProfile) -> Result<(), ParameterError> {
+        speed.validate().map_err(|_| ParameterError {
+            name: "V",
+            value: speed.initial,
+            reason: "speed profile must be finite with V > 0",
+        })?;
+        self.speed = speed;
+        Ok(())
+    }
+
+    /// Replaces the friction coefficient μ (tunable during a simulation).
+    pub fn set_friction(&mut self, mu: f64) -> Result<(), ParameterError> {
+        let params = Parameters { mu, ..self.params };
+        params.validate()?;
+        self.params = params;
+        self.constants = contact_constants(&params);
+        Ok(())
+    }
+
+    /// V(t), checked.
+    #[inline]
+    pub fn speed_at(&self, time: f64) -> Result<f64, ModelError> {
+        let speed = self.speed.at(time);
+        if speed > 0.0 && speed.is_finite() {
+            Ok(speed)
+        } else {
+            Err(ModelError::Speed { time, speed })
+        }
+    }
+
+    /// The static load per wheelset F_wfc [N].
+    pub fn static_load(&self) -> f64 {
+        self.static_load
+    }
+
+    /// The contact of one wheel of `wheelset` in motion `motion`; `roll` is (sin φ, cos φ).
+    #[inline(always)]
+    fn wheel_contact(
+        &self,
+        wheelset: Body,
+        side: Side,
+        motion: &WheelsetMotion,
+        roll: (f64, f64),
+        speed: f64,
+    ) -> Result<WheelContact, ModelError> {
+        let geometry = self
+            .table
+            .wheel(side, motion.y)
+            .map_err(|out| ModelError::LeftTable {
+                wheelset,
+                side,
+                wheelset_y: motion.y,
+                out,
+            })?;
+        Ok(evaluate_wheel(
+            geometry,
+            motion,
+            roll,
+            speed,
+            &self.constants,
+        ))
+    }
+
+    /// Contacts of both wheels of `wheelset` at state `x` and speed `speed` (left,
+    /// right); `None` when the contact forces are switched off: then there is no contact
+    /// and no table lookup.
+    pub fn wheelset_contacts(
+        &self,
+        wheelset: Body,
+        x: &[f64; STATES],
+        speed: f64,
+    ) -> Result<Option<WheelsetContacts>, ModelError> {
+        if !self.options.contact_forces {
+            return Ok(None);
+        }
+        let motion = wheelset_motion(wheelset, x);
+        let roll = motion.phi.sin_cos();
+        Ok(Some([
+            self.wheel_contact(wheelset, Side::Left, &motion, roll, speed)?,
+            self.wheel_contact(wheelset, Side::Right, &motion, roll, speed)?,
+        ]))
+    }
+
+    /// The right-hand side dx/dt = f(t, x) of the 26 states.
+    pub fn derivatives(
+        &self,
+        time: f64,
+        x: &[f64; STATES],
+        dx: &mut [f64; STATES],
+    ) -> Result<(), ModelError> {
+        let speed = self.speed_at(time)?;
+        let s = suspension_forces(&self.params, x);
+        // Kinematic rows: d(position)/dt = velocity.
+        for i in (0..24).step_by(2) {
+            dx[i] = x[i + 1];
+        }
+        for (wheelset, springs) in [
+            (Body::Front, [1, 2, 3, 4, 13]),
+            (Body::Rear, [5, 6, 7, 8, 14]),
+        ] {
+            let motion = wheelset_motion(wheelset, x);
+            let mut loads = WheelsetLoads::default();
+            if self.options.contact_forces {
+                let roll = motion.phi.sin_cos();
+                for side in Side::BOTH {
+                    let contact = self.wheel_contact(wheelset, side, &motion, roll, speed)?;
+                    loads.add(&contact, motion.psi, motion.phi);
+                }
+            }
+            self.wheelset_accelerations(wheelset, &s, springs, &loads, dx);
+        }
+        self.frame_accelerations(&s, dx);
+        if self.options.fixed.iter().any(|&f| f) {
+            for body in Body::ALL {
+                if self.options.is_fixed(body) {
+                    for i in body.state_indices() {
+                        dx[i] = 0.0;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The five wheelset equations of the spec (lateral, vertical, yaw, roll, spin).
+    /// `springs` are the spec's indices of A for lateral, vertical, yaw, roll, spin.
+    #[inline]
+    fn wheelset_accelerations(
+        &self,
+        wheelset: Body,
+        s: &SuspensionForces,
+        springs: [usize; 5],
+        loads: &WheelsetLoads,
+        dx: &mut [f64; STATES],
+    ) {
+        let base = wheelset.base();
+        let [lateral, vertical, yaw_spring, roll_spring, spin_spring] =
+            springs.map(|k| s.spring(k));
+        let inv = &self.inverse_inertia;
+        dx[base + 1] = (-lateral + loads.lateral) * inv.m_w;
+        dx[base + 3] = (-vertical + loads.vertical - self.static_load) * inv.m_w;
+        dx[base + 5] = (-yaw_spring - loads.yaw) * inv.i_wz;
+        dx[base + 7] = (-roll_spring + loads.roll) * inv.i_wx;
+        if let Some(spin_index) = wheelset.spin_index() {
+            dx[spin_index] = (-spin_spring + loads.spin) * inv.i_wy;
+        }
+    }
+
+    /// The four frame equations of the spec.
+    #[inline]
+    fn frame_accelerations(&self, s: &SuspensionForces, dx: &mut [f64; STATES]) {
+        let p = &self.params;
+        let a = |k: usize| s.spring(k);
+        let base = Body::Frame.base();
+        let inv = &self.inverse_inertia;
+        dx[base + 1] = (a(1) + a(5) + a(9) + s.lateral_damper) * inv.m_f;
+        dx[base + 3] = (a(2) + a(6) - a(10) - s.vertical_damper) * inv.m_f;
+        dx[base + 5] = (p.b * a(1) + a(3) - p.b * a(5) + a(7) - a(11) - s.yaw_damper) * inv.i_fz;
+        dx[base + 7] =
+            (p.h1 * a(1) + a(4) + p.h1 * a(5) + a(8) - p.h2 * a(9) - a(12) - s.roll_damper)
+                * inv.i_fx;
+    }
+}
+
+fn contact_constants(p: &Parameters) -> ContactConstants {
+    ContactConstants {
+        nominal_radius: p.r0,
+        material_damping: p.d_m,
+        shear_modulus: p.shear_modulus(),
+        friction: p.mu,
+    }
+}
+
+/// The positions and velocities of `wheelset` in state `x`.
+#[inline]
+pub fn wheelset_motion(wheelset: Body, x: &[f64; STATES]) -> WheelsetMotion {
+    let base = wheelset.base();
+    WheelsetMotion {
+        y: x[base],
+        y_dot: x[base + 1],
+        z: x[base + 2],
+        z_dot: x[base + 3],
+        psi: x[base + 4],
+        psi_dot: x[base + 5],
+        phi: x[base + 6],
+        phi_dot: x[base + 7],
+        beta_dot: wheelset.spin_index().map_or(0.0, |i| x[i]),
+    }
+}

@@ -1,0 +1,181 @@
+//! What the engine reports at an output time: speed, the 26 states, and per wheel the
+//! contact quantities of the issue's Names list. Names are shared by the CSV writer and
+//! the FMU.
+
+use crate::contact::WheelContact;
+use crate::model::{Bogie, ModelError};
+use crate::state::{state_names, Body, STATES};
+use crate::table::Side;
+
+/// Quantities reported per wheel, in output order.
+pub const WHEEL_QUANTITIES: [&str; 15] = [
+    "N_x", "N_y", "N_z", "F_x", "F_y", "F_z", "qpen", "xi_x", "xi_y", "xi_sp", "delta", "r", "Y",
+    "Q", "Y_over_Q",
+];
+
+/// Number of reported quantities (everything but time).
+pub const QUANTITY_COUNT: usize = 1 + STATES + 4 * WHEEL_QUANTITIES.len() + 2;
+
+/// One wheel's reported contact quantities.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WheelReport {
+    /// Normal force, track system [N].
+    pub normal: [f64; 3],
+    /// Creep force, track system [N].
+    pub creep: [f64; 3],
+    /// Penetration [m].
+    pub qpen: f64,
+    pub xi_x: f64,
+    pub xi_y: f64,
+    /// Spin creepage [1/m].
+    pub xi_sp: f64,
+    /// Contact angle, signed [rad].
+    pub delta: f64,
+    /// Rolling radius [m].
+    pub r: f64,
+    /// Lateral wheel/rail force Y = N_y + F_y [N].
+    pub lateral: f64,
+    /// Vertical wheel/rail force Q = N_z + F_z [N].
+    pub vertical: f64,
+    /// Y/Q; 0 when the wheel carries no load (Y and Q both vanish without contact).
+    pub derailment_quotient: f64,
+}
+
+impl WheelReport {
+    fn from_contact(c: &WheelContact) -> Self {
+        let t = c.total();
+        Self {
+            normal: c.normal,
+            creep: c.creep,
+            qpen: c.penetration,
+            xi_x: c.creepages.longitudinal,
+            xi_y: c.creepages.lateral,
+            xi_sp: c.creepages.spin,
+            delta: c.geometry.delta,
+            r: -c.geometry.rwz,
+            lateral: t[1],
+            vertical: t[2],
+            derailment_quotient: if t[2] != 0.0 { t[1] / t[2] } else { 0.0 },
+        }
+    }
+
+    fn values(&self) -> [f64; 15] {
+        [
+            self.normal[0],
+            self.normal[1],
+            self.normal[2],
+            self.creep[0],
+            self.creep[1],
+            self.creep[2],
+            self.qpen,
+            self.xi_x,
+            self.xi_y,
+            self.xi_sp,
+            self.delta,
+            self.r,
+            self.lateral,
+            self.vertical,
+            self.derailment_quotient,
+        ]
+    }
+}
+
+/// Everything reported at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Snapshot {
+    pub time: f64,
+    pub speed: f64,
+    pub state: [f64; STATES],
+    /// `wheels[w][s]`: wheelset w (front, rear), side s (left, right). With the contact
+    /// forces switched off every quantity is zero.
+    pub wheels: [[WheelReport; 2]; 2],
+    /// Total lateral wheel/rail force per wheelset, Σ Y [N].
+    pub sum_y: [f64; 2],
+}
+
+impl Snapshot {
+    /// Evaluates the report of `bogie` at (t, x).
+    pub fn evaluate(bogie: &Bogie, time: f64, x: &[f64; STATES]) -> Result<Self, ModelError> {
+        let speed = bogie.speed_at(time)?;
+        let mut wheels = [[WheelReport::default(); 2]; 2];
+        let mut sum_y = [0.0; 2];
+        for (w, wheelset) in Body::WHEELSETS.into_iter().enumerate() {
+            if let Some(contacts) = bogie.wheelset_contacts(wheelset, x, speed)? {
+                for (s, c) in contacts.iter().enumerate() {
+                    wheels[w][s] = WheelReport::from_contact(c);
+                }
+                sum_y[w] = wheels[w][0].lateral + wheels[w][1].lateral;
+            }
+        }
+        Ok(Self {
+            time,
+            speed,
+            state: *x,
+            wheels,
+            sum_y,
+        })
+    }
+
+    /// The report of one wheel.
+    pub fn wheel(&self, wheelset: Body, side: Side) -> &WheelReport {
+        let w = if wheelset == Body::Rear { 1 } else { 0 };
+        let s = if side == Side::Right { 1 } else { 0 };
+        &self.wheels[w][s]
+    }
+
+    /// All quantities in the order of [`quantity_names`].
+    pub fn values(&self) -> [f64; QUANTITY_COUNT] {
+        let mut out = [0.0; QUANTITY_COUNT];
+        out[0] = self.speed;
+        out[1..1 + STATES].copy_from_slice(&self.state);
+        let mut k = 1 + STATES;
+        for wheelset in &self.wheels {
+            for wheel in wheelset {
+                out[k..k + WHEEL_QUANTITIES.len()].copy_from_slice(&wheel.values());
+                k += WHEEL_QUANTITIES.len();
+            }
+        }
+        out[k] = self.sum_y[0];
+        out[k + 1] = self.sum_y[1];
+        out
+    }
+}
+
+/// Names of the reported quantities (without `time`): `V`, the states, then per wheel
+/// `front.left.N_x` …, then `front.sum_Y`, `rear.sum_Y`.
+pub fn quantity_names() -> Vec<String> {
+    let mut names = vec!["V".to_string()];
+    names.extend(state_names());
+    for wheelset in Body::WHEELSETS {
+        for side in Side::BOTH {
+            for q in WHEEL_QUANTITIES {
+                names.push(format!("{}.{}.{q}", wheelset.name(), side.name()));
+            }
+        }
+    }
+    for wheelset in Body::WHEELSETS {
+        names.push(format!("{}.sum_Y", wheelset.name()));
+    }
+    names
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_match_the_value_layout() {
+        let names = quantity_names();
+        assert_eq!(names.len(), QUANTITY_COUNT);
+        assert_eq!(names[0], "V");
+        assert_eq!(names[1], "front.y");
+        assert_eq!(names[1 + STATES], "front.left.N_x");
+        assert_eq!(names[1 + STATES + 15], "front.right.N_x");
+        assert_eq!(names[QUANTITY_COUNT - 3], "rear.right.Y_over_Q");
+        assert_eq!(names[QUANTITY_COUNT - 1], "rear.sum_Y");
+        let mut sorted = names.clone();
+        sorted.sort();
+        sorted.dedup();
+        assert_eq!(sorted.len(), names.len(), "names are unique");
+    }
+}

@@ -1,0 +1,104 @@
+//! The running speed V(t) (spec `bogie-model.md`, "Velocity").
+
+/// V(t) = V0 + V̇0 (t − t0) + a_ramp · max(0, t − t_ramp).
+///
+/// The spec's ramp is V0 + a_ramp · max(0, t − t_ramp); the optional linear term
+/// V̇0 (t − t0) lets a co-simulation master hand over the derivative of a speed input
+/// for the current communication step (it is zero otherwise).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedProfile {
+    /// V0 [m/s].
+    pub initial: f64,
+    /// V̇0 [m/s²], applied from `rate_origin` on.
+    pub rate: f64,
+    /// t0 [s].
+    pub rate_origin: f64,
+    /// a_ramp [m/s²].
+    pub ramp_acceleration: f64,
+    /// t_ramp [s].
+    pub ramp_start: f64,
+}
+
+impl SpeedProfile {
+    /// A constant speed.
+    pub fn constant(speed: f64) -> Self {
+        Self {
+            initial: speed,
+            rate: 0.0,
+            rate_origin: 0.0,
+            ramp_acceleration: 0.0,
+            ramp_start: 0.0,
+        }
+    }
+
+    /// The spec's ramp: constant `speed` until `start`, then changing at `acceleration`.
+    pub fn ramp(speed: f64, acceleration: f64, start: f64) -> Self {
+        Self {
+            ramp_acceleration: acceleration,
+            ramp_start: start,
+            ..Self::constant(speed)
+        }
+    }
+
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        self.initial
+            + self.rate * (t - self.rate_origin)
+            + self.ramp_acceleration * (t - self.ramp_start).max(0.0)
+    }
+
+    /// Every field finite and the initial speed positive.
+    pub fn validate(&self) -> Result<(), String> {
+        let fields = [
+            ("speed", self.initial),
+            ("speed rate", self.rate),
+            ("speed rate origin", self.rate_origin),
+            ("ramp acceleration", self.ramp_acceleration),
+            ("ramp start time", self.ramp_start),
+        ];
+        for (name, value) in fields {
+            if !value.is_finite() {
+                return Err(format!("{name} = {value} must be finite"));
+            }
+        }
+        if self.initial <= 0.0 {
+            return Err(format!(
+                "speed = {} m/s must be > 0 (the creepages divide by V)",
+                self.initial
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ramp_follows_the_spec_formula() {
+        let v = SpeedProfile::ramp(135.0, -3.0, 15.0);
+        assert_eq!(v.at(0.0), 135.0);
+        assert_eq!(v.at(15.0), 135.0);
+        assert_eq!(v.at(20.0), 120.0);
+        assert_eq!(SpeedProfile::constant(40.0).at(1e3), 40.0);
+        let with_rate = SpeedProfile {
+            rate: 2.0,
+            rate_origin: 1.0,
+            ..SpeedProfile::constant(10.0)
+        };
+        assert_eq!(with_rate.at(1.5), 11.0);
+    }
+
+    #[test]
+    fn rejects_non_positive_and_non_finite() {
+        assert!(SpeedProfile::constant(0.0).validate().is_err());
+        assert!(SpeedProfile::constant(-1.0).validate().is_err());
+        assert!(SpeedProfile::constant(f64::NAN).validate().is_err());
+        assert!(SpeedProfile::ramp(10.0, f64::INFINITY, 0.0)
+            .validate()
+            .unwrap_err()
+            .contains("ramp acceleration"));
+        assert!(SpeedProfile::constant(1.0).validate().is_ok());
+    }
+}

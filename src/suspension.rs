@@ -1,0 +1,133 @@
+//! Suspension springs and dampers (spec `bogie-model.md`, "Suspension forces"),
+//! exactly as specified, small-angle approximations included.
+
+use crate::params::Parameters;
+use crate::state::STATES;
+
+/// The generalised spring forces A1..A14 and damper forces of the spec.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SuspensionForces {
+    /// `a[k]` is the spec's A(k+1).
+    pub a: [f64; 14],
+    /// DL = 2 D2 (h2 q̇12 − q̇9), lateral secondary damper.
+    pub lateral_damper: f64,
+    /// DV = 2 D1 q̇10, vertical secondary damper.
+    pub vertical_damper: f64,
+    /// DY = D3 q̇11, frame yaw damper.
+    pub yaw_damper: f64,
+    /// DR = 2 D1 d2² q̇12 + h2 DL, roll.
+    pub roll_damper: f64,
+}
+
+impl SuspensionForces {
+    /// The spec's A_k, 1-based as in the spec.
+    #[inline]
+    pub fn spring(&self, k: usize) -> f64 {
+        self.a[k - 1]
+    }
+}
+
+/// Evaluates every suspension element at state `x` (26 states, spec layout).
+#[inline]
+pub fn suspension_forces(p: &Parameters, x: &[f64; STATES]) -> SuspensionForces {
+    // The spec's generalised positions q1..q12 (positions only) and the velocities used.
+    let q = |k: usize| x[2 * (k - 1)];
+    let qd = |k: usize| x[2 * (k - 1) + 1];
+    let (q1, q2, q3, q4) = (q(1), q(2), q(3), q(4));
+    let (q5, q6, q7, q8) = (q(5), q(6), q(7), q(8));
+    let (q9, q10, q11, q12) = (q(9), q(10), q(11), q(12));
+    let k2d1 = 2.0 * p.k2 * p.d1 * p.d1;
+    let k3d1 = 2.0 * p.k3 * p.d1 * p.d1;
+    let a = [
+        2.0 * p.k1 * (q1 - q9 - p.b * q11 - p.h1 * q12),
+        2.0 * p.k3 * (q2 - q10),
+        k2d1 * (q3 - q11),
+        k3d1 * (q4 - q12),
+        2.0 * p.k1 * (q5 - q9 + p.b * q11 - p.h1 * q12),
+        2.0 * p.k3 * (q6 - q10),
+        k2d1 * (q7 - q11),
+        k3d1 * (q8 - q12),
+        2.0 * p.k4 * (p.h2 * q12 - q9),
+        2.0 * p.k5 * q10,
+        p.k6 * q11,
+        2.0 * p.k5 * p.d2 * p.d2 * q12,
+        k3d1 * q3 * q12,
+        k3d1 * q7 * q12,
+    ];
+    let lateral_damper = 2.0 * p.d_2 * (p.h2 * qd(12) - qd(9));
+    SuspensionForces {
+        a,
+        lateral_damper,
+        vertical_damper: 2.0 * p.d_1 * qd(10),
+        yaw_damper: p.d_3 * qd(11),
+        roll_damper: 2.0 * p.d_1 * p.d2 * p.d2 * qd(12) + p.h2 * lateral_damper,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A state with distinct values everywhere: q_k = k·1e-3, q̇_k = −k·1e-2.
+    fn probe_state() -> [f64; STATES] {
+        let mut x = [0.0; STATES];
+        for k in 1..=12 {
+            x[2 * (k - 1)] = k as f64 * 1e-3;
+            x[2 * (k - 1) + 1] = -(k as f64) * 1e-2;
+        }
+        x[24] = 0.5;
+        x[25] = -0.5;
+        x
+    }
+
+    #[test]
+    fn springs_match_hand_computed_values() {
+        let p = Parameters::default();
+        let f = suspension_forces(&p, &probe_state());
+        // A1 = 2·1823e3·(0.001 − 0.009 − 1.074·0.011 − 0.0762·0.012)
+        let a1 = 2.0 * 1823e3 * (0.001 - 0.009 - 1.074 * 0.011 - 0.0762 * 0.012);
+        assert!((f.spring(1) - a1).abs() < 1e-9 * a1.abs());
+        assert!((f.spring(1) - (-75_575.746_4)).abs() < 1e-6);
+        // A2 = 2·3646e3·(0.002 − 0.010) = −58336
+        assert!((f.spring(2) - (-58_336.0)).abs() < 1e-6);
+        // A3 = 2·3646e3·0.62²·(0.003 − 0.011) = −22424.3584
+        assert!((f.spring(3) - (-22_424.358_4)).abs() < 1e-6);
+        // A5 = 2·1823e3·(0.005 − 0.009 + 1.074·0.011 − 0.0762·0.012) = 24370.032...
+        let a5 = 2.0 * 1823e3 * (0.005 - 0.009 + 1.074 * 0.011 - 0.0762 * 0.012);
+        assert!((f.spring(5) - a5).abs() < 1e-9);
+        // A9 = 2·182.3e3·(0.6584·0.012 − 0.009) = −401.935...
+        assert!((f.spring(9) - 2.0 * 182.3e3 * (0.6584 * 0.012 - 0.009)).abs() < 1e-9);
+        // A10 = 2·333.3e3·0.010 = 6666, A11 = 2710e3·0.011 = 29810
+        assert!((f.spring(10) - 6666.0).abs() < 1e-9);
+        assert!((f.spring(11) - 29_810.0).abs() < 1e-9);
+        // A12 = 2·333.3e3·0.68²·0.012 = 3698.83008
+        assert!((f.spring(12) - 3_698.830_08).abs() < 1e-9);
+        // A13 = 2·3646e3·0.62²·0.003·0.012, A14 with q7 = 0.007
+        assert!((f.spring(13) - 2.0 * 3646e3 * 0.3844 * 0.003 * 0.012).abs() < 1e-9);
+        assert!((f.spring(14) - 2.0 * 3646e3 * 0.3844 * 0.007 * 0.012).abs() < 1e-9);
+    }
+
+    #[test]
+    fn dampers_match_hand_computed_values() {
+        let p = Parameters::default();
+        let f = suspension_forces(&p, &probe_state());
+        // DL = 2·29.2e3·(0.6584·(−0.12) − (−0.09)) = 641.9328
+        assert!((f.lateral_damper - 641.9328).abs() < 1e-9);
+        // DV = 2·20e3·(−0.10) = −4000, DY = 500e3·(−0.11) = −55000
+        assert!((f.vertical_damper - (-4000.0)).abs() < 1e-9);
+        assert!((f.yaw_damper - (-55_000.0)).abs() < 1e-9);
+        // DR = 2·20e3·0.68²·(−0.12) + 0.6584·DL
+        let dr = 2.0 * 20e3 * 0.4624 * (-0.12) + 0.6584 * 641.9328;
+        assert!((f.roll_damper - dr).abs() < 1e-9);
+    }
+
+    #[test]
+    fn centred_state_carries_no_suspension_force() {
+        let f = suspension_forces(&Parameters::default(), &[0.0; STATES]);
+        assert!(f.a.iter().all(|&a| a == 0.0));
+        assert_eq!(
+            f.lateral_damper + f.vertical_damper + f.yaw_damper + f.roll_damper,
+            0.0
+        );
+    }
+}

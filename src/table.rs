@@ -1,0 +1,741 @@
+//! The RSGEO wheel/rail contact table (spec `rsgeo-table.md`): reader, validation,
+//! reconstruction of an all-zero Rry column, O(1) interpolation, and the left/right
+//! sign rules of `bogie-model.md` ("Contact table lookup") — in this one place.
+
+use std::fmt;
+use std::path::Path;
+
+/// Number of columns of an RSGEO row (y plus twelve quantities).
+pub const COLUMNS: usize = 13;
+/// Number of quantities a row stores besides y.
+const QUANTITIES: usize = COLUMNS - 1;
+/// Grid rows must sit within this distance of the equidistant grid [m] (spec: ~1e-9 m).
+pub const EQUIDISTANCE_TOLERANCE: f64 = 1e-9;
+/// A lookup this close to either end of the table (in grid steps) is the end row: it
+/// absorbs the rounding of `y_min + i·step`, a few 1e-16 m, and is far below the
+/// 1e-9 m by which a valid file's grid may already deviate. It is not a clamp.
+const END_ROUNDING: f64 = 1e-6;
+
+/// Column names of the spec, in file order.
+pub const COLUMN_NAMES: [&str; COLUMNS] = [
+    "y", "N0", "delta", "a0", "b0", "Rwy", "r", "C11", "C22", "C23", "Rrz", "qpen0", "Rry",
+];
+
+// Indices of the quantities inside a stored row (file column − 1).
+const N0: usize = 0;
+const DELTA: usize = 1;
+const A0: usize = 2;
+const B0: usize = 3;
+const RWY: usize = 4;
+const R: usize = 5;
+const C11: usize = 6;
+const C22: usize = 7;
+const C23: usize = 8;
+const RRZ: usize = 9;
+const QPEN0: usize = 10;
+const RRY: usize = 11;
+
+/// Why a table was rejected: which file, which line (1-based) and what is wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub struct TableError {
+    pub source_name: String,
+    pub line: Option<usize>,
+    pub problem: String,
+}
+
+impl fmt::Display for TableError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(line) => write!(
+                f,
+                "contact table {}: line {}: {}",
+                self.source_name, line, self.problem
+            ),
+            None => write!(f, "contact table {}: {}", self.source_name, self.problem),
+        }
+    }
+}
+
+/// A lookup outside the table's range: the wheelset has left the region where the
+/// model is valid (flange climbing, derailment).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutOfTable {
+    /// The displacement the table was asked for (s·y for a wheel of side sign s) [m].
+    pub lookup_y: f64,
+    pub y_min: f64,
+    pub y_max: f64,
+}
+
+/// The two wheels of a wheelset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+impl Side {
+    pub const BOTH: [Side; 2] = [Side::Left, Side::Right];
+
+    /// Side sign s: +1 left, −1 right.
+    #[inline]
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
+}
+
+/// One row of the table, the left wheel's values at one displacement y.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TableRow {
+    /// Static normal force [N].
+    pub n0: f64,
+    /// Contact angle [rad].
+    pub delta: f64,
+    /// Semi-axis in the rolling direction [m].
+    pub a0: f64,
+    /// Semi-axis in the lateral direction [m].
+    pub b0: f64,
+    /// Lateral contact position on the wheel, wheelset system [m].
+    pub rwy: f64,
+    /// Rolling radius (positive) [m].
+    pub r: f64,
+    pub c11: f64,
+    pub c22: f64,
+    pub c23: f64,
+    /// Vertical contact position on the rail, track system [m].
+    pub rrz: f64,
+    /// Static penetration belonging to N0 [m].
+    pub qpen0: f64,
+    /// Lateral contact position on the rail, track system [m].
+    pub rry: f64,
+}
+
+impl TableRow {
+    fn from_quantities(q: &[f64; QUANTITIES]) -> Self {
+        Self {
+            n0: q[N0],
+            delta: q[DELTA],
+            a0: q[A0],
+            b0: q[B0],
+            rwy: q[RWY],
+            r: q[R],
+            c11: q[C11],
+            c22: q[C22],
+            c23: q[C23],
+            rrz: q[RRZ],
+            qpen0: q[QPEN0],
+            rry: q[RRY],
+        }
+    }
+}
+
+/// The geometry of one wheel's contact with the spec's sign rules applied: what the
+/// force elements consume.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WheelGeometry {
+    pub n0: f64,
+    /// δ = s·δ_table [rad].
+    pub delta: f64,
+    pub a0: f64,
+    pub b0: f64,
+    /// Rwy = s·Rwy_table [m].
+    pub rwy: f64,
+    /// Rwz = −r_table (negative) [m].
+    pub rwz: f64,
+    pub c11: f64,
+    pub c22: f64,
+    pub c23: f64,
+    pub rrz: f64,
+    pub qpen0: f64,
+    /// Rry = s·Rry_table [m].
+    pub rry: f64,
+}
+
+/// A validated contact table on an equidistant grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactTable {
+    source_name: String,
+    y_min: f64,
+    step: f64,
+    inv_step: f64,
+    rows: Vec<[f64; QUANTITIES]>,
+    notices: Vec<String>,
+}
+
+impl ContactTable {
+    /// Reads and validates an RSGEO file.
+    pub fn from_file(path: &Path) -> Result<Self, TableError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| TableError {
+            source_name: name.clone(),
+            line: None,
+            problem: format!("cannot be read: {e}"),
+        })?;
+        Self::parse(&text, &name)
+    }
+
+    /// Parses and validates RSGEO text; `source_name` names it in errors and notices.
+    ///
+    /// Accepted layout (spec): `#` comment lines and a line of quoted column titles
+    /// before the data, then whitespace-separated numeric rows of 13 columns, y strictly
+    /// ascending and equidistant. Blank lines are ignored.
+    pub fn parse(text: &str, source_name: &str) -> Result<Self, TableError> {
+        let fail = |line: Option<usize>, problem: String| TableError {
+            source_name: source_name.to_string(),
+            line,
+            problem,
+        };
+        let mut ys: Vec<(usize, f64)> = Vec::new();
+        let mut rows: Vec<[f64; QUANTITIES]> = Vec::new();
+        for (index, raw) in text.lines().enumerate() {
+            let line_no = index + 1;
+            let line = raw.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            if line.starts_with('"') {
+                if rows.is_empty() {
+                    continue; // the column-title line
+                }
+                return Err(fail(
+                    Some(line_no),
+                    "a title line after the data rows began".into(),
+                ));
+            }
+            let mut values = [0.0; COLUMNS];
+            let mut count = 0;
+            for field in line.split_whitespace() {
+                if count < COLUMNS {
+                    let value: f64 = field.parse().map_err(|_| {
+                        fail(
+                            Some(line_no),
+                            format!(
+                                "column {} ({}): '{field}' is not a number",
+                                count + 1,
+                                COLUMN_NAMES[count]
+                            ),
+                        )
+                    })?;
+                    if !value.is_finite() {
+                        return Err(fail(
+                            Some(line_no),
+                            format!(
+                                "column {} ({}): value {field} is not finite",
+                                count + 1,
+                                COLUMN_NAMES[count]
+                            ),
+                        ));
+                    }
+                    values[count] = value;
+                }
+                count += 1;
+            }
+            if count != COLUMNS {
+                return Err(fail(
+                    Some(line_no),
+                    format!("has {count} columns, expected {COLUMNS}"),
+                ));
+            }
+            check_row_physics(&values).map_err(|p| fail(Some(line_no), p))?;
+            if let Some(&(_, previous)) = ys.last() {
+                if values[0] <= previous {
+                    return Err(fail(
+                        Some(line_no),
+                        format!(
+                            "y = {} is not strictly ascending (previous row y = {previous})",
+                            values[0]
+                        ),
+                    ));
+                }
+            }
+            ys.push((line_no, values[0]));
+            let mut quantities = [0.0; QUANTITIES];
+            quantities.copy_from_slice(&values[1..]);
+            rows.push(quantities);
+        }
+        if rows.len() < 2 {
+            return Err(fail(
+                None,
+                format!(
+                    "has {} data rows; at least 2 are needed to interpolate",
+                    rows.len()
+                ),
+            ));
+        }
+        let (_, y_min) = ys[0];
+        let (_, y_max) = ys[ys.len() - 1];
+        let step = (y_max - y_min) / (rows.len() - 1) as f64;
+        for (i, &(line_no, y)) in ys.iter().enumerate() {
+            let grid = y_min + step * i as f64;
+            if (y - grid).abs() > EQUIDISTANCE_TOLERANCE {
+                return Err(fail(
+                    Some(line_no),
+                    format!(
+                        "y = {y} is not on the equidistant grid (expected {grid}, step {step}, \
+                         tolerance {EQUIDISTANCE_TOLERANCE} m)"
+                    ),
+                ));
+            }
+        }
+        if !(y_min <= 0.0 && y_max >= 0.0) {
+            return Err(fail(
+                None,
+                format!("range [{y_min}, {y_max}] m does not contain y = 0, the centred wheelset"),
+            ));
+        }
+        let mut table = Self {
+            source_name: source_name.to_string(),
+            y_min,
+            step,
+            inv_step: 1.0 / step,
+            rows,
+            notices: Vec::new(),
+        };
+        if table.rows.iter().all(|q| q[RRY] == 0.0) {
+            table.reconstruct_rry()?;
+        }
+        Ok(table)
+    }
+
+    /// The file or name the table came from.
+    pub fn source_name(&self) -> &str {
+        &self.source_name
+    }
+
+    /// Things the reader did that a user must be told about (e.g. the Rry
+    /// reconstruction); the caller logs them.
+    pub fn notices(&self) -> &[String] {
+        &self.notices
+    }
+
+    pub fn y_min(&self) -> f64 {
+        self.y_min
+    }
+
+    pub fn y_max(&self) -> f64 {
+        self.y_min + self.step * (self.rows.len() - 1) as f64
+    }
+
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// y of grid row `i`.
+    pub fn grid_y(&self, i: usize) -> f64 {
+        self.y_min + self.step * i as f64
+    }
+
+    /// Stored row `i` (no interpolation).
+    pub fn row(&self, i: usize) -> Option<TableRow> {
+        self.rows.get(i).map(TableRow::from_quantities)
+    }
+
+    /// Linear interpolation of the left wheel's row at displacement `y`, O(1) on the
+    /// equidistant grid. Outside the range (or NaN) it is an error, never a clamp.
+    #[inline]
+    pub fn interpolate(&self, y: f64) -> Result<TableRow, OutOfTable> {
+        let last = (self.rows.len() - 1) as f64;
+        let x = (y - self.y_min) * self.inv_step;
+        if !(x >= -END_ROUNDING && x <= last + END_ROUNDING) {
+            return Err(OutOfTable {
+                lookup_y: y,
+                y_min: self.y_min,
+                y_max: self.y_max(),
+            });
+        }
+        let x = x.clamp(0.0, last); // only the END_ROUNDING sliver is affected
+        let i = (x as usize).min(self.rows.len() - 2);
+        let f = x - i as f64;
+        let lo = &self.rows[i];
+        let hi = &self.rows[i + 1];
+        let mut q = [0.0; QUANTITIES];
+        for k in 0..QUANTITIES {
+            q[k] = lo[k] + f * (hi[k] - lo[k]);
+        }
+        Ok(TableRow::from_quantities(&q))
+    }
+
+    /// The contact geometry of the wheel on `side` of a wheelset displaced by
+    /// `wheelset_y`: the table read at s·y with the sign rules of the spec.
+    #[inline]
+    pub fn wheel(&self, side: Side, wheelset_y: f64) -> Result<WheelGeometry, OutOfTable> {
+        let s = side.sign();
+        let row = self.interpolate(s * wheelset_y)?;
+        Ok(WheelGeometry {
+            n0: row.n0,
+            delta: s * row.delta,
+            a0: row.a0,
+            b0: row.b0,
+            rwy: s * row.rwy,
+            rwz: -row.r,
+            c11: row.c11,
+            c22: row.c22,
+            c23: row.c23,
+            rrz: row.rrz,
+            qpen0: row.qpen0,
+            rry: s * row.rry,
+        })
+    }
+
+    /// Reconstructs an all-zero Rry column from the rigid quasi-static wheelset
+    /// position (spec `rsgeo-table.md`): A sin φ0 + B cos φ0 = C, then
+    /// Rry(y) = y + Rwy(y) cos φ0 + r(y) sin φ0. Rows whose mirror −y lies outside the
+    /// table cannot be reconstructed and are dropped (the right wheel could never be
+    /// looked up there anyway); the notice says so.
+    fn reconstruct_rry(&mut self) -> Result<(), TableError> {
+        let n = self.rows.len();
+        let mut rry: Vec<Option<f64>> = Vec::with_capacity(n);
+        for i in 0..n {
+            let y = self.grid_y(i);
+            let Ok(mirror) = self.interpolate(-y) else {
+                rry.push(None);
+                continue;
+            };
+            let own = TableRow::from_quantities(&self.rows[i]);
+            let a = own.rwy + mirror.rwy;
+            let b = mirror.r - own.r;
+            let c = own.rrz - mirror.rrz;
+            let radius = a.hypot(b);
+            if !(c.abs() <= radius) || radius == 0.0 {
+                return Err(TableError {
+                    source_name: self.source_name.clone(),
+                    line: None,
+                    problem: format!(
+                        "cannot reconstruct Rry at y = {y} m: no roll angle puts both contact \
+                         points on the rails (A = {a}, B = {b}, C = {c})"
+                    ),
+                });
+            }
+            let phi0 = (c / radius).asin() - b.atan2(a);
+            rry.push(Some(y + own.rwy * phi0.cos() + own.r * phi0.sin()));
+        }
+        let first = rry.iter().position(Option::is_some);
+        let last = rry.iter().rposition(Option::is_some);
+        let (Some(first), Some(last)) = (first, last) else {
+            return Err(TableError {
+                source_name: self.source_name.clone(),
+                line: None,
+                problem: "cannot reconstruct Rry: no row has its mirror -y inside the table".into(),
+            });
+        };
+        let dropped_low = first;
+        let dropped_high = n - 1 - last;
+        if last + 1 - first < 2 {
+            return Err(TableError {
+                source_name: self.source_name.clone(),
+                line: None,
+                problem: "after Rry reconstruction fewer than 2 rows remain".into(),
+            });
+        }
+        for (row, value) in self.rows.iter_mut().zip(&rry) {
+            if let Some(value) = value {
+                row[RRY] = *value;
+            }
+        }
+        let original = (self.y_min, self.y_max());
+        self.rows.truncate(last + 1);
+        self.rows.drain(..first);
+        self.y_min += self.step * first as f64;
+        let mut notice = format!(
+            "contact table {}: column 13 (Rry) is all zero; reconstructed it from the rigid \
+             quasi-static wheelset position (A sin phi0 + B cos phi0 = C)",
+            self.source_name
+        );
+        if dropped_low + dropped_high > 0 {
+            notice.push_str(&format!(
+                "; dropped {dropped_low} row(s) at the low end and {dropped_high} at the high \
+                 end whose mirror -y lies outside the table, range [{}, {}] m -> [{}, {}] m",
+                original.0,
+                original.1,
+                self.y_min,
+                self.y_max()
+            ));
+        }
+        self.notices.push(notice);
+        Ok(())
+    }
+}
+
+/// Physical plausibility of one row: quantities that divide or are raised to
+/// fractional powers must be positive, the contact angle below π/2 in magnitude.
+fn check_row_physics(values: &[f64; COLUMNS]) -> Result<(), String> {
+    const POSITIVE: [usize; 8] = [1, 3, 4, 5, 6, 7, 8, 11];
+    for &col in &POSITIVE {
+        if values[col] <= 0.0 {
+            return Err(format!(
+                "column {} ({}) = {} must be > 0",
+                col + 1,
+                COLUMN_NAMES[col],
+                values[col]
+            ));
+        }
+    }
+    if values[9] <= 0.0 {
+        return Err(format!("column 10 (C23) = {} must be > 0", values[9]));
+    }
+    if values[2].abs() >= std::f64::consts::FRAC_PI_2 {
+        return Err(format!(
+            "column 3 (delta) = {} rad: |delta| must be below pi/2",
+            values[2]
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small synthetic table: every quantity linear in y so interpolation is exact.
+    fn synthetic(rows: usize, rry_zero: bool) -> String {
+        let mut text = String::from("#\n\"y\" \"N0\" \"...\"\n");
+        for i in 0..rows {
+            let y = -0.002 + 0.001 * i as f64;
+            let rry = if rry_zero { 0.0 } else { 0.75 + y };
+            text.push_str(&format!(
+                "{y:e} {} {} {} {} {} {} 4.1 3.5 1.3 {} 7e-5 {rry}\n",
+                66000.0 + 1e6 * y,
+                0.014 + 2.0 * y,
+                0.006,
+                0.0066 - 0.1 * y,
+                0.756 - y,
+                0.425 - 0.05 * y,
+                -6e-5 + 0.01 * y,
+            ));
+        }
+        text
+    }
+
+    fn parse(text: &str) -> Result<ContactTable, TableError> {
+        ContactTable::parse(text, "test.dat")
+    }
+
+    #[test]
+    fn interpolates_linearly_between_rows() {
+        let t = parse(&synthetic(5, false)).unwrap();
+        assert_eq!(t.len(), 5);
+        let row = t.interpolate(-0.00125).unwrap();
+        // Linear data: interpolation is exact up to rounding.
+        assert!((row.n0 - (66000.0 - 1250.0)).abs() < 1e-9);
+        assert!((row.delta - (0.014 - 0.0025)).abs() < 1e-15);
+        assert!((row.rry - (0.75 - 0.00125)).abs() < 1e-15);
+        // At a grid point the row itself comes back.
+        let at = t.interpolate(0.001).unwrap();
+        assert_eq!(at.c11, 4.1);
+        assert!((at.r - (0.425 - 0.00005)).abs() < 1e-15);
+        // Both ends are inside.
+        assert!(t.interpolate(-0.002).is_ok());
+        assert!(t.interpolate(0.002).is_ok());
+    }
+
+    #[test]
+    fn lookup_outside_the_range_is_an_error_not_a_clamp() {
+        let t = parse(&synthetic(5, false)).unwrap();
+        for y in [0.0020001, -0.0020001, f64::NAN, f64::INFINITY] {
+            let err = t.interpolate(y).unwrap_err();
+            assert!(err.lookup_y.is_nan() || err.lookup_y == y);
+            assert_eq!(err.y_min, -0.002);
+            assert!((err.y_max - 0.002).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn sign_rules_mirror_the_left_wheel() {
+        let t = parse(&synthetic(5, false)).unwrap();
+        let y = 0.0007;
+        let left = t.wheel(Side::Left, y).unwrap();
+        let right = t.wheel(Side::Right, y).unwrap();
+        let row_l = t.interpolate(y).unwrap();
+        let row_r = t.interpolate(-y).unwrap();
+        assert_eq!(left.delta, row_l.delta);
+        assert_eq!(left.rwy, row_l.rwy);
+        assert_eq!(left.rry, row_l.rry);
+        assert_eq!(left.rwz, -row_l.r);
+        assert_eq!(right.delta, -row_r.delta);
+        assert_eq!(right.rwy, -row_r.rwy);
+        assert_eq!(right.rry, -row_r.rry);
+        assert_eq!(right.rwz, -row_r.r);
+        // Unsigned quantities are taken as they are.
+        assert_eq!(right.n0, row_r.n0);
+        assert_eq!(right.rrz, row_r.rrz);
+        assert_eq!(right.qpen0, row_r.qpen0);
+        assert_eq!(right.b0, row_r.b0);
+        // Right wheel of a wheelset at +y is the left wheel of the mirrored wheelset.
+        let mirrored_left = t.wheel(Side::Left, -y).unwrap();
+        assert_eq!(right.rwy, -mirrored_left.rwy);
+        assert_eq!(right.delta, -mirrored_left.delta);
+    }
+
+    #[test]
+    fn reconstructs_zero_rry_and_says_so() {
+        let t = parse(&synthetic(5, true)).unwrap();
+        assert_eq!(t.notices().len(), 1);
+        assert!(
+            t.notices()[0].contains("reconstructed"),
+            "{:?}",
+            t.notices()
+        );
+        // Symmetric grid: no row dropped. At y = 0 the wheelset is level: Rry = Rwy.
+        assert_eq!(t.len(), 5);
+        let centre = t.interpolate(0.0).unwrap();
+        assert!((centre.rry - centre.rwy).abs() < 1e-15);
+        // Check y = -2 mm against the formula evaluated by hand.
+        let own = t.row(0).unwrap();
+        let mirror = t.row(4).unwrap();
+        let (a, b, c) = (own.rwy + mirror.rwy, mirror.r - own.r, own.rrz - mirror.rrz);
+        let phi0 = (c / a.hypot(b)).asin() - b.atan2(a);
+        assert!((a * phi0.sin() + b * phi0.cos() - c).abs() < 1e-15);
+        let expect = -0.002 + own.rwy * phi0.cos() + own.r * phi0.sin();
+        assert!((own.rry - expect).abs() < 1e-15);
+    }
+
+    #[test]
+    fn reconstruction_drops_rows_without_a_mirror() {
+        // Rows at -2, -1, 0, 1, 2, 3 mm: y = 3 mm has no mirror.
+        let t = parse(&synthetic(6, true)).unwrap();
+        assert_eq!(t.len(), 5);
+        assert!((t.y_max() - 0.002).abs() < 1e-15);
+        assert!(t.notices()[0].contains("dropped 0 row(s) at the low end and 1 at the high end"));
+        assert!(t.interpolate(0.0025).is_err());
+    }
+
+    fn expect_error(text: &str, line: Option<usize>, fragment: &str) {
+        let err = parse(text).unwrap_err();
+        assert_eq!(err.line, line, "{err}");
+        assert!(
+            err.to_string().contains(fragment),
+            "'{err}' should contain '{fragment}'"
+        );
+        assert!(err.to_string().contains("test.dat"), "{err}");
+    }
+
+    fn replace_line(text: &str, line: usize, new: &str) -> String {
+        text.lines()
+            .enumerate()
+            .map(|(i, l)| if i + 1 == line { new } else { l })
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    #[test]
+    fn rejects_wrong_column_count() {
+        let text = synthetic(5, false);
+        let short: String = {
+            let l4 = text.lines().nth(3).unwrap();
+            let fields: Vec<&str> = l4.split_whitespace().take(12).collect();
+            replace_line(&text, 4, &fields.join(" "))
+        };
+        expect_error(&short, Some(4), "has 12 columns, expected 13");
+        let long = replace_line(&text, 5, &format!("{} 1.0", text.lines().nth(4).unwrap()));
+        expect_error(&long, Some(5), "has 14 columns");
+    }
+
+    #[test]
+    fn rejects_non_numbers_and_non_finite_values() {
+        let text = synthetic(5, false);
+        let l3 = text.lines().nth(2).unwrap().replacen("4.1", "abc", 1);
+        expect_error(
+            &replace_line(&text, 3, &l3),
+            Some(3),
+            "'abc' is not a number",
+        );
+        for bad in ["NaN", "inf", "-inf"] {
+            let l3 = text.lines().nth(2).unwrap().replacen("4.1", bad, 1);
+            expect_error(&replace_line(&text, 3, &l3), Some(3), "C11): value");
+        }
+    }
+
+    #[test]
+    fn rejects_y_not_ascending() {
+        let text = synthetic(5, false);
+        let l4 = text.lines().nth(3).unwrap().to_string();
+        let l5 = text.lines().nth(4).unwrap().to_string();
+        let swapped = replace_line(&replace_line(&text, 4, &l5), 5, &l4);
+        expect_error(&swapped, Some(5), "not strictly ascending");
+        let dup = replace_line(&text, 5, &l4);
+        expect_error(&dup, Some(5), "not strictly ascending");
+    }
+
+    #[test]
+    fn rejects_non_equidistant_grid() {
+        let text = synthetic(5, false);
+        let l4 = text.lines().nth(3).unwrap();
+        let (_, rest) = l4.split_once(' ').unwrap();
+        let moved = replace_line(&text, 4, &format!("-0.00099 {rest}"));
+        expect_error(&moved, Some(4), "not on the equidistant grid");
+        // Rounding noise far below the tolerance is accepted.
+        let noisy = replace_line(&text, 4, &format!("-0.0010000000001 {rest}"));
+        assert!(parse(&noisy).is_ok());
+    }
+
+    #[test]
+    fn rejects_too_few_rows() {
+        let text = synthetic(1, false);
+        expect_error(&text, None, "has 1 data rows; at least 2");
+        expect_error("#\n\"y\"\n", None, "has 0 data rows");
+    }
+
+    #[test]
+    fn rejects_unphysical_values() {
+        let text = synthetic(5, false);
+        let l3 = text.lines().nth(2).unwrap().replacen("7e-5", "0", 1);
+        expect_error(
+            &replace_line(&text, 3, &l3),
+            Some(3),
+            "(qpen0) = 0 must be > 0",
+        );
+        let l3 = text.lines().nth(2).unwrap().replacen("4.1", "-4.1", 1);
+        expect_error(
+            &replace_line(&text, 3, &l3),
+            Some(3),
+            "(C11) = -4.1 must be > 0",
+        );
+    }
+
+    #[test]
+    fn rejects_range_without_the_centre() {
+        let text: String = synthetic(5, false)
+            .lines()
+            .filter(|l| !l.starts_with("-"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert!(parse(&text).is_ok(), "0..2 mm contains the centre");
+        let text: String = synthetic(5, false)
+            .lines()
+            .filter(|l| !l.starts_with("-") && !l.starts_with("0e0"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        expect_error(&text, None, "does not contain y = 0");
+    }
+
+    #[test]
+    fn rejects_title_line_inside_the_data() {
+        let text = synthetic(5, false);
+        let bad = replace_line(&text, 5, "\"y\" \"N0\"");
+        expect_error(&bad, Some(5), "title line after the data rows");
+    }
+
+    #[test]
+    fn unreadable_file_names_the_path() {
+        let err = ContactTable::from_file(Path::new("/nonexistent/rsgeo.dat")).unwrap_err();
+        assert!(err.to_string().contains("/nonexistent/rsgeo.dat"), "{err}");
+        assert!(err.to_string().contains("cannot be read"), "{err}");
+    }
+}

@@ -1,0 +1,396 @@
+//! The spec's expected behaviour (`bogie-model.md`, "Expected behaviour"), on the
+//! reference contact table. Every test skips, saying why, when the table is absent.
+
+mod common;
+
+use common::{reference_table, run};
+use cooperrider_bogie::equilibrium::{static_wheelset_height, vertical_force_balance};
+use cooperrider_bogie::model::ModelOptions;
+use cooperrider_bogie::report::Snapshot;
+use cooperrider_bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
+use cooperrider_bogie::table::Side;
+use cooperrider_bogie::{Bogie, Disturbance, Parameters, Setup, SpeedProfile};
+
+const FRONT_Y: usize = position_index(Body::Front, Coordinate::Lateral);
+
+fn at_speed(speed: f64) -> Setup {
+    Setup {
+        speed: SpeedProfile::constant(speed),
+        ..Setup::default()
+    }
+}
+
+#[test]
+fn reference_table_loads_and_rry_is_reconstructed() {
+    let Some(table) = reference_table() else {
+        return;
+    };
+    // 3402 rows, −17 … +17.01 mm; the last has no mirror and is dropped.
+    assert_eq!(table.len(), 3401);
+    assert!((table.y_min() + 0.017).abs() < 1e-12);
+    assert!((table.y_max() - 0.017).abs() < 1e-12);
+    assert!((table.step() - 1e-5).abs() < 1e-15);
+    assert!(table.notices()[0].contains("Rry"), "{:?}", table.notices());
+    // The spec: at y = −17 mm the reconstruction gives about 0.7517 m.
+    let rry = table.interpolate(-0.017).unwrap().rry;
+    assert!((rry - 0.7517).abs() < 5e-5, "Rry(-17 mm) = {rry}");
+    // At the centre the wheelset is level: Rry = Rwy (6.3 mm outside the nominal circle).
+    let centre = table.interpolate(0.0).unwrap();
+    assert!((centre.rry - centre.rwy).abs() < 1e-9);
+    assert!((centre.rwy - 0.7563).abs() < 1e-4);
+}
+
+#[test]
+fn static_equilibrium_carries_the_static_load() {
+    let Some(table) = reference_table() else {
+        return;
+    };
+    let bogie = Bogie::new(
+        Parameters::default(),
+        table,
+        SpeedProfile::constant(135.0),
+        ModelOptions::default(),
+    )
+    .unwrap();
+    let z0 = static_wheelset_height(&bogie).unwrap();
+    // The spec: about −2.456e-4 m with the reference table.
+    assert!((z0 + 2.456e-4).abs() < 1e-7, "z0 = {z0}");
+    // At z0 the normal forces minus the primary springs carry F_wfc.
+    let balance = vertical_force_balance(&bogie, z0).unwrap();
+    assert!(balance.abs() < 1e-6, "residual {balance} N");
+    // The full right-hand side agrees: no vertical acceleration of a wheelset at rest
+    // apart from the creep forces' small vertical share (spin creep, ~13 N per wheel).
+    let mut x = [0.0; STATES];
+    x[position_index(Body::Front, Coordinate::Vertical)] = z0;
+    x[position_index(Body::Rear, Coordinate::Vertical)] = z0;
+    let mut dx = [0.0; STATES];
+    bogie.derivatives(0.0, &x, &mut dx).unwrap();
+    let p = Parameters::default();
+    let vertical = dx[velocity_index(Body::Front, Coordinate::Vertical)] * p.m_w;
+    assert!(
+        vertical.abs() < 100.0,
+        "residual vertical force {vertical} N"
+    );
+    // Each wheel carries about half of F_wfc = 1/8 of the wagon weight.
+    let snap = Snapshot::evaluate(&bogie, 0.0, &x).unwrap();
+    let eighth = (p.m_c + 2.0 * p.m_f + 4.0 * p.m_w) * p.g / 8.0;
+    for side in Side::BOTH {
+        let nz = snap.wheel(Body::Front, side).normal[2];
+        assert!((nz / eighth - 1.0).abs() < 0.02, "{side:?} N_z = {nz}");
+    }
+}
+
+/// With the other two bodies held fixed, a wheelset disturbed by 1e-4 laterally, in
+/// yaw or in roll returns to the centre at 135 m/s.
+#[test]
+fn component_check_disturbed_wheelset_returns_to_centre() {
+    let Some(table) = reference_table() else {
+        return;
+    };
+    for wheelset in Body::WHEELSETS {
+        for coordinate in [Coordinate::Lateral, Coordinate::Yaw, Coordinate::Roll] {
+            let mut setup = at_speed(135.0);
+            setup.disturbances = vec![Disturbance {
+                body: wheelset,
+                coordinate,
+                value: 1e-4,
+            }];
+            for other in Body::ALL {
+                setup.model.set_fixed(other, other != wheelset);
+            }
+            let r = run(&setup, &table, 3.0, 1e-3, false);
+            for c in [Coordinate::Lateral, Coordinate::Yaw, Coordinate::Roll] {
+                let i = position_index(wheelset, c);
+                let late = r.max_abs(i, 2.0, 3.0);
+                assert!(
+                    late < 1e-8,
+                    "{wheelset:?} disturbed in {coordinate:?}: |{c:?}| = {late} after 2 s"
+                );
+            }
+            // The fixed bodies did not move.
+            let other = if wheelset == Body::Front {
+                Body::Rear
+            } else {
+                Body::Front
+            };
+            assert_eq!(
+                r.max_abs(position_index(other, Coordinate::Lateral), 0.0, 3.0),
+                0.0
+            );
+            assert_eq!(
+                r.max_abs(position_index(Body::Frame, Coordinate::Yaw), 0.0, 3.0),
+                0.0
+            );
+        }
+    }
+}
+
+/// Without contact forces the wheelset on its primary lateral spring is an undamped
+/// oscillator: its amplitude stays constant up to the integrator's own drift.
+#[test]
+fn component_check_without_contact_oscillates_with_constant_amplitude() {
+    let Some(table) = reference_table() else {
+        return;
+    };
+    let mut setup = at_speed(135.0);
+    setup.model.contact_forces = false;
+    setup.model.set_fixed(Body::Rear, true);
+    setup.model.set_fixed(Body::Frame, true);
+    setup.disturbances = vec![Disturbance {
+        body: Body::Front,
+        coordinate: Coordinate::Lateral,
+        value: 1e-4,
+    }];
+    let r = run(&setup, &table, 10.0, 1e-3, false);
+    let p = Parameters::default();
+    let omega = (2.0 * p.k1 / p.m_w).sqrt();
+    // Amplitude from the oscillator's energy: sqrt(y² + (ẏ/ω)²), exact at every sample.
+    let amplitude = |x: &[f64; STATES]| {
+        let y = x[FRONT_Y];
+        let v = x[velocity_index(Body::Front, Coordinate::Lateral)];
+        (y * y + (v / omega).powi(2)).sqrt()
+    };
+    let first = amplitude(&r.states[0]);
+    let last = amplitude(r.states.last().unwrap());
+    let drift = (last - first) / first;
+    let worst = r
+        .states
+        .iter()
+        .map(|x| ((amplitude(x) - first) / first).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "no-contact amplitude drift over 10 s ({:.0} periods): end {drift:.3e}, worst {worst:.3e}",
+        10.0 * omega / std::f64::consts::TAU
+    );
+    assert_eq!(first, 1e-4);
+    // Measured: 3.0e-5 of the amplitude in 95 periods (the error control keeps each
+    // step's error far below atol). Guaranteed here: below 1e-4, while with contact
+    // forces the same wheelset loses 99.99 % of its amplitude within a second.
+    assert!(worst < 1e-4, "amplitude drift {worst:e}");
+    // The lateral motion does not decay physically: still > 99.9 % at the end.
+    assert!(r.max_abs(FRONT_Y, 9.0, 10.0) > 0.999 * 1e-4 * (1.0 - 2e-3));
+}
+
+#[test]
+fn disturbance_decays_at_40_m_per_s() {
+    let Some(table) = reference_table() else {
+        return;
+    };
+    let r = run(&at_speed(40.0), &table, 10.0, 1e-3, false);
+    let early = r.max_abs(FRONT_Y, 1.0, 2.0);
+    let middle = r.max_abs(FRONT_Y, 4.0, 5.0);
+    let late = r.max_abs(FRONT_Y, 9.0, 10.0);
+    assert!(early > middle && middle > late, "{early} {middle} {late}");
+    assert!(late < 1e-9, "front wheelset still at {late} m after 9 s");
+    for body in Body::ALL {
+        assert!(r.max_abs(position_index(body, Coordinate::Lateral), 9.0, 10.0) < 1e-9);
+        assert!(r.max_abs(position_index(body, Coordinate::Yaw), 9.0, 10.0) < 1e-9);
+    }
+}
+
+#[test]
+fn symmetric_hunting_at_128_and_132_larger_at_132() {
+    let Some(table) = reference_table() else {
+        return;
+    };
+    let mut amplitudes = Vec::new();
+    for speed in [128.0, 132.0] {
+        let r = run(&at_speed(speed), &table, 25.0, 1e-3, false);
+        for body in Body::ALL {
+            let i = position_index(body, Coordinate::Lateral);
+            let (amplitude, offset) = r.amplitude_and_offset(i, 22.0, 25.0);
+            // Hunting: a persistent oscillation, not a decay ...
+            assert!(
+                amplitude > 1e-4,
+                "{speed} m/s {body:?}: amplitude {amplitude}"
+            );
+            // ... settled: the last seconds repeat the ones before ...
+            let (before, _) = r.amplitude_and_offset(i, 19.0, 22.0);
+            assert!(
+                (before / amplitude - 1.0).abs() < 0.02,
+                "{speed} {body:?} not settled"
+            );
+            // ... and symmetric about the track centre.
+            assert!(
+                offset.abs() < 0.02 * amplitude,
+                "{speed} m/s {body:?}: offset {offset} of amplitude {amplitude}"
+            );
+        }
+        amplitudes.push(r.amplitude_and_offset(FRONT_Y, 22.0, 25.0).0);
+    }
+    eprintln!(
+        "front wheelset amplitude: 128 m/s {:.4e} m, 132 m/s {:.4e} m",
+        amplitudes[0], amplitudes[1]
+    );
+    assert!(amplitudes[1] > 1.5 * amplitudes[0], "{amplitudes:?}");
+}
+
+/// At 135 m/s the hunting is asymmetric, its offset's side set by the disturbance's
+/// sign; and the whole solution is the mirror image of the mirrored run.
+#[test]
+fn asymmetric_hunting_at_135_follows_the_disturbance_and_mirrors_exactly() {
+    let Some(table) = reference_table() else {
+        return;
+    };
+    let mut plus = at_speed(135.0);
+    plus.disturbances = vec![Disturbance::DEFAULT];
+    let mut minus = plus.clone();
+    minus.disturbances[0].value = -1e-3;
+    let p = run(&plus, &table, 25.0, 1e-3, false);
+    let m = run(&minus, &table, 25.0, 1e-3, false);
+    let (amp_p, off_p) = p.amplitude_and_offset(FRONT_Y, 20.0, 25.0);
+    let (amp_m, off_m) = m.amplitude_and_offset(FRONT_Y, 20.0, 25.0);
+    eprintln!(
+        "135 m/s: +1e-3 -> offset {off_p:.4e} amplitude {amp_p:.4e}; -1e-3 -> offset {off_m:.4e}"
+    );
+    assert!(
+        off_p.abs() > 0.05 * amp_p,
+        "offset {off_p} of amplitude {amp_p}: not asymmetric"
+    );
+    assert!(
+        off_p.signum() == -off_m.signum(),
+        "offsets {off_p} and {off_m}"
+    );
+    assert!((amp_p - amp_m).abs() < 1e-9 * amp_p);
+    // Mirror: lateral, yaw and roll change sign, vertical and spin do not.
+    let mut worst = 0.0f64;
+    for (xp, xm) in p.states.iter().zip(&m.states) {
+        for body in Body::ALL {
+            for c in Coordinate::ALL {
+                let sign = if c == Coordinate::Vertical { 1.0 } else { -1.0 };
+                for i in [position_index(body, c), velocity_index(body, c)] {
+                    worst = worst.max((xp[i] - sign * xm[i]).abs());
+                }
+            }
+        }
+        worst = worst
+            .max((xp[24] - xm[24]).abs())
+            .max((xp[25] - xm[25]).abs());
+    }
+    // The sign rules make the mirrored run read the same table rows; the two runs are
+    // identical in practice (0 here); 1e-12 leaves room only for rounding order.
+    assert!(worst < 1e-12, "mirror deviation {worst}");
+}
+
+/// The force facts of the spec, over a decaying run at 40 m/s (front wheelset).
+#[test]
+fn normal_and_creep_force_signs_and_magnitudes() {
+    let Some(table) = reference_table() else {
+        return;
+    };
+    let r = run(&at_speed(40.0), &table, 3.0, 1e-3, true);
+    let p = Parameters::default();
+    let eighth = (p.m_c + 2.0 * p.m_f + 4.0 * p.m_w) * p.g / 8.0;
+    let series = |side: Side, f: &dyn Fn(&cooperrider_bogie::report::WheelReport) -> f64| {
+        r.snapshots
+            .iter()
+            .map(|s| f(s.wheel(Body::Front, side)))
+            .collect::<Vec<_>>()
+    };
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let std = |v: &[f64]| {
+        let m = mean(v);
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt()
+    };
+    for side in Side::BOTH {
+        let s = side.sign();
+        let nz = series(side, &|w| w.normal[2]);
+        assert!(
+            (mean(&nz) / eighth - 1.0).abs() < 0.01,
+            "{side:?} N_z mean {}",
+            mean(&nz)
+        );
+        // N_y points to the track centre at every instant.
+        let ny = series(side, &|w| w.normal[1]);
+        assert!(
+            ny.iter().all(|&v| s * v < 0.0),
+            "{side:?} N_y towards centre"
+        );
+        // qpen ≈ 1e-4 m (7e-5 m on this table).
+        let q = series(side, &|w| w.qpen);
+        assert!(
+            (3e-5..3e-4).contains(&mean(&q)),
+            "{side:?} qpen {}",
+            mean(&q)
+        );
+        // N_x and F_x oscillate around zero.
+        let nx = series(side, &|w| w.normal[0]);
+        assert!(mean(&nx).abs() < 0.5 * std(&nx), "{side:?} N_x not centred");
+        let fx = series(side, &|w| w.creep[0]);
+        assert!(mean(&fx).abs() < 0.5 * std(&fx), "{side:?} F_x not centred");
+        // F_y points away from the track centre (on average: hunting reverses it briefly).
+        let fy = series(side, &|w| w.creep[1]);
+        assert!(s * mean(&fy) > 0.0, "{side:?} F_y mean {}", mean(&fy));
+        // F_z is not centred on zero (spin creep).
+        let fz = series(side, &|w| w.creep[2]);
+        assert!(
+            mean(&fz).abs() > std(&fz),
+            "{side:?} F_z mean {} std {}",
+            mean(&fz),
+            std(&fz)
+        );
+        // Y and Q are the sums they are defined as.
+        for snap in &r.snapshots {
+            let w = snap.wheel(Body::Front, side);
+            assert_eq!(w.lateral, w.normal[1] + w.creep[1]);
+            assert_eq!(w.vertical, w.normal[2] + w.creep[2]);
+        }
+    }
+    // N_x left and right in antiphase.
+    let l = series(Side::Left, &|w| w.normal[0]);
+    let rr = series(Side::Right, &|w| w.normal[0]);
+    let (ml, mr) = (mean(&l), mean(&rr));
+    let cov: f64 = l
+        .iter()
+        .zip(&rr)
+        .map(|(a, b)| (a - ml) * (b - mr))
+        .sum::<f64>()
+        / l.len() as f64;
+    let correlation = cov / (std(&l) * std(&rr));
+    assert!(correlation < -0.9, "N_x correlation {correlation}");
+    for snap in &r.snapshots {
+        let sum = snap.wheel(Body::Front, Side::Left).lateral
+            + snap.wheel(Body::Front, Side::Right).lateral;
+        assert_eq!(snap.sum_y[0], sum);
+    }
+}
+
+/// The same run at rtol = atol = 1e-6 and at 1e-10.
+#[test]
+fn tolerances_agree() {
+    let Some(table) = reference_table() else {
+        return;
+    };
+    let coarse_setup = at_speed(135.0);
+    let mut fine_setup = coarse_setup.clone();
+    fine_setup.integrator.rtol = 1e-10;
+    fine_setup.integrator.atol = 1e-10;
+    let coarse = run(&coarse_setup, &table, 25.0, 1e-3, false);
+    let fine = run(&fine_setup, &table, 25.0, 1e-3, false);
+    let worst_lateral = |from: f64, to: f64| {
+        let mut worst = 0.0f64;
+        for ((t, a), b) in coarse.times.iter().zip(&coarse.states).zip(&fine.states) {
+            if *t < from || *t > to {
+                continue;
+            }
+            for body in Body::ALL {
+                let i = position_index(body, Coordinate::Lateral);
+                worst = worst.max((a[i] - b[i]).abs());
+            }
+        }
+        worst
+    };
+    let growth = worst_lateral(0.0, 5.0);
+    let settled = worst_lateral(5.0, 25.0);
+    let amplitude = fine.max_abs(FRONT_Y, 20.0, 25.0);
+    eprintln!(
+        "rtol 1e-6 vs 1e-10: worst lateral difference {growth:.3e} m over 0-5 s, \
+         {settled:.3e} m over 5-25 s (amplitude {amplitude:.3e} m)"
+    );
+    // While the motion grows from the disturbance (a stable, smooth phase), each step's
+    // local error is held below atol = 1e-6 m and the global error stays below it.
+    assert!(growth < 1e-6, "growth phase difference {growth}");
+    // On the limit cycle the phase is neutral: the error accumulated along the cycle
+    // stays; it is bounded by 10 atol = 1e-5 m, 0.2 % of the 6 mm amplitude.
+    assert!(settled < 1e-5, "limit cycle difference {settled}");
+}
