@@ -88,7 +88,7 @@ pub struct ContactConstants {
 
 /// Evaluates the contact of one wheel with the given table geometry at speed `speed`;
 /// `roll` is (sin φ, cos φ) of the wheelset.
-#[inline]
+#[inline(always)]
 pub fn evaluate_wheel(
     geometry: WheelGeometry,
     motion: &WheelsetMotion,

@@ -22,7 +22,7 @@ pub struct CreepForce {
 }
 
 /// ξx, ξy, ξsp of the spec for speed `speed` (> 0) and nominal spin ω = V/r0.
-#[inline]
+#[inline(always)]
 pub fn creepages(
     geometry: &WheelGeometry,
     motion: &WheelsetMotion,
@@ -59,7 +59,7 @@ pub fn shen_hedrick_elkins_factor(u: f64) -> f64 {
 
 /// The spec's creep force. `normal` is the wheel's normal force magnitude N and
 /// `penetration` its qpen; with N = 0 there is no contact and no creep force.
-#[inline]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn creep_force(
     geometry: &WheelGeometry,

@@ -19,7 +19,7 @@ pub struct NormalForce {
 
 /// Evaluates the spec's normal force. `r0` is the nominal rolling radius (the
 /// equilibrium reference z_eq = r0, y_eq = 0), `material_damping` the spec's Dm.
-#[inline]
+#[inline(always)]
 pub fn normal_force(
     geometry: &WheelGeometry,
     motion: &WheelsetMotion,

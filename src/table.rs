@@ -349,7 +349,7 @@ impl ContactTable {
 
     /// Linear interpolation of the left wheel's row at displacement `y`, O(1) on the
     /// equidistant grid. Outside the range (or NaN) it is an error, never a clamp.
-    #[inline]
+    #[inline(always)]
     pub fn interpolate(&self, y: f64) -> Result<TableRow, OutOfTable> {
         let last = (self.rows.len() - 1) as f64;
         let x = (y - self.y_min) * self.inv_step;
@@ -374,7 +374,7 @@ impl ContactTable {
 
     /// The contact geometry of the wheel on `side` of a wheelset displaced by
     /// `wheelset_y`: the table read at s·y with the sign rules of the spec.
-    #[inline]
+    #[inline(always)]
     pub fn wheel(&self, side: Side, wheelset_y: f64) -> Result<WheelGeometry, OutOfTable> {
         let s = side.sign();
         let row = self.interpolate(s * wheelset_y)?;

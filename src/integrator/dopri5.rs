@@ -58,6 +58,24 @@ const MAX_INCREASE: f64 = 10.0;
 /// Step reduction after a failed evaluation (the system said no, or non-finite values).
 const FAILURE_REDUCTION: f64 = 0.25;
 
+/// out = y + h Σ_j a_j k_j: the input of a stage. `S` is a constant so the sum unrolls.
+#[inline(always)]
+fn stage_input<const N: usize, const S: usize>(
+    out: &mut [f64; N],
+    y: &[f64; N],
+    h: f64,
+    a: [f64; S],
+    k: &[[f64; N]; 7],
+) {
+    for i in 0..N {
+        let mut sum = 0.0;
+        for j in 0..S {
+            sum += a[j] * k[j][i];
+        }
+        out[i] = y[i] + h * sum;
+    }
+}
+
 /// Why the last attempt failed, reported if the step size then underflows.
 #[derive(Debug, Clone, PartialEq)]
 enum Failure<E> {
@@ -192,24 +210,22 @@ impl<const N: usize> Dopri5<N> {
     fn attempt<S: OdeSystem<N>>(&mut self, system: &S, h: f64) -> Result<f64, Failure<S::Error>> {
         let t = self.t;
         self.k[0] = self.f;
-        let stages: [(f64, &[f64]); 5] = [
-            (C2, &[A21]),
-            (C3, &[A31, A32]),
-            (C4, &[A41, A42, A43]),
-            (C5, &[A51, A52, A53, A54]),
-            (1.0, &[A61, A62, A63, A64, A65]),
-        ];
-        for (stage, (c, a)) in stages.iter().enumerate() {
-            for i in 0..N {
-                let mut sum = 0.0;
-                for (j, aj) in a.iter().enumerate() {
-                    sum += aj * self.k[j][i];
-                }
-                self.y_stage[i] = self.y[i] + h * sum;
-            }
-            let time = if stage == 4 { t + h } else { t + c * h };
-            self.evaluate(system, time, stage + 1, true)?;
-        }
+        stage_input(&mut self.y_stage, &self.y, h, [A21], &self.k);
+        self.evaluate(system, t + C2 * h, 1, true)?;
+        stage_input(&mut self.y_stage, &self.y, h, [A31, A32], &self.k);
+        self.evaluate(system, t + C3 * h, 2, true)?;
+        stage_input(&mut self.y_stage, &self.y, h, [A41, A42, A43], &self.k);
+        self.evaluate(system, t + C4 * h, 3, true)?;
+        stage_input(&mut self.y_stage, &self.y, h, [A51, A52, A53, A54], &self.k);
+        self.evaluate(system, t + C5 * h, 4, true)?;
+        stage_input(
+            &mut self.y_stage,
+            &self.y,
+            h,
+            [A61, A62, A63, A64, A65],
+            &self.k,
+        );
+        self.evaluate(system, t + h, 5, true)?;
         for i in 0..N {
             self.y_new[i] = self.y[i]
                 + h * (A71 * self.k[0][i]

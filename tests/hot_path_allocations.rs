@@ -1,0 +1,92 @@
+//! The hot path — right-hand side, table lookup, integrator step — allocates nothing.
+//! Counted by a global allocator that tallies this thread's allocations.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::Arc;
+
+use cooperrider_bogie::integrator::{Dopri5, Integrator, IntegratorOptions};
+use cooperrider_bogie::state::STATES;
+use cooperrider_bogie::{ContactTable, Setup, SpeedProfile};
+
+struct CountingAllocator;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `alloc` above with this layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        // SAFETY: as for `alloc`/`dealloc`.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+/// A plausible synthetic table (values near the reference table's centre row, varying
+/// linearly), so that this test never depends on third-party data.
+fn synthetic_table() -> Arc<ContactTable> {
+    let mut text = String::from("#\n\"y\"\n");
+    for i in 0..=200 {
+        let y = -0.01 + 1e-4 * i as f64;
+        text.push_str(&format!(
+            "{y:e} 66661 {} 5.95e-3 6.65e-3 {} {} 4.12 3.56 1.37 -5.9e-5 7.01e-5 0\n",
+            0.0142 + 6.0 * y,
+            0.7563 - y,
+            0.42488 + 0.05 * y
+        ));
+    }
+    Arc::new(ContactTable::parse(&text, "synthetic").unwrap())
+}
+
+#[test]
+fn right_hand_side_and_integrator_steps_do_not_allocate() {
+    let setup = Setup {
+        speed: SpeedProfile::constant(40.0),
+        ..Setup::default()
+    };
+    let simulation = setup.build(synthetic_table()).unwrap();
+    let bogie = simulation.bogie().clone();
+    let x0 = *simulation.state();
+    let mut solver = Dopri5::<STATES>::new(IntegratorOptions::default());
+    solver.start(&bogie, 0.0, &x0).unwrap();
+
+    let before = allocations();
+    let mut dx = [0.0; STATES];
+    for k in 0..1000 {
+        bogie.derivatives(k as f64 * 1e-3, &x0, &mut dx).unwrap();
+    }
+    let mut y = [0.0; STATES];
+    for _ in 0..1000 {
+        solver.step(&bogie, 10.0).unwrap();
+        let (t0, t1) = solver.last_step_interval();
+        assert!(solver.dense_output(0.5 * (t0 + t1), &mut y));
+    }
+    let during = allocations() - before;
+    assert!(
+        solver.time() > 0.1,
+        "the steps went somewhere: t = {}",
+        solver.time()
+    );
+    assert!(dx.iter().any(|v| *v != 0.0));
+    assert_eq!(during, 0, "{during} allocations on the hot path");
+    // The counter works: a Vec allocates.
+    let v: Vec<f64> = Vec::with_capacity(4);
+    assert!(allocations() > before && v.capacity() == 4);
+}
