@@ -13,6 +13,7 @@ pub mod bench;
 pub mod contact;
 pub mod creep_force;
 pub mod equilibrium;
+pub mod fmi;
 pub mod integrator;
 pub mod model;
 pub mod normal_force;

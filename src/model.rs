@@ -8,7 +8,7 @@ use crate::params::{ParameterError, Parameters};
 use crate::speed::SpeedProfile;
 use crate::state::{Body, STATES};
 use crate::suspension::{suspension_forces, SuspensionForces};
-use crate::table::{ContactTable, OutOfTable, Side};
+use crate::table::{rounded_metres, ContactTable, OutOfTable, Side};
 
 /// Why the right-hand side cannot be evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -18,7 +18,7 @@ pub enum ModelError {
     #[error(
         "{} {} wheel left the contact table: wheelset lateral displacement {wheelset_y} m \
          needs the table at y = {} m, outside its range [{}, {}] m",
-        wheelset.name(), side.name(), out.lookup_y, metres(out.y_min), metres(out.y_max)
+        wheelset.name(), side.name(), out.lookup_y, rounded_metres(out.y_min), rounded_metres(out.y_max)
     )]
     LeftTable {
         wheelset: Body,
@@ -29,12 +29,6 @@ pub enum ModelError {
     /// The speed profile gave a speed the creepages cannot be computed with.
     #[error("speed V = {speed} m/s at t = {time} s is not positive and finite")]
     Speed { time: f64, speed: f64 },
-}
-
-/// A length rounded to 0.1 nm for messages: the table's grid is only defined to 1e-9 m,
-/// and `0.016999999999999994` reads worse than `0.017`.
-fn metres(value: f64) -> f64 {
-    (value * 1e10).round() / 1e10
 }
 
 /// Switches for the spec's component checks.
@@ -193,12 +187,13 @@ impl Bogie {
         Ok(())
     }
 
-    /// Replaces the friction coefficient μ (tunable during a simulation).
-    pub fn set_friction(&mut self, mu: f64) -> Result<(), ParameterError> {
-        let params = Parameters { mu, ..self.params };
+    /// Replaces the parameters (e.g. μ tuned between communication steps).
+    pub fn set_params(&mut self, params: Parameters) -> Result<(), ParameterError> {
         params.validate()?;
         self.params = params;
         self.constants = contact_constants(&params);
+        self.static_load = params.wheelset_static_load();
+        self.inverse_inertia = InverseInertia::of(&params);
         Ok(())
     }
 

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use crate::equilibrium::{static_wheelset_height, EquilibriumError};
 use crate::integrator::{
-    Dopri5, IntegrationError, Integrator, IntegratorOptions, OdeSystem, Statistics,
+    Dopri5, Dopri5Snapshot, IntegrationError, Integrator, IntegratorOptions, OdeSystem, Statistics,
 };
 use crate::model::{Bogie, ModelError, ModelOptions};
 use crate::params::{ParameterError, Parameters};
@@ -207,6 +207,32 @@ impl Simulation {
 
     pub fn integrator(&self) -> &Dopri5<STATES> {
         &self.solver
+    }
+
+    /// Continues a run from an integrator snapshot (an FMU state).
+    pub fn restore(bogie: Bogie, snapshot: &Dopri5Snapshot<STATES>) -> Self {
+        Self {
+            bogie,
+            solver: Dopri5::from_snapshot(snapshot),
+        }
+    }
+
+    /// Changes the speed profile from the current time on.
+    pub fn set_speed(&mut self, speed: SpeedProfile) -> Result<(), SimulationError> {
+        if *self.bogie.speed() == speed {
+            return Ok(());
+        }
+        self.bogie.set_speed(speed)?;
+        self.solver.refresh(&self.bogie).map_err(|e| self.failed(e))
+    }
+
+    /// Changes the model parameters from the current time on.
+    pub fn set_params(&mut self, params: Parameters) -> Result<(), SimulationError> {
+        if *self.bogie.params() == params {
+            return Ok(());
+        }
+        self.bogie.set_params(params)?;
+        self.solver.refresh(&self.bogie).map_err(|e| self.failed(e))
     }
 
     fn failed(&self, error: IntegrationError<ModelError>) -> SimulationError {

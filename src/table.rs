@@ -16,6 +16,12 @@ pub const EQUIDISTANCE_TOLERANCE: f64 = 1e-9;
 /// 1e-9 m by which a valid file's grid may already deviate. It is not a clamp.
 const END_ROUNDING: f64 = 1e-6;
 
+/// A length rounded to 0.1 nm for messages: the grid is only defined to 1e-9 m, and
+/// `0.016999999999999994` reads worse than `0.017`.
+pub fn rounded_metres(value: f64) -> f64 {
+    (value * 1e10).round() / 1e10
+}
+
 /// Column names of the spec, in file order.
 pub const COLUMN_NAMES: [&str; COLUMNS] = [
     "y", "N0", "delta", "a0", "b0", "Rwy", "r", "C11", "C22", "C23", "Rrz", "qpen0", "Rry",
@@ -337,6 +343,26 @@ impl ContactTable {
         self.rows.is_empty()
     }
 
+    /// A 64-bit FNV-1a hash of the grid and every stored value: identifies the table a
+    /// saved simulation state belongs to.
+    pub fn fingerprint(&self) -> u64 {
+        let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |v: f64| {
+            for byte in v.to_bits().to_le_bytes() {
+                hash ^= u64::from(byte);
+                hash = hash.wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        eat(self.y_min);
+        eat(self.step);
+        for row in &self.rows {
+            for &v in row {
+                eat(v);
+            }
+        }
+        hash
+    }
+
     /// y of grid row `i`.
     pub fn grid_y(&self, i: usize) -> f64 {
         self.y_min + self.step * i as f64
@@ -462,10 +488,10 @@ impl ContactTable {
             notice.push_str(&format!(
                 "; dropped {dropped_low} row(s) at the low end and {dropped_high} at the high \
                  end whose mirror -y lies outside the table, range [{}, {}] m -> [{}, {}] m",
-                original.0,
-                original.1,
-                self.y_min,
-                self.y_max()
+                rounded_metres(original.0),
+                rounded_metres(original.1),
+                rounded_metres(self.y_min),
+                rounded_metres(self.y_max())
             ));
         }
         self.notices.push(notice);

@@ -111,7 +111,95 @@ pub struct Dopri5<const N: usize> {
     y_new: [f64; N],
 }
 
+/// Everything that determines the future of a [`Dopri5`] run (its stage scratch space
+/// excluded): what an FMU state stores.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dopri5Snapshot<const N: usize> {
+    pub options: IntegratorOptions,
+    pub t: f64,
+    pub y: [f64; N],
+    pub f: [f64; N],
+    pub h: f64,
+    pub previous_error: f64,
+    pub last_rejected: bool,
+    pub started: bool,
+    pub t_previous: f64,
+    pub h_previous: f64,
+    pub dense: [[f64; N]; 5],
+    pub stats: Statistics,
+}
+
 impl<const N: usize> Dopri5<N> {
+    /// The integrator's complete state.
+    pub fn snapshot(&self) -> Dopri5Snapshot<N> {
+        Dopri5Snapshot {
+            options: self.options,
+            t: self.t,
+            y: self.y,
+            f: self.f,
+            h: self.h,
+            previous_error: self.previous_error,
+            last_rejected: self.last_rejected,
+            started: self.started,
+            t_previous: self.t_previous,
+            h_previous: self.h_previous,
+            dense: self.dense,
+            stats: self.stats,
+        }
+    }
+
+    /// An integrator that continues exactly where the snapshot's left off.
+    pub fn from_snapshot(s: &Dopri5Snapshot<N>) -> Self {
+        Self {
+            options: s.options,
+            t: s.t,
+            y: s.y,
+            f: s.f,
+            h: s.h,
+            previous_error: s.previous_error,
+            last_rejected: s.last_rejected,
+            started: s.started,
+            t_previous: s.t_previous,
+            h_previous: s.h_previous,
+            dense: s.dense,
+            stats: s.stats,
+            ..Self::new(s.options)
+        }
+    }
+
+    /// Re-evaluates f(t, y) after the system changed at the current time (a new input
+    /// value, a tuned parameter); the step-size controller keeps its state.
+    pub fn refresh<S: OdeSystem<N>>(
+        &mut self,
+        system: &S,
+    ) -> Result<(), IntegrationError<S::Error>> {
+        if !self.started {
+            return Err(IntegrationError::InvalidOptions(
+                "refresh before start".to_string(),
+            ));
+        }
+        self.stats.rhs_evaluations += 1;
+        let mut f = [0.0; N];
+        system
+            .rhs(self.t, &self.y, &mut f)
+            .map_err(|error| IntegrationError::System {
+                time: self.t,
+                error,
+            })?;
+        if let Some(component) = f.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteState {
+                time: self.t,
+                component,
+            });
+        }
+        self.f = f;
+        // The old continuous extension belongs to the old system.
+        self.t_previous = self.t;
+        self.h_previous = 0.0;
+        self.dense[0] = self.y;
+        Ok(())
+    }
+
     /// A new integrator; call [`Integrator::start`] before stepping.
     pub fn new(options: IntegratorOptions) -> Self {
         Self {

@@ -6,7 +6,7 @@
 
 mod dopri5;
 
-pub use dopri5::Dopri5;
+pub use dopri5::{Dopri5, Dopri5Snapshot};
 
 use std::fmt;
 

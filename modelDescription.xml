@@ -1,0 +1,800 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="CooperriderBogie"
+  guid="{d4303c42-f820-45b6-9ca9-f78a7895d6a9}"
+  description="Cooperrider bogie (frame + two wheelsets, 26 states) of a four-axle wagon on straight perfect track: Hertz normal forces, Kalker creep saturated by Shen-Hedrick-Elkins, RSGEO contact table, internal adaptive Dormand-Prince 5(4) integrator"
+  version="0.1.0"
+  generationTool="cooperrider-bogie (hand-written modelDescription.xml)"
+  variableNamingConvention="structured"
+  numberOfEventIndicators="0">
+  <CoSimulation
+    modelIdentifier="CooperriderBogie"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="true"
+    maxOutputDerivativeOrder="0"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"/>
+  <UnitDefinitions>
+    <Unit name="1/m"><BaseUnit m="-1"/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
+    <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
+    <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
+    <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
+    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="initialization, table loading, derailment and other events"/>
+    <Category name="logStatusWarning" description="calls that returned fmi2Warning"/>
+    <Category name="logStatusDiscard" description="calls that returned fmi2Discard (a wheel left the contact table)"/>
+    <Category name="logStatusError" description="calls that returned fmi2Error (bad arguments, illegal call sequence, failed initialization)"/>
+    <Category name="logAll" description="every call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="25" stepSize="0.01"/>
+  <ModelVariables>
+    <!-- 1 -->
+    <ScalarVariable name="V" valueReference="0" causality="input" variability="continuous" description="speed input V [m/s]; the actual speed adds the ramp">
+      <Real unit="m/s" start="135"/>
+    </ScalarVariable>
+    <!-- 2 -->
+    <ScalarVariable name="a" valueReference="1" causality="parameter" variability="fixed" description="half track gauge (nominal contact point lateral distance)">
+      <Real unit="m" start="0.75"/>
+    </ScalarVariable>
+    <!-- 3 -->
+    <ScalarVariable name="b" valueReference="2" causality="parameter" variability="fixed" description="half wheelbase">
+      <Real unit="m" start="1.074"/>
+    </ScalarVariable>
+    <!-- 4 -->
+    <ScalarVariable name="r0" valueReference="3" causality="parameter" variability="fixed" description="nominal rolling radius">
+      <Real unit="m" start="0.425"/>
+    </ScalarVariable>
+    <!-- 5 -->
+    <ScalarVariable name="d1" valueReference="4" causality="parameter" variability="fixed" description="lateral distance of primary springs k2, k3 from the centre of gravity">
+      <Real unit="m" start="0.62"/>
+    </ScalarVariable>
+    <!-- 6 -->
+    <ScalarVariable name="d2" valueReference="5" causality="parameter" variability="fixed" description="lateral distance of secondary vertical spring k5 and damper D1">
+      <Real unit="m" start="0.68"/>
+    </ScalarVariable>
+    <!-- 7 -->
+    <ScalarVariable name="h1" valueReference="6" causality="parameter" variability="fixed" description="vertical distance of primary lateral spring k1">
+      <Real unit="m" start="0.0762"/>
+    </ScalarVariable>
+    <!-- 8 -->
+    <ScalarVariable name="h2" valueReference="7" causality="parameter" variability="fixed" description="vertical distance of secondary lateral spring k4 and damper D2">
+      <Real unit="m" start="0.6584"/>
+    </ScalarVariable>
+    <!-- 9 -->
+    <ScalarVariable name="m_w" valueReference="8" causality="parameter" variability="fixed" description="wheelset mass">
+      <Real unit="kg" start="1022"/>
+    </ScalarVariable>
+    <!-- 10 -->
+    <ScalarVariable name="I_wx" valueReference="9" causality="parameter" variability="fixed" description="wheelset roll inertia">
+      <Real unit="kg.m2" start="678"/>
+    </ScalarVariable>
+    <!-- 11 -->
+    <ScalarVariable name="I_wy" valueReference="10" causality="parameter" variability="fixed" description="wheelset spin (pitch) inertia">
+      <Real unit="kg.m2" start="80"/>
+    </ScalarVariable>
+    <!-- 12 -->
+    <ScalarVariable name="I_wz" valueReference="11" causality="parameter" variability="fixed" description="wheelset yaw inertia">
+      <Real unit="kg.m2" start="678"/>
+    </ScalarVariable>
+    <!-- 13 -->
+    <ScalarVariable name="m_f" valueReference="12" causality="parameter" variability="fixed" description="frame mass">
+      <Real unit="kg" start="2918.9"/>
+    </ScalarVariable>
+    <!-- 14 -->
+    <ScalarVariable name="I_fx" valueReference="13" causality="parameter" variability="fixed" description="frame roll inertia">
+      <Real unit="kg.m2" start="6780"/>
+    </ScalarVariable>
+    <!-- 15 -->
+    <ScalarVariable name="I_fz" valueReference="14" causality="parameter" variability="fixed" description="frame yaw inertia">
+      <Real unit="kg.m2" start="6780"/>
+    </ScalarVariable>
+    <!-- 16 -->
+    <ScalarVariable name="m_c" valueReference="15" causality="parameter" variability="fixed" description="car body mass (static load only)">
+      <Real unit="kg" start="44388"/>
+    </ScalarVariable>
+    <!-- 17 -->
+    <ScalarVariable name="k1" valueReference="16" causality="parameter" variability="fixed" description="primary lateral spring, wheelset-frame">
+      <Real unit="N/m" start="1823000"/>
+    </ScalarVariable>
+    <!-- 18 -->
+    <ScalarVariable name="k2" valueReference="17" causality="parameter" variability="fixed" description="primary longitudinal spring">
+      <Real unit="N/m" start="3646000"/>
+    </ScalarVariable>
+    <!-- 19 -->
+    <ScalarVariable name="k3" valueReference="18" causality="parameter" variability="fixed" description="primary vertical spring">
+      <Real unit="N/m" start="3646000"/>
+    </ScalarVariable>
+    <!-- 20 -->
+    <ScalarVariable name="k4" valueReference="19" causality="parameter" variability="fixed" description="secondary lateral spring, frame-car body">
+      <Real unit="N/m" start="182300"/>
+    </ScalarVariable>
+    <!-- 21 -->
+    <ScalarVariable name="k5" valueReference="20" causality="parameter" variability="fixed" description="secondary vertical spring">
+      <Real unit="N/m" start="333300"/>
+    </ScalarVariable>
+    <!-- 22 -->
+    <ScalarVariable name="k6" valueReference="21" causality="parameter" variability="fixed" description="secondary torsion (yaw) spring">
+      <Real unit="N.m/rad" start="2710000"/>
+    </ScalarVariable>
+    <!-- 23 -->
+    <ScalarVariable name="D1" valueReference="22" causality="parameter" variability="fixed" description="secondary vertical damper">
+      <Real unit="N.s/m" start="20000"/>
+    </ScalarVariable>
+    <!-- 24 -->
+    <ScalarVariable name="D2" valueReference="23" causality="parameter" variability="fixed" description="secondary lateral damper">
+      <Real unit="N.s/m" start="29200"/>
+    </ScalarVariable>
+    <!-- 25 -->
+    <ScalarVariable name="D3" valueReference="24" causality="parameter" variability="fixed" description="frame yaw damper">
+      <Real unit="N.m.s/rad" start="500000"/>
+    </ScalarVariable>
+    <!-- 26 -->
+    <ScalarVariable name="Dm" valueReference="25" causality="parameter" variability="fixed" description="wheel/rail material damping in the normal direction">
+      <Real unit="N.s/m" start="150000"/>
+    </ScalarVariable>
+    <!-- 27 -->
+    <ScalarVariable name="E" valueReference="26" causality="parameter" variability="fixed" description="Young's modulus (steel)">
+      <Real unit="Pa" start="210000000000"/>
+    </ScalarVariable>
+    <!-- 28 -->
+    <ScalarVariable name="nu" valueReference="27" causality="parameter" variability="fixed" description="Poisson's ratio">
+      <Real start="0.27"/>
+    </ScalarVariable>
+    <!-- 29 -->
+    <ScalarVariable name="mu" valueReference="28" causality="parameter" variability="tunable" description="wheel/rail friction coefficient">
+      <Real start="0.15"/>
+    </ScalarVariable>
+    <!-- 30 -->
+    <ScalarVariable name="g" valueReference="29" causality="parameter" variability="fixed" description="gravity">
+      <Real unit="m/s2" start="9.81"/>
+    </ScalarVariable>
+    <!-- 31 -->
+    <ScalarVariable name="front.y_start" valueReference="30" causality="parameter" variability="fixed" description="initial lateral displacement of the front wheelset (disturbance)">
+      <Real unit="m" start="0.001"/>
+    </ScalarVariable>
+    <!-- 32 -->
+    <ScalarVariable name="front.psi_start" valueReference="31" causality="parameter" variability="fixed" description="initial yaw angle of the front wheelset (disturbance)">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- 33 -->
+    <ScalarVariable name="front.phi_start" valueReference="32" causality="parameter" variability="fixed" description="initial roll angle of the front wheelset (disturbance)">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- 34 -->
+    <ScalarVariable name="rear.y_start" valueReference="33" causality="parameter" variability="fixed" description="initial lateral displacement of the rear wheelset (disturbance)">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 35 -->
+    <ScalarVariable name="rear.psi_start" valueReference="34" causality="parameter" variability="fixed" description="initial yaw angle of the rear wheelset (disturbance)">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- 36 -->
+    <ScalarVariable name="rear.phi_start" valueReference="35" causality="parameter" variability="fixed" description="initial roll angle of the rear wheelset (disturbance)">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- 37 -->
+    <ScalarVariable name="frame.y_start" valueReference="36" causality="parameter" variability="fixed" description="initial lateral displacement of the frame frame (disturbance)">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 38 -->
+    <ScalarVariable name="frame.psi_start" valueReference="37" causality="parameter" variability="fixed" description="initial yaw angle of the frame frame (disturbance)">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- 39 -->
+    <ScalarVariable name="frame.phi_start" valueReference="38" causality="parameter" variability="fixed" description="initial roll angle of the frame frame (disturbance)">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- 40 -->
+    <ScalarVariable name="ramp_acceleration" valueReference="39" causality="parameter" variability="fixed" description="speed ramp: V(t) = V + ramp_acceleration*max(0, t - ramp_start_time)">
+      <Real unit="m/s2" start="0"/>
+    </ScalarVariable>
+    <!-- 41 -->
+    <ScalarVariable name="ramp_start_time" valueReference="40" causality="parameter" variability="fixed" description="start time of the speed ramp">
+      <Real unit="s" start="0"/>
+    </ScalarVariable>
+    <!-- 42 -->
+    <ScalarVariable name="rel_tol" valueReference="41" causality="parameter" variability="fixed" description="relative tolerance of the internal Dormand-Prince integrator (fmi2SetupExperiment's tolerance overrides it when defined)">
+      <Real start="1e-06"/>
+    </ScalarVariable>
+    <!-- 43 -->
+    <ScalarVariable name="abs_tol" valueReference="42" causality="parameter" variability="fixed" description="absolute tolerance of the internal integrator">
+      <Real start="1e-06"/>
+    </ScalarVariable>
+    <!-- 44 -->
+    <ScalarVariable name="max_step" valueReference="43" causality="parameter" variability="fixed" description="largest internal integrator step; 0 means no limit">
+      <Real unit="s" start="0"/>
+    </ScalarVariable>
+    <!-- 45 -->
+    <ScalarVariable name="V_actual" valueReference="100" causality="output" variability="continuous" description="actual speed V(t) = V + ramp">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 46 -->
+    <ScalarVariable name="front.y" valueReference="101" causality="output" variability="continuous" description="front: lateral displacement">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 47 -->
+    <ScalarVariable name="front.y_dot" valueReference="102" causality="output" variability="continuous" description="front: lateral displacement velocity">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 48 -->
+    <ScalarVariable name="front.z" valueReference="103" causality="output" variability="continuous" description="front: vertical displacement">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 49 -->
+    <ScalarVariable name="front.z_dot" valueReference="104" causality="output" variability="continuous" description="front: vertical displacement velocity">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 50 -->
+    <ScalarVariable name="front.psi" valueReference="105" causality="output" variability="continuous" description="front: yaw angle">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 51 -->
+    <ScalarVariable name="front.psi_dot" valueReference="106" causality="output" variability="continuous" description="front: yaw angle velocity">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- 52 -->
+    <ScalarVariable name="front.phi" valueReference="107" causality="output" variability="continuous" description="front: roll angle">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 53 -->
+    <ScalarVariable name="front.phi_dot" valueReference="108" causality="output" variability="continuous" description="front: roll angle velocity">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- 54 -->
+    <ScalarVariable name="rear.y" valueReference="109" causality="output" variability="continuous" description="rear: lateral displacement">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 55 -->
+    <ScalarVariable name="rear.y_dot" valueReference="110" causality="output" variability="continuous" description="rear: lateral displacement velocity">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 56 -->
+    <ScalarVariable name="rear.z" valueReference="111" causality="output" variability="continuous" description="rear: vertical displacement">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 57 -->
+    <ScalarVariable name="rear.z_dot" valueReference="112" causality="output" variability="continuous" description="rear: vertical displacement velocity">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 58 -->
+    <ScalarVariable name="rear.psi" valueReference="113" causality="output" variability="continuous" description="rear: yaw angle">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 59 -->
+    <ScalarVariable name="rear.psi_dot" valueReference="114" causality="output" variability="continuous" description="rear: yaw angle velocity">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- 60 -->
+    <ScalarVariable name="rear.phi" valueReference="115" causality="output" variability="continuous" description="rear: roll angle">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 61 -->
+    <ScalarVariable name="rear.phi_dot" valueReference="116" causality="output" variability="continuous" description="rear: roll angle velocity">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- 62 -->
+    <ScalarVariable name="frame.y" valueReference="117" causality="output" variability="continuous" description="frame: lateral displacement">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 63 -->
+    <ScalarVariable name="frame.y_dot" valueReference="118" causality="output" variability="continuous" description="frame: lateral displacement velocity">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 64 -->
+    <ScalarVariable name="frame.z" valueReference="119" causality="output" variability="continuous" description="frame: vertical displacement">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 65 -->
+    <ScalarVariable name="frame.z_dot" valueReference="120" causality="output" variability="continuous" description="frame: vertical displacement velocity">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 66 -->
+    <ScalarVariable name="frame.psi" valueReference="121" causality="output" variability="continuous" description="frame: yaw angle">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 67 -->
+    <ScalarVariable name="frame.psi_dot" valueReference="122" causality="output" variability="continuous" description="frame: yaw angle velocity">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- 68 -->
+    <ScalarVariable name="frame.phi" valueReference="123" causality="output" variability="continuous" description="frame: roll angle">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 69 -->
+    <ScalarVariable name="frame.phi_dot" valueReference="124" causality="output" variability="continuous" description="frame: roll angle velocity">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- 70 -->
+    <ScalarVariable name="front.beta_dot" valueReference="125" causality="output" variability="continuous" description="front: spin perturbation">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- 71 -->
+    <ScalarVariable name="rear.beta_dot" valueReference="126" causality="output" variability="continuous" description="rear: spin perturbation">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- 72 -->
+    <ScalarVariable name="front.left.N_x" valueReference="127" causality="output" variability="continuous" description="front wheelset, left wheel: normal force, track x">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 73 -->
+    <ScalarVariable name="front.left.N_y" valueReference="128" causality="output" variability="continuous" description="front wheelset, left wheel: normal force, track y">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 74 -->
+    <ScalarVariable name="front.left.N_z" valueReference="129" causality="output" variability="continuous" description="front wheelset, left wheel: normal force, track z">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 75 -->
+    <ScalarVariable name="front.left.F_x" valueReference="130" causality="output" variability="continuous" description="front wheelset, left wheel: creep force, track x">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 76 -->
+    <ScalarVariable name="front.left.F_y" valueReference="131" causality="output" variability="continuous" description="front wheelset, left wheel: creep force, track y">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 77 -->
+    <ScalarVariable name="front.left.F_z" valueReference="132" causality="output" variability="continuous" description="front wheelset, left wheel: creep force, track z">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 78 -->
+    <ScalarVariable name="front.left.qpen" valueReference="133" causality="output" variability="continuous" description="front wheelset, left wheel: penetration (Hertz approach)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 79 -->
+    <ScalarVariable name="front.left.xi_x" valueReference="134" causality="output" variability="continuous" description="front wheelset, left wheel: longitudinal creepage">
+      <Real/>
+    </ScalarVariable>
+    <!-- 80 -->
+    <ScalarVariable name="front.left.xi_y" valueReference="135" causality="output" variability="continuous" description="front wheelset, left wheel: lateral creepage">
+      <Real/>
+    </ScalarVariable>
+    <!-- 81 -->
+    <ScalarVariable name="front.left.xi_sp" valueReference="136" causality="output" variability="continuous" description="front wheelset, left wheel: spin creepage">
+      <Real unit="1/m"/>
+    </ScalarVariable>
+    <!-- 82 -->
+    <ScalarVariable name="front.left.delta" valueReference="137" causality="output" variability="continuous" description="front wheelset, left wheel: contact angle">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 83 -->
+    <ScalarVariable name="front.left.r" valueReference="138" causality="output" variability="continuous" description="front wheelset, left wheel: rolling radius">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 84 -->
+    <ScalarVariable name="front.left.Y" valueReference="139" causality="output" variability="continuous" description="front wheelset, left wheel: lateral wheel/rail force N_y + F_y">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 85 -->
+    <ScalarVariable name="front.left.Q" valueReference="140" causality="output" variability="continuous" description="front wheelset, left wheel: vertical wheel/rail force N_z + F_z">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 86 -->
+    <ScalarVariable name="front.left.Y_over_Q" valueReference="141" causality="output" variability="continuous" description="front wheelset, left wheel: derailment quotient Y/Q (0 without load)">
+      <Real/>
+    </ScalarVariable>
+    <!-- 87 -->
+    <ScalarVariable name="front.right.N_x" valueReference="142" causality="output" variability="continuous" description="front wheelset, right wheel: normal force, track x">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 88 -->
+    <ScalarVariable name="front.right.N_y" valueReference="143" causality="output" variability="continuous" description="front wheelset, right wheel: normal force, track y">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 89 -->
+    <ScalarVariable name="front.right.N_z" valueReference="144" causality="output" variability="continuous" description="front wheelset, right wheel: normal force, track z">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 90 -->
+    <ScalarVariable name="front.right.F_x" valueReference="145" causality="output" variability="continuous" description="front wheelset, right wheel: creep force, track x">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 91 -->
+    <ScalarVariable name="front.right.F_y" valueReference="146" causality="output" variability="continuous" description="front wheelset, right wheel: creep force, track y">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 92 -->
+    <ScalarVariable name="front.right.F_z" valueReference="147" causality="output" variability="continuous" description="front wheelset, right wheel: creep force, track z">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 93 -->
+    <ScalarVariable name="front.right.qpen" valueReference="148" causality="output" variability="continuous" description="front wheelset, right wheel: penetration (Hertz approach)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 94 -->
+    <ScalarVariable name="front.right.xi_x" valueReference="149" causality="output" variability="continuous" description="front wheelset, right wheel: longitudinal creepage">
+      <Real/>
+    </ScalarVariable>
+    <!-- 95 -->
+    <ScalarVariable name="front.right.xi_y" valueReference="150" causality="output" variability="continuous" description="front wheelset, right wheel: lateral creepage">
+      <Real/>
+    </ScalarVariable>
+    <!-- 96 -->
+    <ScalarVariable name="front.right.xi_sp" valueReference="151" causality="output" variability="continuous" description="front wheelset, right wheel: spin creepage">
+      <Real unit="1/m"/>
+    </ScalarVariable>
+    <!-- 97 -->
+    <ScalarVariable name="front.right.delta" valueReference="152" causality="output" variability="continuous" description="front wheelset, right wheel: contact angle">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 98 -->
+    <ScalarVariable name="front.right.r" valueReference="153" causality="output" variability="continuous" description="front wheelset, right wheel: rolling radius">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 99 -->
+    <ScalarVariable name="front.right.Y" valueReference="154" causality="output" variability="continuous" description="front wheelset, right wheel: lateral wheel/rail force N_y + F_y">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 100 -->
+    <ScalarVariable name="front.right.Q" valueReference="155" causality="output" variability="continuous" description="front wheelset, right wheel: vertical wheel/rail force N_z + F_z">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 101 -->
+    <ScalarVariable name="front.right.Y_over_Q" valueReference="156" causality="output" variability="continuous" description="front wheelset, right wheel: derailment quotient Y/Q (0 without load)">
+      <Real/>
+    </ScalarVariable>
+    <!-- 102 -->
+    <ScalarVariable name="rear.left.N_x" valueReference="157" causality="output" variability="continuous" description="rear wheelset, left wheel: normal force, track x">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 103 -->
+    <ScalarVariable name="rear.left.N_y" valueReference="158" causality="output" variability="continuous" description="rear wheelset, left wheel: normal force, track y">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 104 -->
+    <ScalarVariable name="rear.left.N_z" valueReference="159" causality="output" variability="continuous" description="rear wheelset, left wheel: normal force, track z">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 105 -->
+    <ScalarVariable name="rear.left.F_x" valueReference="160" causality="output" variability="continuous" description="rear wheelset, left wheel: creep force, track x">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 106 -->
+    <ScalarVariable name="rear.left.F_y" valueReference="161" causality="output" variability="continuous" description="rear wheelset, left wheel: creep force, track y">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 107 -->
+    <ScalarVariable name="rear.left.F_z" valueReference="162" causality="output" variability="continuous" description="rear wheelset, left wheel: creep force, track z">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 108 -->
+    <ScalarVariable name="rear.left.qpen" valueReference="163" causality="output" variability="continuous" description="rear wheelset, left wheel: penetration (Hertz approach)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 109 -->
+    <ScalarVariable name="rear.left.xi_x" valueReference="164" causality="output" variability="continuous" description="rear wheelset, left wheel: longitudinal creepage">
+      <Real/>
+    </ScalarVariable>
+    <!-- 110 -->
+    <ScalarVariable name="rear.left.xi_y" valueReference="165" causality="output" variability="continuous" description="rear wheelset, left wheel: lateral creepage">
+      <Real/>
+    </ScalarVariable>
+    <!-- 111 -->
+    <ScalarVariable name="rear.left.xi_sp" valueReference="166" causality="output" variability="continuous" description="rear wheelset, left wheel: spin creepage">
+      <Real unit="1/m"/>
+    </ScalarVariable>
+    <!-- 112 -->
+    <ScalarVariable name="rear.left.delta" valueReference="167" causality="output" variability="continuous" description="rear wheelset, left wheel: contact angle">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 113 -->
+    <ScalarVariable name="rear.left.r" valueReference="168" causality="output" variability="continuous" description="rear wheelset, left wheel: rolling radius">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 114 -->
+    <ScalarVariable name="rear.left.Y" valueReference="169" causality="output" variability="continuous" description="rear wheelset, left wheel: lateral wheel/rail force N_y + F_y">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 115 -->
+    <ScalarVariable name="rear.left.Q" valueReference="170" causality="output" variability="continuous" description="rear wheelset, left wheel: vertical wheel/rail force N_z + F_z">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 116 -->
+    <ScalarVariable name="rear.left.Y_over_Q" valueReference="171" causality="output" variability="continuous" description="rear wheelset, left wheel: derailment quotient Y/Q (0 without load)">
+      <Real/>
+    </ScalarVariable>
+    <!-- 117 -->
+    <ScalarVariable name="rear.right.N_x" valueReference="172" causality="output" variability="continuous" description="rear wheelset, right wheel: normal force, track x">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 118 -->
+    <ScalarVariable name="rear.right.N_y" valueReference="173" causality="output" variability="continuous" description="rear wheelset, right wheel: normal force, track y">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 119 -->
+    <ScalarVariable name="rear.right.N_z" valueReference="174" causality="output" variability="continuous" description="rear wheelset, right wheel: normal force, track z">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 120 -->
+    <ScalarVariable name="rear.right.F_x" valueReference="175" causality="output" variability="continuous" description="rear wheelset, right wheel: creep force, track x">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 121 -->
+    <ScalarVariable name="rear.right.F_y" valueReference="176" causality="output" variability="continuous" description="rear wheelset, right wheel: creep force, track y">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 122 -->
+    <ScalarVariable name="rear.right.F_z" valueReference="177" causality="output" variability="continuous" description="rear wheelset, right wheel: creep force, track z">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 123 -->
+    <ScalarVariable name="rear.right.qpen" valueReference="178" causality="output" variability="continuous" description="rear wheelset, right wheel: penetration (Hertz approach)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 124 -->
+    <ScalarVariable name="rear.right.xi_x" valueReference="179" causality="output" variability="continuous" description="rear wheelset, right wheel: longitudinal creepage">
+      <Real/>
+    </ScalarVariable>
+    <!-- 125 -->
+    <ScalarVariable name="rear.right.xi_y" valueReference="180" causality="output" variability="continuous" description="rear wheelset, right wheel: lateral creepage">
+      <Real/>
+    </ScalarVariable>
+    <!-- 126 -->
+    <ScalarVariable name="rear.right.xi_sp" valueReference="181" causality="output" variability="continuous" description="rear wheelset, right wheel: spin creepage">
+      <Real unit="1/m"/>
+    </ScalarVariable>
+    <!-- 127 -->
+    <ScalarVariable name="rear.right.delta" valueReference="182" causality="output" variability="continuous" description="rear wheelset, right wheel: contact angle">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 128 -->
+    <ScalarVariable name="rear.right.r" valueReference="183" causality="output" variability="continuous" description="rear wheelset, right wheel: rolling radius">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 129 -->
+    <ScalarVariable name="rear.right.Y" valueReference="184" causality="output" variability="continuous" description="rear wheelset, right wheel: lateral wheel/rail force N_y + F_y">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 130 -->
+    <ScalarVariable name="rear.right.Q" valueReference="185" causality="output" variability="continuous" description="rear wheelset, right wheel: vertical wheel/rail force N_z + F_z">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 131 -->
+    <ScalarVariable name="rear.right.Y_over_Q" valueReference="186" causality="output" variability="continuous" description="rear wheelset, right wheel: derailment quotient Y/Q (0 without load)">
+      <Real/>
+    </ScalarVariable>
+    <!-- 132 -->
+    <ScalarVariable name="front.sum_Y" valueReference="187" causality="output" variability="continuous" description="total lateral wheel/rail force of the front wheelset">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 133 -->
+    <ScalarVariable name="rear.sum_Y" valueReference="188" causality="output" variability="continuous" description="total lateral wheel/rail force of the rear wheelset">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 134 -->
+    <ScalarVariable name="accepted_steps" valueReference="0" causality="output" variability="discrete" description="accepted steps of the internal integrator">
+      <Integer/>
+    </ScalarVariable>
+    <!-- 135 -->
+    <ScalarVariable name="rejected_steps" valueReference="1" causality="output" variability="discrete" description="rejected steps of the internal integrator">
+      <Integer/>
+    </ScalarVariable>
+    <!-- 136 -->
+    <ScalarVariable name="rhs_evaluations" valueReference="2" causality="output" variability="discrete" description="right-hand-side evaluations of the internal integrator">
+      <Integer/>
+    </ScalarVariable>
+    <!-- 137 -->
+    <ScalarVariable name="contact_forces" valueReference="0" causality="parameter" variability="fixed" description="wheel/rail contact forces on">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- 138 -->
+    <ScalarVariable name="fix_front" valueReference="1" causality="parameter" variability="fixed" description="hold the front wheelset fixed at its initial state">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- 139 -->
+    <ScalarVariable name="fix_rear" valueReference="2" causality="parameter" variability="fixed" description="hold the rear wheelset fixed">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- 140 -->
+    <ScalarVariable name="fix_frame" valueReference="3" causality="parameter" variability="fixed" description="hold the frame fixed">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- 141 -->
+    <ScalarVariable name="contact_table" valueReference="0" causality="parameter" variability="fixed" description="path of an RSGEO contact table; empty: the table in the FMU's resources/">
+      <String start=""/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
+      <Unknown index="72"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="88"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
+      <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+      <Unknown index="96"/>
+      <Unknown index="97"/>
+      <Unknown index="98"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
+      <Unknown index="101"/>
+      <Unknown index="102"/>
+      <Unknown index="103"/>
+      <Unknown index="104"/>
+      <Unknown index="105"/>
+      <Unknown index="106"/>
+      <Unknown index="107"/>
+      <Unknown index="108"/>
+      <Unknown index="109"/>
+      <Unknown index="110"/>
+      <Unknown index="111"/>
+      <Unknown index="112"/>
+      <Unknown index="113"/>
+      <Unknown index="114"/>
+      <Unknown index="115"/>
+      <Unknown index="116"/>
+      <Unknown index="117"/>
+      <Unknown index="118"/>
+      <Unknown index="119"/>
+      <Unknown index="120"/>
+      <Unknown index="121"/>
+      <Unknown index="122"/>
+      <Unknown index="123"/>
+      <Unknown index="124"/>
+      <Unknown index="125"/>
+      <Unknown index="126"/>
+      <Unknown index="127"/>
+      <Unknown index="128"/>
+      <Unknown index="129"/>
+      <Unknown index="130"/>
+      <Unknown index="131"/>
+      <Unknown index="132"/>
+      <Unknown index="133"/>
+      <Unknown index="134"/>
+      <Unknown index="135"/>
+      <Unknown index="136"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
+      <Unknown index="72"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="88"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
+      <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+      <Unknown index="96"/>
+      <Unknown index="97"/>
+      <Unknown index="98"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
+      <Unknown index="101"/>
+      <Unknown index="102"/>
+      <Unknown index="103"/>
+      <Unknown index="104"/>
+      <Unknown index="105"/>
+      <Unknown index="106"/>
+      <Unknown index="107"/>
+      <Unknown index="108"/>
+      <Unknown index="109"/>
+      <Unknown index="110"/>
+      <Unknown index="111"/>
+      <Unknown index="112"/>
+      <Unknown index="113"/>
+      <Unknown index="114"/>
+      <Unknown index="115"/>
+      <Unknown index="116"/>
+      <Unknown index="117"/>
+      <Unknown index="118"/>
+      <Unknown index="119"/>
+      <Unknown index="120"/>
+      <Unknown index="121"/>
+      <Unknown index="122"/>
+      <Unknown index="123"/>
+      <Unknown index="124"/>
+      <Unknown index="125"/>
+      <Unknown index="126"/>
+      <Unknown index="127"/>
+      <Unknown index="128"/>
+      <Unknown index="129"/>
+      <Unknown index="130"/>
+      <Unknown index="131"/>
+      <Unknown index="132"/>
+      <Unknown index="133"/>
+      <Unknown index="134"/>
+      <Unknown index="135"/>
+      <Unknown index="136"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,110 @@
+"""Simulate CooperriderBogie.fmu with FMPy; write a CSV of every output and a PNG plot
+of the lateral displacements of both wheelsets and the frame."""
+
+import argparse
+import pathlib
+import sys
+
+import numpy as np
+from fmpy import read_model_description, simulate_fmu
+from fmpy.util import write_csv
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+def parse_start(text, variables):
+    name, sep, value = text.partition("=")
+    if not sep:
+        raise SystemExit(f"simulate: error: --start {text!r} is not NAME=VALUE")
+    var = variables.get(name)
+    if var is None:
+        raise SystemExit(f"simulate: error: the FMU has no variable {name!r}")
+    if var.causality not in ("parameter", "input"):
+        raise SystemExit(f"simulate: error: {name} is an {var.causality}, not settable")
+    try:
+        if var.type == "Real":
+            return name, float(value)
+        if var.type == "Boolean":
+            if value.lower() not in ("true", "false", "1", "0"):
+                raise ValueError
+            return name, value.lower() in ("true", "1")
+        if var.type == "Integer":
+            return name, int(value)
+        return name, value
+    except ValueError:
+        raise SystemExit(f"simulate: error: {name} is {var.type}; {value!r} is not one")
+
+
+def main():
+    p = argparse.ArgumentParser(prog="scripts/simulate", description=__doc__)
+    p.add_argument("--fmu", type=pathlib.Path, default=ROOT / "dist" / "CooperriderBogie.fmu")
+    p.add_argument("--speed", type=float, help="speed V [m/s] (FMU default 135)")
+    p.add_argument("--stop-time", type=float, default=25.0, help="[s], default 25")
+    p.add_argument("--output-interval", type=float, default=0.01,
+                   help="communication step and output spacing [s], default 0.01")
+    p.add_argument("--start", action="append", default=[], metavar="NAME=VALUE",
+                   help="start value of a parameter or input, e.g. front.y_start=-1e-3, "
+                        "ramp_acceleration=-3, contact_table=/path/table.dat; repeatable")
+    p.add_argument("--out", type=pathlib.Path, default=ROOT / "out" / "simulation.csv")
+    p.add_argument("--plot", type=pathlib.Path, default=ROOT / "out" / "simulation.png")
+    args = p.parse_args()
+
+    if not args.fmu.is_file():
+        raise SystemExit(f"simulate: error: {args.fmu} does not exist (scripts/build-fmu makes it)")
+    md = read_model_description(str(args.fmu))
+    variables = {v.name: v for v in md.modelVariables}
+    start = dict(parse_start(s, variables) for s in args.start)
+    if args.speed is not None:
+        start["V"] = args.speed
+    messages = []
+
+    def logger(component, instance, status, category, message):
+        messages.append(message.decode(errors="replace"))
+        print(f"[{category.decode()}] {message.decode(errors='replace')}", file=sys.stderr)
+
+    result = simulate_fmu(
+        str(args.fmu),
+        stop_time=args.stop_time,
+        output_interval=args.output_interval,
+        start_values=start,
+        logger=logger,
+        debug_logging=False,
+    )
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    write_csv(str(args.out), result)
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = result["time"]
+    speed = start.get("V", 135.0)
+    fig, axes = plt.subplots(2, 1, figsize=(10, 7))
+    zoom = t >= t[-1] - min(1.0, 0.2 * t[-1])
+    for ax, window, title in [(axes[0], slice(None), "whole run"),
+                              (axes[1], zoom, f"last {t[-1] - t[zoom][0]:.2g} s")]:
+        for name, label in [("front.y", "front wheelset"), ("rear.y", "rear wheelset"), ("frame.y", "frame")]:
+            ax.plot(t[window], result[name][window] * 1e3, label=label, linewidth=0.8)
+        ax.set_title(f"Cooperrider bogie, V = {speed:g} m/s: lateral displacements, {title}")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("lateral displacement [mm]")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="upper left")
+    fig.tight_layout()
+    args.plot.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(args.plot, dpi=120)
+
+    late = t >= t[-1] - min(5.0, 0.2 * t[-1])
+    y = result["front.y"][late]
+    print(f"simulate: {len(t)} rows, t = {t[0]:g} ... {t[-1]:g} s -> {args.out}")
+    print(f"simulate: plot -> {args.plot}")
+    print(f"simulate: front wheelset over the last {t[-1] - t[late][0]:.3g} s: "
+          f"min {y.min() * 1e3:.4f} mm, max {y.max() * 1e3:.4f} mm, "
+          f"offset {(y.max() + y.min()) / 2 * 1e3:.4f} mm")
+    print(f"simulate: integrator: {int(result['accepted_steps'][-1])} accepted, "
+          f"{int(result['rejected_steps'][-1])} rejected steps, "
+          f"{int(result['rhs_evaluations'][-1])} evaluations")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,362 @@
+//! What each variable of `modelDescription.xml` means to the engine, and the settings
+//! the FMU's parameters and inputs write to.
+
+use crate::params::{Parameters, PARAMETERS};
+use crate::report::quantity_names;
+use crate::state::{Body, Coordinate};
+use crate::{Disturbance, ModelOptions, Setup, SpeedProfile};
+
+use super::description::{Causality, Kind, Start, Variability, Variable, VARIABLES};
+
+/// The XML name of the reported actual speed (the engine calls it `V`, which the FMU
+/// uses for the speed input).
+pub const ACTUAL_SPEED: &str = "V_actual";
+
+/// Counters of the internal integrator, as Integer outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Statistic {
+    AcceptedSteps,
+    RejectedSteps,
+    RhsEvaluations,
+}
+
+/// The engine quantity a variable stands for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Binding {
+    /// The speed input V.
+    Speed,
+    /// A model constant: index into [`PARAMETERS`].
+    ModelParameter(usize),
+    /// An initial displacement `<body>.<y|psi|phi>_start`: body and index 0..3.
+    Disturbance(Body, usize),
+    RampAcceleration,
+    RampStartTime,
+    RelativeTolerance,
+    AbsoluteTolerance,
+    MaxStep,
+    /// A reported quantity: index into [`crate::report::Snapshot::values`].
+    Output(usize),
+    Statistic(Statistic),
+    ContactForces,
+    Fixed(Body),
+    ContactTable,
+}
+
+/// The three coordinates that can be disturbed, in `Settings::disturbances` order.
+pub const DISTURBED: [Coordinate; 3] = [Coordinate::Lateral, Coordinate::Yaw, Coordinate::Roll];
+
+impl Binding {
+    /// The type and causality the variable must be declared with.
+    fn declaration(self) -> (Kind, Causality) {
+        match self {
+            Binding::Speed => (Kind::Real, Causality::Input),
+            Binding::Output(_) => (Kind::Real, Causality::Output),
+            Binding::Statistic(_) => (Kind::Integer, Causality::Output),
+            Binding::ContactForces | Binding::Fixed(_) => (Kind::Boolean, Causality::Parameter),
+            Binding::ContactTable => (Kind::String, Causality::Parameter),
+            _ => (Kind::Real, Causality::Parameter),
+        }
+    }
+
+    /// Whether the engine can take a new value between communication steps.
+    fn can_be_tuned(self) -> bool {
+        matches!(self, Binding::ModelParameter(_))
+    }
+}
+
+/// The engine binding of `variable`, or why there is none.
+pub fn bind(variable: &Variable) -> Result<Binding, String> {
+    let name = variable.name;
+    let binding = resolve(name).ok_or_else(|| {
+        format!("variable '{name}' of modelDescription.xml is not wired to the engine")
+    })?;
+    let (kind, causality) = binding.declaration();
+    if (variable.kind, variable.causality) != (kind, causality) {
+        return Err(format!(
+            "variable '{name}' is declared {:?} {:?}; the engine serves it as {kind:?} {causality:?}",
+            variable.kind, variable.causality
+        ));
+    }
+    if variable.variability == Variability::Tunable && !binding.can_be_tuned() {
+        return Err(format!(
+            "variable '{name}' is declared tunable; the engine cannot change it during a run"
+        ));
+    }
+    Ok(binding)
+}
+
+fn resolve(name: &str) -> Option<Binding> {
+    if name == "V" {
+        return Some(Binding::Speed);
+    }
+    if let Some(i) = PARAMETERS.iter().position(|p| p.name == name) {
+        return Some(Binding::ModelParameter(i));
+    }
+    if let Some((body, rest)) = name.split_once('.') {
+        if let (Some(body), Some(coord)) = (Body::from_name(body), rest.strip_suffix("_start")) {
+            if let Some(i) = DISTURBED.iter().position(|c| c.symbol() == coord) {
+                return Some(Binding::Disturbance(body, i));
+            }
+        }
+    }
+    let fixed = |body| Some(Binding::Fixed(body));
+    match name {
+        "ramp_acceleration" => return Some(Binding::RampAcceleration),
+        "ramp_start_time" => return Some(Binding::RampStartTime),
+        "rel_tol" => return Some(Binding::RelativeTolerance),
+        "abs_tol" => return Some(Binding::AbsoluteTolerance),
+        "max_step" => return Some(Binding::MaxStep),
+        "accepted_steps" => return Some(Binding::Statistic(Statistic::AcceptedSteps)),
+        "rejected_steps" => return Some(Binding::Statistic(Statistic::RejectedSteps)),
+        "rhs_evaluations" => return Some(Binding::Statistic(Statistic::RhsEvaluations)),
+        "contact_forces" => return Some(Binding::ContactForces),
+        "fix_front" => return fixed(Body::Front),
+        "fix_rear" => return fixed(Body::Rear),
+        "fix_frame" => return fixed(Body::Frame),
+        "contact_table" => return Some(Binding::ContactTable),
+        _ => {}
+    }
+    let engine_name = if name == ACTUAL_SPEED { "V" } else { name };
+    quantity_names()
+        .iter()
+        .position(|n| n == engine_name)
+        .map(Binding::Output)
+}
+
+/// Everything the FMU's parameters and input set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    pub speed: f64,
+    pub params: Parameters,
+    /// `disturbances[body][k]`: body front, rear, frame; k over [`DISTURBED`].
+    pub disturbances: [[f64; 3]; 3],
+    pub ramp_acceleration: f64,
+    pub ramp_start_time: f64,
+    pub rel_tol: f64,
+    pub abs_tol: f64,
+    /// 0 means no limit.
+    pub max_step: f64,
+    pub contact_forces: bool,
+    pub fixed: [bool; 3],
+    pub contact_table: String,
+}
+
+/// A value to write into the settings.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value<'a> {
+    Real(f64),
+    Boolean(bool),
+    String(&'a str),
+}
+
+pub fn body_slot(body: Body) -> usize {
+    match body {
+        Body::Front => 0,
+        Body::Rear => 1,
+        Body::Frame => 2,
+    }
+}
+
+impl Settings {
+    /// The settings as the XML's start values define them.
+    pub fn from_start_values() -> Result<Self, String> {
+        let mut s = Settings {
+            speed: 0.0,
+            params: Parameters::default(),
+            disturbances: [[0.0; 3]; 3],
+            ramp_acceleration: 0.0,
+            ramp_start_time: 0.0,
+            rel_tol: 1e-6,
+            abs_tol: 1e-6,
+            max_step: 0.0,
+            contact_forces: true,
+            fixed: [false; 3],
+            contact_table: String::new(),
+        };
+        for v in VARIABLES {
+            let binding = bind(v)?;
+            match v.start {
+                Start::Real(x) => s.write(binding, &Value::Real(x))?,
+                Start::Boolean(b) => s.write(binding, &Value::Boolean(b))?,
+                Start::String(t) => s.write(binding, &Value::String(t))?,
+                Start::Integer(_) | Start::None => {}
+            }
+        }
+        Ok(s)
+    }
+
+    /// Writes a value; only values of the binding's type are accepted.
+    pub fn write(&mut self, binding: Binding, value: &Value) -> Result<(), String> {
+        match (binding, value) {
+            (Binding::Speed, Value::Real(x)) => self.speed = *x,
+            (Binding::ModelParameter(i), Value::Real(x)) => {
+                (PARAMETERS[i].set)(&mut self.params, *x)
+            }
+            (Binding::Disturbance(body, k), Value::Real(x)) => {
+                self.disturbances[body_slot(body)][k] = *x
+            }
+            (Binding::RampAcceleration, Value::Real(x)) => self.ramp_acceleration = *x,
+            (Binding::RampStartTime, Value::Real(x)) => self.ramp_start_time = *x,
+            (Binding::RelativeTolerance, Value::Real(x)) => self.rel_tol = *x,
+            (Binding::AbsoluteTolerance, Value::Real(x)) => self.abs_tol = *x,
+            (Binding::MaxStep, Value::Real(x)) => self.max_step = *x,
+            (Binding::ContactForces, Value::Boolean(b)) => self.contact_forces = *b,
+            (Binding::Fixed(body), Value::Boolean(b)) => self.fixed[body_slot(body)] = *b,
+            (Binding::ContactTable, Value::String(t)) => self.contact_table = t.to_string(),
+            (b, v) => return Err(format!("{v:?} cannot be written to {b:?}")),
+        }
+        Ok(())
+    }
+
+    /// The value of a settable binding (`None` for outputs).
+    pub fn read(&self, binding: Binding) -> Option<Value<'_>> {
+        Some(match binding {
+            Binding::Speed => Value::Real(self.speed),
+            Binding::ModelParameter(i) => Value::Real((PARAMETERS[i].get)(&self.params)),
+            Binding::Disturbance(body, k) => Value::Real(self.disturbances[body_slot(body)][k]),
+            Binding::RampAcceleration => Value::Real(self.ramp_acceleration),
+            Binding::RampStartTime => Value::Real(self.ramp_start_time),
+            Binding::RelativeTolerance => Value::Real(self.rel_tol),
+            Binding::AbsoluteTolerance => Value::Real(self.abs_tol),
+            Binding::MaxStep => Value::Real(self.max_step),
+            Binding::ContactForces => Value::Boolean(self.contact_forces),
+            Binding::Fixed(body) => Value::Boolean(self.fixed[body_slot(body)]),
+            Binding::ContactTable => Value::String(&self.contact_table),
+            Binding::Output(_) | Binding::Statistic(_) => return None,
+        })
+    }
+
+    /// The speed profile for a step starting at `origin` with input derivative `rate`.
+    pub fn speed_profile(&self, rate: f64, origin: f64) -> SpeedProfile {
+        SpeedProfile {
+            initial: self.speed,
+            rate,
+            rate_origin: origin,
+            ramp_acceleration: self.ramp_acceleration,
+            ramp_start: self.ramp_start_time,
+        }
+    }
+
+    /// The engine set-up these settings describe. `tolerance` (from
+    /// fmi2SetupExperiment) replaces rel_tol when given.
+    pub fn setup(&self, start_time: f64, tolerance: Option<f64>) -> Setup {
+        let mut model = ModelOptions {
+            contact_forces: self.contact_forces,
+            ..ModelOptions::default()
+        };
+        for body in Body::ALL {
+            model.set_fixed(body, self.fixed[body_slot(body)]);
+        }
+        let mut disturbances = Vec::new();
+        for body in Body::ALL {
+            for (k, coordinate) in DISTURBED.iter().enumerate() {
+                let value = self.disturbances[body_slot(body)][k];
+                if value != 0.0 {
+                    disturbances.push(Disturbance {
+                        body,
+                        coordinate: *coordinate,
+                        value,
+                    });
+                }
+            }
+        }
+        let mut setup = Setup {
+            params: self.params,
+            speed: self.speed_profile(0.0, start_time),
+            model,
+            disturbances,
+            start_time,
+            ..Setup::default()
+        };
+        setup.integrator.rtol = tolerance.unwrap_or(self.rel_tol);
+        setup.integrator.atol = self.abs_tol;
+        setup.integrator.max_step = if self.max_step == 0.0 {
+            f64::INFINITY
+        } else {
+            self.max_step
+        };
+        setup
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::QUANTITY_COUNT;
+
+    #[test]
+    fn every_variable_of_the_model_description_is_wired() {
+        for v in VARIABLES {
+            if let Err(e) = bind(v) {
+                panic!("{e}");
+            }
+        }
+    }
+
+    #[test]
+    fn every_engine_quantity_and_parameter_is_in_the_model_description() {
+        let bindings: Vec<Binding> = VARIABLES.iter().map(|v| bind(v).unwrap()).collect();
+        for k in 0..QUANTITY_COUNT {
+            assert!(
+                bindings.contains(&Binding::Output(k)),
+                "output {k} ({}) missing",
+                quantity_names()[k]
+            );
+        }
+        for (i, p) in PARAMETERS.iter().enumerate() {
+            assert!(
+                bindings.contains(&Binding::ModelParameter(i)),
+                "parameter {} missing",
+                p.name
+            );
+        }
+        for body in Body::ALL {
+            assert!(bindings.contains(&Binding::Fixed(body)));
+            for k in 0..3 {
+                assert!(bindings.contains(&Binding::Disturbance(body, k)));
+            }
+        }
+    }
+
+    #[test]
+    fn start_values_are_the_spec_defaults() {
+        let s = Settings::from_start_values().unwrap();
+        assert_eq!(s.params, Parameters::default());
+        assert_eq!(s.speed, 135.0);
+        assert_eq!(s.disturbances[0], [1e-3, 0.0, 0.0]);
+        assert_eq!(s.disturbances[1], [0.0; 3]);
+        assert_eq!((s.rel_tol, s.abs_tol, s.max_step), (1e-6, 1e-6, 0.0));
+        assert!(s.contact_forces && s.fixed == [false; 3]);
+        assert_eq!(s.contact_table, "");
+        let setup = s.setup(0.0, None);
+        assert_eq!(setup.disturbances, vec![Disturbance::DEFAULT]);
+        assert_eq!(setup.integrator.max_step, f64::INFINITY);
+        assert_eq!(s.setup(0.0, Some(1e-8)).integrator.rtol, 1e-8);
+    }
+
+    #[test]
+    fn mismatched_declarations_are_refused() {
+        let wrong_kind = Variable {
+            name: "V",
+            value_reference: 0,
+            kind: Kind::Integer,
+            causality: Causality::Input,
+            variability: Variability::Discrete,
+            start: Start::None,
+        };
+        assert!(bind(&wrong_kind).unwrap_err().contains("declared Integer"));
+        let unknown = Variable {
+            name: "front.yaw_rate",
+            ..wrong_kind
+        };
+        assert!(bind(&unknown).unwrap_err().contains("not wired"));
+        let tunable_table = Variable {
+            name: "contact_table",
+            kind: Kind::String,
+            causality: Causality::Parameter,
+            variability: Variability::Tunable,
+            ..wrong_kind
+        };
+        assert!(bind(&tunable_table).unwrap_err().contains("tunable"));
+    }
+}

@@ -1,0 +1,120 @@
+//! The FMI C ABI called from Rust, as a C master would: bad pointers and arguments are
+//! errors, never crashes.
+
+mod common;
+
+use std::ffi::{c_void, CStr, CString};
+use std::ptr::{null, null_mut};
+
+use common::fmi::{callbacks, instantiate, resources, vr, ERROR, OK};
+use cooperrider_bogie::fmi::description::GUID;
+use cooperrider_bogie::fmi::ffi::*;
+use cooperrider_bogie::fmi::instance::Phase;
+
+#[test]
+fn bad_component_pointers_and_arguments_are_errors() {
+    let cb = callbacks();
+    let fmu = instantiate(&cb);
+    let c = fmu.c;
+    let mut junk = [0u64; 16];
+    let bogus = junk.as_mut_ptr() as *mut c_void;
+    // SAFETY: the calls under test must cope with these pointers.
+    unsafe {
+        assert_eq!(fmi2DoStep(null_mut(), 0.0, 0.1, 0), ERROR);
+        assert_eq!(fmi2DoStep(bogus, 0.0, 0.1, 0), ERROR);
+        assert_eq!(fmi2Reset(bogus), ERROR);
+        fmi2FreeInstance(bogus); // ignored
+        fmi2FreeInstance(null_mut());
+        let mut v = [0.0];
+        assert_eq!(fmi2GetReal(c, null(), 1, v.as_mut_ptr()), ERROR);
+        assert_eq!(fmi2SetReal(c, [vr("k1")].as_ptr(), 1, null()), ERROR);
+        assert_eq!(fmi2SetReal(c, null(), 0, null()), OK, "nothing to set");
+        assert_eq!(
+            fmi2SetString(c, [vr("contact_table")].as_ptr(), 1, [null()].as_ptr()),
+            ERROR
+        );
+        assert_eq!(fmi2SetDebugLogging(c, 1, 1, null()), ERROR);
+        assert_eq!(fmi2GetFMUstate(c, null_mut()), ERROR);
+        assert_eq!(
+            fmi2SetFMUstate(c, bogus),
+            ERROR,
+            "a state not made by this instance"
+        );
+        let mut foreign = bogus;
+        assert_eq!(fmi2FreeFMUstate(c, &mut foreign), ERROR);
+        assert_eq!(fmi2DeSerializeFMUstate(c, null(), 10, &mut foreign), ERROR);
+        let mut status = 0;
+        assert_eq!(
+            fmi2GetBooleanStatus(c, 99, &mut status),
+            ERROR,
+            "unknown status kind"
+        );
+        assert_eq!(
+            phase_of(c),
+            Some(Phase::Instantiated),
+            "no error changed the state"
+        );
+        assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_str().unwrap(), "2.0");
+        assert_eq!(
+            CStr::from_ptr(fmi2GetTypesPlatform()).to_str().unwrap(),
+            "default"
+        );
+        fmi2FreeInstance(c);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 0), ERROR, "a freed instance");
+        assert_eq!(phase_of(c), None);
+    }
+}
+
+#[test]
+fn instantiate_refuses_wrong_guid_type_and_null_arguments() {
+    let cb = callbacks();
+    let uri = CString::new(format!("file://{}", resources().display())).unwrap();
+    let guid = CString::new(GUID).unwrap();
+    // SAFETY: the calls under test must cope with these arguments.
+    unsafe {
+        assert!(fmi2Instantiate(
+            c"x".as_ptr(),
+            1,
+            c"{wrong}".as_ptr(),
+            uri.as_ptr(),
+            &cb,
+            0,
+            0
+        )
+        .is_null());
+        assert!(
+            fmi2Instantiate(c"x".as_ptr(), 0, guid.as_ptr(), uri.as_ptr(), &cb, 0, 0).is_null(),
+            "Model Exchange"
+        );
+        assert!(fmi2Instantiate(null(), 1, guid.as_ptr(), uri.as_ptr(), &cb, 0, 0).is_null());
+        assert!(fmi2Instantiate(c"x".as_ptr(), 1, null(), uri.as_ptr(), &cb, 0, 0).is_null());
+        assert!(
+            fmi2Instantiate(c"x".as_ptr(), 1, guid.as_ptr(), uri.as_ptr(), null(), 0, 0).is_null()
+        );
+        // A missing resource location is only an error once the shipped table is needed.
+        let c = fmi2Instantiate(c"x".as_ptr(), 1, guid.as_ptr(), null(), &cb, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!(fmi2EnterInitializationMode(c), OK);
+        assert_eq!(fmi2ExitInitializationMode(c), ERROR);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn resource_locations_in_every_spelling() {
+    use cooperrider_bogie::fmi::instance::resource_folder;
+    for uri in [
+        "file:///tmp/a b/resources",
+        "file:/tmp/a%20b/resources",
+        "file:///tmp/a%20b/resources/",
+    ] {
+        let path = resource_folder(uri).unwrap();
+        assert!(
+            path.starts_with("/tmp/a b/resources"),
+            "{uri} -> {}",
+            path.display()
+        );
+    }
+    assert!(resource_folder("http://example.invalid/x").is_err());
+    assert!(resource_folder("not a uri").is_err());
+}

@@ -1,0 +1,128 @@
+"""Fixtures of the FMU tests: the FMU built once per session from the current sources,
+the engine's command line for comparisons, and FMPy helpers."""
+
+import ctypes
+import pathlib
+import subprocess
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+REFERENCE_TABLE = ROOT.parent / "shared" / "data" / "reference" / "RSGEO_DTU_S1002_UIC60_1in40.dat"
+PROJECT_TABLE = ROOT / "resources" / "rsgeo.dat"
+
+
+def table_for_fmu():
+    """The table to build the FMU with: the project's own once it exists, else the
+    third-party reference table from ../shared (never copied into the repository)."""
+    if PROJECT_TABLE.is_file():
+        return PROJECT_TABLE
+    if REFERENCE_TABLE.is_file():
+        return REFERENCE_TABLE
+    return None
+
+
+@pytest.fixture(scope="session")
+def reference_table():
+    if not REFERENCE_TABLE.is_file():
+        pytest.skip(f"reference table {REFERENCE_TABLE} is absent (third-party data read from ../shared/)")
+    return REFERENCE_TABLE
+
+
+@pytest.fixture(scope="session")
+def fmu_path(tmp_path_factory):
+    table = table_for_fmu()
+    if table is None:
+        pytest.skip("no contact table to build the FMU with: resources/rsgeo.dat does not exist "
+                    f"and the reference table {REFERENCE_TABLE} is absent")
+    subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT, check=True)
+    out = tmp_path_factory.mktemp("fmu") / "CooperriderBogie.fmu"
+    subprocess.run([str(ROOT / "scripts" / "build-fmu"), "--table", str(table), "--out", str(out)],
+                   cwd=ROOT, check=True, capture_output=True)
+    return out
+
+
+@pytest.fixture(scope="session")
+def bogie_cli(fmu_path):
+    # fmu_path has run `cargo build --release`, which builds the command line too.
+    path = ROOT / "target" / "release" / "bogie"
+    assert path.is_file()
+    return path
+
+
+@pytest.fixture(scope="session")
+def model(fmu_path):
+    from fmpy import extract, read_model_description
+    md = read_model_description(str(fmu_path))
+    return md, extract(str(fmu_path))
+
+
+class Slave:
+    """An FMU2Slave with a logger that records every message."""
+
+    def __init__(self, model, name="bogie", logging=False):
+        import fmpy
+        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+        from fmpy.logging import addLoggerProxy
+        md, unzipdir = model
+        self.md = md
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.messages = []
+
+        def log(env, instance, status, category, message):
+            self.messages.append((status, category.decode(), message.decode(errors="replace")))
+
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(log)
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
+        addLoggerProxy(ctypes.byref(self.callbacks))
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=logging)
+        self.closed = False
+
+    def start(self, start_time=0.0, stop_time=None, real=None, boolean=None, string=None):
+        f = self.fmu
+        f.setupExperiment(startTime=start_time, stopTime=stop_time)
+        self.set(real, boolean, string)
+        f.enterInitializationMode()
+        f.exitInitializationMode()
+        return self
+
+    def set(self, real=None, boolean=None, string=None):
+        f = self.fmu
+        if real:
+            f.setReal([self.vr[n] for n in real], list(real.values()))
+        if boolean:
+            f.setBoolean([self.vr[n] for n in boolean], list(boolean.values()))
+        if string:
+            f.setString([self.vr[n] for n in string], list(string.values()))
+
+    def real(self, *names):
+        values = self.fmu.getReal([self.vr[n] for n in names])
+        return values if len(names) > 1 else values[0]
+
+    def errors(self):
+        return [m for s, c, m in self.messages if s >= 2]
+
+    def close(self):
+        if self.closed:
+            return
+        self.closed = True
+        self.fmu.freeInstance()
+
+
+@pytest.fixture
+def slave(model):
+    made = []
+
+    def make(**kwargs):
+        s = Slave(model, **kwargs)
+        made.append(s)
+        return s
+
+    yield make
+    for s in made:
+        s.close()
