@@ -104,6 +104,11 @@ def lateral_after_steps(model, steps, speed=135.0):
         t += h
     values = s.real(*LATERAL)
     last = s.fmu.getRealStatus(2)  # fmi2LastSuccessfulTime
+    accepted, rejected, evaluations = s.fmu.getInteger(
+        [s.vr[n] for n in ["accepted_steps", "rejected_steps", "rhs_evaluations"]])
+    # Start (1) and first-step choice (1), then 6 per attempted step (FSAL): an unchanged
+    # input at a communication point does not restart the integrator.
+    assert evaluations == 2 + 6 * (accepted + rejected)
     s.close()
     return np.array(values), t, last
 
