@@ -923,9 +923,11 @@ impl Instance {
             self.core.settings = previous;
             let table = match table {
                 Ok(t) => t,
-                Err(e) => return Err(self.error(format!(
+                Err(e) => {
+                    return Err(self.error(format!(
                     "fmi2DeSerializeFMUstate: the contact table of the state cannot be loaded: {e}"
-                ))),
+                )))
+                }
             };
             if table.fingerprint() != saved.table_fingerprint {
                 return Err(self.error(

@@ -13,13 +13,10 @@ PROJECT_TABLE = ROOT / "resources" / "rsgeo.dat"
 
 
 def table_for_fmu():
-    """The table to build the FMU with: the project's own once it exists, else the
-    third-party reference table from ../shared (never copied into the repository)."""
-    if PROJECT_TABLE.is_file():
-        return PROJECT_TABLE
-    if REFERENCE_TABLE.is_file():
-        return REFERENCE_TABLE
-    return None
+    """The table the behaviour tests build the FMU with: the third-party reference table
+    from ../shared (never copied into the repository), on which the spec states the
+    expected behaviour (decay at 40 m/s, asymmetric hunting at 135 m/s)."""
+    return REFERENCE_TABLE if REFERENCE_TABLE.is_file() else None
 
 
 @pytest.fixture(scope="session")
@@ -33,12 +30,22 @@ def reference_table():
 def fmu_path(tmp_path_factory):
     table = table_for_fmu()
     if table is None:
-        pytest.skip("no contact table to build the FMU with: resources/rsgeo.dat does not exist "
-                    f"and the reference table {REFERENCE_TABLE} is absent")
+        pytest.skip(f"the reference table {REFERENCE_TABLE} is absent (third-party data read from "
+                    "../shared/); the behaviour tests need it")
     subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT, check=True)
     out = tmp_path_factory.mktemp("fmu") / "CooperriderBogie.fmu"
     subprocess.run([str(ROOT / "scripts" / "build-fmu"), "--table", str(table), "--out", str(out)],
                    cwd=ROOT, check=True, capture_output=True)
+    return out
+
+
+@pytest.fixture(scope="session")
+def default_fmu_path(tmp_path_factory):
+    """The FMU as shipped: built without --table, carrying resources/rsgeo.dat."""
+    subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT, check=True)
+    out = tmp_path_factory.mktemp("default") / "CooperriderBogie.fmu"
+    subprocess.run([str(ROOT / "scripts" / "build-fmu"), "--out", str(out)], cwd=ROOT, check=True,
+                   capture_output=True)
     return out
 
 

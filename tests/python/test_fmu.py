@@ -54,6 +54,30 @@ def test_archive_layout_and_reproducible_packaging(fmu_path, tmp_path):
     assert again.read_bytes() == fmu_path.read_bytes(), "packaging is not reproducible"
 
 
+def test_shipped_fmu_carries_the_project_table_and_matches_the_engine(default_fmu_path, tmp_path):
+    with zipfile.ZipFile(default_fmu_path) as z:
+        assert z.read("resources/rsgeo.dat") == (ROOT / "resources" / "rsgeo.dat").read_bytes()
+    r = simulate_fmu(str(default_fmu_path), stop_time=2, output_interval=0.01, output=LATERAL)
+    subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT, check=True)
+    csv_path = tmp_path / "engine.csv"
+    # The command line's default table is the same resources/rsgeo.dat.
+    subprocess.run([str(ROOT / "target" / "release" / "bogie"), "simulate", "--t-end", "2",
+                    "--output-interval", "0.01", "--out", str(csv_path)], check=True, capture_output=True,
+                   cwd=ROOT)
+    engine = read_engine_csv(csv_path)
+    assert np.array_equal(engine["time"], r["time"])
+    # With the nominal geometry the wheelsets reach their flanges within 0.2 s
+    # (docs/contact-table.md); before that, the two step sequences (the FMU lands on every
+    # communication point) agree to atol. After it, each flange impact shifts the phase
+    # of the cycle a little (measured: 1e-5 m after 2 s), so the rest is compared by its
+    # amplitude only.
+    before_flange = r["time"] <= 0.1
+    for name in LATERAL:
+        assert np.abs(r[name] - engine[name])[before_flange].max() < 1e-6, name
+        assert abs(np.abs(r[name]).max() - np.abs(engine[name]).max()) < 1e-5, name
+    assert np.abs(r["front.y"]).max() > 5e-3, "flange hunting with the nominal table"
+
+
 def test_simulate_fmu_decays_at_40_m_per_s(fmu_path):
     r = simulate_fmu(str(fmu_path), stop_time=10, output_interval=0.01, start_values={"V": 40.0},
                      output=LATERAL + ["V_actual"])

@@ -1,0 +1,47 @@
+"""Plot every column of two RSGEO contact tables against y (one panel per column)."""
+
+import argparse
+import pathlib
+
+import numpy as np
+
+NAMES = ["y", "N0", "delta", "a0", "b0", "Rwy", "r", "C11", "C22", "C23", "Rrz", "qpen0", "Rry"]
+UNITS = ["mm", "kN", "rad", "mm", "mm", "mm", "mm", "", "", "", "mm", "mm", "mm"]
+SCALE = [1e3, 1e-3, 1, 1e3, 1e3, 1e3, 1e3, 1, 1, 1, 1e3, 1e3, 1e3]
+
+
+def load(path):
+    rows = [line.split() for line in pathlib.Path(path).read_text().splitlines()
+            if line.strip() and line.lstrip()[0] not in "#\""]
+    return np.array(rows, dtype=float)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("a")
+    p.add_argument("b")
+    p.add_argument("--labels", nargs=2, default=["A", "B"])
+    p.add_argument("--out", required=True)
+    args = p.parse_args()
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    a, b = load(args.a), load(args.b)
+    fig, axes = plt.subplots(4, 3, figsize=(13, 12), sharex=True)
+    for k, ax in enumerate(axes.flat, start=1):
+        for table, label, style in [(a, args.labels[0], "-"), (b, args.labels[1], "--")]:
+            values = table[:, k] * SCALE[k]
+            if k == 12 and not np.any(table[:, 12]):
+                continue  # an all-zero Rry column (reconstructed by the reader)
+            ax.plot(table[:, 0] * 1e3, values, style, linewidth=0.9, label=label)
+        ax.set_title(f"{NAMES[k]}" + (f" [{UNITS[k]}]" if UNITS[k] else ""))
+        ax.grid(True, alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("y [mm]")
+    axes[0][0].legend()
+    fig.tight_layout()
+    fig.savefig(args.out, dpi=90)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,305 @@
+//! Validation of the contact table generator against the benchmark profiles, the
+//! Manchester benchmark A-2.2 and the reference table (all read from ../shared/, each
+//! test skipping with a message when the data is absent), and the shipped table.
+
+use std::path::{Path, PathBuf};
+
+use cooperrider_bogie::generator::geometry::{TrackLayout, WheelOnRail};
+use cooperrider_bogie::generator::hertz::approach_of;
+use cooperrider_bogie::generator::{generate, TableSettings};
+use cooperrider_bogie::profiles::{Profile, Uic60Head, S1002};
+use cooperrider_bogie::ContactTable;
+
+fn shared(name: &str) -> Option<PathBuf> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/reference")
+        .join(name);
+    if path.is_file() {
+        Some(path)
+    } else {
+        eprintln!(
+            "SKIPPED: {} is absent (third-party data, read from ../shared/)",
+            path.display()
+        );
+        None
+    }
+}
+
+/// The points of a SIMPACK profile file (y, z), commented points left out.
+fn simpack_points(path: &Path) -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut inside = false;
+    let mut points = Vec::new();
+    for line in text.lines().map(str::trim) {
+        if line.starts_with("point.begin") {
+            inside = true;
+        } else if line.starts_with("point.end") {
+            inside = false;
+        } else if inside && !line.starts_with('!') && !line.is_empty() {
+            let v: Vec<f64> = line
+                .split_whitespace()
+                .take(2)
+                .map(|f| f.parse().unwrap())
+                .collect();
+            points.push((v[0], v[1]));
+        }
+    }
+    points
+}
+
+#[test]
+fn s1002_matches_the_benchmark_wheel_points() {
+    let Some(path) = shared("MBench_S1002_v3.prw") else {
+        return;
+    };
+    let points = simpack_points(&path);
+    assert!(points.len() >= 390, "{} points", points.len());
+    let worst = points
+        .iter()
+        .map(|&(y, z)| (S1002.at(-y).unwrap().height - z).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "S1002 vs MBench_S1002_v3.prw: max deviation {worst:.2e} mm over {} points",
+        points.len()
+    );
+    assert!(worst < 2e-6, "{worst}");
+}
+
+#[test]
+fn canted_uic60_matches_the_benchmark_rail_points() {
+    let Some(path) = shared("MBench_UIC60_v3.prr") else {
+        return;
+    };
+    // The head as far down as a wheel can touch it (the flange is 28 mm high): the
+    // file continues into the fillets under the head, which the generator does not model.
+    let points: Vec<(f64, f64)> = simpack_points(&path)
+        .into_iter()
+        .filter(|p| p.1 <= 30.0)
+        .collect();
+    assert!(points.len() > 300);
+    // Our head canted 1:40 in the file's frame: origin at the highest point, gauge side
+    // at negative lateral, z downwards.
+    let angle = (1.0f64 / 40.0).atan();
+    let (s, c) = angle.sin_cos();
+    let canted = |u: f64| {
+        let p = Uic60Head.at(u).unwrap();
+        (u * c - p.height * s, u * s + p.height * c)
+    };
+    let samples: Vec<(f64, f64)> = (0..=74_000)
+        .map(|k| canted(-37.0 + k as f64 * 0.001))
+        .collect();
+    let top = samples.iter().copied().fold(
+        (0.0, f64::NEG_INFINITY),
+        |a, b| if b.1 > a.1 { b } else { a },
+    );
+    let worst = points
+        .iter()
+        .map(|&(y, z)| {
+            let (py, pz) = (y + top.0, -z + top.1);
+            samples
+                .iter()
+                .map(|&(qy, qz)| (qy - py).hypot(qz - pz))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max);
+    eprintln!(
+        "canted UIC60 vs MBench_UIC60_v3.prr: max normal distance {worst:.4} mm over {} points",
+        points.len()
+    );
+    // The data sheet's own figure for this comparison is 0.039 mm.
+    assert!(worst < 0.045, "{worst}");
+}
+
+/// One line of the benchmark: shift d, wheelset height and roll, contact on the rail
+/// (track lateral), contact angle (track frame), contact on the wheel (from the tape
+/// circle); the benchmark's lateral axis points right.
+struct Benchmark {
+    left: bool,
+    d: f64,
+    z: f64,
+    roll: f64,
+    rail_y: f64,
+    angle: f64,
+    wheel: f64,
+}
+
+fn benchmark(text: &str) -> Vec<Benchmark> {
+    let mut left = true;
+    let mut out = Vec::new();
+    for line in text.lines() {
+        if line.starts_with("## ") {
+            left = line.contains("left");
+            continue;
+        }
+        if line.starts_with('#') || line.trim().is_empty() {
+            continue;
+        }
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .map(|f| f.split_once('=').unwrap().1.parse().unwrap())
+            .collect();
+        out.push(Benchmark {
+            left,
+            d: v[0],
+            z: v[1],
+            roll: v[2],
+            rail_y: v[3],
+            angle: v[5],
+            wheel: v[7],
+        });
+    }
+    out
+}
+
+#[test]
+fn rigid_geometry_against_manchester_a22() {
+    let Some(path) = shared("mbench_a22_contact_reference.txt") else {
+        return;
+    };
+    let reference = benchmark(&std::fs::read_to_string(path).unwrap());
+    assert_eq!(reference.len(), 42);
+    // The benchmark's settings: nominal radius 460 mm (the generator models no yaw).
+    let layout = TrackLayout {
+        nominal_radius: 460.0,
+        ..TrackLayout::default()
+    };
+    let geometry = WheelOnRail::new(&S1002, &Uic60Head, layout).unwrap();
+    let centre0 = geometry.rigid_position(0.0).unwrap().centre_height;
+    let z0 = reference[0].z;
+    let (mut worst_roll, mut worst_s, mut worst_angle, mut worst_z) =
+        (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut jumps = Vec::new();
+    let mut bench_jumps = Vec::new();
+    let mut previous_s: Option<(f64, f64, f64)> = None;
+    for r in &reference {
+        // Its shift d to the right is our y = −d; mirrored lateral coordinates.
+        let p = geometry.rigid_position(-r.d).unwrap();
+        let contact = if r.left { &p.left } else { &p.right };
+        let s = contact.s;
+        let s_bench = if r.left { -r.wheel } else { r.wheel };
+        let body_angle = (-contact.wheel.slope).atan();
+        let angle = if r.left {
+            p.roll + body_angle
+        } else {
+            p.roll - body_angle
+        };
+        assert!(
+            (contact.rail.y.abs() - r.rail_y.abs()).abs() < 0.6 || r.d <= 0.5,
+            "rail y at {}",
+            r.d
+        );
+        if r.d > 0.0 {
+            worst_roll = worst_roll.max((p.roll / r.roll - 1.0).abs());
+        }
+        if r.d > 0.5 {
+            worst_s = worst_s.max((s - s_bench).abs());
+        }
+        worst_angle = worst_angle.max((angle - r.angle).abs());
+        worst_z = worst_z.max(((p.centre_height - centre0) + (r.z - z0)).abs());
+        if !r.left {
+            if let Some((d0, s0, b0)) = previous_s {
+                if (s - s0).abs() > 5.0 {
+                    jumps.push((d0, r.d));
+                }
+                if (s_bench - b0).abs() > 5.0 {
+                    bench_jumps.push((d0, r.d));
+                }
+            }
+            previous_s = Some((r.d, s, s_bench));
+        }
+    }
+    eprintln!(
+        "A-2.2 (rigid, no yaw, vs CONTACT's elastic solution): roll within {:.1} %, contact on the wheel within {worst_s:.2} mm \
+         (d > 0.5 mm), contact angle within {worst_angle:.4} rad, wheelset height within {worst_z:.3} mm; jumps {jumps:?}",
+        worst_roll * 100.0
+    );
+    // The flanging wheel's contact jumps in the same half-millimetre steps as the
+    // benchmark's: off the tread centre (0-0.5 mm), onto the flange root (4.5-5.0 mm),
+    // onto the flange (6.0-6.5 mm; our table generator puts it at 6.28-6.29 mm).
+    assert_eq!(bench_jumps, vec![(0.0, 0.5), (4.5, 5.0), (6.0, 6.5)]);
+    assert_eq!(jumps, bench_jumps);
+    // Agreement reached (an elastic patch against a rigid point): roll 5 %, contact
+    // positions 0.6 mm, angles 0.025 rad (the worst at the flange jump), height 0.2 mm.
+    assert!(worst_roll < 0.05, "{worst_roll}");
+    assert!(worst_s < 0.6, "{worst_s}");
+    assert!(worst_angle < 0.025, "{worst_angle}");
+    assert!(worst_z < 0.2, "{worst_z}");
+}
+
+#[test]
+fn hertz_consistency_of_the_reference_table_and_of_ours() {
+    let e_star = 2.1e11 / (2.0 * (1.0 - 0.27f64 * 0.27));
+    // Ours: every row's qpen0 is Hertz's for its own a0, b0, N0.
+    let table = generate(
+        &S1002,
+        &Uic60Head,
+        &TableSettings {
+            y_step: 0.1,
+            ..TableSettings::default()
+        },
+    )
+    .unwrap();
+    for r in &table.rows {
+        let [_, n0, _, a0, b0, _, _, _, _, _, _, qpen0, _] = r.columns;
+        assert!((approach_of(a0, b0, n0, e_star) / qpen0 - 1.0).abs() < 1e-12);
+    }
+    let Some(path) = shared("RSGEO_DTU_S1002_UIC60_1in40.dat") else {
+        return;
+    };
+    let reference = ContactTable::from_file(&path).unwrap();
+    let deviation = |y: f64| {
+        let r = reference.interpolate(y).unwrap();
+        approach_of(r.a0, r.b0, r.n0, e_star) / r.qpen0 - 1.0
+    };
+    // The centre row is consistent to 1e-3 with E = 2.1e11 Pa, nu = 0.27, as the spec
+    // says; elsewhere the reference's qpen0 is not Hertz's for its own a0, b0, N0
+    // (deviations of tens of per cent, docs/contact-table.md), so only the centre is
+    // asserted and the spread is reported.
+    assert!(deviation(0.0).abs() < 1e-3, "{}", deviation(0.0));
+    let spread = (0..reference.len())
+        .map(|i| deviation(reference.grid_y(i)))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| {
+            (lo.min(d), hi.max(d))
+        });
+    eprintln!(
+        "reference table: Hertz approach / qpen0 - 1 ranges over [{:.3}, {:.3}]",
+        spread.0, spread.1
+    );
+    assert!(
+        spread.0 < -0.1 && spread.1 > 0.1,
+        "the reference became consistent: revisit the docs"
+    );
+}
+
+#[test]
+fn nominal_table_has_its_flange_jump_near_6_3_mm() {
+    let settings = TableSettings {
+        y_step: 0.05,
+        ..TableSettings::default()
+    };
+    let t = generate(&S1002, &Uic60Head, &settings).unwrap();
+    let flange = t
+        .jumps
+        .iter()
+        .find(|j| j.to_s < -35.0)
+        .expect("a jump onto the flange");
+    assert!(flange.from_y > 6.0 && flange.to_y < 6.6, "{flange:?}");
+    // Symmetric centre, level wheelset.
+    let centre = t.rows.iter().find(|r| r.columns[0] == 0.0).unwrap();
+    assert!(centre.roll.abs() < 1e-12);
+}
+
+#[test]
+fn shipped_table_is_exactly_what_the_generator_makes() {
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("resources/rsgeo.dat");
+    let text = std::fs::read_to_string(&shipped).expect("resources/rsgeo.dat is committed");
+    let generated = generate(&S1002, &Uic60Head, &TableSettings::default()).unwrap();
+    assert!(
+        generated.to_rsgeo() == text,
+        "resources/rsgeo.dat differs from `bogie table generate` with the defaults: regenerate it"
+    );
+    // It is a valid table for the engine: the reader accepts it, Rry is its own.
+    let table = ContactTable::from_file(&shipped).unwrap();
+    assert_eq!(table.len(), 3401);
+    assert!(table.notices().is_empty(), "{:?}", table.notices());
+}
