@@ -303,3 +303,60 @@ fn shipped_table_is_exactly_what_the_generator_makes() {
     assert_eq!(table.len(), 3401);
     assert!(table.notices().is_empty(), "{:?}", table.notices());
 }
+
+#[test]
+fn point_profiles_read_from_the_benchmark_files_reproduce_the_definitions() {
+    use cooperrider_bogie::profiles::{read_point_file, PointAxes};
+    let (Some(prw), Some(prr)) = (shared("MBench_S1002_v3.prw"), shared("MBench_UIC60_v3.prr"))
+    else {
+        return;
+    };
+    // The .prw header mirrors y itself; SIMPACK rail heights point down.
+    let wheel = read_point_file(
+        &prw,
+        PointAxes {
+            mirror_lateral: false,
+            mirror_height: false,
+        },
+    )
+    .unwrap();
+    let rail = read_point_file(
+        &prr,
+        PointAxes {
+            mirror_lateral: false,
+            mirror_height: true,
+        },
+    )
+    .unwrap();
+    let mut worst = 0.0f64;
+    for k in 0..=1200 {
+        let s = -60.0 + k as f64 * 0.1;
+        worst = worst.max((wheel.at(s).unwrap().height - S1002.at(s).unwrap().height).abs());
+    }
+    // The spline through points h = 0.39 mm apart follows the definition between them,
+    // except where the definition's curvature jumps (line to R20 arc: Δκ = 1/20 mm⁻¹),
+    // which a C2 spline smooths over: there the error is about Δκ h²/8 = 1e-3 mm.
+    eprintln!("spline through the .prw points vs S1002: max {worst:.2e} mm");
+    assert!(worst < 1e-3, "spline wheel vs S1002: {worst} mm");
+    // A table from the two point files (the rail file is canted already) puts the
+    // flange jump where the definitions do.
+    let settings = TableSettings {
+        y_step: 0.05,
+        layout: TrackLayout {
+            inclination: 0.0,
+            ..TrackLayout::default()
+        },
+        ..TableSettings::default()
+    };
+    let from_points = generate(&wheel, &rail, &settings).unwrap();
+    let flange = from_points
+        .jumps
+        .iter()
+        .find(|j| j.to_s < -35.0)
+        .expect("a flange jump");
+    eprintln!(
+        "table from the point files: flange jump between {} and {} mm",
+        flange.from_y, flange.to_y
+    );
+    assert!(flange.from_y > 6.0 && flange.to_y < 6.6, "{flange:?}");
+}
