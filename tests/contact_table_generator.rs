@@ -151,14 +151,21 @@ fn benchmark(text: &str) -> Vec<Benchmark> {
     out
 }
 
-#[test]
-fn rigid_geometry_against_manchester_a22() {
-    let Some(path) = shared("mbench_a22_contact_reference.txt") else {
-        return;
-    };
-    let reference = benchmark(&std::fs::read_to_string(path).unwrap());
-    assert_eq!(reference.len(), 42);
-    // The benchmark's settings: nominal radius 460 mm (the generator models no yaw).
+/// How our rigid geometry agrees with the benchmark over its 42 rows.
+#[derive(Debug)]
+struct Agreement {
+    jumps: Vec<(f64, f64)>,
+    bench_jumps: Vec<(f64, f64)>,
+    /// Rows where one solution has jumped to another profile region and the other not.
+    other_region: Vec<(bool, f64)>,
+    roll: f64,
+    wheel: f64,
+    rail: f64,
+    angle: f64,
+    height: f64,
+}
+
+fn against_a22(reference: &[Benchmark], yaw_per_mm: f64) -> Agreement {
     let layout = TrackLayout {
         nominal_radius: 460.0,
         ..TrackLayout::default()
@@ -166,14 +173,22 @@ fn rigid_geometry_against_manchester_a22() {
     let geometry = WheelOnRail::new(&S1002, &Uic60Head, layout).unwrap();
     let centre0 = geometry.rigid_position(0.0).unwrap().centre_height;
     let z0 = reference[0].z;
-    let (mut worst_roll, mut worst_s, mut worst_angle, mut worst_z) =
-        (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let mut jumps = Vec::new();
-    let mut bench_jumps = Vec::new();
-    let mut previous_s: Option<(f64, f64, f64)> = None;
-    for r in &reference {
+    let mut a = Agreement {
+        jumps: Vec::new(),
+        bench_jumps: Vec::new(),
+        other_region: Vec::new(),
+        roll: 0.0,
+        wheel: 0.0,
+        rail: 0.0,
+        angle: 0.0,
+        height: 0.0,
+    };
+    let mut previous: Option<(f64, f64, f64)> = None;
+    for r in reference {
         // Its shift d to the right is our y = −d; mirrored lateral coordinates.
-        let p = geometry.rigid_position(-r.d).unwrap();
+        let p = geometry
+            .rigid_position_yawed(-r.d, yaw_per_mm * r.d)
+            .unwrap();
         let contact = if r.left { &p.left } else { &p.right };
         let s = contact.s;
         let s_bench = if r.left { -r.wheel } else { r.wheel };
@@ -183,47 +198,76 @@ fn rigid_geometry_against_manchester_a22() {
         } else {
             p.roll - body_angle
         };
-        assert!(
-            (contact.rail.y.abs() - r.rail_y.abs()).abs() < 0.6 || r.d <= 0.5,
-            "rail y at {}",
-            r.d
-        );
         if r.d > 0.0 {
-            worst_roll = worst_roll.max((p.roll / r.roll - 1.0).abs());
+            a.roll = a.roll.max((p.roll / r.roll - 1.0).abs());
         }
-        if r.d > 0.5 {
-            worst_s = worst_s.max((s - s_bench).abs());
+        a.height = a
+            .height
+            .max(((p.centre_height - centre0) + (r.z - z0)).abs());
+        if (s - s_bench).abs() > 5.0 {
+            a.other_region.push((r.left, r.d));
+        } else {
+            // Near-conformal tread contact at d <= 0.5 mm: the elastic patch is ~20 mm
+            // wide and its centre is not the rigid point; compared from 1 mm on.
+            if r.d > 0.5 {
+                a.wheel = a.wheel.max((s - s_bench).abs());
+                a.rail = a.rail.max((contact.rail.y.abs() - r.rail_y.abs()).abs());
+            }
+            a.angle = a.angle.max((angle - r.angle).abs());
         }
-        worst_angle = worst_angle.max((angle - r.angle).abs());
-        worst_z = worst_z.max(((p.centre_height - centre0) + (r.z - z0)).abs());
         if !r.left {
-            if let Some((d0, s0, b0)) = previous_s {
+            if let Some((d0, s0, b0)) = previous {
                 if (s - s0).abs() > 5.0 {
-                    jumps.push((d0, r.d));
+                    a.jumps.push((d0, r.d));
                 }
                 if (s_bench - b0).abs() > 5.0 {
-                    bench_jumps.push((d0, r.d));
+                    a.bench_jumps.push((d0, r.d));
                 }
             }
-            previous_s = Some((r.d, s, s_bench));
+            previous = Some((r.d, s, s_bench));
         }
     }
-    eprintln!(
-        "A-2.2 (rigid, no yaw, vs CONTACT's elastic solution): roll within {:.1} %, contact on the wheel within {worst_s:.2} mm \
-         (d > 0.5 mm), contact angle within {worst_angle:.4} rad, wheelset height within {worst_z:.3} mm; jumps {jumps:?}",
-        worst_roll * 100.0
+    a
+}
+
+#[test]
+fn rigid_geometry_against_manchester_a22() {
+    let Some(path) = shared("mbench_a22_contact_reference.txt") else {
+        return;
+    };
+    let reference = benchmark(&std::fs::read_to_string(path).unwrap());
+    assert_eq!(reference.len(), 42);
+    // The benchmark's jumps of the flanging wheel: off the tread centre, onto the flange
+    // root, onto the flange.
+    let expected = vec![(0.0, 0.5), (4.5, 5.0), (6.0, 6.5)];
+    // 1. The table's geometry (no yaw): the same three jumps in the same 0.5 mm steps
+    //    (the generator puts the flange jump at 6.28-6.29 mm).
+    let flat = against_a22(&reference, 0.0);
+    eprintln!("A-2.2 without yaw: {flat:?}");
+    assert_eq!(flat.bench_jumps, expected);
+    assert_eq!(flat.jumps, expected);
+    assert!(flat.other_region.is_empty());
+    assert!(
+        flat.roll < 0.05 && flat.wheel < 0.6 && flat.rail < 0.6,
+        "{flat:?}"
     );
-    // The flanging wheel's contact jumps in the same half-millimetre steps as the
-    // benchmark's: off the tread centre (0-0.5 mm), onto the flange root (4.5-5.0 mm),
-    // onto the flange (6.0-6.5 mm; our table generator puts it at 6.28-6.29 mm).
-    assert_eq!(bench_jumps, vec![(0.0, 0.5), (4.5, 5.0), (6.0, 6.5)]);
-    assert_eq!(jumps, bench_jumps);
-    // Agreement reached (an elastic patch against a rigid point): roll 5 %, contact
-    // positions 0.6 mm, angles 0.025 rad (the worst at the flange jump), height 0.2 mm.
-    assert!(worst_roll < 0.05, "{worst_roll}");
-    assert!(worst_s < 0.6, "{worst_s}");
-    assert!(worst_angle < 0.025, "{worst_angle}");
-    assert!(worst_z < 0.2, "{worst_z}");
+    assert!(flat.angle < 0.025 && flat.height < 0.2, "{flat:?}");
+    // 2. With the benchmark's yaw of 2.4 mrad per mm: the yawed axle brings both wheels
+    //    η(1 − cos ψ) closer to the track centre (0.05 mm at 5 mm), more than the lead of
+    //    the yawed flange-root contact gains, so the rigid jump onto the flange root moves
+    //    just past 5.0 mm, while CONTACT's elastic two-point contact forms before it. The
+    //    one row in between (right wheel, d = 5.0) is in different regions; elsewhere:
+    let yawed = against_a22(&reference, 2.4e-3);
+    eprintln!("A-2.2 with yaw: {yawed:?}");
+    assert_eq!(yawed.jumps, vec![(0.0, 0.5), (5.0, 5.5), (6.0, 6.5)]);
+    assert_eq!(yawed.other_region, vec![(false, 5.0)]);
+    // Reached: roll 5.6 %, contact positions 0.62 mm, angles 0.0085 rad, height 0.085 mm
+    // (the yaw brings angle and height closer, the positions a little further).
+    assert!(
+        yawed.roll < 0.06 && yawed.wheel < 0.7 && yawed.rail < 0.7,
+        "{yawed:?}"
+    );
+    assert!(yawed.angle < 0.01 && yawed.height < 0.1, "{yawed:?}");
 }
 
 #[test]

@@ -203,6 +203,38 @@ impl<'a> PlacedRail<'a> {
     }
 }
 
+/// A wheelset pose: lateral displacement [mm], roll and yaw [rad].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    pub y: f64,
+    pub roll: f64,
+    pub yaw: f64,
+}
+
+/// Golden-section minimisation of `f` on [lo, hi] to width `tol`.
+fn golden(mut lo: f64, mut hi: f64, tol: f64, f: impl Fn(f64) -> f64) -> f64 {
+    const PHI: f64 = 0.618_033_988_749_894_9;
+    let mut a = hi - PHI * (hi - lo);
+    let mut b = lo + PHI * (hi - lo);
+    let (mut fa, mut fb) = (f(a), f(b));
+    while hi - lo > tol {
+        if fa < fb {
+            hi = b;
+            b = a;
+            fb = fa;
+            a = hi - PHI * (hi - lo);
+            fa = f(a);
+        } else {
+            lo = a;
+            a = b;
+            fa = fb;
+            b = lo + PHI * (hi - lo);
+            fb = f(b);
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// The contact of the left wheel at one wheelset pose.
 #[derive(Debug, Clone, Copy)]
 pub struct WheelContact {
@@ -257,22 +289,49 @@ impl<'a> WheelOnRail<'a> {
         &self.layout
     }
 
-    /// Vertical gap between the left wheel's point S and the rail below it, for the
-    /// wheelset at lateral `y`, roll `roll`, centre height 0.
-    fn gap(&self, y: f64, roll: f64, s: f64) -> Option<(f64, ProfilePoint, RailPoint)> {
+    /// Vertical gap between the left wheel's rolling circle S and the rail below it,
+    /// for the wheelset at `pose` with centre height 0. Without yaw the circle's lowest
+    /// point is the candidate; a yawed circle meets the sloped rail ahead of or behind
+    /// its lowest point, so its angle is searched (golden section).
+    fn gap(&self, pose: Pose, s: f64) -> Option<(f64, ProfilePoint, RailPoint)> {
         let w = self.wheel.at(s)?;
         let eta = self.layout.tape_circle() + s;
-        let zeta = -(self.layout.nominal_radius + w.height);
-        let (sin, cos) = roll.sin_cos();
-        let track_y = y + eta * cos - zeta * sin;
-        let track_z = eta * sin + zeta * cos;
-        let rail = self.rail.at_track(track_y)?;
-        Some((track_z - rail.z, w, rail))
+        let radius = self.layout.nominal_radius + w.height;
+        let (sin_r, cos_r) = pose.roll.sin_cos();
+        // Body point (ξ, η, ζ) at circle angle t from the bottom; roll about x, then yaw
+        // about z; returns (track y, track z).
+        let point = |t: f64| {
+            let (st, ct) = t.sin_cos();
+            let (xi, zeta) = (radius * st, -radius * ct);
+            let y_rolled = eta * cos_r - zeta * sin_r;
+            let z = eta * sin_r + zeta * cos_r;
+            let track_y = pose.y + xi * pose.yaw.sin() + y_rolled * pose.yaw.cos();
+            (track_y, z)
+        };
+        let gap_at = |t: f64| -> Option<(f64, RailPoint)> {
+            let (y, z) = point(t);
+            let rail = self.rail.at_track(y)?;
+            Some((z - rail.z, rail))
+        };
+        if pose.yaw == 0.0 {
+            let (g, rail) = gap_at(0.0)?;
+            return Some((g, w, rail));
+        }
+        let value = |t: f64| gap_at(t).map_or(f64::INFINITY, |g| g.0);
+        let t = golden(-0.8, 0.8, 1e-10, value);
+        let (g, rail) = gap_at(t)?;
+        Some((g, w, rail))
     }
 
-    /// Where the left wheel touches at (y, roll): the global minimum of the vertical gap
-    /// over the wheel profile, found on a grid and refined by golden section.
+    /// Where the left wheel touches at (y, roll), no yaw.
     pub fn left_contact(&self, y: f64, roll: f64) -> Result<WheelContact, String> {
+        self.left_contact_at(Pose { y, roll, yaw: 0.0 })
+    }
+
+    /// Where the left wheel touches at `pose`: the global minimum of the vertical gap
+    /// over the wheel profile, found on a grid and refined by golden section.
+    pub fn left_contact_at(&self, pose: Pose) -> Result<WheelContact, String> {
+        let Pose { y, .. } = pose;
         let (s0, s1) = self.wheel.domain();
         // Keep off the vertical tangent at the very end of the flange back.
         let (s0, s1) = (s0 + 0.5, s1);
@@ -280,7 +339,7 @@ impl<'a> WheelOnRail<'a> {
         let grid: Vec<(f64, Option<f64>)> = (0..=n)
             .map(|k| {
                 let s = (s0 + k as f64 * (s1 - s0) / n as f64).min(s1);
-                (s, self.gap(y, roll, s).map(|g| g.0))
+                (s, self.gap(pose, s).map(|g| g.0))
             })
             .collect();
         let mut best: Option<(f64, f64)> = None;
@@ -294,16 +353,14 @@ impl<'a> WheelOnRail<'a> {
             }
             let lo = grid[k.saturating_sub(1)].0;
             let hi = grid[(k + 1).min(grid.len() - 1)].0;
-            let (s, value) = self.refine(y, roll, lo, hi);
+            let (s, value) = self.refine(pose, lo, hi);
             if best.is_none_or(|(_, b)| value < b) {
                 best = Some((s, value));
             }
         }
         let (s, value) =
             best.ok_or_else(|| format!("no wheel point lies above the rail at y = {y} mm"))?;
-        let (_, wheel, rail) = self
-            .gap(y, roll, s)
-            .ok_or("contact point left the profiles")?;
+        let (_, wheel, rail) = self.gap(pose, s).ok_or("contact point left the profiles")?;
         Ok(WheelContact {
             s,
             wheel,
@@ -312,38 +369,25 @@ impl<'a> WheelOnRail<'a> {
         })
     }
 
-    /// Golden-section minimisation of the gap on [lo, hi].
-    fn refine(&self, y: f64, roll: f64, mut lo: f64, mut hi: f64) -> (f64, f64) {
-        let g = |s: f64| self.gap(y, roll, s).map_or(f64::INFINITY, |v| v.0);
-        const PHI: f64 = 0.618_033_988_749_894_9;
-        let mut a = hi - PHI * (hi - lo);
-        let mut b = lo + PHI * (hi - lo);
-        let (mut ga, mut gb) = (g(a), g(b));
-        while hi - lo > 1e-9 {
-            if ga < gb {
-                hi = b;
-                b = a;
-                gb = ga;
-                a = hi - PHI * (hi - lo);
-                ga = g(a);
-            } else {
-                lo = a;
-                a = b;
-                ga = gb;
-                b = lo + PHI * (hi - lo);
-                gb = g(b);
-            }
-        }
-        let s = 0.5 * (lo + hi);
+    /// Golden-section minimisation of the gap over S on [lo, hi].
+    fn refine(&self, pose: Pose, lo: f64, hi: f64) -> (f64, f64) {
+        let g = |s: f64| self.gap(pose, s).map_or(f64::INFINITY, |v| v.0);
+        let s = golden(lo, hi, 1e-9, g);
         (s, g(s))
     }
 
     /// Both wheels touching: the roll angle at which the left wheel's and the right
     /// wheel's required centre heights agree (the right wheel is the mirrored left one).
     pub fn rigid_position(&self, y: f64) -> Result<RigidPosition, String> {
+        self.rigid_position_yawed(y, 0.0)
+    }
+
+    /// The same for a wheelset yawed by `yaw` [rad] (the right wheel is the left one of
+    /// the mirrored pose: lateral, roll and yaw change sign).
+    pub fn rigid_position_yawed(&self, y: f64, yaw: f64) -> Result<RigidPosition, String> {
+        let at = |y: f64, roll: f64, yaw: f64| self.left_contact_at(Pose { y, roll, yaw });
         let mismatch = |roll: f64| -> Result<f64, String> {
-            Ok(self.left_contact(y, roll)?.centre_height
-                - self.left_contact(-y, -roll)?.centre_height)
+            Ok(at(y, roll, yaw)?.centre_height - at(-y, -roll, -yaw)?.centre_height)
         };
         let (mut lo, mut hi) = (-0.06, 0.06);
         let (mut f_lo, mut f_hi) = (mismatch(lo)?, mismatch(hi)?);
@@ -377,8 +421,8 @@ impl<'a> WheelOnRail<'a> {
                 side = -1;
             }
         }
-        let left = self.left_contact(y, roll)?;
-        let right = self.left_contact(-y, -roll)?;
+        let left = at(y, roll, yaw)?;
+        let right = at(-y, -roll, -yaw)?;
         Ok(RigidPosition {
             y,
             roll,
