@@ -23,6 +23,7 @@ pub mod profiles;
 pub mod report;
 pub mod simulation;
 pub mod speed;
+pub mod stability;
 pub mod state;
 pub mod suspension;
 pub mod table;

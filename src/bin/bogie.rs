@@ -12,6 +12,7 @@ use cooperrider_bogie::bench;
 use cooperrider_bogie::generator::{self, geometry::TrackLayout, TableSettings};
 use cooperrider_bogie::profiles::{read_point_file, PointAxes, Profile, Uic60Head, S1002};
 use cooperrider_bogie::report::{quantity_names, Snapshot};
+use cooperrider_bogie::stability::analysis::{analyse, StabilitySettings};
 use cooperrider_bogie::state::Body;
 use cooperrider_bogie::{ContactTable, Disturbance, Setup, SimulationError, SpeedProfile};
 
@@ -36,6 +37,35 @@ enum Command {
     /// Contact tables: generate one from profiles, compare two.
     #[command(subcommand)]
     Table(TableCommand),
+    /// The characteristic speeds v_C < v_H < v_S (and the ramp estimate of v_C).
+    Stability(StabilityArgs),
+    /// Settled amplitude against speed on an up- and a down-sweep.
+    Bifurcation(BifurcationArgs),
+}
+
+#[derive(Args)]
+struct StabilityArgs {
+    #[command(flatten)]
+    table: TableArg,
+    /// Print one JSON object instead of a summary.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct BifurcationArgs {
+    #[command(flatten)]
+    table: TableArg,
+    /// Speeds FROM:TO:STEP [m/s].
+    #[arg(long, default_value = "20:160:1")]
+    speeds: String,
+    /// CSV output.
+    #[arg(long, value_name = "FILE.csv")]
+    out: PathBuf,
+    /// PNG plot (made by scripts/plot-bifurcation in the project's venv), with the three
+    /// speeds of `bogie stability` marked.
+    #[arg(long, value_name = "FILE.png")]
+    plot: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -165,6 +195,8 @@ fn main() -> ExitCode {
         Command::Bench(args) => run_bench(args),
         Command::Table(TableCommand::Generate(args)) => generate_table(args),
         Command::Table(TableCommand::Compare { a, b }) => compare_tables(&a, &b),
+        Command::Stability(args) => stability(args),
+        Command::Bifurcation(args) => bifurcation(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -333,5 +365,107 @@ fn compare_tables(a: &Path, b: &Path) -> Result<(), String> {
     let load = |p: &Path| ContactTable::from_file(p).map_err(|e| e.to_string());
     let comparison = generator::compare::compare(&load(a)?, &load(b)?)?;
     print!("{comparison}");
+    Ok(())
+}
+
+fn stability(args: StabilityArgs) -> Result<(), String> {
+    let table = load_table(&args.table)?;
+    let settings = StabilitySettings::default();
+    let report = analyse(&Setup::default(), &table, &settings)?;
+    if args.json {
+        println!("{}", report.to_json(table.source_name(), &settings));
+    } else {
+        println!("table: {}", table.source_name());
+        println!(
+            "v_H = {:.2} m/s (hunting frequency {:.3} Hz); growth rate of a 1e-5 m disturbance {:.3}/s at v_H - 1, {:.3}/s at v_H + 1",
+            report.hopf.speed, report.hopf.frequency, report.growth_below, report.growth_above
+        );
+        println!(
+            "v_C in [{:.3}, {:.3}] m/s (ramp estimate {:.2} m/s)",
+            report.critical.low, report.critical.high, report.ramp
+        );
+        println!(
+            "v_S in [{:.3}, {:.3}] m/s",
+            report.symmetry.low, report.symmetry.high
+        );
+        println!("{:.1} s wall", report.seconds[4]);
+    }
+    Ok(())
+}
+
+fn parse_speeds(text: &str) -> Result<Vec<f64>, String> {
+    let parts: Vec<f64> = text
+        .split(':')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("--speeds '{text}' is not FROM:TO:STEP"))?;
+    let [from, to, step] = parts[..] else {
+        return Err(format!("--speeds '{text}' is not FROM:TO:STEP"));
+    };
+    if !(from > 0.0 && to > from && step > 0.0 && (to - from) / step <= 10_000.0) {
+        return Err(format!(
+            "--speeds '{text}': need 0 < FROM < TO and 0 < STEP (at most 10000 speeds)"
+        ));
+    }
+    let n = ((to - from) / step + 1e-9).floor() as usize;
+    Ok((0..=n).map(|k| from + k as f64 * step).collect())
+}
+
+fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
+    let speeds = parse_speeds(&args.speeds)?;
+    let table = load_table(&args.table)?;
+    let setup = Setup::default();
+    let settings = StabilitySettings::default();
+    let points = cooperrider_bogie::stability::analysis::bifurcation(
+        &setup,
+        &table,
+        &speeds,
+        &settings.settle,
+    )?;
+    let mut out = String::from("speed,sweep,derailed,front_amplitude,rear_amplitude,frame_amplitude,front_offset,rear_offset,frame_offset\n");
+    for p in &points {
+        out.push_str(&format!(
+            "{},{},{},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+            p.speed,
+            if p.up { "up" } else { "down" },
+            p.derailed,
+            p.amplitude[0],
+            p.amplitude[1],
+            p.amplitude[2],
+            p.offset[0],
+            p.offset[1],
+            p.offset[2]
+        ));
+    }
+    std::fs::write(&args.out, out)
+        .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
+    eprintln!(
+        "bogie: wrote {} ({} points)",
+        args.out.display(),
+        points.len()
+    );
+    if let Some(plot) = &args.plot {
+        let report = analyse(&setup, &table, &settings)?;
+        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/plot-bifurcation");
+        let status = std::process::Command::new(&script)
+            .arg(&args.out)
+            .arg(plot)
+            .arg(format!(
+                "{}",
+                0.5 * (report.critical.low + report.critical.high)
+            ))
+            .arg(format!("{}", report.hopf.speed))
+            .arg(format!(
+                "{}",
+                0.5 * (report.symmetry.low + report.symmetry.high)
+            ))
+            .arg(table.source_name())
+            .status()
+            .map_err(|e| format!("cannot run {}: {e}", script.display()))?;
+        if !status.success() {
+            return Err(format!("{} failed", script.display()));
+        }
+        eprintln!("bogie: wrote {}", plot.display());
+    }
     Ok(())
 }

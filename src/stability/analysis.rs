@@ -1,0 +1,295 @@
+//! `bogie stability`: the three characteristic speeds with their settings and timings,
+//! and `bogie bifurcation`: settled amplitudes against speed on an up- and a down-sweep.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::integrator::IntegrationError;
+use crate::model::{Bogie, ModelError};
+use crate::simulation::{Setup, SimulationError};
+use crate::speed::SpeedProfile;
+use crate::table::ContactTable;
+
+use super::cycles::{
+    critical_speed, growth_rate, ramp_estimate, settle, symmetry_breaking_speed, CriticalSpeed,
+    Outcome, SettleOptions, Start, SymmetryBreaking,
+};
+use super::linear::{hopf_speed, Mode};
+
+/// Settings of the analysis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StabilitySettings {
+    /// Linear scan range and its number of intervals [m/s].
+    pub scan_low: f64,
+    pub scan_high: f64,
+    pub scan_steps: usize,
+    /// Bracket widths [m/s].
+    pub hopf_tolerance: f64,
+    pub bracket: f64,
+    /// Start of the down-sweep for v_C and its step [m/s].
+    pub sweep_start: f64,
+    pub sweep_step: f64,
+    /// Highest speed searched for v_S [m/s].
+    pub asymmetric_speed: f64,
+    /// The quick ramp: held speed, hold time, deceleration.
+    pub ramp_speed: f64,
+    pub ramp_hold: f64,
+    pub ramp_deceleration: f64,
+    pub settle: SettleOptions,
+}
+
+impl Default for StabilitySettings {
+    fn default() -> Self {
+        Self {
+            scan_low: 20.0,
+            scan_high: 200.0,
+            scan_steps: 36,
+            hopf_tolerance: 0.01,
+            bracket: 0.05,
+            sweep_start: 135.0,
+            sweep_step: 5.0,
+            asymmetric_speed: 140.0,
+            ramp_speed: 135.0,
+            ramp_hold: 15.0,
+            ramp_deceleration: 3.0,
+            settle: SettleOptions::default(),
+        }
+    }
+}
+
+/// Everything `bogie stability` reports.
+#[derive(Debug, Clone)]
+pub struct StabilityReport {
+    pub hopf: Mode,
+    /// Growth rates [1/s] of a 1e-5 m disturbance 1 m/s below and above v_H.
+    pub growth_below: f64,
+    pub growth_above: f64,
+    pub critical: CriticalSpeed,
+    pub ramp: f64,
+    pub symmetry: SymmetryBreaking,
+    /// Wall times [s]: linear analysis, v_C, ramp, v_S, total.
+    pub seconds: [f64; 5],
+}
+
+/// Runs the analysis; v_C, the ramp and v_S run in parallel with each other.
+pub fn analyse(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    s: &StabilitySettings,
+) -> Result<StabilityReport, String> {
+    let start = Instant::now();
+    let bogie = Bogie::new(
+        setup.params,
+        table.clone(),
+        SpeedProfile::constant(100.0),
+        setup.model,
+    )
+    .map_err(|e| e.to_string())?;
+    let (hopf, _) = hopf_speed(
+        &bogie,
+        s.scan_low,
+        s.scan_high,
+        s.scan_steps,
+        s.hopf_tolerance,
+    )?;
+    let linear_time = start.elapsed().as_secs_f64();
+    let symmetric_speed = hopf.speed + 1.0;
+    let (critical, ramp, symmetry, growth, times) = std::thread::scope(|scope| {
+        let c = scope.spawn(|| {
+            let t = Instant::now();
+            critical_speed(
+                setup,
+                table,
+                s.sweep_start,
+                s.sweep_step,
+                s.bracket,
+                &s.settle,
+            )
+            .map(|r| (r, t.elapsed().as_secs_f64()))
+        });
+        let r = scope.spawn(|| {
+            let t = Instant::now();
+            ramp_estimate(
+                setup,
+                table,
+                s.ramp_speed,
+                s.ramp_hold,
+                s.ramp_deceleration,
+                0.5,
+            )
+            .map(|r| (r, t.elapsed().as_secs_f64()))
+        });
+        let g = scope.spawn(|| -> Result<(f64, f64), String> {
+            Ok((
+                growth_rate(setup, table, hopf.speed - 1.0, 1e-5, 6.0)?,
+                growth_rate(setup, table, hopf.speed + 1.0, 1e-5, 6.0)?,
+            ))
+        });
+        let v = Instant::now();
+        let sym = symmetry_breaking_speed(
+            setup,
+            table,
+            symmetric_speed,
+            s.asymmetric_speed,
+            s.bracket,
+            &s.settle,
+        );
+        let v_time = v.elapsed().as_secs_f64();
+        let failed = |_| "an analysis thread failed".to_string();
+        let (critical, c_time) = c.join().map_err(failed)??;
+        let (ramp, r_time) = r.join().map_err(failed)??;
+        let growth = g.join().map_err(failed)??;
+        Ok::<_, String>((critical, ramp, sym?, growth, [c_time, r_time, v_time]))
+    })?;
+    Ok(StabilityReport {
+        hopf,
+        growth_below: growth.0,
+        growth_above: growth.1,
+        critical,
+        ramp,
+        symmetry,
+        seconds: [
+            linear_time,
+            times[0],
+            times[1],
+            times[2],
+            start.elapsed().as_secs_f64(),
+        ],
+    })
+}
+
+impl StabilityReport {
+    /// The `--json` object.
+    pub fn to_json(&self, table: &str, s: &StabilitySettings) -> serde_json::Value {
+        serde_json::json!({
+            "v_H": self.hopf.speed,
+            "hunting_frequency_hz": self.hopf.frequency,
+            "v_C": [self.critical.low, self.critical.high],
+            "v_C_ramp": self.ramp,
+            "v_S": [self.symmetry.low, self.symmetry.high],
+            "growth_rate_below_v_H": self.growth_below,
+            "growth_rate_above_v_H": self.growth_above,
+            "table": table,
+            "settings": {
+                "linear_scan": [s.scan_low, s.scan_high, s.scan_steps],
+                "v_H_tolerance": s.hopf_tolerance,
+                "bracket": s.bracket,
+                "v_C_sweep_start": s.sweep_start,
+                "v_C_sweep_step": s.sweep_step,
+                "v_S_search": [self.hopf.speed + 1.0, s.asymmetric_speed],
+                "ramp": {"speed": s.ramp_speed, "hold": s.ramp_hold, "deceleration": s.ramp_deceleration,
+                         "collapse": "front wheelset within 10 % of its hunting amplitude over the last 0.5 s"},
+                "settling": {"window_s": s.settle.window, "relative_change": s.settle.relative_change,
+                             "decayed_m": s.settle.decayed, "hunting_m": s.settle.hunting, "max_time_s": s.settle.max_time},
+                "rtol": 1e-6, "atol": 1e-6
+            },
+            "runs": {
+                "v_C": self.critical.runs.iter().map(|(v, h, a)| serde_json::json!([v, h, a])).collect::<Vec<_>>(),
+            },
+            "seconds": {"linear": self.seconds[0], "v_C": self.seconds[1], "ramp": self.seconds[2], "v_S": self.seconds[3], "total": self.seconds[4]}
+        })
+    }
+}
+
+/// One point of the bifurcation diagram.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiagramPoint {
+    pub speed: f64,
+    /// "up" (from the stable state) or "down" (from the hunting state).
+    pub up: bool,
+    pub amplitude: [f64; 3],
+    pub offset: [f64; 3],
+    /// A wheel left the contact table (flange climbing): no settled motion.
+    pub derailed: bool,
+}
+
+/// Lateral nudge of the front wheelset at each speed of the up-sweep [m].
+pub const UP_SWEEP_NUDGE: f64 = 1e-5;
+
+/// Settled amplitudes at `speeds` (ascending) on an up-sweep from the disturbed centred
+/// running and a down-sweep from the hunting cycle at the top speed, each run starting
+/// from the previous end state; the two sweeps run in parallel.
+pub fn bifurcation(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    speeds: &[f64],
+    options: &SettleOptions,
+) -> Result<Vec<DiagramPoint>, String> {
+    let sweep = |order: Vec<f64>, up: bool| -> Result<Vec<DiagramPoint>, String> {
+        let mut state = None;
+        let mut out = Vec::new();
+        for v in order {
+            let run_setup = Setup {
+                speed: SpeedProfile::constant(v),
+                ..setup.clone()
+            };
+            let run = match settle(&run_setup, table, state, options) {
+                Ok(run) => run,
+                Err(SimulationError::Integration {
+                    error:
+                        IntegrationError::System {
+                            error: ModelError::LeftTable { .. },
+                            ..
+                        },
+                    ..
+                }) => {
+                    // Derailed: recorded, and the next speed starts afresh from the
+                    // set-up's own disturbance.
+                    out.push(DiagramPoint {
+                        speed: v,
+                        up,
+                        amplitude: [f64::NAN; 3],
+                        offset: [f64::NAN; 3],
+                        derailed: true,
+                    });
+                    state = None;
+                    continue;
+                }
+                Err(e) => return Err(e.to_string()),
+            };
+            let (amplitude, offset) = match run.outcome {
+                Outcome::Decayed => ([0.0; 3], [0.0; 3]),
+                Outcome::Settled(c) | Outcome::Unsettled { last: c, .. } => (c.amplitude, c.offset),
+            };
+            out.push(DiagramPoint {
+                speed: v,
+                up,
+                amplitude,
+                offset,
+                derailed: false,
+            });
+            let mut next = run.state;
+            if up {
+                // The up-sweep continues the stable state; a decayed state is centred to
+                // rounding, so it gets a small lateral nudge that an unstable centred
+                // running amplifies.
+                next[crate::state::position_index(
+                    crate::state::Body::Front,
+                    crate::state::Coordinate::Lateral,
+                )] += UP_SWEEP_NUDGE;
+            }
+            state = Some(Start {
+                state: next,
+                time: run.time,
+                speed: v,
+            });
+        }
+        Ok(out)
+    };
+    let up_speeds = speeds.to_vec();
+    let down_speeds: Vec<f64> = speeds.iter().rev().copied().collect();
+    let (up, down) = std::thread::scope(|scope| {
+        let u = scope.spawn(|| sweep(up_speeds, true));
+        let d = sweep(down_speeds, false);
+        (
+            u.join()
+                .map_err(|_| "the up-sweep thread failed".to_string()),
+            d,
+        )
+    });
+    let mut all = up??;
+    let mut down = down?;
+    down.reverse();
+    all.extend(down);
+    Ok(all)
+}

@@ -1,0 +1,570 @@
+//! Periodic solutions from time simulation: running until the motion settles (a decayed
+//! disturbance or a repeating cycle), measuring the cycle (amplitude, offset, period,
+//! mirror symmetry), and the searches for v_C (the hunting cycle collapses when the
+//! speed is lowered) and v_S (the settled cycle becomes asymmetric).
+
+use std::sync::Arc;
+
+use crate::simulation::{Setup, SimulationError};
+use crate::speed::SpeedProfile;
+use crate::state::{position_index, Body, Coordinate, STATES};
+use crate::table::ContactTable;
+
+const LATERAL: [usize; 3] = [
+    position_index(Body::Front, Coordinate::Lateral),
+    position_index(Body::Rear, Coordinate::Lateral),
+    position_index(Body::Frame, Coordinate::Lateral),
+];
+
+/// Changes below this fraction of the amplitude are the sampling's own jitter (a peak
+/// sampled 0.5 ms off at 5 Hz is 3e-5 low).
+const FLAT: f64 = 5e-5;
+
+/// How settling is detected.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SettleOptions {
+    /// Length of the windows compared with each other [s].
+    pub window: f64,
+    /// Settled when the amplitude and offset of three successive windows differ by less
+    /// than this fraction of the amplitude (twice in a row: a slow transient near a fold
+    /// must not pass for a cycle).
+    pub relative_change: f64,
+    /// Decayed when the front wheelset's amplitude falls below this [m].
+    pub decayed: f64,
+    /// A cycle counts as hunting above this amplitude [m].
+    pub hunting: f64,
+    /// Give up after this simulated time [s].
+    pub max_time: f64,
+    /// Sampling interval of the lateral motion [s].
+    pub sample: f64,
+}
+
+impl Default for SettleOptions {
+    fn default() -> Self {
+        Self {
+            window: 2.0,
+            relative_change: 0.001,
+            decayed: 1e-6,
+            hunting: 1e-4,
+            max_time: 120.0,
+            sample: 5e-4,
+        }
+    }
+}
+
+/// One settled (or last) window of motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cycle {
+    /// (max − min)/2 of the lateral displacement: front, rear, frame [m].
+    pub amplitude: [f64; 3],
+    /// (max + min)/2: the offset of the oscillation [m].
+    pub offset: [f64; 3],
+    /// Period of the front wheelset's motion [s] (0 if none is found).
+    pub period: f64,
+    /// max |x(t + T/2) + x(t)| / amplitude of the front wheelset, x about the centre: 0
+    /// for a cycle symmetric about the track centre.
+    pub mirror_error: f64,
+}
+
+impl Cycle {
+    /// Symmetric about the track centre (the spec's symmetric hunting).
+    pub fn is_symmetric(&self) -> bool {
+        self.offset[0].abs() < 0.02 * self.amplitude[0] && self.mirror_error < 0.05
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// The disturbance died out: the centred running is reached.
+    Decayed,
+    /// A cycle repeats.
+    Settled(Cycle),
+    /// Neither within the time limit; the last window, whether its amplitude grew, and
+    /// whether its changes were still shrinking (converging to a cycle).
+    Unsettled {
+        last: Cycle,
+        growing: bool,
+        converging: bool,
+    },
+}
+
+impl Outcome {
+    /// Hunting: a settled cycle above the hunting amplitude, or an unsettled motion
+    /// that still grows or stays large.
+    pub fn is_hunting(&self, options: &SettleOptions) -> bool {
+        match self {
+            Outcome::Decayed => false,
+            Outcome::Settled(c) => c.amplitude[0] > options.hunting,
+            Outcome::Unsettled {
+                last,
+                growing,
+                converging,
+            } => (*growing || *converging) && last.amplitude[0] > options.hunting,
+        }
+    }
+}
+
+/// A settling run's result.
+#[derive(Debug, Clone)]
+pub struct Settled {
+    pub outcome: Outcome,
+    pub state: [f64; STATES],
+    pub time: f64,
+    /// The (constant) speed of the run [m/s].
+    pub speed: f64,
+}
+
+impl Settled {
+    /// Where the next run of a continuation starts.
+    pub fn as_start(&self) -> Start {
+        Start {
+            state: self.state,
+            time: self.time,
+            speed: self.speed,
+        }
+    }
+}
+
+/// A state to continue from, with the time and speed it was reached at.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Start {
+    pub state: [f64; STATES],
+    pub time: f64,
+    pub speed: f64,
+}
+
+/// Measures a window of samples (time, front, rear, frame).
+pub fn measure(samples: &[(f64, [f64; 3])]) -> Cycle {
+    let mut amplitude = [0.0; 3];
+    let mut offset = [0.0; 3];
+    for k in 0..3 {
+        let max = samples
+            .iter()
+            .map(|s| s.1[k])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let min = samples.iter().map(|s| s.1[k]).fold(f64::INFINITY, f64::min);
+        amplitude[k] = (max - min) / 2.0;
+        offset[k] = (max + min) / 2.0;
+    }
+    // Period from upward crossings of the front wheelset's mean level.
+    let mid = offset[0];
+    let crossings: Vec<f64> = samples
+        .windows(2)
+        .filter(|w| w[0].1[0] < mid && w[1].1[0] >= mid)
+        .map(|w| {
+            let (t0, y0, t1, y1) = (w[0].0, w[0].1[0], w[1].0, w[1].1[0]);
+            t0 + (mid - y0) * (t1 - t0) / (y1 - y0)
+        })
+        .collect();
+    let period = if crossings.len() >= 2 {
+        (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64
+    } else {
+        0.0
+    };
+    // Mirror test about the track centre: x(t + T/2) = −x(t).
+    let mut mirror_error = f64::INFINITY;
+    if period > 0.0 && amplitude[0] > 0.0 {
+        let dt = samples[1].0 - samples[0].0;
+        let shift = period / 2.0 / dt;
+        let (whole, frac) = (shift.floor() as usize, shift.fract());
+        let mut worst = 0.0f64;
+        for i in 0..samples.len().saturating_sub(whole + 1) {
+            let later = samples[i + whole].1[0] * (1.0 - frac) + samples[i + whole + 1].1[0] * frac;
+            worst = worst.max((later + samples[i].1[0]).abs());
+        }
+        mirror_error = worst / amplitude[0];
+    }
+    Cycle {
+        amplitude,
+        offset,
+        period,
+        mirror_error,
+    }
+}
+
+/// Runs `setup` (from `start` if given, else its own initial state) until it settles.
+pub fn settle(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    start: Option<Start>,
+    options: &SettleOptions,
+) -> Result<Settled, SimulationError> {
+    let mut simulation = match start {
+        Some(s) => {
+            // The state is taken over as it is: β̇ is the spin relative to V/r0, so the
+            // wheelsets' spin scales with the new speed, the quasi-static continuation.
+            // (Keeping the absolute spin instead would be a longitudinal creepage of
+            // ΔV/V, a kick that throws the motion off the cycle.)
+            let x = s.state;
+            let bogie = crate::Bogie::new(setup.params, table.clone(), setup.speed, setup.model)?;
+            crate::Simulation::new(bogie, x, s.time, setup.integrator)?
+        }
+        None => setup.build(table.clone())?,
+    };
+    let t0 = simulation.time();
+    let mut previous: Option<Cycle> = None;
+    let mut previous_change: Option<f64> = None;
+    let mut steady_windows = 0;
+    loop {
+        let from = simulation.time();
+        let mut samples = Vec::with_capacity((options.window / options.sample) as usize + 2);
+        simulation.run(from + options.window, options.sample, |t, x| {
+            samples.push((t, [x[LATERAL[0]], x[LATERAL[1]], x[LATERAL[2]]]));
+            Ok(())
+        })?;
+        let cycle = measure(&samples);
+        let time = simulation.time();
+        let done = |outcome| Settled {
+            outcome,
+            state: *simulation.state(),
+            time,
+            speed: setup.speed.initial,
+        };
+        if cycle.amplitude[0] < options.decayed {
+            return Ok(done(Outcome::Decayed));
+        }
+        if let Some(p) = previous {
+            let scale = cycle.amplitude[0];
+            let change = cycle.amplitude[0] - p.amplitude[0];
+            // A cycle is approached with shrinking changes; the slow passage past the
+            // ghost of a fold (just below v_C) shows steady or growing decay instead, and
+            // must not pass for a cycle however small each change is.
+            let shrinking = previous_change.is_some_and(|d: f64| change.abs() <= 0.9 * d.abs())
+                || change.abs() < FLAT * scale;
+            let steady = change.abs() < options.relative_change * scale
+                && (cycle.offset[0] - p.offset[0]).abs() < options.relative_change * scale;
+            steady_windows = if steady { steady_windows + 1 } else { 0 };
+            if steady_windows >= 2 && shrinking && cycle.amplitude[0] > options.hunting {
+                return Ok(done(Outcome::Settled(cycle)));
+            }
+            if time - t0 >= options.max_time {
+                let converging =
+                    previous_change.is_some_and(|d: f64| change.abs() < 0.95 * d.abs());
+                return Ok(done(Outcome::Unsettled {
+                    last: cycle,
+                    growing: change >= 0.0,
+                    converging,
+                }));
+            }
+            previous_change = Some(change);
+        }
+        previous = Some(cycle);
+    }
+}
+
+fn at_speed(setup: &Setup, speed: f64) -> Setup {
+    Setup {
+        speed: SpeedProfile::constant(speed),
+        ..setup.clone()
+    }
+}
+
+/// The result of the v_C search.
+#[derive(Debug, Clone)]
+pub struct CriticalSpeed {
+    /// v_C lies in [low, high]: at `high` the cycle persists, at `low` it collapses.
+    pub low: f64,
+    pub high: f64,
+    /// Every settling run: speed, hunting, amplitude of the front wheelset [m].
+    pub runs: Vec<(f64, bool, f64)>,
+    /// A state on the hunting cycle at `high`, and its time.
+    pub cycle_at_high: Start,
+}
+
+fn amplitude_of(o: &Outcome) -> f64 {
+    match o {
+        Outcome::Decayed => 0.0,
+        Outcome::Settled(c) | Outcome::Unsettled { last: c, .. } => c.amplitude[0],
+    }
+}
+
+/// v_C: from the hunting cycle at `start_speed`, lower the speed by `step`, each run
+/// starting from the previous end state, until the cycle collapses; then bisect, each
+/// run starting on the cycle at the upper end of the bracket, to `tolerance`.
+pub fn critical_speed(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    start_speed: f64,
+    step: f64,
+    tolerance: f64,
+    options: &SettleOptions,
+) -> Result<CriticalSpeed, String> {
+    let err = |e: SimulationError| e.to_string();
+    let first = settle(&at_speed(setup, start_speed), table, None, options).map_err(err)?;
+    if !first.outcome.is_hunting(options) {
+        return Err(format!(
+            "no hunting cycle at the start speed {start_speed} m/s"
+        ));
+    }
+    let mut runs = vec![(start_speed, true, amplitude_of(&first.outcome))];
+    let (mut high, mut high_state) = (start_speed, first.as_start());
+    let mut step = step;
+    let low;
+    // The cycle's basin shrinks towards the fold: a collapse seen after a large speed
+    // step may be the loss of the basin, not of the cycle. So every bracket's lower end
+    // is verified from the cycle at its upper end, and the sweep resumes with 1 m/s
+    // steps when the verification hunts.
+    let mut rounds = 0;
+    loop {
+        rounds += 1;
+        if rounds > 50 {
+            return Err("v_C: the search did not settle on a bracket".into());
+        }
+        let mut v = high;
+        let found_low = loop {
+            v -= step;
+            if v <= 0.0 {
+                return Err("the hunting cycle persists down to standstill".into());
+            }
+            let run = settle(&at_speed(setup, v), table, Some(high_state), options).map_err(err)?;
+            let hunting = run.outcome.is_hunting(options);
+            runs.push((v, hunting, amplitude_of(&run.outcome)));
+            if hunting {
+                high = v;
+                high_state = run.as_start();
+            } else {
+                break v;
+            }
+        };
+        let mut lo = found_low;
+        while high - lo > tolerance {
+            let mid = 0.5 * (lo + high);
+            let run =
+                settle(&at_speed(setup, mid), table, Some(high_state), options).map_err(err)?;
+            let hunting = run.outcome.is_hunting(options);
+            runs.push((mid, hunting, amplitude_of(&run.outcome)));
+            if hunting {
+                high = mid;
+                high_state = run.as_start();
+            } else {
+                lo = mid;
+            }
+        }
+        let check = settle(&at_speed(setup, lo), table, Some(high_state), options).map_err(err)?;
+        let hunting = check.outcome.is_hunting(options);
+        runs.push((lo, hunting, amplitude_of(&check.outcome)));
+        if !hunting {
+            low = lo;
+            break;
+        }
+        high = lo;
+        high_state = check.as_start();
+        step = step.min(1.0);
+    }
+    Ok(CriticalSpeed {
+        low,
+        high,
+        runs,
+        cycle_at_high: high_state,
+    })
+}
+
+/// The result of the v_S search.
+#[derive(Debug, Clone)]
+pub struct SymmetryBreaking {
+    /// v_S lies in [low, high]: symmetric cycle at `low`, asymmetric at `high`.
+    pub low: f64,
+    pub high: f64,
+    pub runs: Vec<(f64, Cycle)>,
+}
+
+/// The settled cycle at `speed` from the set-up's own (small) disturbance.
+fn settled_cycle(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    speed: f64,
+    options: &SettleOptions,
+) -> Result<Cycle, String> {
+    let run = settle(&at_speed(setup, speed), table, None, options).map_err(|e| e.to_string())?;
+    match run.outcome {
+        Outcome::Settled(c) => Ok(c),
+        Outcome::Decayed => Err(format!("the disturbance decays at {speed} m/s: no cycle")),
+        Outcome::Unsettled { last, .. } => Ok(last),
+    }
+}
+
+/// v_S: bisection between a speed with a symmetric settled cycle and one with an
+/// asymmetric cycle (both from the set-up's own disturbance), to `tolerance`.
+pub fn symmetry_breaking_speed(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    symmetric: f64,
+    asymmetric: f64,
+    tolerance: f64,
+    options: &SettleOptions,
+) -> Result<SymmetryBreaking, String> {
+    let lo_cycle = settled_cycle(setup, table, symmetric, options)?;
+    let hi_cycle = settled_cycle(setup, table, asymmetric, options)?;
+    if !lo_cycle.is_symmetric() || hi_cycle.is_symmetric() {
+        return Err(format!(
+            "no symmetry breaking between {symmetric} m/s ({}) and {asymmetric} m/s ({})",
+            if lo_cycle.is_symmetric() {
+                "symmetric"
+            } else {
+                "asymmetric"
+            },
+            if hi_cycle.is_symmetric() {
+                "symmetric"
+            } else {
+                "asymmetric"
+            }
+        ));
+    }
+    let mut runs = vec![(symmetric, lo_cycle), (asymmetric, hi_cycle)];
+    let (mut low, mut high) = (symmetric, asymmetric);
+    while high - low > tolerance {
+        let mid = 0.5 * (low + high);
+        let c = settled_cycle(setup, table, mid, options)?;
+        runs.push((mid, c));
+        if c.is_symmetric() {
+            low = mid;
+        } else {
+            high = mid;
+        }
+    }
+    Ok(SymmetryBreaking { low, high, runs })
+}
+
+/// The quick ramp estimate of v_C: hold `speed` for `hold` s (reaching the hunting
+/// cycle), then lower it at `deceleration` m/s²; the estimate is the speed at which the
+/// front wheelset's motion over the last `window` s first stays within 10 % of the
+/// hunting amplitude measured at the end of the hold.
+pub fn ramp_estimate(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    speed: f64,
+    hold: f64,
+    deceleration: f64,
+    window: f64,
+) -> Result<f64, String> {
+    let ramp = Setup {
+        speed: SpeedProfile::ramp(speed, -deceleration.abs(), hold),
+        ..setup.clone()
+    };
+    let mut simulation = ramp.build(table.clone()).map_err(|e| e.to_string())?;
+    let t_end = hold + speed / deceleration.abs() * 0.98;
+    let dt = 1e-3;
+    let mut samples: Vec<(f64, f64)> = Vec::new();
+    let mut result = None;
+    let mut hunting_amplitude = None;
+    let run = simulation.run(t_end, dt, |t, x| {
+        samples.push((t, x[LATERAL[0]]));
+        if hunting_amplitude.is_none() && t >= hold {
+            let w: Vec<f64> = samples
+                .iter()
+                .filter(|s| s.0 >= hold - window)
+                .map(|s| s.1)
+                .collect();
+            let amp = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            hunting_amplitude = Some(amp);
+        }
+        if let (Some(amp), None) = (hunting_amplitude, result) {
+            if t >= hold + window {
+                let recent = samples.iter().rev().take_while(|s| s.0 >= t - window);
+                let now = recent.fold(0.0f64, |m, s| m.max(s.1.abs()));
+                if now < 0.1 * amp {
+                    result = Some(speed - deceleration.abs() * (t - hold));
+                    return Err("collapsed".to_string());
+                }
+            }
+        }
+        Ok(())
+    });
+    match (result, run) {
+        (Some(v), _) => Ok(v),
+        (None, Err(e)) => Err(e.to_string()),
+        (None, Ok(())) => Err("the hunting motion did not collapse during the ramp".into()),
+    }
+}
+
+/// Growth rate [1/s] of a small lateral disturbance `amplitude` [m] of the front
+/// wheelset at `speed`: the slope of log(peak |y|) over time, fitted by least squares to
+/// the peaks of the last two thirds of `duration` (> 0: growing, < 0: decaying).
+pub fn growth_rate(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    speed: f64,
+    amplitude: f64,
+    duration: f64,
+) -> Result<f64, String> {
+    let run = Setup {
+        speed: SpeedProfile::constant(speed),
+        disturbances: vec![crate::Disturbance {
+            body: Body::Front,
+            coordinate: Coordinate::Lateral,
+            value: amplitude,
+        }],
+        ..setup.clone()
+    };
+    let mut simulation = run.build(table.clone()).map_err(|e| e.to_string())?;
+    let mut samples = Vec::new();
+    simulation
+        .run(duration, 5e-4, |t, x| {
+            samples.push((t, x[LATERAL[0]]));
+            Ok(())
+        })
+        .map_err(|e| e.to_string())?;
+    let peaks: Vec<(f64, f64)> = samples
+        .windows(3)
+        .filter(|w| w[1].0 > duration / 3.0)
+        .filter(|w| {
+            w[1].1.abs() > w[0].1.abs() && w[1].1.abs() >= w[2].1.abs() && w[1].1.abs() > 0.0
+        })
+        .map(|w| (w[1].0, w[1].1.abs().ln()))
+        .collect();
+    if peaks.len() < 4 {
+        return Err(format!(
+            "too few oscillation peaks at {speed} m/s to fit a growth rate"
+        ));
+    }
+    let n = peaks.len() as f64;
+    let (st, sl) = peaks
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0, b + p.1));
+    let (mt, ml) = (st / n, sl / n);
+    let (num, den) = peaks.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + (p.0 - mt) * (p.1 - ml), b + (p.0 - mt).powi(2))
+    });
+    Ok(num / den)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sampled(f: impl Fn(f64) -> f64) -> Vec<(f64, [f64; 3])> {
+        (0..4000)
+            .map(|k| {
+                let t = k as f64 * 5e-4;
+                let y = f(t);
+                (t, [y, y, y])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn detects_a_symmetric_cycle() {
+        let omega = 2.0 * std::f64::consts::PI * 4.7;
+        // A non-sinusoidal cycle that is still mirror-symmetric: x(t + T/2) = −x(t).
+        let c = measure(&sampled(|t| {
+            3e-3 * (omega * t).sin() + 1e-3 * (3.0 * omega * t).sin()
+        }));
+        assert!((c.period - 1.0 / 4.7).abs() < 1e-4, "{}", c.period);
+        assert!(c.offset[0].abs() < 1e-6 && c.mirror_error < 0.01, "{c:?}");
+        assert!(c.is_symmetric());
+    }
+
+    #[test]
+    fn detects_an_asymmetric_cycle() {
+        let omega = 2.0 * std::f64::consts::PI * 4.7;
+        // Offset 0.6 mm: asymmetric.
+        let c = measure(&sampled(|t| -6e-4 + 5.5e-3 * (omega * t).sin()));
+        assert!((c.offset[0] + 6e-4).abs() < 1e-5 && !c.is_symmetric());
+        // No offset but a second harmonic: the mean is near zero, yet x(t + T/2) ≠ −x(t).
+        let c = measure(&sampled(|t| {
+            3e-3 * (omega * t).sin() + 1.5e-3 * (2.0 * omega * t).cos()
+        }));
+        assert!(c.mirror_error > 0.3 && !c.is_symmetric(), "{c:?}");
+    }
+}

@@ -1,0 +1,6 @@
+//! Stability analysis of the bogie: the three characteristic speeds v_C < v_H < v_S of
+//! `bogie-model.md` ("Expected behaviour") and the bifurcation diagram.
+
+pub mod analysis;
+pub mod cycles;
+pub mod linear;
