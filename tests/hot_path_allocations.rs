@@ -1,6 +1,8 @@
 //! The hot path — right-hand side, table lookup, integrator step — allocates nothing.
 //! Counted by a global allocator that tallies this thread's allocations.
 
+mod common;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::Arc;
@@ -39,20 +41,9 @@ fn allocations() -> usize {
     ALLOCATIONS.with(|c| c.get())
 }
 
-/// A plausible synthetic table (values near the reference table's centre row, varying
-/// linearly), so that this test never depends on third-party data.
+/// A synthetic table: this test never depends on third-party data.
 fn synthetic_table() -> Arc<ContactTable> {
-    let mut text = String::from("#\n\"y\"\n");
-    for i in 0..=200 {
-        let y = -0.01 + 1e-4 * i as f64;
-        text.push_str(&format!(
-            "{y:e} 66661 {} 5.95e-3 6.65e-3 {} {} 4.12 3.56 1.37 -5.9e-5 7.01e-5 0\n",
-            0.0142 + 6.0 * y,
-            0.7563 - y,
-            0.42488 + 0.05 * y
-        ));
-    }
-    Arc::new(ContactTable::parse(&text, "synthetic").unwrap())
+    Arc::new(ContactTable::parse(&common::synthetic_table_text(), "synthetic").unwrap())
 }
 
 #[test]

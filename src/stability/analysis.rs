@@ -61,6 +61,8 @@ impl Default for StabilitySettings {
 #[derive(Debug, Clone)]
 pub struct StabilityReport {
     pub hopf: Mode,
+    /// The least-damped oscillatory mode on the linear scan.
+    pub modes: Vec<Mode>,
     /// Growth rates [1/s] of a 1e-5 m disturbance 1 m/s below and above v_H.
     pub growth_below: f64,
     pub growth_above: f64,
@@ -85,7 +87,7 @@ pub fn analyse(
         setup.model,
     )
     .map_err(|e| e.to_string())?;
-    let (hopf, _) = hopf_speed(
+    let (hopf, modes) = hopf_speed(
         &bogie,
         s.scan_low,
         s.scan_high,
@@ -143,6 +145,7 @@ pub fn analyse(
     })?;
     Ok(StabilityReport {
         hopf,
+        modes,
         growth_below: growth.0,
         growth_above: growth.1,
         critical,
@@ -183,6 +186,7 @@ impl StabilityReport {
                              "decayed_m": s.settle.decayed, "hunting_m": s.settle.hunting, "max_time_s": s.settle.max_time},
                 "rtol": 1e-6, "atol": 1e-6
             },
+            "least_damped_mode": self.modes.iter().map(|m| serde_json::json!({"V": m.speed, "real": m.real, "frequency_hz": m.frequency})).collect::<Vec<_>>(),
             "runs": {
                 "v_C": self.critical.runs.iter().map(|(v, h, a)| serde_json::json!([v, h, a])).collect::<Vec<_>>(),
             },

@@ -14,17 +14,7 @@ pub const ERROR: i32 = 3;
 pub fn resources() -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmi_ffi_resources");
     std::fs::create_dir_all(&dir).unwrap();
-    let mut text = String::from("#\n\"y\"\n");
-    for i in 0..=200 {
-        let y = -0.01 + 1e-4 * i as f64;
-        text.push_str(&format!(
-            "{y:e} 66661 {} 5.95e-3 6.65e-3 {} {} 4.12 3.56 1.37 -5.9e-5 7.01e-5 0\n",
-            0.0142 + 6.0 * y,
-            0.7563 - y,
-            0.42488 + 0.05 * y
-        ));
-    }
-    std::fs::write(dir.join("rsgeo.dat"), text).unwrap();
+    std::fs::write(dir.join("rsgeo.dat"), super::synthetic_table_text()).unwrap();
     dir
 }
 

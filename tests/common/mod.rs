@@ -10,6 +10,22 @@ use cooperrider_bogie::report::Snapshot;
 use cooperrider_bogie::state::STATES;
 use cooperrider_bogie::{ContactTable, Setup};
 
+/// A plausible synthetic table text (values near the reference table's centre row,
+/// varying linearly, ±10 mm): for tests that must never depend on third-party data.
+pub fn synthetic_table_text() -> String {
+    let mut text = String::from("#\n\"y\"\n");
+    for i in 0..=200 {
+        let y = -0.01 + 1e-4 * i as f64;
+        text.push_str(&format!(
+            "{y:e} 66661 {} 5.95e-3 6.65e-3 {} {} 4.12 3.56 1.37 -5.9e-5 7.01e-5 0\n",
+            0.0142 + 6.0 * y,
+            0.7563 - y,
+            0.42488 + 0.05 * y
+        ));
+    }
+    text
+}
+
 /// The third-party reference table, read from `../shared/` (never copied here).
 pub fn reference_table_path() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
