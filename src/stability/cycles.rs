@@ -299,6 +299,18 @@ pub fn critical_speed(
     }
     let mut runs = vec![(start_speed, true, amplitude_of(&first.outcome))];
     let (mut high, mut high_state) = (start_speed, first.as_start());
+    // One settling run at `v` from the cycle at the bracket's top; a hunting run moves
+    // the top (and the cycle state) down to `v`.
+    let mut probe = |v: f64, high: &mut f64, high_state: &mut Start| -> Result<bool, String> {
+        let run = settle(&at_speed(setup, v), table, Some(*high_state), options).map_err(err)?;
+        let hunting = run.outcome.is_hunting(options);
+        runs.push((v, hunting, amplitude_of(&run.outcome)));
+        if hunting {
+            *high = v;
+            *high_state = run.as_start();
+        }
+        Ok(hunting)
+    };
     let mut step = step;
     let low;
     // The cycle's basin shrinks towards the fold: a collapse seen after a large speed
@@ -312,44 +324,25 @@ pub fn critical_speed(
             return Err("v_C: the search did not settle on a bracket".into());
         }
         let mut v = high;
-        let found_low = loop {
+        let mut lo = loop {
             v -= step;
             if v <= 0.0 {
                 return Err("the hunting cycle persists down to standstill".into());
             }
-            let run = settle(&at_speed(setup, v), table, Some(high_state), options).map_err(err)?;
-            let hunting = run.outcome.is_hunting(options);
-            runs.push((v, hunting, amplitude_of(&run.outcome)));
-            if hunting {
-                high = v;
-                high_state = run.as_start();
-            } else {
+            if !probe(v, &mut high, &mut high_state)? {
                 break v;
             }
         };
-        let mut lo = found_low;
         while high - lo > tolerance {
             let mid = 0.5 * (lo + high);
-            let run =
-                settle(&at_speed(setup, mid), table, Some(high_state), options).map_err(err)?;
-            let hunting = run.outcome.is_hunting(options);
-            runs.push((mid, hunting, amplitude_of(&run.outcome)));
-            if hunting {
-                high = mid;
-                high_state = run.as_start();
-            } else {
+            if !probe(mid, &mut high, &mut high_state)? {
                 lo = mid;
             }
         }
-        let check = settle(&at_speed(setup, lo), table, Some(high_state), options).map_err(err)?;
-        let hunting = check.outcome.is_hunting(options);
-        runs.push((lo, hunting, amplitude_of(&check.outcome)));
-        if !hunting {
+        if !probe(lo, &mut high, &mut high_state)? {
             low = lo;
             break;
         }
-        high = lo;
-        high_state = check.as_start();
         step = step.min(1.0);
     }
     Ok(CriticalSpeed {
