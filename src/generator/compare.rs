@@ -39,6 +39,38 @@ fn values(r: &TableRow) -> [f64; 12] {
     ]
 }
 
+/// Running max and sum of squares of |A − B| per column over one region.
+#[derive(Default)]
+struct Region {
+    max: [Deviation; 12],
+    sum_sq: [f64; 12],
+    count: usize,
+}
+
+impl Region {
+    fn add(&mut self, a: &[f64; 12], b: &[f64; 12], y: f64) {
+        self.count += 1;
+        for k in 0..12 {
+            let d = (a[k] - b[k]).abs();
+            self.sum_sq[k] += d * d;
+            if d > self.max[k].max {
+                self.max[k] = Deviation {
+                    max: d,
+                    rms: 0.0,
+                    at: y,
+                };
+            }
+        }
+    }
+
+    fn finish(mut self) -> [Deviation; 12] {
+        for k in 0..12 {
+            self.max[k].rms = (self.sum_sq[k] / self.count.max(1) as f64).sqrt();
+        }
+        self.max
+    }
+}
+
 /// Contact jumps of a table: rows between which Rwy moves by more than 1 mm.
 pub fn jumps(t: &ContactTable) -> Jumps {
     let mut out = Vec::new();
@@ -59,10 +91,8 @@ pub fn compare(a: &ContactTable, b: &ContactTable) -> Result<Comparison, String>
     if !(hi > lo) {
         return Err("the tables have no common range".into());
     }
-    let mut sums = ([0.0f64; 12], [0.0f64; 12]);
-    let mut counts = (0usize, 0usize);
-    let mut tread = [Deviation::default(); 12];
-    let mut whole = [Deviation::default(); 12];
+    let mut tread = Region::default();
+    let mut whole = Region::default();
     for i in 0..a.len() {
         let y = a.grid_y(i);
         if y < lo - 1e-12 || y > hi + 1e-12 {
@@ -72,37 +102,12 @@ pub fn compare(a: &ContactTable, b: &ContactTable) -> Result<Comparison, String>
             continue;
         };
         let (va, vb) = (values(&ra), values(&rb));
-        let in_tread = y.abs() <= TREAD + 1e-12;
-        counts.1 += 1;
-        if in_tread {
-            counts.0 += 1;
-        }
-        for k in 0..12 {
-            let d = (va[k] - vb[k]).abs();
-            sums.1[k] += d * d;
-            if d > whole[k].max {
-                whole[k] = Deviation {
-                    max: d,
-                    rms: 0.0,
-                    at: y,
-                };
-            }
-            if in_tread {
-                sums.0[k] += d * d;
-                if d > tread[k].max {
-                    tread[k] = Deviation {
-                        max: d,
-                        rms: 0.0,
-                        at: y,
-                    };
-                }
-            }
+        whole.add(&va, &vb, y);
+        if y.abs() <= TREAD + 1e-12 {
+            tread.add(&va, &vb, y);
         }
     }
-    for k in 0..12 {
-        tread[k].rms = (sums.0[k] / counts.0.max(1) as f64).sqrt();
-        whole[k].rms = (sums.1[k] / counts.1.max(1) as f64).sqrt();
-    }
+    let (tread, whole) = (tread.finish(), whole.finish());
     Ok(Comparison {
         names: (a.source_name().to_string(), b.source_name().to_string()),
         range: (lo, hi),
