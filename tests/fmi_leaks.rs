@@ -7,7 +7,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use common::fmi::{callbacks, instantiate, resources, run_a_little};
-use cooperrider_bogie::fmi::ffi::fmi2FreeInstance;
+use cooperrider_bogie::fmi::ffi::{fmi2FreeInstance, registry_heap_bytes};
 
 struct NetBytes;
 
@@ -47,17 +47,30 @@ static ALLOCATOR: NetBytes = NetBytes;
 #[test]
 fn instantiate_and_free_many_times_leaves_no_memory_behind() {
     let cb = callbacks();
-    // Warm-up: one-time allocations (the registry of live instances, lazy statics).
-    for _ in 0..3 {
-        let fmu = instantiate(&cb);
-        // SAFETY: a live component.
-        unsafe {
-            run_a_little(fmu.c);
-            fmi2FreeInstance(fmu.c);
-        }
-    }
     let uri = resources();
+    // No warm-up: whatever the library keeps after its last instance is freed (a lazy
+    // registry, a cache) is what a host that unloads it loses for good.
     let before = net();
+    let first = instantiate(&cb);
+    assert!(registry_heap_bytes() > 0);
+    // SAFETY: a live component.
+    unsafe {
+        run_a_little(first.c);
+        fmi2FreeInstance(first.c);
+    }
+    drop(first);
+    assert_eq!(
+        registry_heap_bytes(),
+        0,
+        "the registry is freed with its last instance"
+    );
+    let after_one = net();
+    assert_eq!(
+        after_one - before,
+        0,
+        "{} bytes left by one cycle",
+        after_one - before
+    );
     for _ in 0..300 {
         let fmu = instantiate(&cb);
         // SAFETY: a live component.
@@ -71,7 +84,7 @@ fn instantiate_and_free_many_times_leaves_no_memory_behind() {
     assert_eq!(
         after - before,
         0,
-        "{} bytes left behind by 300 cycles",
+        "{} bytes left behind by 301 cycles",
         after - before
     );
 }

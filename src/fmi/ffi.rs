@@ -10,7 +10,7 @@
 use std::collections::HashSet;
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::{Mutex, OnceLock};
+use std::sync::Mutex;
 
 use super::description::LOG_CATEGORIES;
 use super::instance::{Core, Instance, LogRecord, Phase, Status, StatusKind};
@@ -60,15 +60,22 @@ struct Handle {
 }
 
 /// Addresses of the live handles: a pointer that is not one of them is refused instead
-/// of being dereferenced.
-fn live() -> &'static Mutex<HashSet<usize>> {
-    static LIVE: OnceLock<Mutex<HashSet<usize>>> = OnceLock::new();
-    LIVE.get_or_init(|| Mutex::new(HashSet::new()))
+/// of being dereferenced. A constant static (no lazy allocation) whose buffer is freed
+/// when the last instance is: a host that unloads the library after freeing its
+/// instances finds nothing of ours left on its heap.
+static LIVE: Mutex<Vec<usize>> = Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<usize>> {
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 fn is_live(c: Fmi2Component) -> bool {
-    let set = live().lock().unwrap_or_else(|e| e.into_inner());
-    set.contains(&(c as usize))
+    live().contains(&(c as usize))
+}
+
+/// Bytes the registry of live instances holds on the heap (0 when none is live).
+pub fn registry_heap_bytes() -> usize {
+    live().capacity() * std::mem::size_of::<usize>()
 }
 
 fn c_string(text: &str) -> CString {
@@ -265,10 +272,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     match result {
         Ok(Ok(handle)) => {
             let ptr = Box::into_raw(Box::new(handle));
-            live()
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .insert(ptr as usize);
+            live().push(ptr as usize);
             ptr as Fmi2Component
         }
         Ok(Err(message)) => fail(message),
@@ -281,8 +285,15 @@ pub unsafe extern "C" fn fmi2Instantiate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     let removed = {
-        let mut set = live().lock().unwrap_or_else(|e| e.into_inner());
-        !c.is_null() && set.remove(&(c as usize))
+        let mut set = live();
+        let position = set.iter().position(|&p| !c.is_null() && p == c as usize);
+        if let Some(i) = position {
+            set.swap_remove(i);
+            if set.is_empty() {
+                *set = Vec::new();
+            }
+        }
+        position.is_some()
     };
     if removed {
         // SAFETY: `c` was created by Box::into_raw in fmi2Instantiate and was live.
