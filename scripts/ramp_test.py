@@ -1,7 +1,14 @@
 """The quick ramp estimate of the critical speed v_C through the FMU: the speed input is
-held, then lowered at a constant rate, with FMPy as the master; the estimate is the
-speed at which the hunting collapses. Compared with the engine's own ramp estimate
-(`bogie stability --json`, field v_C_ramp, same settings)."""
+held, then lowered at a constant rate, with FMPy as the master. Two speeds are read
+from the ramp, by the rules of the engine's `ramp_estimate` (src/stability/cycles.rs):
+
+- v_C_ramp, where the hunting collapses: the front wheelset's amplitude per period (the
+  mean of two half-period swings between extrema, dated at their middle extremum) first
+  falls below half the largest amplitude per period since the end of the hold;
+- v_C_ramp_decayed, where the motion has decayed: max |y| over the last 0.5 s first falls
+  below 10 % of its value over the last 0.5 s of the hold.
+
+Both are compared with the engine's (`bogie stability --json`, same settings)."""
 
 import argparse
 import json
@@ -13,10 +20,69 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 WINDOW = 0.5  # s, as the engine's ramp estimate
+SWING_HYSTERESIS = 0.1  # of the hold's amplitude, as the engine's
 
 
-def fmu_ramp(fmu, speed=135.0, hold=15.0, deceleration=3.0, table=None, interval=0.005):
-    """(estimate [m/s], result) from a simulation of the FMU with a ramped speed input."""
+class SwingTracker:
+    """Amplitude per period from extrema confirmed by a reversal of `hysteresis`
+    (the engine's `SwingTracker`, line for line)."""
+
+    def __init__(self, hysteresis):
+        self.hysteresis = hysteresis
+        self.candidate = None  # (t, y, rising)
+        self.last_extremum = None  # (t, y)
+        self.last_swing = None
+
+    def push(self, t, y):
+        if self.candidate is None:
+            self.candidate = (t, y, True)
+            return None
+        tc, yc, rising = self.candidate
+        if (y >= yc) if rising else (y <= yc):
+            self.candidate = (t, y, rising)
+            return None
+        if abs(y - yc) < self.hysteresis:
+            return None
+        self.candidate = (t, y, not rising)
+        previous, self.last_extremum = self.last_extremum, (tc, yc)
+        if previous is None:
+            return None
+        swing = 0.5 * abs(yc - previous[1])
+        before, self.last_swing = self.last_swing, swing
+        if before is None:
+            return None
+        return previous[0], 0.5 * (swing + before)
+
+
+def ramp_speeds(t, y, speed, hold, deceleration):
+    """(v_C_ramp, v_C_ramp_decayed) from samples t, y of the front wheelset."""
+    speed_at = lambda time: speed - deceleration * max(0.0, time - hold)
+    window = (t >= hold - WINDOW) & (t <= hold)
+    amplitude = 0.5 * (y[window].max() - y[window].min())
+    peak = np.abs(y[window]).max()
+    tracker = SwingTracker(SWING_HYSTERESIS * amplitude)
+    largest, collapse, decayed = 0.0, None, None
+    for k in np.nonzero(t >= hold - WINDOW)[0]:
+        found = tracker.push(t[k], y[k])
+        # Before the end of the hold the engine only feeds the tracker.
+        if found is not None and t[k] >= hold:
+            centre, per_period = found
+            if centre >= hold - WINDOW:
+                largest = max(largest, per_period)
+            if collapse is None and centre > hold and per_period < 0.5 * largest:
+                collapse = speed_at(centre)
+        if decayed is None and t[k] >= hold + WINDOW:
+            recent = np.abs(y[(t >= t[k] - WINDOW) & (t <= t[k])]).max()
+            if recent < 0.1 * peak:
+                decayed = speed_at(t[k])
+        if collapse is not None and decayed is not None:
+            return collapse, decayed
+    raise RuntimeError("the hunting did not collapse during the ramp")
+
+
+def fmu_ramp(fmu, speed=135.0, hold=15.0, deceleration=3.0, table=None, interval=0.001):
+    """((v_C_ramp, v_C_ramp_decayed) [m/s], result) from a simulation of the FMU with a
+    ramped speed input."""
     from fmpy import simulate_fmu
     t_end = hold + 0.98 * speed / deceleration
     signal = np.array([(0.0, speed), (hold, speed), (t_end, speed - deceleration * (t_end - hold))],
@@ -24,21 +90,17 @@ def fmu_ramp(fmu, speed=135.0, hold=15.0, deceleration=3.0, table=None, interval
     start = {"contact_table": str(table)} if table else {}
     result = simulate_fmu(str(fmu), stop_time=t_end, output_interval=interval, input=signal,
                           start_values=start, output=["front.y", "rear.y", "frame.y", "V_actual"])
-    t, y = result["time"], result["front.y"]
-    hunting = np.abs(y[(t >= hold - WINDOW) & (t <= hold)]).max()
-    for k in np.nonzero(t >= hold + WINDOW)[0]:
-        recent = np.abs(y[(t >= t[k] - WINDOW) & (t <= t[k])]).max()
-        if recent < 0.1 * hunting:
-            return speed - deceleration * (t[k] - hold), result
-    raise RuntimeError("the hunting did not collapse during the ramp")
+    return ramp_speeds(result["time"], result["front.y"], speed, hold, deceleration), result
 
 
 def engine_ramp(table=None):
+    """(v_C_ramp, v_C_ramp_decayed) of `bogie stability --json`."""
     cmd = [str(ROOT / "target" / "release" / "bogie"), "stability", "--json"]
     if table:
         cmd += ["--table", str(table)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    return json.loads(out)["v_C_ramp"]
+    report = json.loads(out)
+    return report["v_C_ramp"], report["v_C_ramp_decayed"]
 
 
 def main():
@@ -47,8 +109,8 @@ def main():
     p.add_argument("--table", type=pathlib.Path, help="contact table (the FMU's contact_table)")
     p.add_argument("--plot", type=pathlib.Path, default=ROOT / "out" / "ramp-test.png")
     args = p.parse_args()
-    estimate, r = fmu_ramp(args.fmu, table=args.table)
-    engine = engine_ramp(args.table)
+    (estimate, decayed), r = fmu_ramp(args.fmu, table=args.table)
+    engine, engine_decayed = engine_ramp(args.table)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -63,15 +125,19 @@ def main():
         ax.set_ylabel("lateral displacement [mm]")
         ax.grid(True, alpha=0.3)
     b.axvline(estimate, color="k", linestyle="--", linewidth=1)
-    b.text(estimate, b.get_ylim()[1] * 0.9, f" ramp estimate {estimate:.2f} m/s")
+    b.text(estimate, b.get_ylim()[1] * 0.9, f" hunting collapses: v_C_ramp {estimate:.2f} m/s")
+    b.axvline(decayed, color="0.5", linestyle=":", linewidth=1)
+    b.text(decayed, b.get_ylim()[0] * 0.9, f" decayed to 10 %: {decayed:.2f} m/s")
     a.legend()
     a.set_title("Speed held at 135 m/s for 15 s, then lowered at 3 m/s² (FMU driven by FMPy)")
     fig.tight_layout()
     args.plot.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.plot, dpi=110)
-    print(f"ramp-test: FMU ramp estimate of v_C {estimate:.3f} m/s; engine {engine:.3f} m/s; "
-          f"difference {estimate - engine:+.3f} m/s; plot {args.plot}")
-    if abs(estimate - engine) > 0.5:
+    print(f"ramp-test: v_C_ramp (the hunting collapses) FMU {estimate:.3f} m/s, engine {engine:.3f} m/s, "
+          f"difference {estimate - engine:+.3f} m/s")
+    print(f"ramp-test: v_C_ramp_decayed (10 %) FMU {decayed:.3f} m/s, engine {engine_decayed:.3f} m/s, "
+          f"difference {decayed - engine_decayed:+.3f} m/s; plot {args.plot}")
+    if abs(estimate - engine) > 0.5 or abs(decayed - engine_decayed) > 0.5:
         print("ramp-test: error: the FMU and the engine disagree by more than 0.5 m/s", file=sys.stderr)
         sys.exit(1)
 

@@ -12,7 +12,7 @@ use crate::table::ContactTable;
 
 use super::cycles::{
     critical_speed, growth_rate, ramp_estimate, settle, symmetry_breaking_speed, CriticalSpeed,
-    Outcome, SettleOptions, Start, SymmetryBreaking,
+    Outcome, RampEstimate, SettleOptions, Start, SymmetryBreaking,
 };
 use super::linear::{hopf_speed, Mode};
 
@@ -67,7 +67,7 @@ pub struct StabilityReport {
     pub growth_below: f64,
     pub growth_above: f64,
     pub critical: CriticalSpeed,
-    pub ramp: f64,
+    pub ramp: RampEstimate,
     pub symmetry: SymmetryBreaking,
     /// Wall times [s]: linear analysis, v_C, ramp, v_S, total.
     pub seconds: [f64; 5],
@@ -163,16 +163,18 @@ pub fn analyse(
 
 impl StabilityReport {
     /// The `--json` object.
-    pub fn to_json(&self, table: &str, s: &StabilitySettings) -> serde_json::Value {
+    pub fn to_json(&self, table: &ContactTable, s: &StabilitySettings) -> serde_json::Value {
         serde_json::json!({
             "v_H": self.hopf.speed,
             "hunting_frequency_hz": self.hopf.frequency,
             "v_C": [self.critical.low, self.critical.high],
-            "v_C_ramp": self.ramp,
+            "v_C_ramp": self.ramp.collapse,
+            "v_C_ramp_decayed": self.ramp.decayed,
             "v_S": [self.symmetry.low, self.symmetry.high],
             "growth_rate_below_v_H": self.growth_below,
             "growth_rate_above_v_H": self.growth_above,
-            "table": table,
+            "table": table.source_name(),
+            "table_sha256": table.sha256(),
             "settings": {
                 "linear_scan": [s.scan_low, s.scan_high, s.scan_steps],
                 "v_H_tolerance": s.hopf_tolerance,
@@ -181,7 +183,8 @@ impl StabilityReport {
                 "v_C_sweep_step": s.sweep_step,
                 "v_S_search": [self.hopf.speed + 1.0, s.asymmetric_speed],
                 "ramp": {"speed": s.ramp_speed, "hold": s.ramp_hold, "deceleration": s.ramp_deceleration,
-                         "collapse": "front wheelset within 10 % of its hunting amplitude over the last 0.5 s"},
+                         "v_C_ramp": "speed where the front wheelset's amplitude per period (mean of two half-period swings, dated at their middle extremum) first falls below half the largest amplitude per period since the end of the hold",
+                         "v_C_ramp_decayed": "speed where max |front.y| over the last 0.5 s first falls below 10 % of its value over the last 0.5 s of the hold"},
                 "settling": {"window_s": s.settle.window, "relative_change": s.settle.relative_change,
                              "decayed_m": s.settle.decayed, "hunting_m": s.settle.hunting, "max_time_s": s.settle.max_time},
                 "rtol": 1e-6, "atol": 1e-6

@@ -419,10 +419,78 @@ pub fn symmetry_breaking_speed(
     Ok(SymmetryBreaking { low, high, runs })
 }
 
-/// The quick ramp estimate of v_C: hold `speed` for `hold` s (reaching the hunting
-/// cycle), then lower it at `deceleration` m/s²; the estimate is the speed at which the
-/// front wheelset's motion over the last `window` s first stays within 10 % of the
-/// hunting amplitude measured at the end of the hold.
+/// The quick ramp estimates of v_C (see [`ramp_estimate`]) [m/s].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RampEstimate {
+    /// Where the hunting collapses: the speed at which the front wheelset's amplitude per
+    /// period first falls below half the largest amplitude per period since the end of
+    /// the hold (the cycle grows while the speed falls, 5.5 → 8.2 mm on the reference
+    /// table, before it collapses): the middle of the collapse a ramp plot shows.
+    pub collapse: f64,
+    /// Where the motion has decayed: the speed at which max |y| of the front wheelset
+    /// over the last `window` s first falls below 10 % of its value at the end of the
+    /// hold (several m/s below the collapse, as the decay takes time).
+    pub decayed: f64,
+}
+
+/// A swing must reverse by this fraction of the hold's amplitude to count as an
+/// extremum: the small bumps of flange impacts are not half periods.
+const SWING_HYSTERESIS: f64 = 0.1;
+
+/// Amplitudes per period of an oscillation from its extrema: an extremum is confirmed
+/// once the signal has moved back from it by `hysteresis`; each half period's swing is
+/// half the distance between successive extrema, and the amplitude per period the mean
+/// of the last two swings. `scripts/ramp_test.py` implements the same rule.
+#[derive(Debug, Clone)]
+pub struct SwingTracker {
+    hysteresis: f64,
+    /// The running extreme since the last confirmed extremum: (time, value), and
+    /// whether the signal is rising (looking for a maximum).
+    candidate: Option<(f64, f64, bool)>,
+    /// (time, value) of the last confirmed extremum.
+    last_extremum: Option<(f64, f64)>,
+    last_swing: Option<f64>,
+}
+
+impl SwingTracker {
+    pub fn new(hysteresis: f64) -> Self {
+        Self {
+            hysteresis,
+            candidate: None,
+            last_extremum: None,
+            last_swing: None,
+        }
+    }
+
+    /// Feeds one sample. When an extremum is confirmed and two swings are known, returns
+    /// the amplitude per period over the last two swings, with the time of their middle
+    /// extremum (the centre of that period).
+    pub fn push(&mut self, t: f64, y: f64) -> Option<(f64, f64)> {
+        let Some((tc, yc, rising)) = self.candidate else {
+            self.candidate = Some((t, y, true));
+            return None;
+        };
+        let beyond = if rising { y >= yc } else { y <= yc };
+        if beyond {
+            self.candidate = Some((t, y, rising));
+            return None;
+        }
+        if (y - yc).abs() < self.hysteresis {
+            return None;
+        }
+        // (tc, yc) is an extremum; the signal now runs the other way from y.
+        self.candidate = Some((t, y, !rising));
+        let (t_previous, previous) = self.last_extremum.replace((tc, yc))?;
+        let swing = 0.5 * (yc - previous).abs();
+        let before = self.last_swing.replace(swing)?;
+        Some((t_previous, 0.5 * (swing + before)))
+    }
+}
+
+/// The quick ramp estimates of v_C: hold `speed` for `hold` s (reaching the hunting
+/// cycle), then lower it at `deceleration` m/s². The amplitude at the end of the hold
+/// is (max − min)/2 of the front wheelset's lateral motion over the last `window` s of
+/// it; see [`RampEstimate`] for the two speeds read from the ramp.
 pub fn ramp_estimate(
     setup: &Setup,
     table: &Arc<ContactTable>,
@@ -430,44 +498,64 @@ pub fn ramp_estimate(
     hold: f64,
     deceleration: f64,
     window: f64,
-) -> Result<f64, String> {
+) -> Result<RampEstimate, String> {
     let ramp = Setup {
         speed: SpeedProfile::ramp(speed, -deceleration.abs(), hold),
         ..setup.clone()
     };
+    let speed_at = |t: f64| speed - deceleration.abs() * (t - hold).max(0.0);
     let mut simulation = ramp.build(table.clone()).map_err(|e| e.to_string())?;
     let t_end = hold + speed / deceleration.abs() * 0.98;
     let dt = 1e-3;
     let mut samples: Vec<(f64, f64)> = Vec::new();
-    let mut result = None;
-    let mut hunting_amplitude = None;
+    let (mut collapse, mut decayed) = (None, None);
+    // At the end of the hold: max |y| and the swing tracker.
+    let mut at_hold: Option<(f64, SwingTracker)> = None;
+    let mut largest_per_period = 0.0f64;
     let run = simulation.run(t_end, dt, |t, x| {
         samples.push((t, x[LATERAL[0]]));
-        if hunting_amplitude.is_none() && t >= hold {
+        if at_hold.is_none() && t >= hold {
             let w: Vec<f64> = samples
                 .iter()
                 .filter(|s| s.0 >= hold - window)
                 .map(|s| s.1)
                 .collect();
-            let amp = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            hunting_amplitude = Some(amp);
+            let max = w.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let min = w.iter().copied().fold(f64::INFINITY, f64::min);
+            let amplitude = 0.5 * (max - min);
+            let mut tracker = SwingTracker::new(SWING_HYSTERESIS * amplitude);
+            for &(ts, ys) in samples.iter().filter(|s| s.0 >= hold - window && s.0 < t) {
+                tracker.push(ts, ys);
+            }
+            let peak = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            at_hold = Some((peak, tracker));
         }
-        if let (Some(amp), None) = (hunting_amplitude, result) {
-            if t >= hold + window {
+        if let Some((peak, tracker)) = at_hold.as_mut() {
+            if let Some((centre, per_period)) = tracker.push(t, x[LATERAL[0]]) {
+                if centre >= hold - window {
+                    largest_per_period = largest_per_period.max(per_period);
+                }
+                if collapse.is_none() && centre > hold && per_period < 0.5 * largest_per_period {
+                    collapse = Some(speed_at(centre));
+                }
+            }
+            if decayed.is_none() && t >= hold + window {
                 let recent = samples.iter().rev().take_while(|s| s.0 >= t - window);
                 let now = recent.fold(0.0f64, |m, s| m.max(s.1.abs()));
-                if now < 0.1 * amp {
-                    result = Some(speed - deceleration.abs() * (t - hold));
-                    return Err("collapsed".to_string());
+                if now < 0.1 * *peak {
+                    decayed = Some(speed_at(t));
                 }
+            }
+            if collapse.is_some() && decayed.is_some() {
+                return Err("collapsed".to_string());
             }
         }
         Ok(())
     });
-    match (result, run) {
-        (Some(v), _) => Ok(v),
-        (None, Err(e)) => Err(e.to_string()),
-        (None, Ok(())) => Err("the hunting motion did not collapse during the ramp".into()),
+    match (collapse, decayed, run) {
+        (Some(collapse), Some(decayed), _) => Ok(RampEstimate { collapse, decayed }),
+        (_, _, Err(e)) if !e.to_string().contains("collapsed") => Err(e.to_string()),
+        _ => Err("the hunting motion did not collapse during the ramp".into()),
     }
 }
 
@@ -534,6 +622,55 @@ mod tests {
                 (t, [y, y, y])
             })
             .collect()
+    }
+
+    /// A decaying oscillation about an offset with a small ripple: the tracker finds
+    /// each half period's swing, ignores the ripple, and the amplitude per period falls
+    /// below half where the envelope does.
+    #[test]
+    fn swing_tracker_measures_amplitude_per_period() {
+        let (a0, tau, f) = (5e-3, 2.0, 4.0);
+        let y = |t: f64| {
+            -6e-4
+                + a0 * (-t / tau).exp() * (std::f64::consts::TAU * f * t).cos()
+                + 1e-4 * (std::f64::consts::TAU * 60.0 * t).sin()
+        };
+        let mut tracker = SwingTracker::new(0.1 * a0);
+        let mut found = Vec::new();
+        // 4 s: the envelope stays above twice the hysteresis (smaller swings are not
+        // confirmed, by design).
+        for k in 0..=4_000 {
+            let t = k as f64 * 1e-3;
+            if let Some(e) = tracker.push(t, y(t)) {
+                found.push(e);
+            }
+        }
+        // One extremum per half period (8 per second, the first two only start the
+        // count), none of the ripple's 120.
+        assert!(found.len() >= 29 && found.len() <= 31, "{}", found.len());
+        for &(t, a) in &found {
+            // Extrema at multiples of 1/8 s (within the ripple's shift).
+            let half_periods = t * 2.0 * f;
+            assert!(
+                (half_periods - half_periods.round()).abs() < 0.05,
+                "t = {t}"
+            );
+            // The mean of two swings centred on t is the envelope at t to within the
+            // curvature of the decay over a period (cosh(T/4τ) − 1 ≈ 1e-3) and the
+            // ripple, which shifts each extremum by at most its 1e-4 amplitude.
+            let envelope = a0 * (-t / tau).exp();
+            assert!(
+                (a - envelope).abs() < 2e-3 * envelope + 1e-4,
+                "t = {t}: {a} vs {envelope}"
+            );
+        }
+        let largest = found[0].1;
+        let first_below = found.iter().find(|e| e.1 < 0.5 * largest).unwrap().0;
+        let expected = found[0].0 + tau * 2f64.ln();
+        assert!(
+            (first_below - expected).abs() <= 0.125 + 1e-9,
+            "{first_below} vs {expected}"
+        );
     }
 
     #[test]

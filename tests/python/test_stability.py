@@ -1,7 +1,10 @@
-"""The ramp estimate of v_C through the FMU agrees with the engine's (issue: within
-0.5 m/s with the same settings)."""
+"""The ramp estimates of v_C through the FMU agree with the engine's (within 0.5 m/s with
+the same settings): on the FMU as shipped and, skipped without ../shared/, on the
+reference table."""
 
 import importlib.util
+
+import numpy as np
 
 from conftest import ROOT
 
@@ -13,14 +16,44 @@ def load_ramp_test():
     return module
 
 
-def test_fmu_ramp_estimate_agrees_with_the_engine(fmu_path, bogie_cli, reference_table):
+def check_ramp(fmu, table, compare_decayed=True):
     ramp = load_ramp_test()
-    estimate, result = ramp.fmu_ramp(fmu_path, table=reference_table)
-    engine = ramp.engine_ramp(reference_table)
-    print(f"ramp estimate of v_C: FMU {estimate:.3f} m/s, engine {engine:.3f} m/s")
-    assert abs(estimate - engine) < 0.5
+    (collapse, decayed), result = ramp.fmu_ramp(fmu, table=table)
+    engine_collapse, engine_decayed = ramp.engine_ramp(table)
+    print(f"v_C_ramp: FMU {collapse:.3f} m/s, engine {engine_collapse:.3f} m/s; "
+          f"decayed: FMU {decayed:.3f}, engine {engine_decayed:.3f}")
+    assert abs(collapse - engine_collapse) < 0.5
+    if compare_decayed:
+        assert abs(decayed - engine_decayed) < 0.5
+    # The hunting collapses before it has decayed.
+    assert decayed < collapse
     # The speed input really was the ramp: held, then falling at 3 m/s².
     v, t = result["V_actual"], result["time"]
     assert abs(float(v[t <= 15.0].min()) - 135.0) < 1e-9
     k = t.searchsorted(25.0)
     assert abs(v[k] - (135.0 - 3.0 * (t[k] - 15.0))) < 0.02
+    return collapse, decayed, result
+
+
+def test_fmu_ramp_estimate_agrees_with_the_engine(fmu_path, bogie_cli):
+    # On the project's table the 10 % level (about 0.65 mm) is the amplitude of the
+    # small tread cycle that persists between 54 and 56 m/s (0.57-0.64 mm, the
+    # bifurcation diagram in docs/stability.md): the decayed figure is where a slowly
+    # varying amplitude grazes the threshold, ill-conditioned, and not compared here.
+    check_ramp(fmu_path, None, compare_decayed=False)
+
+
+def test_fmu_ramp_estimate_agrees_with_the_engine_on_the_reference_table(fmu_path, bogie_cli, reference_table):
+    collapse, decayed, result = check_ramp(fmu_path, reference_table)
+    # What the ramp plot shows: the cycle of about 8 mm just before the collapse has
+    # lost more than half of its amplitude around v_C_ramp, and the amplitude over the
+    # 0.25 s before and after the estimate brackets that half.
+    t, y, v = result["time"], result["front.y"], result["V_actual"]
+    at = t[np.argmin(np.abs(v - collapse))]
+
+    def amplitude(a, b):
+        w = y[(t >= a) & (t <= b)]
+        return 0.5 * (w.max() - w.min())
+
+    cycle = amplitude(at - 2.0, at - 1.5)
+    assert amplitude(at - 0.5, at - 0.25) > 0.5 * cycle > amplitude(at + 0.25, at + 0.5), cycle
