@@ -175,6 +175,18 @@ pub struct ContactTable {
     inv_step: f64,
     rows: Vec<[f64; QUANTITIES]>,
     notices: Vec<String>,
+    /// SHA-256 of the text the table was read from, lowercase hex: traces every
+    /// result to the exact file.
+    sha256: String,
+}
+
+/// The SHA-256 of `bytes` in lowercase hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest as _;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 impl ContactTable {
@@ -305,6 +317,7 @@ impl ContactTable {
             inv_step: 1.0 / step,
             rows,
             notices: Vec::new(),
+            sha256: sha256_hex(text.as_bytes()),
         };
         if table.rows.iter().all(|q| q[RRY] == 0.0) {
             table.reconstruct_rry()?;
@@ -315,6 +328,11 @@ impl ContactTable {
     /// The file or name the table came from.
     pub fn source_name(&self) -> &str {
         &self.source_name
+    }
+
+    /// SHA-256 of the table's text (the file's bytes), lowercase hex.
+    pub fn sha256(&self) -> &str {
+        &self.sha256
     }
 
     /// Things the reader did that a user must be told about (e.g. the Rry
@@ -551,6 +569,27 @@ mod tests {
 
     fn parse(text: &str) -> Result<ContactTable, TableError> {
         ContactTable::parse(text, "test.dat")
+    }
+
+    #[test]
+    fn sha256_is_the_standard_digest_of_the_text() {
+        // FIPS 180-2, appendix B.1 and the empty message.
+        assert_eq!(
+            sha256_hex(b"abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+        assert_eq!(
+            sha256_hex(b""),
+            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"
+        );
+        let text = synthetic(5, false);
+        let t = parse(&text).unwrap();
+        assert_eq!(t.sha256(), sha256_hex(text.as_bytes()));
+        // One character more (a trailing blank line) is another file: another hash,
+        // the same rows.
+        let t2 = parse(&format!("{text}\n")).unwrap();
+        assert_ne!(t.sha256(), t2.sha256());
+        assert_eq!(t.fingerprint(), t2.fingerprint());
     }
 
     #[test]
