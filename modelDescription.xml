@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="CooperriderBogie"
-  guid="{d4303c42-f820-45b6-9ca9-f78a7895d6a9}"
+  guid="{26e4a926-fa6b-4893-85d4-7ddc2455b44c}"
   description="Cooperrider bogie (frame + two wheelsets, 26 states) of a four-axle wagon on straight perfect track: Hertz normal forces, Kalker creep saturated by Shen-Hedrick-Elkins, RSGEO contact table, internal adaptive Dormand-Prince 5(4) integrator"
   version="0.1.0"
   generationTool="cooperrider-bogie (hand-written modelDescription.xml)"
@@ -605,6 +605,14 @@
     <!-- 141 -->
     <ScalarVariable name="contact_table" valueReference="0" causality="parameter" variability="fixed" description="path of an RSGEO contact table; empty: the table in the FMU's resources/">
       <String start=""/>
+    </ScalarVariable>
+    <!-- 142 -->
+    <ScalarVariable name="max_internal_steps" valueReference="3" causality="parameter" variability="tunable" description="budget of internal integrator steps for one fmi2DoStep; beyond it the step ends with fmi2Discard at the last accepted time">
+      <Integer min="1" start="500000"/>
+    </ScalarVariable>
+    <!-- 143 -->
+    <ScalarVariable name="initial_state" valueReference="1" causality="parameter" variability="fixed" description="initial state rule: 'spec' (wheelsets at the centred static height z0, all else zero, plus the disturbances; the published runs) or 'quasi-static' (heights and rolls of wheelsets and frame in quasi-static equilibrium at the disturbed lateral positions and yaws)">
+      <String start="spec"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

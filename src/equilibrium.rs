@@ -96,3 +96,96 @@ pub fn static_wheelset_height(bogie: &Bogie) -> Result<f64, EquilibriumError> {
     }
     Ok(0.5 * (low + high))
 }
+
+/// Why no quasi-static initial state was found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum QuasiStaticError {
+    #[error("quasi-static initial state: {0}")]
+    Model(#[from] ModelError),
+    #[error("quasi-static initial state: the contact forces are switched off, so nothing carries the wheelsets")]
+    NoContact,
+    #[error("quasi-static initial state: singular Jacobian at iteration {0}")]
+    Singular(usize),
+    #[error("quasi-static initial state: Newton's method did not converge (largest residual acceleration {residual:e} after {iterations} iterations)")]
+    NotConverged { residual: f64, iterations: usize },
+}
+
+/// The heights and rolls of the free bodies (both wheelsets and the frame, those not
+/// held fixed) at which, with the lateral displacements and yaws of `x` kept and every
+/// velocity zero, their vertical and roll accelerations vanish: every force of the model
+/// (normal, creep, suspension, load) balanced in those directions. Newton's method from
+/// `x` with a central-difference Jacobian; the lateral and yaw accelerations are left
+/// as they are (they set the motion off).
+pub fn quasi_static_state(
+    bogie: &Bogie,
+    x: &[f64; crate::state::STATES],
+) -> Result<[f64; crate::state::STATES], QuasiStaticError> {
+    use crate::state::{position_index, velocity_index, Coordinate};
+    use nalgebra::{DMatrix, DVector};
+    if !bogie.options().contact_forces {
+        return Err(QuasiStaticError::NoContact);
+    }
+    let unknowns: Vec<(usize, usize)> = Body::ALL
+        .iter()
+        .filter(|b| !bogie.options().is_fixed(**b))
+        .flat_map(|b| {
+            [Coordinate::Vertical, Coordinate::Roll]
+                .map(|c| (position_index(*b, c), velocity_index(*b, c)))
+        })
+        .collect();
+    let n = unknowns.len();
+    let mut state = *x;
+    let residual = |s: &[f64; crate::state::STATES]| -> Result<DVector<f64>, ModelError> {
+        let mut dx = [0.0; crate::state::STATES];
+        bogie.derivatives(0.0, s, &mut dx)?;
+        Ok(DVector::from_iterator(
+            n,
+            unknowns.iter().map(|&(_, acc)| dx[acc]),
+        ))
+    };
+    const ITERATIONS: usize = 50;
+    // Accelerations of 1e-9 m/s² (rad/s²): forces of micro-newtons on the wheelsets.
+    const TOLERANCE: f64 = 1e-9;
+    let mut r = residual(&state)?;
+    for iteration in 0..ITERATIONS {
+        if r.amax() < TOLERANCE {
+            return Ok(state);
+        }
+        let mut j = DMatrix::zeros(n, n);
+        for (col, &(pos, _)) in unknowns.iter().enumerate() {
+            // Well inside one table cell (1e-5 m) of the lateral lookups.
+            let h = 1e-9;
+            let (mut plus, mut minus) = (state, state);
+            plus[pos] += h;
+            minus[pos] -= h;
+            j.set_column(col, &((residual(&plus)? - residual(&minus)?) / (2.0 * h)));
+        }
+        let step = j
+            .lu()
+            .solve(&(-&r))
+            .ok_or(QuasiStaticError::Singular(iteration))?;
+        // Damped: halve the step until the residual falls (the normal force's kink at
+        // qpen = 0 and the table's cells make the residual only piecewise smooth).
+        let mut scale = 1.0;
+        loop {
+            let mut trial = state;
+            for (k, &(pos, _)) in unknowns.iter().enumerate() {
+                trial[pos] += scale * step[k];
+            }
+            let r_trial = residual(&trial)?;
+            if r_trial.amax() < r.amax() || scale < 1e-3 {
+                state = trial;
+                r = r_trial;
+                break;
+            }
+            scale *= 0.5;
+        }
+    }
+    if r.amax() < TOLERANCE {
+        return Ok(state);
+    }
+    Err(QuasiStaticError::NotConverged {
+        residual: r.amax(),
+        iterations: ITERATIONS,
+    })
+}

@@ -4,13 +4,16 @@
 use std::fmt;
 use std::sync::Arc;
 
-use crate::equilibrium::{static_wheelset_height, EquilibriumError};
+use crate::equilibrium::{
+    quasi_static_state, static_wheelset_height, EquilibriumError, QuasiStaticError,
+};
 use crate::integrator::{
     Dopri5, Dopri5Snapshot, IntegrationError, Integrator, IntegratorOptions, OdeSystem, Statistics,
 };
 use crate::model::{Bogie, ModelError, ModelOptions};
 use crate::params::{ParameterError, Parameters};
-use crate::speed::SpeedProfile;
+use crate::report::Snapshot;
+use crate::speed::{SpeedProfile, LOWEST_VALID_SPEED};
 use crate::state::{position_index, Body, Coordinate, STATES};
 use crate::table::ContactTable;
 
@@ -86,6 +89,45 @@ impl fmt::Display for Disturbance {
     }
 }
 
+/// How the initial state is built from the disturbances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InitialState {
+    /// The spec's rule ("Initial state"): both wheelsets at the centred static height
+    /// z0, everything else zero, plus the disturbances. The default: it is the state the
+    /// published results start from, and the one the spec's expected behaviour is stated
+    /// for. Consistent for small disturbances (the 1 mm of the published runs).
+    #[default]
+    Spec,
+    /// The spec's state, then the heights and rolls of the free bodies moved to
+    /// quasi-static equilibrium for the disturbed lateral positions and yaws
+    /// ([`quasi_static_state`]): a large disturbance then starts on loaded, not
+    /// overloaded, wheels.
+    QuasiStatic,
+}
+
+impl InitialState {
+    pub const NAMES: [&'static str; 2] = ["spec", "quasi-static"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Spec => Self::NAMES[0],
+            Self::QuasiStatic => Self::NAMES[1],
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "spec" => Some(Self::Spec),
+            "quasi-static" => Some(Self::QuasiStatic),
+            _ => None,
+        }
+    }
+}
+
+/// A wheel starting with more than this multiple of its static load is reported: the
+/// start is far from equilibrium (a large disturbance under the spec's rule).
+pub const OVERLOAD_WARNING: f64 = 3.0;
+
 /// Why a simulation could not be set up or did not reach its end.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulationError {
@@ -93,14 +135,25 @@ pub enum SimulationError {
     Parameter(#[from] ParameterError),
     #[error(transparent)]
     Equilibrium(#[from] EquilibriumError),
+    #[error(transparent)]
+    QuasiStatic(#[from] QuasiStaticError),
     #[error("{0}")]
     Setup(String),
     /// Integration failed; the simulation holds the last accepted state at
     /// `last_accepted_time`.
-    #[error("integration failed {error}; last accepted state at t = {last_accepted_time} s")]
+    #[error("integration failed: {error}; last accepted state at t = {last_accepted_time} s")]
     Integration {
         error: IntegrationError<ModelError>,
         last_accepted_time: f64,
+    },
+    /// `advance_within` took its whole budget of steps without reaching its target; the
+    /// simulation holds the last accepted state at `reached`.
+    #[error("{steps} internal steps from t = {from} s reached only t = {reached} s of the target {target} s (the step budget)")]
+    StepBudget {
+        steps: u64,
+        from: f64,
+        reached: f64,
+        target: f64,
     },
     /// The output callback refused a row (e.g. a write error).
     #[error("output failed at t = {time} s: {message}")]
@@ -116,6 +169,7 @@ pub struct Setup {
     pub disturbances: Vec<Disturbance>,
     pub integrator: IntegratorOptions,
     pub start_time: f64,
+    pub initial_state: InitialState,
 }
 
 impl Default for Setup {
@@ -128,6 +182,7 @@ impl Default for Setup {
             disturbances: vec![Disturbance::DEFAULT],
             integrator: IntegratorOptions::default(),
             start_time: 0.0,
+            initial_state: InitialState::default(),
         }
     }
 }
@@ -136,9 +191,58 @@ impl Setup {
     /// Builds the model and its initial state and starts the integrator.
     pub fn build(&self, table: Arc<ContactTable>) -> Result<Simulation, SimulationError> {
         let bogie = Bogie::new(self.params, table, self.speed, self.model)?;
-        let x0 = initial_state(&bogie, &self.disturbances)?;
+        let mut x0 = initial_state(&bogie, &self.disturbances)?;
+        if self.initial_state == InitialState::QuasiStatic {
+            x0 = quasi_static_state(&bogie, &x0)?;
+        }
         Simulation::new(bogie, x0, self.start_time, self.integrator)
     }
+}
+
+/// What a user should know about a start that the model accepts: wheels loaded beyond
+/// [`OVERLOAD_WARNING`] times their static load, a speed below the valid range.
+pub fn start_warnings(simulation: &Simulation, initial_state: InitialState) -> Vec<String> {
+    let bogie = simulation.bogie();
+    let mut warnings = Vec::new();
+    let speed = bogie.speed().at(simulation.time());
+    if speed < LOWEST_VALID_SPEED {
+        warnings.push(low_speed_warning(speed));
+    }
+    let Ok(snapshot) = Snapshot::evaluate(bogie, simulation.time(), simulation.state()) else {
+        return warnings;
+    };
+    let static_load = bogie.static_load() / 2.0;
+    for wheelset in Body::WHEELSETS {
+        for side in crate::table::Side::BOTH {
+            let load = snapshot.wheel(wheelset, side).normal[2];
+            if load > OVERLOAD_WARNING * static_load {
+                let hint = match initial_state {
+                    InitialState::Spec => {
+                        "; the quasi-static initial state starts the disturbed bodies in equilibrium"
+                    }
+                    InitialState::QuasiStatic => "",
+                };
+                warnings.push(format!(
+                    "the {} {} wheel starts with a vertical normal force of {:.4} MN, {:.1} times its static load of {:.4} MN{hint}",
+                    wheelset.name(),
+                    side.name(),
+                    load * 1e-6,
+                    load / static_load,
+                    static_load * 1e-6
+                ));
+            }
+        }
+    }
+    warnings
+}
+
+/// The notice for a speed below [`LOWEST_VALID_SPEED`].
+pub fn low_speed_warning(speed: f64) -> String {
+    format!(
+        "speed V = {speed} m/s is below the model's valid range (V >= {LOWEST_VALID_SPEED} m/s): \
+         the creepages divide by V, so the creep forces act as dampers growing as 1/V and the \
+         steps shrink in proportion to V"
+    )
 }
 
 /// The spec's initial state: all zero except both wheelsets at the static equilibrium
@@ -253,6 +357,26 @@ impl Simulation {
     pub fn advance_to(&mut self, t: f64) -> Result<(), SimulationError> {
         while self.solver.time() < t {
             self.step(t)?;
+        }
+        Ok(())
+    }
+
+    /// As [`Simulation::advance_to`], in at most `max_steps` accepted steps; beyond,
+    /// [`SimulationError::StepBudget`] with the last accepted state kept.
+    pub fn advance_within(&mut self, t: f64, max_steps: u64) -> Result<(), SimulationError> {
+        let from = self.solver.time();
+        let mut steps = 0u64;
+        while self.solver.time() < t {
+            if steps >= max_steps {
+                return Err(SimulationError::StepBudget {
+                    steps,
+                    from,
+                    reached: self.solver.time(),
+                    target: t,
+                });
+            }
+            self.step(t)?;
+            steps += 1;
         }
         Ok(())
     }

@@ -1,5 +1,12 @@
 //! The running speed V(t) (spec `bogie-model.md`, "Velocity").
 
+/// The lowest speed of the model's valid range [m/s]. The model accepts any V > 0, but
+/// its creepages divide by V (spec, "Creep force"): below walking pace the creep forces
+/// act as dampers of strength ∝ 1/V, the quasi-static creep theory no longer describes
+/// rolling, and an explicit integrator's steps shrink in proportion to V. Below it the
+/// command line and the FMU warn.
+pub const LOWEST_VALID_SPEED: f64 = 1.0;
+
 /// V(t) = V0 + V̇0 (t − t0) + a_ramp · max(0, t − t_ramp).
 ///
 /// The spec's ramp is V0 + a_ramp · max(0, t − t_ramp); the optional linear term
@@ -47,6 +54,28 @@ impl SpeedProfile {
             + self.ramp_acceleration * (t - self.ramp_start).max(0.0)
     }
 
+    /// The first time in (from, to] at which V(t) ≤ 0, if any: V(t) is piecewise linear
+    /// (kinks at `ramp_start`), so each piece is checked at its ends.
+    pub fn first_non_positive(&self, from: f64, to: f64) -> Option<f64> {
+        let kink = if self.ramp_start > from && self.ramp_start < to {
+            self.ramp_start
+        } else {
+            from
+        };
+        for pair in [[from, kink], [kink, to]] {
+            let (a, b) = (pair[0], pair[1]);
+            let (va, vb) = (self.at(a), self.at(b));
+            if va <= 0.0 {
+                return Some(a);
+            }
+            if vb <= 0.0 {
+                // Linear on [a, b]: the zero crossing.
+                return Some(a + (b - a) * va / (va - vb));
+            }
+        }
+        None
+    }
+
     /// Every field finite and the initial speed positive.
     pub fn validate(&self) -> Result<(), String> {
         let fields = [
@@ -88,6 +117,28 @@ mod tests {
             ..SpeedProfile::constant(10.0)
         };
         assert_eq!(with_rate.at(1.5), 11.0);
+    }
+
+    #[test]
+    fn finds_where_the_speed_reaches_zero() {
+        // 10 m/s held until 2 s, then −4 m/s²: zero at 4.5 s.
+        let v = SpeedProfile::ramp(10.0, -4.0, 2.0);
+        assert_eq!(v.first_non_positive(0.0, 4.0), None);
+        assert_eq!(v.first_non_positive(0.0, 5.0), Some(4.5));
+        assert_eq!(v.first_non_positive(4.0, 5.0), Some(4.5));
+        assert_eq!(v.first_non_positive(4.5, 5.0), Some(4.5));
+        // A derivative of the input: 1 m/s falling at 2 m/s² from t0 = 1 s.
+        let d = SpeedProfile {
+            rate: -2.0,
+            rate_origin: 1.0,
+            ..SpeedProfile::constant(1.0)
+        };
+        assert_eq!(d.first_non_positive(1.0, 1.4), None);
+        assert_eq!(d.first_non_positive(1.0, 2.0), Some(1.5));
+        assert_eq!(
+            SpeedProfile::constant(40.0).first_non_positive(0.0, 1e9),
+            None
+        );
     }
 
     #[test]

@@ -12,6 +12,7 @@ use cooperrider_bogie::bench;
 use cooperrider_bogie::generator::{self, geometry::TrackLayout, TableSettings};
 use cooperrider_bogie::profiles::{read_point_file, PointAxes, Profile, Uic60Head, S1002};
 use cooperrider_bogie::report::{quantity_names, Snapshot};
+use cooperrider_bogie::simulation::{start_warnings, InitialState};
 use cooperrider_bogie::stability::analysis::{analyse, StabilitySettings};
 use cooperrider_bogie::state::Body;
 use cooperrider_bogie::{ContactTable, Disturbance, Setup, SimulationError, SpeedProfile};
@@ -66,6 +67,10 @@ struct BifurcationArgs {
     /// speeds of `bogie stability` marked.
     #[arg(long, value_name = "FILE.png")]
     plot: Option<PathBuf>,
+    /// Also print the diagram as JSON on standard output (with the table's name and
+    /// SHA-256).
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Subcommand)]
@@ -169,6 +174,12 @@ struct SimulateArgs {
     /// Hold bodies fixed at their initial state: any of front, rear, frame.
     #[arg(long, value_delimiter = ',', value_name = "BODIES", value_parser = parse_body)]
     fix: Vec<Body>,
+    /// Initial state: `spec` (the spec's rule: wheelsets at the centred static height,
+    /// the rest zero, plus the disturbances; the published runs) or `quasi-static`
+    /// (heights and rolls in equilibrium at the disturbed positions; for large
+    /// disturbances).
+    #[arg(long, default_value = "spec", value_name = "RULE", value_parser = parse_initial_state)]
+    initial_state: InitialState,
     /// CSV output file.
     #[arg(long, value_name = "FILE.csv")]
     out: PathBuf,
@@ -221,7 +232,22 @@ fn load_table(arg: &TableArg) -> Result<Arc<ContactTable>, String> {
     for notice in table.notices() {
         eprintln!("bogie: notice: {notice}");
     }
+    eprintln!(
+        "bogie: notice: contact table {} ({} rows), SHA-256 {}",
+        path.display(),
+        table.len(),
+        table.sha256()
+    );
     Ok(Arc::new(table))
+}
+
+fn parse_initial_state(text: &str) -> Result<InitialState, String> {
+    InitialState::from_name(text).ok_or_else(|| {
+        format!(
+            "'{text}' is not an initial-state rule ({})",
+            InitialState::NAMES.join(", ")
+        )
+    })
 }
 
 fn default_table_path() -> Option<PathBuf> {
@@ -251,7 +277,11 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     if let Some(h) = args.max_step {
         setup.integrator.max_step = h;
     }
+    setup.initial_state = args.initial_state;
     let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
+    for warning in start_warnings(&simulation, args.initial_state) {
+        eprintln!("bogie: warning: {warning}");
+    }
     let file = File::create(&args.out)
         .map_err(|e| format!("cannot create {}: {e}", args.out.display()))?;
     let mut out = BufWriter::new(file);
@@ -373,7 +403,7 @@ fn stability(args: StabilityArgs) -> Result<(), String> {
     let settings = StabilitySettings::default();
     let report = analyse(&Setup::default(), &table, &settings)?;
     if args.json {
-        println!("{}", report.to_json(table.source_name(), &settings));
+        println!("{}", report.to_json(&table, &settings));
     } else {
         println!("table: {}", table.source_name());
         println!(
@@ -381,8 +411,8 @@ fn stability(args: StabilityArgs) -> Result<(), String> {
             report.hopf.speed, report.hopf.frequency, report.growth_below, report.growth_above
         );
         println!(
-            "v_C in [{:.3}, {:.3}] m/s (ramp estimate {:.2} m/s)",
-            report.critical.low, report.critical.high, report.ramp
+            "v_C in [{:.3}, {:.3}] m/s (ramp: the hunting collapses at {:.2} m/s, has decayed to 10 % at {:.2} m/s)",
+            report.critical.low, report.critical.high, report.ramp.collapse, report.ramp.decayed
         );
         println!(
             "v_S in [{:.3}, {:.3}] m/s",
@@ -444,6 +474,18 @@ fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
         args.out.display(),
         points.len()
     );
+    if args.json {
+        let json = serde_json::json!({
+            "table": table.source_name(),
+            "table_sha256": table.sha256(),
+            "speeds": speeds,
+            "points": points.iter().map(|p| serde_json::json!({
+                "V": p.speed, "sweep": if p.up { "up" } else { "down" }, "derailed": p.derailed,
+                "amplitude": p.amplitude, "offset": p.offset,
+            })).collect::<Vec<_>>(),
+        });
+        println!("{json}");
+    }
     if let Some(plot) = &args.plot {
         let report = analyse(&setup, &table, &settings)?;
         let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/plot-bifurcation");

@@ -3,6 +3,7 @@
 
 use crate::params::{Parameters, PARAMETERS};
 use crate::report::quantity_names;
+use crate::simulation::InitialState;
 use crate::state::{Body, Coordinate};
 use crate::{Disturbance, ModelOptions, Setup, SpeedProfile};
 
@@ -40,6 +41,9 @@ pub enum Binding {
     ContactForces,
     Fixed(Body),
     ContactTable,
+    /// The budget of internal steps of one fmi2DoStep.
+    MaxInternalSteps,
+    InitialState,
 }
 
 /// The three coordinates that can be disturbed, in `Settings::disturbances` order.
@@ -53,14 +57,15 @@ impl Binding {
             Binding::Output(_) => (Kind::Real, Causality::Output),
             Binding::Statistic(_) => (Kind::Integer, Causality::Output),
             Binding::ContactForces | Binding::Fixed(_) => (Kind::Boolean, Causality::Parameter),
-            Binding::ContactTable => (Kind::String, Causality::Parameter),
+            Binding::ContactTable | Binding::InitialState => (Kind::String, Causality::Parameter),
+            Binding::MaxInternalSteps => (Kind::Integer, Causality::Parameter),
             _ => (Kind::Real, Causality::Parameter),
         }
     }
 
     /// Whether the engine can take a new value between communication steps.
     fn can_be_tuned(self) -> bool {
-        matches!(self, Binding::ModelParameter(_))
+        matches!(self, Binding::ModelParameter(_) | Binding::MaxInternalSteps)
     }
 }
 
@@ -114,6 +119,8 @@ fn resolve(name: &str) -> Option<Binding> {
         "fix_rear" => return fixed(Body::Rear),
         "fix_frame" => return fixed(Body::Frame),
         "contact_table" => return Some(Binding::ContactTable),
+        "max_internal_steps" => return Some(Binding::MaxInternalSteps),
+        "initial_state" => return Some(Binding::InitialState),
         _ => {}
     }
     let engine_name = if name == ACTUAL_SPEED { "V" } else { name };
@@ -139,12 +146,16 @@ pub struct Settings {
     pub contact_forces: bool,
     pub fixed: [bool; 3],
     pub contact_table: String,
+    /// At least 1.
+    pub max_internal_steps: u64,
+    pub initial_state: InitialState,
 }
 
 /// A value to write into the settings.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value<'a> {
     Real(f64),
+    Integer(i32),
     Boolean(bool),
     String(&'a str),
 }
@@ -172,6 +183,8 @@ impl Settings {
             contact_forces: true,
             fixed: [false; 3],
             contact_table: String::new(),
+            max_internal_steps: 1,
+            initial_state: InitialState::Spec,
         };
         for v in VARIABLES {
             let binding = bind(v)?;
@@ -179,7 +192,8 @@ impl Settings {
                 Start::Real(x) => s.write(binding, &Value::Real(x))?,
                 Start::Boolean(b) => s.write(binding, &Value::Boolean(b))?,
                 Start::String(t) => s.write(binding, &Value::String(t))?,
-                Start::Integer(_) | Start::None => {}
+                Start::Integer(i) => s.write(binding, &Value::Integer(i))?,
+                Start::None => {}
             }
         }
         Ok(s)
@@ -203,6 +217,20 @@ impl Settings {
             (Binding::ContactForces, Value::Boolean(b)) => self.contact_forces = *b,
             (Binding::Fixed(body), Value::Boolean(b)) => self.fixed[body_slot(body)] = *b,
             (Binding::ContactTable, Value::String(t)) => self.contact_table = t.to_string(),
+            (Binding::MaxInternalSteps, Value::Integer(n)) => {
+                self.max_internal_steps = u64::try_from(*n)
+                    .ok()
+                    .filter(|&n| n >= 1)
+                    .ok_or_else(|| format!("max_internal_steps = {n} must be >= 1"))?
+            }
+            (Binding::InitialState, Value::String(t)) => {
+                self.initial_state = InitialState::from_name(t).ok_or_else(|| {
+                    format!(
+                        "initial_state = '{t}' is not one of {}",
+                        InitialState::NAMES.join(", ")
+                    )
+                })?
+            }
             (b, v) => return Err(format!("{v:?} cannot be written to {b:?}")),
         }
         Ok(())
@@ -222,6 +250,10 @@ impl Settings {
             Binding::ContactForces => Value::Boolean(self.contact_forces),
             Binding::Fixed(body) => Value::Boolean(self.fixed[body_slot(body)]),
             Binding::ContactTable => Value::String(&self.contact_table),
+            Binding::MaxInternalSteps => {
+                Value::Integer(i32::try_from(self.max_internal_steps).unwrap_or(i32::MAX))
+            }
+            Binding::InitialState => Value::String(self.initial_state.name()),
             Binding::Output(_) | Binding::Statistic(_) => return None,
         })
     }
@@ -268,6 +300,7 @@ impl Settings {
             model,
             disturbances,
             start_time,
+            initial_state: self.initial_state,
             ..Setup::default()
         };
         setup.integrator.rtol = tolerance.unwrap_or(self.rel_tol);
@@ -330,6 +363,8 @@ mod tests {
         assert_eq!((s.rel_tol, s.abs_tol, s.max_step), (1e-6, 1e-6, 0.0));
         assert!(s.contact_forces && s.fixed == [false; 3]);
         assert_eq!(s.contact_table, "");
+        assert_eq!(s.max_internal_steps, 500_000);
+        assert_eq!(s.initial_state, InitialState::Spec);
         let setup = s.setup(0.0, None);
         assert_eq!(setup.disturbances, vec![Disturbance::DEFAULT]);
         assert_eq!(setup.integrator.max_step, f64::INFINITY);

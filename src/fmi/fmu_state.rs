@@ -9,6 +9,7 @@
 use crate::integrator::{Dopri5Snapshot, IntegratorOptions, Statistics};
 use crate::model::ModelOptions;
 use crate::params::{Parameters, PARAMETERS};
+use crate::simulation::InitialState;
 use crate::speed::SpeedProfile;
 use crate::state::{Body, STATES};
 
@@ -18,7 +19,7 @@ use super::instance::{Core, Phase};
 
 const MAGIC: &[u8; 8] = b"CBOGIEST";
 /// Bumped whenever the payload layout changes.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// What a serialized simulation carries besides the table.
 pub struct SavedSimulation {
@@ -226,6 +227,8 @@ fn write_settings(w: &mut Writer, s: &Settings) {
         w.bool(f);
     }
     w.str(&s.contact_table);
+    w.u64(s.max_internal_steps);
+    w.str(s.initial_state.name());
 }
 
 fn read_settings(r: &mut Reader) -> Result<Settings, String> {
@@ -236,6 +239,13 @@ fn read_settings(r: &mut Reader) -> Result<Settings, String> {
     let contact_forces = r.bool()?;
     let fixed = [r.bool()?, r.bool()?, r.bool()?];
     let contact_table = r.str()?;
+    let max_internal_steps = r.u64()?;
+    if max_internal_steps == 0 {
+        return Err("the stored max_internal_steps is 0".into());
+    }
+    let initial_state = r.str()?;
+    let initial_state = InitialState::from_name(&initial_state)
+        .ok_or_else(|| format!("unknown stored initial_state '{initial_state}'"))?;
     let all_finite = [
         speed,
         ramp_acceleration,
@@ -262,6 +272,8 @@ fn read_settings(r: &mut Reader) -> Result<Settings, String> {
         contact_forces,
         fixed,
         contact_table,
+        max_internal_steps,
+        initial_state,
     })
 }
 

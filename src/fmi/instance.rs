@@ -9,7 +9,8 @@ use crate::integrator::IntegrationError;
 use crate::model::{Bogie, ModelError};
 use crate::params::PARAMETERS;
 use crate::report::Snapshot;
-use crate::simulation::{Simulation, SimulationError};
+use crate::simulation::{low_speed_warning, start_warnings, Simulation, SimulationError};
+use crate::speed::LOWEST_VALID_SPEED;
 use crate::table::{rounded_metres, ContactTable};
 
 use super::bindings::{bind, Binding, Settings, Statistic, Value};
@@ -370,7 +371,17 @@ impl Instance {
             return self.error(format!("fmi2ExitInitializationMode: {message}"));
         }
         self.core.phase = Phase::StepComplete;
-        Status::Ok
+        let warnings = match &self.core.simulation {
+            Some(sim) => start_warnings(sim, self.core.settings.initial_state),
+            None => Vec::new(),
+        };
+        if warnings.is_empty() {
+            return Status::Ok;
+        }
+        for w in warnings {
+            self.warning(format!("fmi2ExitInitializationMode: {w}"));
+        }
+        Status::Warning
     }
 
     pub fn terminate(&mut self) -> Status {
@@ -381,13 +392,16 @@ impl Instance {
         Status::Ok
     }
 
+    /// fmi2Reset: back to the state after fmi2Instantiate. The contact table is read
+    /// again at the next initialization: its file may have changed meanwhile.
     pub fn reset(&mut self) -> Status {
         self.core = Core::new(self.start_settings.clone());
+        self.table_cache = None;
         Status::Ok
     }
 
     /// The contact table the settings name: the file given in `contact_table`, or
-    /// `resources/rsgeo.dat` when it is empty. Loaded once per path.
+    /// `resources/rsgeo.dat` when it is empty. Loaded once per path until fmi2Reset.
     fn table(&mut self) -> Result<Arc<ContactTable>, String> {
         let path = if self.core.settings.contact_table.is_empty() {
             let resources = self.resources.clone().map_err(|why| {
@@ -407,11 +421,12 @@ impl Instance {
             self.event(notice);
         }
         self.event(format!(
-            "loaded contact table {} ({} rows, y from {} to {} m)",
+            "loaded contact table {} ({} rows, y from {} to {} m), SHA-256 {}",
             path.display(),
             table.len(),
             rounded_metres(table.y_min()),
-            rounded_metres(table.y_max())
+            rounded_metres(table.y_max()),
+            table.sha256()
         ));
         self.table_cache = Some((path, table.clone()));
         Ok(table)
@@ -517,18 +532,10 @@ impl Instance {
         })
     }
 
-    pub fn set_integer(&mut self, vrs: &[u32], _values: &[i32]) -> Status {
-        // No Integer variable is settable: every one is an output. Still name the culprit.
-        for &vr in vrs {
-            let (variable, _) = match self.lookup("fmi2SetInteger", Kind::Integer, vr) {
-                Ok(found) => found,
-                Err(s) => return s,
-            };
-            if let Err(s) = self.check_settable("fmi2SetInteger", variable) {
-                return s;
-            }
-        }
-        Status::Ok
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        self.set_values("fmi2SetInteger", Kind::Integer, vrs, |i| {
+            Value::Integer(values[i])
+        })
     }
 
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
@@ -555,20 +562,41 @@ impl Instance {
                 return s;
             }
             let v = value(i);
-            if let Value::Real(x) = v {
-                if let Err(s) = self.check_real(call, variable, binding, x) {
-                    return s;
+            match v {
+                Value::Real(x) => {
+                    if let Err(s) = self.check_real(call, variable, binding, x) {
+                        return s;
+                    }
+                }
+                // The settings' own rules (range, known names), tried on a copy so that
+                // a refused value leaves every other one of the call unwritten.
+                _ => {
+                    if let Err(e) = self.core.settings.clone().write(binding, &v) {
+                        return self.error(format!("{call}: {e}"));
+                    }
                 }
             }
             writes.push((variable, binding, v));
         }
+        let mut status = Status::Ok;
         for (variable, binding, v) in writes {
             if let Err(e) = self.core.settings.write(binding, &v) {
                 return self.error(format!("{call}: {}: {e}", variable.name));
             }
+            if let (Binding::Speed, Value::Real(v)) = (binding, &v) {
+                if *v < LOWEST_VALID_SPEED {
+                    self.warning(format!("{call}: {}", low_speed_warning(*v)));
+                    status = Status::Warning;
+                }
+            }
             match self.core.phase {
-                // Before the first step every change rebuilds the initial state.
-                Phase::Instantiated | Phase::InitializationMode => self.core.simulation = None,
+                // Before the first step every change rebuilds the initial state, except
+                // the step budget, which only the steps read.
+                Phase::Instantiated | Phase::InitializationMode => {
+                    if binding != Binding::MaxInternalSteps {
+                        self.core.simulation = None
+                    }
+                }
                 // During the run: the speed applies from the next step on; a tuned
                 // parameter from now on.
                 _ => {
@@ -584,7 +612,7 @@ impl Instance {
                 }
             }
         }
-        Status::Ok
+        status
     }
 
     /// fmi2SetRealInputDerivatives: first derivatives of the speed input only.
@@ -714,11 +742,20 @@ impl Instance {
                 Ok(found) => found,
                 Err(s) => return s,
             };
-            let Binding::Statistic(which) = binding else {
-                return self.error(format!(
-                    "{CALL}: '{}' is not an Integer output",
-                    variable.name
-                ));
+            let which = match binding {
+                Binding::Statistic(which) => which,
+                other => match self.core.settings.read(other) {
+                    Some(Value::Integer(v)) => {
+                        out[i] = v;
+                        continue;
+                    }
+                    _ => {
+                        return self.error(format!(
+                            "{CALL}: '{}' is not an Integer variable",
+                            variable.name
+                        ))
+                    }
+                },
             };
             let count = match which {
                 Statistic::AcceptedSteps => stats.accepted_steps,
@@ -802,47 +839,100 @@ impl Instance {
             }
         }
         let profile = self.core.settings.speed_profile(self.core.speed_rate, now);
+        let budget = self.core.settings.max_internal_steps;
         let Some(sim) = self.core.simulation.as_mut() else {
             return self.error(format!("{CALL}: no simulation state exists"));
         };
-        let result = sim.set_speed(profile).and_then(|()| sim.advance_to(target));
+        let result = sim
+            .set_speed(profile)
+            .and_then(|()| sim.advance_within(target, budget));
         let reached = sim.time();
         self.core.speed_rate = 0.0;
-        match result {
+        let error = match result {
             Ok(()) => {
                 self.core.last_successful_time = reached;
-                Status::Ok
+                let speed = profile.at(reached);
+                if speed < LOWEST_VALID_SPEED && profile.at(now) >= LOWEST_VALID_SPEED {
+                    self.warning(format!(
+                        "{CALL}: at t = {reached} s: {}",
+                        low_speed_warning(speed)
+                    ));
+                    return Status::Warning;
+                }
+                return Status::Ok;
             }
-            Err(SimulationError::Integration {
-                error:
-                    IntegrationError::System {
-                        time,
-                        error: error @ ModelError::LeftTable { .. },
-                    },
-                last_accepted_time,
-            }) => {
-                self.core.phase = Phase::StepFailed;
-                self.core.terminated = true;
-                self.core.last_successful_time = last_accepted_time;
-                self.log(
-                    Status::Discard,
-                    DISCARD,
-                    format!(
-                        "{CALL}: derailment at t = {time} s: {error}. The simulation ends here; \
-                         the last accepted state is at t = {last_accepted_time} s"
-                    ),
-                );
-                self.event(format!(
-                    "terminated: a wheel left the contact table at t = {time} s"
-                ));
-                Status::Discard
-            }
-            Err(e) => {
+            Err(e) => e,
+        };
+        // The state at the last accepted time is sane in each of these cases: the
+        // master learns it through fmi2GetRealStatus(fmi2LastSuccessfulTime).
+        let speed_zero = profile.first_non_positive(now, target);
+        let (why, ends_the_run) = match (&error, speed_zero) {
+            (
+                SimulationError::Integration {
+                    error:
+                        IntegrationError::System {
+                            time,
+                            error: error @ ModelError::LeftTable { .. },
+                        },
+                    ..
+                },
+                _,
+            ) => (format!("derailment at t = {time} s: {error}"), true),
+            (
+                SimulationError::Integration {
+                    error:
+                        IntegrationError::System { .. } | IntegrationError::StepSizeUnderflow { .. },
+                    ..
+                }
+                | SimulationError::StepBudget { .. },
+                Some(zero),
+            ) => (
+                format!(
+                    "the speed V(t) (V = {} m/s, ramp_acceleration = {} m/s² from t = {} s, input \
+                     derivative {} m/s²) reaches 0 m/s at t = {zero} s, within this step, and the \
+                     model needs V > 0 ({error})",
+                    profile.initial, profile.ramp_acceleration, profile.ramp_start, profile.rate
+                ),
+                true,
+            ),
+            (
+                SimulationError::Integration {
+                    error: IntegrationError::StepSizeUnderflow { .. },
+                    ..
+                },
+                None,
+            ) => (error.to_string(), false),
+            (SimulationError::StepBudget { .. }, None) => (
+                format!(
+                    "{error}; raise max_internal_steps (now {budget}) or shorten the communication step"
+                ),
+                false,
+            ),
+            _ => {
                 self.core.phase = Phase::Error;
                 self.core.last_successful_time = reached;
-                self.error(format!("{CALL}: from t = {t} s to {target} s: {e}"))
+                return self.error(format!("{CALL}: from t = {t} s to {target} s: {error}"));
             }
+        };
+        self.core.phase = Phase::StepFailed;
+        self.core.last_successful_time = reached;
+        self.core.terminated = ends_the_run;
+        let what = if ends_the_run {
+            "The simulation ends here"
+        } else {
+            "The step was not completed"
+        };
+        self.log(
+            Status::Discard,
+            DISCARD,
+            format!(
+                "{CALL}: from t = {t} s to {target} s: {why}. {what}; the last accepted state is at t = {reached} s"
+            ),
+        );
+        if ends_the_run {
+            self.event(format!("terminated at t = {reached} s: {why}"));
         }
+        Status::Discard
     }
 
     pub fn real_status(&mut self, kind: StatusKind) -> Result<f64, Status> {
