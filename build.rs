@@ -17,8 +17,35 @@ fn main() {
     let text = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
     let code = generate(&text).unwrap_or_else(|e| panic!("modelDescription.xml: {e}"));
+    reference_data_cfg(&manifest);
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets it"));
     std::fs::write(out.join("model_description.rs"), code).expect("write generated code");
+}
+
+/// The third-party reference data the tests compare with, read from `../shared/` and
+/// never copied into the repository (`shared/data/README.md`).
+const REFERENCE_FILES: [&str; 4] = [
+    "RSGEO_DTU_S1002_UIC60_1in40.dat",
+    "MBench_S1002_v3.prw",
+    "MBench_UIC60_v3.prr",
+    "mbench_a22_contact_reference.txt",
+];
+
+/// Sets `cfg(reference_data)` when every reference file is present, so that the tests
+/// needing them run, and are marked ignored (not passed) when they are absent. Adding
+/// `../shared/` later: `touch build.rs` (or `cargo clean`) re-runs this check.
+fn reference_data_cfg(manifest: &std::path::Path) {
+    println!("cargo:rustc-check-cfg=cfg(reference_data)");
+    let folder = manifest.join("../shared/data/reference");
+    let present = REFERENCE_FILES.iter().all(|f| folder.join(f).is_file());
+    if present {
+        println!("cargo:rustc-cfg=reference_data");
+        // Only existing paths are watched: cargo re-runs a build script whose watched
+        // file is missing on every build.
+        for f in REFERENCE_FILES {
+            println!("cargo:rerun-if-changed={}", folder.join(f).display());
+        }
+    }
 }
 
 fn generate(text: &str) -> Result<String, String> {

@@ -1,6 +1,7 @@
 //! Validation of the contact table generator against the benchmark profiles, the
-//! Manchester benchmark and the reference table (all read from ../shared/, each
-//! test skipping with a message when the data is absent), and the shipped table.
+//! Manchester benchmark and the reference table (all read from ../shared/; those
+//! tests are reported as ignored when the data is absent, see `build.rs`), and the
+//! shipped table.
 
 use std::path::{Path, PathBuf};
 
@@ -10,19 +11,12 @@ use cooperrider_bogie::generator::{generate, TableSettings};
 use cooperrider_bogie::profiles::{Profile, Uic60Head, S1002};
 use cooperrider_bogie::ContactTable;
 
-fn shared(name: &str) -> Option<PathBuf> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+/// A third-party file from ../shared/data/reference/ (only for the tests marked to be
+/// ignored without it).
+fn shared(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../shared/data/reference")
-        .join(name);
-    if path.is_file() {
-        Some(path)
-    } else {
-        eprintln!(
-            "SKIPPED: {} is absent (third-party data, read from ../shared/)",
-            path.display()
-        );
-        None
-    }
+        .join(name)
 }
 
 /// The points of a SIMPACK profile file (y, z), commented points left out.
@@ -48,10 +42,12 @@ fn simpack_points(path: &Path) -> Vec<(f64, f64)> {
 }
 
 #[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the benchmark data in ../shared/data/reference/ (third-party data, absent)"
+)]
 fn s1002_matches_the_benchmark_wheel_points() {
-    let Some(path) = shared("MBench_S1002_v3.prw") else {
-        return;
-    };
+    let path = shared("MBench_S1002_v3.prw");
     let points = simpack_points(&path);
     assert!(points.len() >= 390, "{} points", points.len());
     let worst = points
@@ -66,10 +62,12 @@ fn s1002_matches_the_benchmark_wheel_points() {
 }
 
 #[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the benchmark data in ../shared/data/reference/ (third-party data, absent)"
+)]
 fn canted_uic60_matches_the_benchmark_rail_points() {
-    let Some(path) = shared("MBench_UIC60_v3.prr") else {
-        return;
-    };
+    let path = shared("MBench_UIC60_v3.prr");
     // The head as far down as a wheel can touch it (the flange is 28 mm high): the
     // file continues into the fillets under the head, which the generator does not model.
     let points: Vec<(f64, f64)> = simpack_points(&path)
@@ -231,10 +229,12 @@ fn against_a22(reference: &[Benchmark], yaw_per_mm: f64) -> Agreement {
 }
 
 #[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the benchmark data in ../shared/data/reference/ (third-party data, absent)"
+)]
 fn rigid_geometry_against_manchester_a22() {
-    let Some(path) = shared("mbench_a22_contact_reference.txt") else {
-        return;
-    };
+    let path = shared("mbench_a22_contact_reference.txt");
     let reference = benchmark(&std::fs::read_to_string(path).unwrap());
     assert_eq!(reference.len(), 42);
     // The benchmark's jumps of the flanging wheel: off the tread centre, onto the flange
@@ -270,9 +270,11 @@ fn rigid_geometry_against_manchester_a22() {
     assert!(yawed.angle < 0.01 && yawed.height < 0.1, "{yawed:?}");
 }
 
+const E_STAR: f64 = 2.1e11 / (2.0 * (1.0 - 0.27 * 0.27));
+
 #[test]
-fn hertz_consistency_of_the_reference_table_and_of_ours() {
-    let e_star = 2.1e11 / (2.0 * (1.0 - 0.27f64 * 0.27));
+fn hertz_consistency_of_our_table() {
+    let e_star = E_STAR;
     // Ours: every row's qpen0 is Hertz's for its own a0, b0, N0.
     let table = generate(
         &S1002,
@@ -287,10 +289,16 @@ fn hertz_consistency_of_the_reference_table_and_of_ours() {
         let [_, n0, _, a0, b0, _, _, _, _, _, _, qpen0, _] = r.columns;
         assert!((approach_of(a0, b0, n0, e_star) / qpen0 - 1.0).abs() < 1e-12);
     }
-    let Some(path) = shared("RSGEO_DTU_S1002_UIC60_1in40.dat") else {
-        return;
-    };
-    let reference = ContactTable::from_file(&path).unwrap();
+}
+
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the benchmark data in ../shared/data/reference/ (third-party data, absent)"
+)]
+fn hertz_consistency_of_the_reference_table() {
+    let e_star = E_STAR;
+    let reference = ContactTable::from_file(&shared("RSGEO_DTU_S1002_UIC60_1in40.dat")).unwrap();
     let deviation = |y: f64| {
         let r = reference.interpolate(y).unwrap();
         approach_of(r.a0, r.b0, r.n0, e_star) / r.qpen0 - 1.0
@@ -349,12 +357,13 @@ fn shipped_table_is_exactly_what_the_generator_makes() {
 }
 
 #[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the benchmark data in ../shared/data/reference/ (third-party data, absent)"
+)]
 fn point_profiles_read_from_the_benchmark_files_reproduce_the_definitions() {
     use cooperrider_bogie::profiles::{read_point_file, PointAxes};
-    let (Some(prw), Some(prr)) = (shared("MBench_S1002_v3.prw"), shared("MBench_UIC60_v3.prr"))
-    else {
-        return;
-    };
+    let (prw, prr) = (shared("MBench_S1002_v3.prw"), shared("MBench_UIC60_v3.prr"));
     // The .prw header mirrors y itself; SIMPACK rail heights point down.
     let wheel = read_point_file(
         &prw,

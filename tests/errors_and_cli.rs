@@ -2,13 +2,15 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 use std::sync::Arc;
 
-use common::{reference_table, reference_table_path};
+use common::{project_table, project_table_path, synthetic_table_text};
 use cooperrider_bogie::integrator::IntegrationError;
-use cooperrider_bogie::state::{position_index, Body, Coordinate};
+use cooperrider_bogie::simulation::{start_warnings, InitialState};
+use cooperrider_bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
+use cooperrider_bogie::table::sha256_hex;
 use cooperrider_bogie::table::Side;
 use cooperrider_bogie::{
     ContactTable, Disturbance, ModelError, Parameters, Setup, SimulationError, SpeedProfile,
@@ -32,10 +34,9 @@ fn bogie(args: &[&str]) -> (bool, String, String) {
     )
 }
 
-/// The reference table cut to |y| ≤ `half_width`: a valid table a hunting bogie leaves.
-fn narrow_reference_table(half_width: f64) -> Option<Arc<ContactTable>> {
-    let path = reference_table_path();
-    let text = std::fs::read_to_string(&path).ok()?;
+/// The project's table cut to |y| ≤ `half_width`: a valid table a hunting bogie leaves.
+fn narrow_project_table(half_width: f64) -> Arc<ContactTable> {
+    let text = std::fs::read_to_string(project_table_path()).unwrap();
     let kept: String = text
         .lines()
         .filter(
@@ -46,14 +47,12 @@ fn narrow_reference_table(half_width: f64) -> Option<Arc<ContactTable>> {
         )
         .map(|l| format!("{l}\n"))
         .collect();
-    Some(Arc::new(ContactTable::parse(&kept, "narrow").unwrap()))
+    Arc::new(ContactTable::parse(&kept, "narrow").unwrap())
 }
 
 #[test]
 fn invalid_parameters_are_named() {
-    let Some(table) = reference_table() else {
-        return;
-    };
+    let table = project_table();
     let setup = Setup {
         params: Parameters {
             i_wz: -678.0,
@@ -82,9 +81,7 @@ fn invalid_parameters_are_named() {
 
 #[test]
 fn starting_outside_the_table_is_an_error_naming_the_wheel() {
-    let Some(table) = reference_table() else {
-        return;
-    };
+    let table = project_table();
     let setup = Setup {
         disturbances: vec![Disturbance {
             body: Body::Rear,
@@ -123,10 +120,7 @@ fn starting_outside_the_table_is_an_error_naming_the_wheel() {
 #[test]
 fn leaving_the_table_during_a_run_reports_time_and_keeps_the_last_state() {
     // Hunting at 135 m/s reaches ±6 mm; a table of ±2 mm is left within seconds.
-    let Some(table) = narrow_reference_table(0.002) else {
-        eprintln!("SKIPPED: reference table absent");
-        return;
-    };
+    let table = narrow_project_table(0.002);
     let mut simulation = Setup::default().build(table).unwrap();
     let err = simulation.advance_to(25.0).unwrap_err();
     let SimulationError::Integration {
@@ -137,6 +131,11 @@ fn leaving_the_table_during_a_run_reports_time_and_keeps_the_last_state() {
         panic!("unexpected {err:?}");
     };
     assert!(matches!(error, ModelError::LeftTable { .. }), "{error}");
+    assert!(
+        err.to_string()
+            .starts_with(&format!("integration failed: at t = {time} s: ")),
+        "{err}"
+    );
     assert!(*time > 0.0 && *time < 25.0);
     assert_eq!(*last_accepted_time, simulation.time());
     assert!(
@@ -156,11 +155,8 @@ fn leaving_the_table_during_a_run_reports_time_and_keeps_the_last_state() {
 
 #[test]
 fn cli_simulate_writes_the_named_columns() {
-    if reference_table().is_none() {
-        return;
-    }
     let out = scratch("short.csv");
-    let table = reference_table_path();
+    let table = project_table_path();
     let (ok, _, stderr) = bogie(&[
         "simulate",
         "--table",
@@ -179,9 +175,10 @@ fn cli_simulate_writes_the_named_columns() {
         out.to_str().unwrap(),
     ]);
     assert!(ok, "{stderr}");
+    let sha = sha256_hex(&std::fs::read(&table).unwrap());
     assert!(
-        stderr.contains("reconstructed"),
-        "the Rry notice is shown: {stderr}"
+        stderr.contains(&format!("(3401 rows), SHA-256 {sha}")),
+        "the table's SHA-256 is shown: {stderr}"
     );
     let text = std::fs::read_to_string(&out).unwrap();
     let mut lines = text.lines();
@@ -218,11 +215,8 @@ fn cli_simulate_writes_the_named_columns() {
 
 #[test]
 fn cli_ramp_no_contact_and_fix() {
-    if reference_table().is_none() {
-        return;
-    }
     let out = scratch("ramp.csv");
-    let table = reference_table_path();
+    let table = project_table_path();
     let (ok, _, stderr) = bogie(&[
         "simulate",
         "--table",
@@ -298,10 +292,7 @@ fn cli_errors_are_one_clear_line() {
         &["simulate", "--table", "x", "--fix", "wheel", "--out", out],
         "unknown body 'wheel'",
     );
-    if reference_table().is_none() {
-        return;
-    }
-    let table = reference_table_path();
+    let table = project_table_path();
     let table = table.to_str().unwrap();
     assert_cli_error(
         &["simulate", "--table", table, "--speed", "0", "--out", out],
@@ -351,18 +342,223 @@ fn cli_errors_are_one_clear_line() {
     );
 }
 
+/// Without --table the command line uses the project's own table, and says which (by
+/// its path and SHA-256), from any working directory.
 #[test]
-fn default_table_is_explained_when_missing() {
-    // Until the project ships resources/rsgeo.dat the default must say what is missing.
-    if Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("resources/rsgeo.dat")
-        .is_file()
-    {
-        return;
-    }
+fn default_table_is_the_project_table_and_is_named() {
     let out = scratch("default.csv");
+    let output = Command::new(env!("CARGO_BIN_EXE_bogie"))
+        .args([
+            "simulate",
+            "--t-end",
+            "0.01",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .current_dir(std::env::temp_dir())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    let sha = sha256_hex(&std::fs::read(project_table_path()).unwrap());
+    assert!(
+        stderr.contains("resources/rsgeo.dat (3401 rows)") && stderr.contains(&sha),
+        "{stderr}"
+    );
+}
+
+/// Any table's SHA-256 is reported; a table without Rry gets it reconstructed, and the
+/// command says so.
+#[test]
+fn cli_reports_the_rry_reconstruction_and_the_sha256_of_any_table() {
+    let table = scratch("synthetic.dat");
+    let text = synthetic_table_text();
+    std::fs::write(&table, &text).unwrap();
+    let out = scratch("synthetic.csv");
+    let (ok, _, stderr) = bogie(&[
+        "simulate",
+        "--table",
+        table.to_str().unwrap(),
+        "--speed",
+        "40",
+        "--t-end",
+        "0.05",
+        "--disturb",
+        "front.y=1e-4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stderr.contains("(Rry) is all zero; reconstructed"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(&format!("SHA-256 {}", sha256_hex(text.as_bytes()))),
+        "{stderr}"
+    );
+}
+
+/// The spec's rule starts a 5 mm disturbance on one overloaded wheel and says so; the
+/// quasi-static rule starts both wheels loaded, without a warning.
+#[test]
+fn large_disturbance_warns_and_the_quasi_static_start_carries_it() {
+    let run = |rule: &str| {
+        let out = scratch(&format!("start-{rule}.csv"));
+        let (ok, _, stderr) = bogie(&[
+            "simulate",
+            "--t-end",
+            "0.01",
+            "--disturb",
+            "front.y=5e-3",
+            "--initial-state",
+            rule,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(ok, "{stderr}");
+        let text = std::fs::read_to_string(&out).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let first: Vec<f64> = text
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let col = |name: &str| first[header.iter().position(|h| *h == name).unwrap()];
+        (
+            stderr,
+            col("front.left.N_z"),
+            col("front.right.N_z"),
+            col("front.y"),
+        )
+    };
+    let static_load = 66_602.3;
+    let (stderr, left, right, y) = run("spec");
+    assert_eq!(y, 5e-3);
+    assert!(left > 10.0 * static_load && right == 0.0, "{left} {right}");
+    assert!(
+        stderr.contains("warning: the front left wheel starts with a vertical normal force")
+            && stderr.contains("quasi-static initial state"),
+        "{stderr}"
+    );
+    let (stderr, left, right, y) = run("quasi-static");
+    assert_eq!(y, 5e-3);
+    assert!(!stderr.contains("warning"), "{stderr}");
+    assert!(
+        (left + right) / (2.0 * static_load) - 1.0 < 0.02,
+        "{left} {right}"
+    );
+    assert!(
+        left > 0.8 * static_load && right > 0.8 * static_load,
+        "{left} {right}"
+    );
+    let out = scratch("never.csv");
     assert_cli_error(
-        &["simulate", "--out", out.to_str().unwrap()],
-        "resources/rsgeo.dat",
+        &[
+            "simulate",
+            "--initial-state",
+            "centred",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "'centred' is not an initial-state rule (spec, quasi-static)",
+    );
+}
+
+/// The quasi-static state balances every vertical force and roll moment of the free
+/// bodies, keeps the disturbance, and leaves held bodies where they are.
+#[test]
+fn quasi_static_state_balances_the_vertical_forces_and_roll_moments() {
+    let table = project_table();
+    for fixed_frame in [false, true] {
+        let mut setup = Setup {
+            disturbances: vec![
+                Disturbance {
+                    body: Body::Front,
+                    coordinate: Coordinate::Lateral,
+                    value: 4e-3,
+                },
+                Disturbance {
+                    body: Body::Rear,
+                    coordinate: Coordinate::Yaw,
+                    value: 1e-3,
+                },
+            ],
+            initial_state: InitialState::QuasiStatic,
+            ..Setup::default()
+        };
+        setup.model.set_fixed(Body::Frame, fixed_frame);
+        let simulation = setup.build(table.clone()).unwrap();
+        let x = *simulation.state();
+        let mut dx = [0.0; STATES];
+        simulation.bogie().derivatives(0.0, &x, &mut dx).unwrap();
+        for body in Body::ALL {
+            for c in [Coordinate::Vertical, Coordinate::Roll] {
+                let a = dx[velocity_index(body, c)];
+                assert!(a.abs() < 1e-9, "{body:?} {c:?}: acceleration {a}");
+            }
+        }
+        assert_eq!(x[position_index(Body::Front, Coordinate::Lateral)], 4e-3);
+        assert_eq!(x[position_index(Body::Rear, Coordinate::Yaw)], 1e-3);
+        // The rolling radius grows on the side the wheelset moved to: it rolls.
+        assert!(x[position_index(Body::Front, Coordinate::Roll)] > 1e-5);
+        if fixed_frame {
+            assert_eq!(x[position_index(Body::Frame, Coordinate::Vertical)], 0.0);
+            assert_eq!(x[position_index(Body::Frame, Coordinate::Roll)], 0.0);
+        }
+        assert!(start_warnings(&simulation, InitialState::QuasiStatic).is_empty());
+    }
+    // Without contact nothing carries the wheelsets: a clear error, not a guess.
+    let mut setup = Setup {
+        initial_state: InitialState::QuasiStatic,
+        ..Setup::default()
+    };
+    setup.model.contact_forces = false;
+    let err = setup.build(table).unwrap_err().to_string();
+    assert!(err.contains("contact forces are switched off"), "{err}");
+}
+
+/// A step budget ends an advance at the last accepted state, and says how far it got.
+#[test]
+fn step_budget_bounds_an_advance() {
+    let mut simulation = Setup::default().build(project_table()).unwrap();
+    let err = simulation.advance_within(1.0, 100).unwrap_err();
+    let SimulationError::StepBudget {
+        steps,
+        from,
+        reached,
+        target,
+    } = err
+    else {
+        panic!("{err:?}")
+    };
+    assert_eq!((steps, from, target), (100, 0.0, 1.0));
+    assert_eq!(reached, simulation.time());
+    assert_eq!(simulation.statistics().accepted_steps, 100);
+    assert!(reached > 0.0 && reached < 1.0);
+    assert!(err
+        .to_string()
+        .starts_with("100 internal steps from t = 0 s reached only t = "));
+    // With enough budget it lands exactly on the target.
+    simulation.advance_within(0.5, 1_000_000).unwrap();
+    assert_eq!(simulation.time(), 0.5);
+}
+
+/// Below the valid speed range the set-up warns (and still runs).
+#[test]
+fn speed_below_the_valid_range_warns() {
+    let setup = Setup {
+        speed: SpeedProfile::constant(0.5),
+        ..Setup::default()
+    };
+    let simulation = setup.build(project_table()).unwrap();
+    let warnings = start_warnings(&simulation, InitialState::Spec);
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("V = 0.5 m/s is below the model's valid range (V >= 1 m/s)")),
+        "{warnings:?}"
     );
 }

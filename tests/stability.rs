@@ -1,30 +1,31 @@
-//! Stability analysis on the reference table (each test skips when it is absent).
+//! Stability analysis on the project's table and, for the spec's figures, on the
+//! reference table (those tests are reported as ignored when `../shared/` is absent).
 
 mod common;
 
-use common::reference_table;
+use std::sync::Arc;
+
+use common::{project_table, reference_table};
+use cooperrider_bogie::stability::analysis::StabilityReport;
 use cooperrider_bogie::stability::analysis::{analyse, bifurcation, StabilitySettings};
 use cooperrider_bogie::stability::cycles::{settle, Outcome, SettleOptions};
 use cooperrider_bogie::stability::linear::{jacobian, least_damped_mode, steady_state};
 use cooperrider_bogie::state::STATES;
-use cooperrider_bogie::{Bogie, ModelOptions, Parameters, Setup, SpeedProfile};
+use cooperrider_bogie::{Bogie, ContactTable, ModelOptions, Parameters, Setup, SpeedProfile};
 
-fn bogie_at(speed: f64) -> Option<Bogie> {
-    let table = reference_table()?;
-    Some(
-        Bogie::new(
-            Parameters::default(),
-            table,
-            SpeedProfile::constant(speed),
-            ModelOptions::default(),
-        )
-        .unwrap(),
+fn bogie_at(speed: f64) -> Bogie {
+    Bogie::new(
+        Parameters::default(),
+        project_table(),
+        SpeedProfile::constant(speed),
+        ModelOptions::default(),
     )
+    .unwrap()
 }
 
 #[test]
 fn steady_state_is_centred_with_a_spin_perturbation() {
-    let Some(b) = bogie_at(120.0) else { return };
+    let b = bogie_at(120.0);
     let x = steady_state(&b).unwrap();
     let mut dx = [0.0; STATES];
     b.derivatives(0.0, &x, &mut dx).unwrap();
@@ -39,7 +40,7 @@ fn steady_state_is_centred_with_a_spin_perturbation() {
 
 #[test]
 fn jacobian_matches_directional_differences_at_two_step_sizes() {
-    let Some(b) = bogie_at(120.0) else { return };
+    let b = bogie_at(120.0);
     let x = steady_state(&b).unwrap();
     let j = jacobian(&b, &x, 1.0).unwrap();
     let j_fine = jacobian(&b, &x, 0.1).unwrap();
@@ -78,23 +79,20 @@ fn jacobian_matches_directional_differences_at_two_step_sizes() {
     assert!(diff < 1e-4 * j.amax(), "{diff} of {}", j.amax());
 }
 
-#[test]
-fn characteristic_speeds_are_ordered_and_consistent() {
-    let Some(table) = reference_table() else {
-        return;
-    };
+/// The three characteristic speeds: ordered, bracketed tightly, and each confirmed by
+/// an independent check (growth of a small disturbance in time simulation against the
+/// eigenvalue, settling runs either side of each bracket).
+fn check_characteristic_speeds(table: Arc<ContactTable>) -> StabilityReport {
     let setup = Setup::default();
     let settings = StabilitySettings::default();
     let report = analyse(&setup, &table, &settings).unwrap();
-    let (v_c, v_h, v_s) = (report.critical, report.hopf.speed, report.symmetry);
+    let (v_c, v_h, v_s) = (&report.critical, report.hopf.speed, &report.symmetry);
     eprintln!(
-        "v_C [{:.3}, {:.3}], v_H {v_h:.3} ({:.3} Hz), v_S [{:.3}, {:.3}], ramp {:.2}, growth {:.4} / {:.4}, {:.2} s",
-        v_c.low, v_c.high, report.hopf.frequency, v_s.low, v_s.high, report.ramp, report.growth_below, report.growth_above, report.seconds[4]
+        "v_C [{:.3}, {:.3}], v_H {v_h:.3} ({:.3} Hz), v_S [{:.3}, {:.3}], ramp collapse {:.2}, growth {:.4} / {:.4}, {:.2} s",
+        v_c.low, v_c.high, report.hopf.frequency, v_s.low, v_s.high, report.ramp.collapse, report.growth_below, report.growth_above, report.seconds[4]
     );
     assert!(v_c.high < v_h && v_h < v_s.low, "v_C < v_H < v_S");
     assert!(v_c.high - v_c.low <= 0.05 && v_s.high - v_s.low <= 0.05);
-    // The spec: symmetric hunting from about 128 m/s, asymmetric at 135.
-    assert!(v_h > 120.0 && v_h < 128.0 && v_s.high < 135.0);
     // Growth of a small disturbance changes sign across v_H, at the rate the linear
     // analysis predicts there (Re λ at v_H ± 1 m/s).
     assert!(report.growth_below < 0.0 && report.growth_above > 0.0);
@@ -116,9 +114,29 @@ fn characteristic_speeds_are_ordered_and_consistent() {
             mode.real
         );
     }
+    report
+}
+
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
+fn characteristic_speeds_are_ordered_and_consistent() {
+    let table = reference_table();
+    let report = check_characteristic_speeds(table.clone());
+    // The spec: symmetric hunting from about 128 m/s, asymmetric at 135.
+    assert!(report.hopf.speed > 120.0 && report.hopf.speed < 128.0);
+    assert!(report.symmetry.high < 135.0);
+    let setup = Setup::default();
+    let (v_c, v_s) = (&report.critical, &report.symmetry);
+    // v_C on this table is a fold of the hunting cycle: the cycle collapses to the
+    // centred running.
     // The ramp lowers the speed faster than the cycle can follow: its estimate lies
     // below the settled v_C.
-    assert!(report.ramp < v_c.low);
+    assert!(report.ramp.collapse < v_c.low);
+    // The decay to 10 % takes a few more seconds of the ramp.
+    assert!(report.ramp.decayed < report.ramp.collapse);
     // Bracket consistency for v_C: started on the cycle (as the down-sweep reached it at
     // the bracket's top), 0.5 m/s above the bracket the cycle persists, 0.5 m/s below it
     // collapses.
@@ -157,11 +175,26 @@ fn characteristic_speeds_are_ordered_and_consistent() {
     }
 }
 
+/// The project's table: the nominal geometry's higher conicity puts v_H far lower
+/// (56.4 m/s in docs/stability.md); the growth-rate check inside confirms it
+/// independently of the eigenvalue search.
 #[test]
+fn characteristic_speeds_of_the_project_table() {
+    let report = check_characteristic_speeds(project_table());
+    assert!(
+        (report.hopf.speed - 56.42).abs() < 0.1,
+        "v_H = {} (docs/stability.md: 56.42 m/s)",
+        report.hopf.speed
+    );
+}
+
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
 fn down_sweep_keeps_hunting_below_v_h_where_the_up_sweep_is_centred() {
-    let Some(table) = reference_table() else {
-        return;
-    };
+    let table = reference_table();
     // 1 m/s steps, as `bogie bifurcation` does by default: the down-sweep follows the
     // cycle (a step of 5 m/s can throw the motion out of the cycle's basin near 85 m/s).
     let speeds: Vec<f64> = (0..=65).map(|k| 70.0 + k as f64).collect();
@@ -191,4 +224,39 @@ fn down_sweep_keeps_hunting_below_v_h_where_the_up_sweep_is_centred() {
         top.amplitude[0] > 4e-3 && top.offset[0].abs() > 1e-4,
         "asymmetric at 135: {top:?}"
     );
+}
+
+/// Coexistence below v_H on the project's table (v_H = 56.4 m/s): at 48 m/s the
+/// centred running is stable, so a disturbance of 0.1 mm, within the tread contact,
+/// dies out; a disturbance of 1 mm, beyond the tread contact jump at 0.22–0.23 mm,
+/// settles on a cycle just wider than the jump, off the flanges (jumps at 5.0 and 6.3 mm).
+#[test]
+fn project_table_below_v_h_small_disturbances_decay_and_large_ones_settle_on_a_cycle() {
+    let options = SettleOptions::default();
+    let table = project_table();
+    let at = |disturbance: f64| Setup {
+        speed: SpeedProfile::constant(48.0),
+        disturbances: vec![cooperrider_bogie::Disturbance {
+            value: disturbance,
+            ..cooperrider_bogie::Disturbance::DEFAULT
+        }],
+        ..Setup::default()
+    };
+    let small = settle(&at(1e-4), &table, None, &options).unwrap();
+    assert!(
+        matches!(small.outcome, Outcome::Decayed),
+        "{:?}",
+        small.outcome
+    );
+    let large = settle(&at(1e-3), &table, None, &options).unwrap();
+    let Outcome::Settled(cycle) = large.outcome else {
+        panic!("{:?}", large.outcome)
+    };
+    eprintln!("48 m/s, 1 mm: {cycle:?}");
+    // The disturbed front wheelset swings just beyond the jump (the rear one, lightly
+    // coupled through the frame, far less).
+    let front = cycle.amplitude[0];
+    assert!(front > 2.3e-4 && front < 3e-4, "front amplitude {front}");
+    assert!(cycle.amplitude[1] < front, "{cycle:?}");
+    assert!(cycle.is_symmetric(), "{cycle:?}");
 }

@@ -26,31 +26,49 @@ pub fn synthetic_table_text() -> String {
     text
 }
 
-/// The third-party reference table, read from `../shared/` (never copied here).
-pub fn reference_table_path() -> PathBuf {
+/// A third-party reference file, read from `../shared/data/reference/` (never copied
+/// here). The tests that need one carry
+/// `#[cfg_attr(not(reference_data), ignore = "…")]`: `build.rs` sets `reference_data`
+/// only when the files are present, so that without them those tests are reported as
+/// ignored, never as passed.
+pub fn reference_file(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/reference/RSGEO_DTU_S1002_UIC60_1in40.dat")
+        .join("../shared/data/reference")
+        .join(name)
 }
 
-/// The reference table, or `None` with a message saying why the test is skipped.
-pub fn reference_table() -> Option<Arc<ContactTable>> {
-    static TABLE: OnceLock<Option<Arc<ContactTable>>> = OnceLock::new();
-    let table = TABLE.get_or_init(|| {
-        let path = reference_table_path();
-        if !path.is_file() {
-            return None;
-        }
-        Some(Arc::new(
-            ContactTable::from_file(&path).expect("the reference table must load"),
-        ))
-    });
-    if table.is_none() {
-        eprintln!(
-            "SKIPPED: reference table {} is absent (third-party data, read from ../shared/)",
-            reference_table_path().display()
-        );
-    }
-    table.clone()
+/// The third-party reference table, read from `../shared/` (never copied here).
+pub fn reference_table_path() -> PathBuf {
+    reference_file("RSGEO_DTU_S1002_UIC60_1in40.dat")
+}
+
+fn load_once(cell: &'static OnceLock<Arc<ContactTable>>, path: PathBuf) -> Arc<ContactTable> {
+    cell.get_or_init(|| {
+        Arc::new(ContactTable::from_file(&path).unwrap_or_else(|e| {
+            panic!(
+                "{e} (a test that needs third-party data must be marked \
+                 #[cfg_attr(not(reference_data), ignore = ...)])"
+            )
+        }))
+    })
+    .clone()
+}
+
+/// The reference table; only for tests marked to be ignored without it.
+pub fn reference_table() -> Arc<ContactTable> {
+    static TABLE: OnceLock<Arc<ContactTable>> = OnceLock::new();
+    load_once(&TABLE, reference_table_path())
+}
+
+/// The project's own table, `resources/rsgeo.dat`: what the FMU ships and `bogie` uses
+/// by default, generated from the published S1002 and UIC60 definitions.
+pub fn project_table_path() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("resources/rsgeo.dat")
+}
+
+pub fn project_table() -> Arc<ContactTable> {
+    static TABLE: OnceLock<Arc<ContactTable>> = OnceLock::new();
+    load_once(&TABLE, project_table_path())
 }
 
 /// A sampled run: times and states at a fixed interval.

@@ -12,41 +12,48 @@ REFERENCE_TABLE = ROOT.parent / "shared" / "data" / "reference" / "RSGEO_DTU_S10
 PROJECT_TABLE = ROOT / "resources" / "rsgeo.dat"
 
 
-def table_for_fmu():
-    """The table the behaviour tests build the FMU with: the third-party reference table
-    from ../shared (never copied into the repository), on which the spec states the
-    expected behaviour (decay at 40 m/s, asymmetric hunting at 135 m/s)."""
-    return REFERENCE_TABLE if REFERENCE_TABLE.is_file() else None
+def build_fmu(out, table=None):
+    """Builds the FMU from the current sources (release library), optionally with a
+    contact table other than the project's own."""
+    subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT, check=True)
+    command = [str(ROOT / "scripts" / "build-fmu"), "--out", str(out)]
+    if table is not None:
+        command += ["--table", str(table)]
+    subprocess.run(command, cwd=ROOT, check=True, capture_output=True)
+    return out
+
+
+# Two runs of the FMU with different internal step sequences at the default tolerance
+# (different communication points, another master) part along the project table's flange
+# cycle, which crosses the table's contact jumps: the engine's tolerance test
+# (tests/behaviour.rs) holds the integrator error within 0.5 % of the cycle's amplitude,
+# which exceeds 5 mm. On the reference table's smooth cycle they agree to atol.
+STEP_SEQUENCE_BAR = 5e-3 * 5e-3  # m
+
+REFERENCE_ABSENT = (f"the reference table {REFERENCE_TABLE} is absent (third-party data, read from "
+                    "../shared/); this test checks figures the spec states for it")
 
 
 @pytest.fixture(scope="session")
 def reference_table():
     if not REFERENCE_TABLE.is_file():
-        pytest.skip(f"reference table {REFERENCE_TABLE} is absent (third-party data read from ../shared/)")
+        pytest.skip(REFERENCE_ABSENT)
     return REFERENCE_TABLE
 
 
 @pytest.fixture(scope="session")
 def fmu_path(tmp_path_factory):
-    table = table_for_fmu()
-    if table is None:
-        pytest.skip(f"the reference table {REFERENCE_TABLE} is absent (third-party data read from "
-                    "../shared/); the behaviour tests need it")
-    subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT, check=True)
-    out = tmp_path_factory.mktemp("fmu") / "CooperriderBogie.fmu"
-    subprocess.run([str(ROOT / "scripts" / "build-fmu"), "--table", str(table), "--out", str(out)],
-                   cwd=ROOT, check=True, capture_output=True)
-    return out
+    """The FMU as shipped: built without --table, carrying resources/rsgeo.dat, the
+    project's own table. Every test that does not check the reference table's particular
+    figures uses it, so that a fresh clone tests itself."""
+    return build_fmu(tmp_path_factory.mktemp("fmu") / "CooperriderBogie.fmu")
 
 
 @pytest.fixture(scope="session")
-def default_fmu_path(tmp_path_factory):
-    """The FMU as shipped: built without --table, carrying resources/rsgeo.dat."""
-    subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT, check=True)
-    out = tmp_path_factory.mktemp("default") / "CooperriderBogie.fmu"
-    subprocess.run([str(ROOT / "scripts" / "build-fmu"), "--out", str(out)], cwd=ROOT, check=True,
-                   capture_output=True)
-    return out
+def reference_fmu_path(tmp_path_factory, reference_table):
+    """The FMU built with the third-party reference table, on which the spec states its
+    expected figures (decay at 40 m/s, asymmetric hunting at 135 m/s)."""
+    return build_fmu(tmp_path_factory.mktemp("reference") / "CooperriderBogie.fmu", reference_table)
 
 
 @pytest.fixture(scope="session")
@@ -57,11 +64,19 @@ def bogie_cli(fmu_path):
     return path
 
 
+def extracted(path):
+    from fmpy import extract, read_model_description
+    return read_model_description(str(path)), extract(str(path))
+
+
 @pytest.fixture(scope="session")
 def model(fmu_path):
-    from fmpy import extract, read_model_description
-    md = read_model_description(str(fmu_path))
-    return md, extract(str(fmu_path))
+    return extracted(fmu_path)
+
+
+@pytest.fixture(scope="session")
+def reference_model(reference_fmu_path):
+    return extracted(reference_fmu_path)
 
 
 class Slave:

@@ -1,5 +1,9 @@
 """The FMU as importers see it: FMPy's validator and simulate_fmu, fmutool, FMU2Slave
-driven step by step, FMU states, the calling-sequence state machine and bad input."""
+driven step by step, FMU states, the calling-sequence state machine and bad input.
+
+Everything runs on the FMU as shipped (the project's own table); the tests named
+`..._on_the_reference_table` check the figures the spec states for the third-party
+reference table and are skipped, saying why, when ../shared/ is absent."""
 
 import csv
 import math
@@ -17,9 +21,9 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-from conftest import ROOT, Slave, table_for_fmu
+from conftest import PROJECT_TABLE, ROOT, STEP_SEQUENCE_BAR, Slave, build_fmu
 
-ERROR, DISCARD = 3, 2
+WARNING, DISCARD, ERROR = 1, 2, 3
 LATERAL = ["front.y", "rear.y", "frame.y"]
 
 
@@ -48,16 +52,14 @@ def test_archive_layout_and_reproducible_packaging(fmu_path, tmp_path):
         doc = z.read("documentation/index.html").decode()
         for name in ["V", "front.y_start", "contact_table", "front.left.Y_over_Q", "accepted_steps"]:
             assert f"<td>{name}</td>" in doc
-    again = tmp_path / "again.fmu"
-    subprocess.run([str(ROOT / "scripts" / "build-fmu"), "--table", str(table_for_fmu()), "--out", str(again)],
-                   check=True, capture_output=True)
+    again = build_fmu(tmp_path / "again.fmu")
     assert again.read_bytes() == fmu_path.read_bytes(), "packaging is not reproducible"
 
 
-def test_shipped_fmu_carries_the_project_table_and_matches_the_engine(default_fmu_path, tmp_path):
-    with zipfile.ZipFile(default_fmu_path) as z:
-        assert z.read("resources/rsgeo.dat") == (ROOT / "resources" / "rsgeo.dat").read_bytes()
-    r = simulate_fmu(str(default_fmu_path), stop_time=2, output_interval=0.01, output=LATERAL)
+def test_shipped_fmu_carries_the_project_table_and_matches_the_engine(fmu_path, tmp_path):
+    with zipfile.ZipFile(fmu_path) as z:
+        assert z.read("resources/rsgeo.dat") == PROJECT_TABLE.read_bytes()
+    r = simulate_fmu(str(fmu_path), stop_time=2, output_interval=0.01, output=LATERAL)
     subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT, check=True)
     csv_path = tmp_path / "engine.csv"
     # The command line's default table is the same resources/rsgeo.dat.
@@ -78,13 +80,23 @@ def test_shipped_fmu_carries_the_project_table_and_matches_the_engine(default_fm
     assert np.abs(r["front.y"]).max() > 5e-3, "flange hunting with the nominal table"
 
 
-def test_simulate_fmu_decays_at_40_m_per_s(fmu_path):
-    r = simulate_fmu(str(fmu_path), stop_time=10, output_interval=0.01, start_values={"V": 40.0},
+def check_decay_at_40(fmu, start):
+    r = simulate_fmu(str(fmu), stop_time=10, output_interval=0.01, start_values={"V": 40.0, **start},
                      output=LATERAL + ["V_actual"])
     late = r["time"] >= 9
     for name in LATERAL:
         assert np.abs(r[name][late]).max() < 1e-9, name
     assert np.all(r["V_actual"] == 40.0)
+
+
+def test_simulate_fmu_decays_at_40_m_per_s(fmu_path):
+    # On the project's table a disturbance within the tread contact (its first contact
+    # jump is at 0.22 mm) dies out at 40 m/s (tests/behaviour.rs has the 1 mm case).
+    check_decay_at_40(fmu_path, {"front.y_start": 1e-4})
+
+
+def test_simulate_fmu_decays_at_40_m_per_s_on_the_reference_table(reference_fmu_path):
+    check_decay_at_40(reference_fmu_path, {})
 
 
 def read_engine_csv(path):
@@ -95,16 +107,39 @@ def read_engine_csv(path):
     return {name: data[:, i] for i, name in enumerate(header)}
 
 
-def test_simulate_fmu_hunts_at_135_and_matches_the_engine(fmu_path, bogie_cli, tmp_path):
-    r = simulate_fmu(str(fmu_path), stop_time=25, output_interval=0.01, output=LATERAL)
+def fmu_and_engine_at_135(fmu, table, bogie_cli, tmp_path):
+    r = simulate_fmu(str(fmu), stop_time=25, output_interval=0.01, output=LATERAL)
     csv_path = tmp_path / "engine.csv"
-    subprocess.run([str(bogie_cli), "simulate", "--table", str(table_for_fmu()), "--output-interval", "0.01",
+    subprocess.run([str(bogie_cli), "simulate", "--table", str(table), "--output-interval", "0.01",
                     "--out", str(csv_path)], check=True, capture_output=True)
     engine = read_engine_csv(csv_path)
     assert np.array_equal(engine["time"], r["time"])
     late = r["time"] >= 20
-    y = r["front.y"][late]
-    amplitude, offset = (y.max() - y.min()) / 2, (y.max() + y.min()) / 2
+    settled = []
+    for result in (r, engine):
+        y = result["front.y"][late]
+        settled.append(((y.max() - y.min()) / 2, (y.max() + y.min()) / 2))
+    return r, engine, settled
+
+
+def test_simulate_fmu_hunts_at_135_and_matches_the_engine(fmu_path, bogie_cli, tmp_path):
+    r, engine, [(amplitude, offset), (engine_amplitude, engine_offset)] = fmu_and_engine_at_135(
+        fmu_path, PROJECT_TABLE, bogie_cli, tmp_path)
+    assert amplitude > 5e-3, f"no flange hunting: amplitude {amplitude}"
+    # The project's table crosses contact jumps twice per period, so two step sequences
+    # (the FMU lands on every communication point) part in phase along the cycle:
+    # compared by the settled cycle, to the 0.5 % of the amplitude within which the
+    # engine's own tolerance test holds the integrator error (tests/behaviour.rs).
+    print(f"135 m/s: FMU amplitude {amplitude:.5e} offset {offset:.2e}; "
+          f"engine {engine_amplitude:.5e} {engine_offset:.2e}")
+    assert abs(amplitude - engine_amplitude) < 5e-3 * amplitude
+    assert abs(offset - engine_offset) < 5e-3 * amplitude
+
+
+def test_simulate_fmu_hunts_at_135_and_matches_the_engine_on_the_reference_table(
+        reference_fmu_path, reference_table, bogie_cli, tmp_path):
+    r, engine, [(amplitude, offset), _] = fmu_and_engine_at_135(
+        reference_fmu_path, reference_table, bogie_cli, tmp_path)
     assert amplitude > 4e-3, f"no hunting: amplitude {amplitude}"
     assert abs(offset) > 0.05 * amplitude, "hunting at 135 m/s is asymmetric"
     growth = r["time"] <= 5
@@ -119,9 +154,9 @@ def test_simulate_fmu_hunts_at_135_and_matches_the_engine(fmu_path, bogie_cli, t
         assert difference.max() < 1e-5, name
 
 
-def lateral_after_steps(model, steps, speed=135.0):
+def lateral_after_steps(model, steps, speed=135.0, tolerance=1e-6):
     s = Slave(model)
-    s.start(real={"V": speed})
+    s.start(real={"V": speed, "rel_tol": tolerance, "abs_tol": tolerance})
     t = 0.0
     for h in steps:
         s.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
@@ -140,13 +175,20 @@ def lateral_after_steps(model, steps, speed=135.0):
 def test_varying_communication_steps_give_the_one_long_run(model):
     pattern = [0.003, 0.017, 0.01, 0.0005, 0.0495, 0.02]
     steps = pattern * 30  # 3 s
-    varied, t, last = lateral_after_steps(model, steps)
-    single, t1, _ = lateral_after_steps(model, [t])
-    assert abs(last - t) < 1e-12
-    difference = np.abs(varied - single).max()
-    print(f"varied vs single communication step over {t:.3f} s: {difference:.3e} m")
-    assert difference < 1e-6, difference  # atol: different step sequences, same tolerance
-    assert np.abs(single).max() > 1e-4, "the motion is not trivial"
+    differences = []
+    for tolerance in [1e-6, 1e-9]:
+        varied, t, last = lateral_after_steps(model, steps, tolerance=tolerance)
+        single, t1, _ = lateral_after_steps(model, [t], tolerance=tolerance)
+        assert abs(last - t) < 1e-12
+        differences.append(np.abs(varied - single).max())
+        print(f"tolerance {tolerance:g}: varied vs single communication step over {t:.3f} s: "
+              f"{differences[-1]:.3e} m")
+    assert np.abs(single).max() > 1e-3, "the motion is not trivial"
+    # Two step sequences at the same tolerance (see STEP_SEQUENCE_BAR) ...
+    assert differences[0] < STEP_SEQUENCE_BAR, differences
+    # ... and the difference is the integrators' error: it shrinks with the tolerance
+    # (a factor 1000 in tolerance gives at least 10 at 5th order).
+    assert differences[1] < differences[0] / 10, differences
 
 
 def all_outputs(s):
@@ -360,7 +402,7 @@ def narrow_table(source, path, half_width):
 
 def test_derailment_returns_discard_and_terminates(model, tmp_path):
     table = tmp_path / "narrow.dat"
-    narrow_table(table_for_fmu(), table, 0.002)  # hunting at 135 m/s reaches 6 mm
+    narrow_table(PROJECT_TABLE, table, 0.002)  # flange hunting at 135 m/s reaches 6.5 mm
     s = Slave(model)
     s.start(string={"contact_table": str(table)})
     t, h = 0.0, 0.01
@@ -439,3 +481,144 @@ def test_logging_honours_set_debug_logging(model):
     assert not [m for _, c, m in added if c == "logStatusError"], "logStatusError switched off"
     assert any(c == "logAll" for _, c, _ in added), "logAll still on"
     loud.close()
+
+
+def sha256(path):
+    import hashlib
+    return hashlib.sha256(pathlib.Path(path).read_bytes()).hexdigest()
+
+
+def loaded_tables(s):
+    return [m for _, c, m in s.messages if c == "logEvents" and m.startswith("loaded contact table")]
+
+
+def test_initialization_logs_the_tables_sha256(model):
+    s = Slave(model, logging=True).start()
+    [line] = loaded_tables(s)
+    assert f"SHA-256 {sha256(PROJECT_TABLE)}" in line, line
+    s.close()
+
+
+def test_reset_reads_a_changed_contact_table_again(model, tmp_path):
+    table = tmp_path / "table.dat"
+    table.write_bytes(PROJECT_TABLE.read_bytes())
+    s = Slave(model, logging=True).start(string={"contact_table": str(table)})
+    s.fmu.doStep(0.0, 0.01)
+    first = sha256(table)
+    assert f"SHA-256 {first}" in loaded_tables(s)[-1]
+    # The file changes on disk (narrowed to ±2 mm); after fmi2Reset the FMU must use it.
+    narrow_table(PROJECT_TABLE, table, 0.002)
+    assert sha256(table) != first
+    s.fmu.reset()
+    s.start(string={"contact_table": str(table)})
+    line = loaded_tables(s)[-1]
+    assert f"SHA-256 {sha256(table)}" in line and "401 rows" in line, line
+    # ... and it is the narrow table that is simulated: the flange hunting leaves it.
+    with pytest.raises(FMICallException) as e:
+        for k in range(2500):
+            s.fmu.doStep(k * 0.01, 0.01)
+    assert e.value.status == DISCARD
+    s.close()
+
+
+STATIC_WHEEL_LOAD = 66602.3  # N: half the static wheelset load of the default parameters
+
+
+def test_large_disturbance_warns_under_the_spec_rule_and_starts_loaded_quasi_statically(model):
+    wheels = ["front.left.N_z", "front.right.N_z"]
+    spec = Slave(model).start(real={"front.y_start": 5e-3})
+    warnings = [m for st, _, m in spec.messages if st == WARNING]
+    assert any("front left wheel starts with a vertical normal force" in m and "times its static load" in m
+               for m in warnings), spec.messages
+    left, right = spec.real(*wheels)
+    assert left > 10 * STATIC_WHEEL_LOAD and right == 0.0, (left, right)
+    spec.close()
+    quasi = Slave(model).start(real={"front.y_start": 5e-3}, string={"initial_state": "quasi-static"})
+    assert not [m for st, _, m in quasi.messages if st >= WARNING], quasi.messages
+    assert quasi.real("front.y") == 5e-3
+    loads = quasi.real(*wheels)
+    # Both wheels carry the static wheelset load between them, within the few per cent
+    # that the primary springs and the creep forces' vertical share take.
+    assert all(0.8 * STATIC_WHEEL_LOAD < n < 1.2 * STATIC_WHEEL_LOAD for n in loads), loads
+    assert abs(sum(loads) / (2 * STATIC_WHEEL_LOAD) - 1) < 0.02, loads
+    quasi.fmu.doStep(0.0, 0.1)
+    quasi.close()
+    bad = Slave(model)
+    expect_error(bad, "setString", [bad.vr["initial_state"]], ["centred"],
+                 fragment="initial_state = 'centred' is not one of spec, quasi-static")
+    bad.close()
+
+
+def test_speed_reaching_zero_within_a_step_is_discard_with_the_last_successful_time(model):
+    # A ramp: 10 m/s falling at 4 m/s² reaches 0 at t = 2.5 s.
+    s = Slave(model).start(real={"V": 10.0, "ramp_acceleration": -4.0, "front.y_start": 1e-4})
+    with pytest.raises(FMICallException) as e:
+        s.fmu.doStep(0.0, 5.0)
+    assert e.value.status == DISCARD
+    last = s.fmu.getRealStatus(2)
+    assert 2.0 < last < 2.5, last
+    assert s.fmu.getBooleanStatus(3)
+    discard = [m for st, _, m in s.messages if st == DISCARD]
+    assert discard and "reaches 0 m/s at t = 2.5 s" in discard[0], discard
+    assert 0.0 < s.real("V_actual") < 2.0
+    assert all(math.isfinite(v) for v in s.real(*LATERAL))
+    s.fmu.terminate()
+    s.close()
+    # An input derivative: 1 m/s falling at 2 m/s² reaches 0 at t = 0.5 s.
+    s = Slave(model).start(real={"V": 1.0, "front.y_start": 1e-4})
+    s.fmu.setRealInputDerivatives([s.vr["V"]], [1], [-2.0])
+    with pytest.raises(FMICallException) as e:
+        s.fmu.doStep(0.0, 1.0)
+    assert e.value.status == DISCARD
+    assert 0.0 < s.fmu.getRealStatus(2) < 0.5
+    assert any("reaches 0 m/s at t = 0.5 s" in m for st, _, m in s.messages if st == DISCARD)
+    s.close()
+
+
+def test_tiny_speed_warns_and_the_step_budget_bounds_a_step(model):
+    import time
+    s = Slave(model)
+    s.fmu.setupExperiment(startTime=0.0)
+    s.set(real={"V": 1e-6})
+    s.fmu.enterInitializationMode()
+    s.fmu.exitInitializationMode()  # Warning, not an error
+    assert any("below the model's valid range (V >= 1 m/s)" in m for st, _, m in s.messages if st == WARNING)
+    assert s.fmu.getInteger([s.vr["max_internal_steps"]]) == [500000]
+    s.fmu.setInteger([s.vr["max_internal_steps"]], [2000])  # tunable
+    started = time.perf_counter()
+    with pytest.raises(FMICallException) as e:
+        s.fmu.doStep(0.0, 0.01)
+    elapsed = time.perf_counter() - started
+    assert e.value.status == DISCARD
+    accepted = s.fmu.getInteger([s.vr["accepted_steps"]])[0]
+    assert accepted == 2000, accepted
+    last = s.fmu.getRealStatus(2)
+    assert 0.0 < last < 0.01
+    assert not s.fmu.getBooleanStatus(3), "a spent budget does not end the run"
+    discard = [m for st, _, m in s.messages if st == DISCARD]
+    assert discard and "2000 internal steps from t = 0 s" in discard[0] and "max_internal_steps" in discard[0]
+    print(f"V = 1e-6 m/s: 2000 steps reached t = {last:.3e} s in {elapsed:.3f} s")
+    # Restoring a state taken before the failed step is how a master goes on.
+    expect_error(s, "doStep", last, 0.01, fragment="StepFailed")
+    s.close()
+    bad = Slave(model)
+    expect_error(bad, "setInteger", [bad.vr["max_internal_steps"]], [0], fragment="max_internal_steps = 0 must be >= 1")
+    expect_error(bad, "setInteger", [bad.vr["accepted_steps"]], [1], fragment="is an output")
+    bad.close()
+
+
+def test_main_command_plots_at_1_ms_and_writes_the_csv_at_10_ms(fmu_path, tmp_path):
+    out, plot = tmp_path / "run.csv", tmp_path / "run.png"
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "simulate.py"), "--fmu", str(fmu_path),
+                          "--stop-time", "0.5", "--out", str(out), "--plot", str(plot)],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert "plot of 501 samples every 0.001 s" in run.stdout, run.stdout
+    rows = read_engine_csv(out)
+    assert len(rows["time"]) == 51
+    assert np.allclose(np.diff(rows["time"]), 0.01, atol=1e-12)
+    assert plot.stat().st_size > 10_000
+    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "simulate.py"), "--fmu", str(fmu_path),
+                          "--output-interval", "0.0125", "--plot-interval", "0.01", "--out", str(out)],
+                         capture_output=True, text=True)
+    assert bad.returncode != 0 and "is not a multiple of --plot-interval" in bad.stderr, bad.stderr

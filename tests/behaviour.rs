@@ -1,15 +1,24 @@
-//! The spec's expected behaviour (`bogie-model.md`, "Expected behaviour"), on the
-//! reference contact table. Every test skips, saying why, when the table is absent.
+//! The spec's expected behaviour (`bogie-model.md`, "Expected behaviour").
+//!
+//! Each check is a function of the contact table. It runs on the project's own table
+//! (`resources/rsgeo.dat`, always present) and, for the figures the spec states, on the
+//! third-party reference table; those tests are reported as ignored when
+//! `../shared/` is absent (see `build.rs`).
 
 mod common;
 
-use common::{reference_table, run};
+use std::sync::Arc;
+
+use common::{project_table, reference_table, run};
 use cooperrider_bogie::equilibrium::{static_wheelset_height, vertical_force_balance};
 use cooperrider_bogie::model::ModelOptions;
 use cooperrider_bogie::report::Snapshot;
+use cooperrider_bogie::stability::linear::{
+    eigenvalues, jacobian, least_damped_mode, steady_state,
+};
 use cooperrider_bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
 use cooperrider_bogie::table::Side;
-use cooperrider_bogie::{Bogie, Disturbance, Parameters, Setup, SpeedProfile};
+use cooperrider_bogie::{Bogie, ContactTable, Disturbance, Parameters, Setup, SpeedProfile};
 
 const FRONT_Y: usize = position_index(Body::Front, Coordinate::Lateral);
 
@@ -21,10 +30,12 @@ fn at_speed(speed: f64) -> Setup {
 }
 
 #[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
 fn reference_table_loads_and_rry_is_reconstructed() {
-    let Some(table) = reference_table() else {
-        return;
-    };
+    let table = reference_table();
     // 3402 rows, −17 … +17.01 mm; the last has no mirror and is dropped.
     assert_eq!(table.len(), 3401);
     assert!((table.y_min() + 0.017).abs() < 1e-12);
@@ -40,11 +51,9 @@ fn reference_table_loads_and_rry_is_reconstructed() {
     assert!((centre.rwy - 0.7563).abs() < 1e-4);
 }
 
-#[test]
-fn static_equilibrium_carries_the_static_load() {
-    let Some(table) = reference_table() else {
-        return;
-    };
+/// The static equilibrium height z0 (spec, "Initial state"), checked by the force
+/// balance, the full right-hand side and the wheel loads; returns z0.
+fn check_static_equilibrium(table: Arc<ContactTable>) -> f64 {
     let bogie = Bogie::new(
         Parameters::default(),
         table,
@@ -53,8 +62,6 @@ fn static_equilibrium_carries_the_static_load() {
     )
     .unwrap();
     let z0 = static_wheelset_height(&bogie).unwrap();
-    // The spec: about −2.456e-4 m with the reference table.
-    assert!((z0 + 2.456e-4).abs() < 1e-7, "z0 = {z0}");
     // At z0 the normal forces minus the primary springs carry F_wfc.
     let balance = vertical_force_balance(&bogie, z0).unwrap();
     assert!(balance.abs() < 1e-6, "residual {balance} N");
@@ -78,18 +85,55 @@ fn static_equilibrium_carries_the_static_load() {
         let nz = snap.wheel(Body::Front, side).normal[2];
         assert!((nz / eighth - 1.0).abs() < 0.02, "{side:?} N_z = {nz}");
     }
+    z0
+}
+
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
+fn static_equilibrium_on_the_reference_table() {
+    let z0 = check_static_equilibrium(reference_table());
+    // The spec: about −2.456e-4 m with the reference table.
+    assert!((z0 + 2.456e-4).abs() < 1e-7, "z0 = {z0}");
+}
+
+#[test]
+fn static_equilibrium_on_the_project_table() {
+    let table = project_table();
+    let z0 = check_static_equilibrium(table.clone());
+    // The project's table carries, at every row, N0 = half the static wheelset load and
+    // Hertz's approach qpen0 for it. At z0 each wheel carries about N0, so by Hertz
+    // (N ∝ qpen^3/2) its penetration is qpen0 to within two thirds of the load's
+    // deviation (≤ 2 %, as checked above).
+    let bogie = Bogie::new(
+        Parameters::default(),
+        table.clone(),
+        SpeedProfile::constant(135.0),
+        ModelOptions::default(),
+    )
+    .unwrap();
+    let mut x = [0.0; STATES];
+    x[position_index(Body::Front, Coordinate::Vertical)] = z0;
+    x[position_index(Body::Rear, Coordinate::Vertical)] = z0;
+    let snap = Snapshot::evaluate(&bogie, 0.0, &x).unwrap();
+    let qpen0 = table.interpolate(0.0).unwrap().qpen0;
+    for side in Side::BOTH {
+        let qpen = snap.wheel(Body::Front, side).qpen;
+        assert!(
+            (qpen / qpen0 - 1.0).abs() < 0.014,
+            "{side:?}: qpen {qpen} vs qpen0 {qpen0} (z0 = {z0})"
+        );
+    }
 }
 
 /// With the other two bodies held fixed, a wheelset disturbed by 1e-4 laterally, in
 /// yaw or in roll returns to the centre at 135 m/s.
-#[test]
-fn component_check_disturbed_wheelset_returns_to_centre() {
-    let Some(table) = reference_table() else {
-        return;
-    };
+fn check_disturbed_wheelset_returns_to_centre(table: Arc<ContactTable>, speed: f64) {
     for wheelset in Body::WHEELSETS {
         for coordinate in [Coordinate::Lateral, Coordinate::Yaw, Coordinate::Roll] {
-            let mut setup = at_speed(135.0);
+            let mut setup = at_speed(speed);
             setup.disturbances = vec![Disturbance {
                 body: wheelset,
                 coordinate,
@@ -125,13 +169,80 @@ fn component_check_disturbed_wheelset_returns_to_centre() {
     }
 }
 
+/// The largest real part among the oscillatory modes of the front wheelset alone (rear
+/// wheelset and frame held): the eigenvalues of the held model's Jacobian at the free
+/// bogie's centred steady state (the held bodies contribute zero rows, so only the
+/// free wheelset's modes oscillate).
+fn lone_wheelset_mode(table: Arc<ContactTable>, speed: f64) -> f64 {
+    let bogie = |options| {
+        Bogie::new(
+            Parameters::default(),
+            table.clone(),
+            SpeedProfile::constant(speed),
+            options,
+        )
+        .unwrap()
+    };
+    let x = steady_state(&bogie(ModelOptions::default())).unwrap();
+    let mut options = ModelOptions::default();
+    options.set_fixed(Body::Rear, true);
+    options.set_fixed(Body::Frame, true);
+    let held = bogie(options);
+    let j = jacobian(&held, &x, 1.0).unwrap();
+    let modes: Vec<(f64, f64)> = eigenvalues(&j)
+        .into_iter()
+        .filter(|(_, im)| *im > 1.0)
+        .collect();
+    assert!(!modes.is_empty(), "no oscillatory mode at {speed} m/s");
+    modes.iter().map(|m| m.0).fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// On the project's table (the nominal geometry, conicity higher than the reference
+/// table's) a lone wheelset on its primary suspension is unstable at 135 m/s: the
+/// spec's component check runs at 80 m/s there, where the linearisation of the lone
+/// wheelset is stable; at 135 m/s it is unstable and the disturbed wheelset hunts.
+#[test]
+fn component_check_disturbed_wheelset_returns_to_centre() {
+    let table = project_table();
+    assert!(lone_wheelset_mode(table.clone(), 80.0) < 0.0);
+    check_disturbed_wheelset_returns_to_centre(table.clone(), 80.0);
+    let unstable = lone_wheelset_mode(table.clone(), 135.0);
+    assert!(
+        unstable > 0.0,
+        "lone wheelset at 135 m/s: Re λ = {unstable}"
+    );
+    let mut setup = at_speed(135.0);
+    setup.disturbances = vec![Disturbance {
+        body: Body::Front,
+        coordinate: Coordinate::Lateral,
+        value: 1e-4,
+    }];
+    setup.model.set_fixed(Body::Rear, true);
+    setup.model.set_fixed(Body::Frame, true);
+    let r = run(&setup, &table, 3.0, 1e-3, false);
+    assert!(
+        r.max_abs(FRONT_Y, 2.0, 3.0) > 1e-3,
+        "grows to flange hunting"
+    );
+}
+
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
+fn component_check_disturbed_wheelset_returns_to_centre_on_the_reference_table() {
+    let table = reference_table();
+    assert!(lone_wheelset_mode(table.clone(), 135.0) < 0.0);
+    check_disturbed_wheelset_returns_to_centre(table, 135.0);
+}
+
 /// Without contact forces the wheelset on its primary lateral spring is an undamped
 /// oscillator: its amplitude stays constant up to the integrator's own drift.
 #[test]
 fn component_check_without_contact_oscillates_with_constant_amplitude() {
-    let Some(table) = reference_table() else {
-        return;
-    };
+    // Without contact forces the table only sets z0: the project's table serves.
+    let table = project_table();
     let mut setup = at_speed(135.0);
     setup.model.contact_forces = false;
     setup.model.set_fixed(Body::Rear, true);
@@ -171,28 +282,95 @@ fn component_check_without_contact_oscillates_with_constant_amplitude() {
     assert!(r.max_abs(FRONT_Y, 9.0, 10.0) > 0.999 * 1e-4 * (1.0 - 2e-3));
 }
 
-#[test]
-fn disturbance_decays_at_40_m_per_s() {
-    let Some(table) = reference_table() else {
-        return;
-    };
-    let r = run(&at_speed(40.0), &table, 10.0, 1e-3, false);
+/// Below the critical speed the disturbance dies out, every body returns to the
+/// centre, and once the motion is small it decays at the rate of the linearisation's
+/// least-damped mode (an independent method: eigenvalues of the Jacobian).
+fn check_decay_at_40_m_per_s(table: Arc<ContactTable>, disturbance: f64, t_end: f64, bound: f64) {
+    let mut setup = at_speed(40.0);
+    setup.disturbances[0].value = disturbance;
+    let r = run(&setup, &table, t_end, 1e-3, false);
     let early = r.max_abs(FRONT_Y, 1.0, 2.0);
-    let middle = r.max_abs(FRONT_Y, 4.0, 5.0);
-    let late = r.max_abs(FRONT_Y, 9.0, 10.0);
+    let middle = r.max_abs(FRONT_Y, 0.5 * t_end - 1.0, 0.5 * t_end);
+    let late = r.max_abs(FRONT_Y, t_end - 1.0, t_end);
     assert!(early > middle && middle > late, "{early} {middle} {late}");
-    assert!(late < 1e-9, "front wheelset still at {late} m after 9 s");
     for body in Body::ALL {
-        assert!(r.max_abs(position_index(body, Coordinate::Lateral), 9.0, 10.0) < 1e-9);
-        assert!(r.max_abs(position_index(body, Coordinate::Yaw), 9.0, 10.0) < 1e-9);
+        for c in [Coordinate::Lateral, Coordinate::Yaw] {
+            let v = r.max_abs(position_index(body, c), t_end - 1.0, t_end);
+            assert!(
+                v < bound,
+                "{body:?} {c:?} still at {v} after {} s",
+                t_end - 1.0
+            );
+        }
     }
+    let bogie = Bogie::new(
+        Parameters::default(),
+        table,
+        SpeedProfile::constant(40.0),
+        ModelOptions::default(),
+    )
+    .unwrap();
+    let mode = least_damped_mode(&bogie, 40.0).unwrap();
+    let measured = (late / middle).ln() / (0.5 * t_end);
+    eprintln!(
+        "40 m/s: decay rate {measured:.4} 1/s measured, {:.4} 1/s least-damped mode ({:.3} Hz)",
+        mode.real, mode.frequency
+    );
+    assert!(mode.real < 0.0);
+    // The windows' peaks sample the envelope to within one period; over half the run
+    // that is a few per cent of the rate.
+    assert!(
+        (measured / mode.real - 1.0).abs() < 0.1,
+        "decay {measured} vs eigenvalue {}",
+        mode.real
+    );
 }
 
 #[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
+fn disturbance_decays_at_40_m_per_s_on_the_reference_table() {
+    check_decay_at_40_m_per_s(reference_table(), 1e-3, 10.0, 1e-9);
+}
+
+/// The project's table: 40 m/s lies below its v_C (45.8 m/s, docs/stability.md). A
+/// disturbance within the tread contact (the table's first contact jump is at
+/// 0.22–0.23 mm) dies out at the linear rate.
+#[test]
+fn disturbance_decays_at_40_m_per_s() {
+    check_decay_at_40_m_per_s(project_table(), 1e-4, 10.0, 1e-9);
+}
+
+/// The nominal geometry's contact jump at 0.22–0.23 mm (the contact point leaps 9.8 mm
+/// across the wheel tread) sustains a small cycle at 40 m/s: a 1 mm disturbance does
+/// not die out but settles on a centred oscillation just wider than the jump, far from
+/// the flange (contact jumps at 5.0 and 6.3 mm). The reference table has no such jump.
+#[test]
+fn one_millimetre_at_40_m_per_s_settles_on_the_tread_jump_cycle() {
+    let r = run(&at_speed(40.0), &project_table(), 12.0, 1e-3, false);
+    let (amplitude, offset) = r.amplitude_and_offset(FRONT_Y, 10.0, 12.0);
+    let (before, _) = r.amplitude_and_offset(FRONT_Y, 6.0, 8.0);
+    eprintln!("40 m/s, 1 mm: cycle amplitude {amplitude:.4e} m, offset {offset:.2e} m");
+    assert!(
+        amplitude > 2.3e-4 && amplitude < 3e-4,
+        "amplitude {amplitude}: just beyond the 0.225 mm jump"
+    );
+    assert!(
+        (before / amplitude - 1.0).abs() < 1e-3,
+        "settled: {before} then {amplitude}"
+    );
+    assert!(offset.abs() < 0.01 * amplitude, "centred: offset {offset}");
+}
+
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
 fn symmetric_hunting_at_128_and_132_larger_at_132() {
-    let Some(table) = reference_table() else {
-        return;
-    };
+    let table = reference_table();
     let mut amplitudes = Vec::new();
     for speed in [128.0, 132.0] {
         let r = run(&at_speed(speed), &table, 25.0, 1e-3, false);
@@ -225,13 +403,10 @@ fn symmetric_hunting_at_128_and_132_larger_at_132() {
     assert!(amplitudes[1] > 1.5 * amplitudes[0], "{amplitudes:?}");
 }
 
-/// At 135 m/s the hunting is asymmetric, its offset's side set by the disturbance's
-/// sign; and the whole solution is the mirror image of the mirrored run.
-#[test]
-fn asymmetric_hunting_at_135_follows_the_disturbance_and_mirrors_exactly() {
-    let Some(table) = reference_table() else {
-        return;
-    };
+/// At 135 m/s, well above v_H, the bogie hunts: the motion grows from the 1 mm
+/// disturbance to a persistent cycle of millimetres, and the run started from −1 mm is
+/// its exact mirror image. Returns the amplitude and the offsets of both runs.
+fn check_hunting_at_135_mirrors_exactly(table: Arc<ContactTable>) -> (f64, f64, f64) {
     let mut plus = at_speed(135.0);
     plus.disturbances = vec![Disturbance::DEFAULT];
     let mut minus = plus.clone();
@@ -243,14 +418,10 @@ fn asymmetric_hunting_at_135_follows_the_disturbance_and_mirrors_exactly() {
     eprintln!(
         "135 m/s: +1e-3 -> offset {off_p:.4e} amplitude {amp_p:.4e}; -1e-3 -> offset {off_m:.4e}"
     );
-    assert!(
-        off_p.abs() > 0.05 * amp_p,
-        "offset {off_p} of amplitude {amp_p}: not asymmetric"
-    );
-    assert!(
-        off_p.signum() == -off_m.signum(),
-        "offsets {off_p} and {off_m}"
-    );
+    // Hunting: millimetres, not the decaying 1 mm disturbance, and persistent.
+    let (before, _) = p.amplitude_and_offset(FRONT_Y, 15.0, 20.0);
+    assert!(amp_p > 2e-3, "amplitude {amp_p}");
+    assert!((before / amp_p - 1.0).abs() < 0.05, "{before} then {amp_p}");
     assert!((amp_p - amp_m).abs() < 1e-9 * amp_p);
     // Mirror: lateral, yaw and roll change sign, vertical and spin do not.
     let mut worst = 0.0f64;
@@ -270,15 +441,44 @@ fn asymmetric_hunting_at_135_follows_the_disturbance_and_mirrors_exactly() {
     // The sign rules make the mirrored run read the same table rows; the two runs are
     // identical in practice (0 here); 1e-12 leaves room only for rounding order.
     assert!(worst < 1e-12, "mirror deviation {worst}");
+    (amp_p, off_p, off_m)
+}
+
+/// On the reference table the hunting at 135 m/s is asymmetric (above its v_S of
+/// 132.4 m/s), its offset's side set by the disturbance's sign.
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
+fn asymmetric_hunting_at_135_follows_the_disturbance_and_mirrors_exactly() {
+    let (amp, off_p, off_m) = check_hunting_at_135_mirrors_exactly(reference_table());
+    assert!(
+        off_p.abs() > 0.05 * amp,
+        "offset {off_p} of amplitude {amp}: not asymmetric"
+    );
+    assert!(
+        off_p.signum() == -off_m.signum(),
+        "offsets {off_p} and {off_m}"
+    );
+}
+
+/// The project's table (nominal geometry) hunts on the flanges at 135 m/s, far above
+/// its v_H of 56.4 m/s; its cycle stays nearly centred (docs/stability.md).
+#[test]
+fn flange_hunting_at_135_mirrors_exactly() {
+    let (amp, off_p, off_m) = check_hunting_at_135_mirrors_exactly(project_table());
+    // The flange contact starts at 5–6.3 mm (the table's contact jumps): the cycle
+    // reaches it.
+    assert!(amp > 5e-3, "amplitude {amp}");
+    assert_eq!(off_p, -off_m);
 }
 
 /// The force facts of the spec, over a decaying run at 40 m/s (front wheelset).
-#[test]
-fn normal_and_creep_force_signs_and_magnitudes() {
-    let Some(table) = reference_table() else {
-        return;
-    };
-    let r = run(&at_speed(40.0), &table, 3.0, 1e-3, true);
+fn check_force_signs_and_magnitudes(table: Arc<ContactTable>, disturbance: f64) {
+    let mut setup = at_speed(40.0);
+    setup.disturbances[0].value = disturbance;
+    let r = run(&setup, &table, 3.0, 1e-3, true);
     let p = Parameters::default();
     let eighth = (p.m_c + 2.0 * p.m_f + 4.0 * p.m_w) * p.g / 8.0;
     let series = |side: Side, f: &dyn Fn(&cooperrider_bogie::report::WheelReport) -> f64| {
@@ -355,18 +555,30 @@ fn normal_and_creep_force_signs_and_magnitudes() {
     }
 }
 
-/// The same run at rtol = atol = 1e-6 and at 1e-10.
 #[test]
-fn tolerances_agree() {
-    let Some(table) = reference_table() else {
-        return;
-    };
+fn normal_and_creep_force_signs_and_magnitudes() {
+    // A decaying run: a disturbance within the tread contact (see above).
+    check_force_signs_and_magnitudes(project_table(), 1e-4);
+}
+
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
+fn normal_and_creep_force_signs_and_magnitudes_on_the_reference_table() {
+    check_force_signs_and_magnitudes(reference_table(), 1e-3);
+}
+
+/// The same run at rtol = atol = 1e-6 and at 1e-10, to `t_end`: the worst lateral
+/// differences over the growth (0–5 s) and on the cycle (5 s to the end).
+fn tolerance_differences(table: Arc<ContactTable>, t_end: f64) -> (f64, f64, f64) {
     let coarse_setup = at_speed(135.0);
     let mut fine_setup = coarse_setup.clone();
     fine_setup.integrator.rtol = 1e-10;
     fine_setup.integrator.atol = 1e-10;
-    let coarse = run(&coarse_setup, &table, 25.0, 1e-3, false);
-    let fine = run(&fine_setup, &table, 25.0, 1e-3, false);
+    let coarse = run(&coarse_setup, &table, t_end, 1e-3, false);
+    let fine = run(&fine_setup, &table, t_end, 1e-3, false);
     let worst_lateral = |from: f64, to: f64| {
         let mut worst = 0.0f64;
         for ((t, a), b) in coarse.times.iter().zip(&coarse.states).zip(&fine.states) {
@@ -381,16 +593,40 @@ fn tolerances_agree() {
         worst
     };
     let growth = worst_lateral(0.0, 5.0);
-    let settled = worst_lateral(5.0, 25.0);
-    let amplitude = fine.max_abs(FRONT_Y, 20.0, 25.0);
+    let settled = worst_lateral(5.0, t_end);
+    let amplitude = fine.max_abs(FRONT_Y, t_end - 5.0, t_end);
     eprintln!(
         "rtol 1e-6 vs 1e-10: worst lateral difference {growth:.3e} m over 0-5 s, \
-         {settled:.3e} m over 5-25 s (amplitude {amplitude:.3e} m)"
+         {settled:.3e} m over 5-{t_end} s (amplitude {amplitude:.3e} m)"
     );
+    (growth, settled, amplitude)
+}
+
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
+fn tolerances_agree() {
+    let (growth, settled, _) = tolerance_differences(reference_table(), 25.0);
     // While the motion grows from the disturbance (a stable, smooth phase), each step's
     // local error is held below atol = 1e-6 m and the global error stays below it.
     assert!(growth < 1e-6, "growth phase difference {growth}");
     // On the limit cycle the phase is neutral: the error accumulated along the cycle
     // stays; it is bounded by 10 atol = 1e-5 m, 0.2 % of the 6 mm amplitude.
     assert!(settled < 1e-5, "limit cycle difference {settled}");
+}
+
+/// On the project's table the motion reaches the flange within 5 s and crosses the
+/// table's contact jumps (0.22, 5.0 and 6.3 mm) twice per period, so the first 5 s are
+/// no smooth growth phase: measured, 1.0e-5 m over 0–5 s and 1.1e-5 m over 5–10 s
+/// (0.16 % of the 6.5 mm amplitude). The bar asserted is what amplitude studies need:
+/// the integrator's error at the default tolerance stays within 0.5 % of the
+/// amplitude, half of the 1 % to which amplitudes are compared (e.g. FMU against engine).
+#[test]
+fn tolerances_agree_on_the_project_table() {
+    let (growth, settled, amplitude) = tolerance_differences(project_table(), 10.0);
+    assert!(amplitude > 5e-3, "flange hunting: {amplitude}");
+    assert!(growth < 5e-3 * amplitude, "0-5 s difference {growth}");
+    assert!(settled < 5e-3 * amplitude, "5-10 s difference {settled}");
 }
