@@ -1,7 +1,12 @@
 """Simulate CooperriderBogie.fmu with FMPy; write a CSV of every output and a PNG plot
-of the lateral displacements of both wheelsets and the frame."""
+of the lateral displacements of both wheelsets and the frame.
+
+The FMU is stepped at the plot interval (default 1 ms: the 15-20 Hz flange hunting of the
+default run gets 50 samples per period, so the plot shows the waveform); the CSV keeps
+every k-th row, at the output interval (default 0.01 s: 2 501 rows for 25 s)."""
 
 import argparse
+import math
 import pathlib
 import sys
 
@@ -41,7 +46,9 @@ def main():
     p.add_argument("--speed", type=float, help="speed V [m/s] (FMU default 135)")
     p.add_argument("--stop-time", type=float, default=25.0, help="[s], default 25")
     p.add_argument("--output-interval", type=float, default=0.01,
-                   help="communication step and output spacing [s], default 0.01")
+                   help="row spacing of the CSV [s], a multiple of the plot interval; default 0.01")
+    p.add_argument("--plot-interval", type=float, default=0.001,
+                   help="communication step, and the spacing of the plotted samples [s]; default 0.001")
     p.add_argument("--start", action="append", default=[], metavar="NAME=VALUE",
                    help="start value of a parameter or input, e.g. front.y_start=-1e-3, "
                         "ramp_acceleration=-3, contact_table=/path/table.dat; repeatable")
@@ -49,6 +56,14 @@ def main():
     p.add_argument("--plot", type=pathlib.Path, default=ROOT / "out" / "simulation.png")
     args = p.parse_args()
 
+    for name in ("output_interval", "plot_interval", "stop_time"):
+        value = getattr(args, name)
+        if not (math.isfinite(value) and value > 0):
+            raise SystemExit(f"simulate: error: --{name.replace('_', '-')} {value} must be finite and > 0")
+    every = round(args.output_interval / args.plot_interval)
+    if every < 1 or abs(every * args.plot_interval - args.output_interval) > 1e-9 * args.output_interval:
+        raise SystemExit(f"simulate: error: --output-interval {args.output_interval} is not a multiple of "
+                         f"--plot-interval {args.plot_interval}")
     if not args.fmu.is_file():
         raise SystemExit(f"simulate: error: {args.fmu} does not exist (scripts/build-fmu makes it)")
     md = read_model_description(str(args.fmu))
@@ -65,13 +80,16 @@ def main():
     result = simulate_fmu(
         str(args.fmu),
         stop_time=args.stop_time,
-        output_interval=args.output_interval,
+        output_interval=args.plot_interval,
         start_values=start,
         logger=logger,
         debug_logging=False,
     )
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    write_csv(str(args.out), result)
+    rows = result[::every]
+    if rows["time"][-1] != result["time"][-1]:
+        rows = np.concatenate([rows, result[-1:]])  # the end time closes the CSV
+    write_csv(str(args.out), rows)
 
     import matplotlib
     matplotlib.use("Agg")
@@ -96,8 +114,9 @@ def main():
 
     late = t >= t[-1] - min(5.0, 0.2 * t[-1])
     y = result["front.y"][late]
-    print(f"simulate: {len(t)} rows, t = {t[0]:g} ... {t[-1]:g} s -> {args.out}")
-    print(f"simulate: plot -> {args.plot}")
+    print(f"simulate: {len(rows)} rows every {args.output_interval:g} s, t = {t[0]:g} ... {t[-1]:g} s "
+          f"-> {args.out}")
+    print(f"simulate: plot of {len(t)} samples every {args.plot_interval:g} s -> {args.plot}")
     print(f"simulate: front wheelset over the last {t[-1] - t[late][0]:.3g} s: "
           f"min {y.min() * 1e3:.4f} mm, max {y.max() * 1e3:.4f} mm, "
           f"offset {(y.max() + y.min()) / 2 * 1e3:.4f} mm")
