@@ -562,3 +562,158 @@ fn speed_below_the_valid_range_warns() {
         "{warnings:?}"
     );
 }
+
+/// `bogie table generate` writes a table that reads back; each row is computed on its
+/// own, so a coarse table's rows are, text for text, the shipped table's rows at the same
+/// y; `bogie table compare` finds the contact jumps.
+#[test]
+fn generated_table_reads_back_and_matches_the_shipped_rows() {
+    let out = scratch("coarse.dat");
+    let (ok, _, stderr) = bogie(&[
+        "table",
+        "generate",
+        "--y-max",
+        "8",
+        "--y-step",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let table = ContactTable::from_file(&out).unwrap();
+    assert_eq!(table.len(), 161);
+    assert!((table.y_min() + 0.008).abs() < 1e-12 && (table.y_max() - 0.008).abs() < 1e-12);
+    assert_eq!(table.sha256(), sha256_hex(&std::fs::read(&out).unwrap()));
+    assert!(
+        table.notices().is_empty(),
+        "Rry is generated, not reconstructed"
+    );
+    let rows = |text: &str| -> Vec<(String, String)> {
+        text.lines()
+            .filter(|l| !l.starts_with('#') && !l.starts_with('"') && !l.trim().is_empty())
+            .map(|l| {
+                (
+                    l.split_whitespace().next().unwrap().to_string(),
+                    l.to_string(),
+                )
+            })
+            .collect()
+    };
+    let coarse = rows(&std::fs::read_to_string(&out).unwrap());
+    let shipped: std::collections::HashMap<String, String> =
+        rows(&std::fs::read_to_string(project_table_path()).unwrap())
+            .into_iter()
+            .collect();
+    assert_eq!(coarse.len(), 161);
+    for (y, line) in &coarse {
+        assert_eq!(Some(line), shipped.get(y), "row y = {y}");
+    }
+    let header = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        header.contains("# rows: y = -8 ... +8 mm in steps of 0.1 mm"),
+        "{header}"
+    );
+    let (ok, stdout, stderr) = bogie(&[
+        "table",
+        "compare",
+        out.to_str().unwrap(),
+        project_table_path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    for jump in [
+        "between y = 0.20 and 0.30 mm",
+        "between y = 5.00 and 5.10 mm",
+    ] {
+        assert!(
+            stdout.contains(&format!("contact jump in A: {jump}")),
+            "{stdout}"
+        );
+    }
+}
+
+/// `bogie bifurcation --json` carries the diagram of the CSV and names its table.
+#[test]
+fn bifurcation_json_matches_the_csv_and_names_the_table() {
+    let out = scratch("bifurcation.csv");
+    let (ok, stdout, stderr) = bogie(&[
+        "bifurcation",
+        "--speeds",
+        "40:44:2",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let sha = sha256_hex(&std::fs::read(project_table_path()).unwrap());
+    assert_eq!(json["table_sha256"], sha.as_str());
+    assert_eq!(json["speeds"], serde_json::json!([40.0, 42.0, 44.0]));
+    let points = json["points"].as_array().unwrap();
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(points.len(), 6);
+    assert_eq!(lines.len(), 6);
+    for (p, line) in points.iter().zip(&lines) {
+        let fields: Vec<&str> = line.split(',').collect();
+        assert_eq!(p["V"].as_f64().unwrap(), fields[0].parse::<f64>().unwrap());
+        assert_eq!(p["sweep"], fields[1]);
+        let front: f64 = fields[3].parse().unwrap();
+        assert_eq!(p["amplitude"][0].as_f64().unwrap(), front);
+    }
+}
+
+/// The quasi-static start of a mirrored disturbance is the mirror image: lateral, yaw
+/// and roll change sign, heights do not; with no disturbance it is centred and level.
+#[test]
+fn quasi_static_start_is_mirror_symmetric_and_centred_without_disturbance() {
+    let table = project_table();
+    let start = |value: f64| {
+        let setup = Setup {
+            disturbances: vec![Disturbance {
+                body: Body::Front,
+                coordinate: Coordinate::Lateral,
+                value,
+            }],
+            initial_state: InitialState::QuasiStatic,
+            ..Setup::default()
+        };
+        *setup.build(table.clone()).unwrap().state()
+    };
+    let (plus, minus) = (start(3e-3), start(-3e-3));
+    for body in Body::ALL {
+        for c in Coordinate::ALL {
+            let i = position_index(body, c);
+            let sign = if c == Coordinate::Vertical { 1.0 } else { -1.0 };
+            assert!(
+                (plus[i] - sign * minus[i]).abs() < 1e-12,
+                "{body:?} {c:?}: {} vs {}",
+                plus[i],
+                minus[i]
+            );
+        }
+    }
+    assert!(plus[position_index(Body::Front, Coordinate::Roll)] != 0.0);
+    let centred = start(0.0);
+    for body in Body::ALL {
+        for c in [Coordinate::Lateral, Coordinate::Yaw, Coordinate::Roll] {
+            assert_eq!(centred[position_index(body, c)], 0.0, "{body:?} {c:?}");
+        }
+    }
+    // Both wheelsets at the same height, near the spec's z0 (the frame, free now, takes
+    // its own equilibrium, so the primary springs shift the wheelsets a little).
+    let z = |x: &[f64; STATES], b| x[position_index(b, Coordinate::Vertical)];
+    assert!((z(&centred, Body::Front) - z(&centred, Body::Rear)).abs() < 1e-12);
+    let spec = *Setup {
+        disturbances: vec![],
+        ..Setup::default()
+    }
+    .build(table)
+    .unwrap()
+    .state();
+    let z0 = z(&spec, Body::Front);
+    assert!(
+        (z(&centred, Body::Front) / z0 - 1.0).abs() < 0.1,
+        "{} vs {z0}",
+        z(&centred, Body::Front)
+    );
+}

@@ -180,12 +180,21 @@ fn characteristic_speeds_are_ordered_and_consistent() {
 /// independently of the eigenvalue search.
 #[test]
 fn characteristic_speeds_of_the_project_table() {
-    let report = check_characteristic_speeds(project_table());
+    let table = project_table();
+    let report = check_characteristic_speeds(table.clone());
     assert!(
         (report.hopf.speed - 56.42).abs() < 0.1,
         "v_H = {} (docs/stability.md: 56.42 m/s)",
         report.hopf.speed
     );
+    // The JSON of `bogie stability --json` carries these figures and names the table.
+    let json = report.to_json(&table, &StabilitySettings::default());
+    assert_eq!(json["table_sha256"], table.sha256());
+    assert_eq!(json["v_H"], report.hopf.speed);
+    assert_eq!(json["v_C_ramp"], report.ramp.collapse);
+    assert_eq!(json["v_C_ramp_decayed"], report.ramp.decayed);
+    assert_eq!(json["v_C"][0], report.critical.low);
+    assert!(report.ramp.decayed < report.ramp.collapse);
 }
 
 #[test]

@@ -464,3 +464,50 @@ pub fn deserialize(bytes: &[u8]) -> Result<Decoded, String> {
         simulation,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi::description::by_name;
+    use crate::fmi::instance::{Instance, Status};
+
+    fn vr(name: &str) -> u32 {
+        by_name(name).map(|v| v.value_reference).unwrap_or(u32::MAX)
+    }
+
+    /// Every setting, the two added in format 2 included, survives the bytes; a state of
+    /// another format version is refused by name.
+    #[test]
+    fn settings_round_trip_through_the_bytes() {
+        let mut instance = Instance::new("t", GUID, None, false).unwrap();
+        assert_eq!(
+            instance.set_string(&[vr("initial_state")], &["quasi-static"]),
+            Status::Ok
+        );
+        assert_eq!(
+            instance.set_integer(&[vr("max_internal_steps")], &[1234]),
+            Status::Ok
+        );
+        assert_eq!(
+            instance.set_real(&[vr("rear.psi_start"), vr("k1")], &[-2e-4, 1.9e6]),
+            Status::Ok
+        );
+        let core = instance.get_state();
+        let bytes = serialize(&core);
+        let decoded = deserialize(&bytes).unwrap();
+        assert_eq!(decoded.core.settings, core.settings);
+        assert_eq!(decoded.core.settings.max_internal_steps, 1234);
+        assert_eq!(
+            decoded.core.settings.initial_state,
+            InitialState::QuasiStatic
+        );
+        assert!(decoded.simulation.is_none());
+        // The same bytes again: serialization is a function of the state.
+        assert_eq!(serialize(&decoded.core), bytes);
+        // A format-1 state (this FMU before the two settings) is refused, not misread.
+        let mut old = bytes.clone();
+        old[MAGIC.len()..MAGIC.len() + 4].copy_from_slice(&1u32.to_le_bytes());
+        let err = deserialize(&old).err().unwrap_or_default();
+        assert!(err.contains("format version 1"), "{err}");
+    }
+}

@@ -622,3 +622,54 @@ def test_main_command_plots_at_1_ms_and_writes_the_csv_at_10_ms(fmu_path, tmp_pa
                           "--output-interval", "0.0125", "--plot-interval", "0.01", "--out", str(out)],
                          capture_output=True, text=True)
     assert bad.returncode != 0 and "is not a multiple of --plot-interval" in bad.stderr, bad.stderr
+
+
+def test_max_step_bounds_the_internal_steps(model):
+    s = Slave(model).start(real={"max_step": 1e-4, "V": 40.0, "front.y_start": 1e-4})
+    s.fmu.doStep(0.0, 0.05)
+    accepted = s.fmu.getInteger([s.vr["accepted_steps"]])[0]
+    # 0.05 s in steps of at most 1e-4 s: at least 500 (without the limit: about 35).
+    assert accepted >= 500, accepted
+    s.close()
+    free = Slave(model).start(real={"V": 40.0, "front.y_start": 1e-4})
+    free.fmu.doStep(0.0, 0.05)
+    assert free.fmu.getInteger([free.vr["accepted_steps"]])[0] < 250
+    free.close()
+
+
+def test_fmu_state_carries_the_initial_state_rule_and_the_step_budget(model):
+    s = Slave(model)
+    s.set(string={"initial_state": "quasi-static"})
+    s.fmu.setInteger([s.vr["max_internal_steps"]], [12345])
+    s.start(real={"front.y_start": 4e-3})
+    s.fmu.doStep(0.0, 0.2)
+    data = s.fmu.serializeFMUstate(s.fmu.getFMUstate())
+    other = Slave(model, name="other").start()  # the start values: spec rule, 500000
+    other.fmu.setFMUstate(other.fmu.deSerializeFMUstate(data))
+    assert other.fmu.getString([other.vr["initial_state"]]) == [b"quasi-static"]
+    assert other.fmu.getInteger([other.vr["max_internal_steps"]]) == [12345]
+    s.fmu.doStep(0.2, 0.1)
+    other.fmu.doStep(0.2, 0.1)
+    assert all_outputs(s) == all_outputs(other)
+    s.close()
+    other.close()
+
+
+def test_without_contact_the_held_wheelset_is_an_undamped_oscillator(model):
+    # The spec's component check through the FMU: rear wheelset and frame held, no
+    # contact forces; the front wheelset on its primary lateral springs (2 k1) keeps its
+    # energy, so sqrt(y² + (ẏ/ω)²) stays at the 1e-4 m it started with.
+    s = Slave(model).start(real={"front.y_start": 1e-4},
+                           boolean={"contact_forces": False, "fix_rear": True, "fix_frame": True})
+    k1, m_w = s.real("k1", "m_w")
+    omega = math.sqrt(2 * k1 / m_w)
+    worst = 0.0
+    for k in range(200):
+        s.fmu.doStep(k * 0.01, 0.01)
+        y, v = s.real("front.y", "front.y_dot")
+        worst = max(worst, abs(math.hypot(y, v / omega) / 1e-4 - 1))
+        assert s.real("rear.y", "frame.y") == [0.0, 0.0]
+    assert s.real("front.left.N_z") == 0.0
+    # The engine's own test measures 3e-5 of drift in 95 periods; 2 s here are 19.
+    assert worst < 1e-4, worst
+    s.close()
