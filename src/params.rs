@@ -185,22 +185,84 @@ parameter_table! {
     g,    "g",    "m/s2",     Positive,    "gravity";
 }
 
+impl ParameterInfo {
+    /// Why `value` is not acceptable for this parameter, if it is not.
+    pub fn problem(&self, value: f64) -> Option<&'static str> {
+        match self.constraint {
+            _ if !value.is_finite() => Some("must be finite"),
+            Constraint::Positive if value <= 0.0 => Some("must be > 0"),
+            Constraint::NonNegative if value < 0.0 => Some("must be >= 0"),
+            Constraint::PoissonRatio if !(value > 0.0 && value < 0.5) => {
+                Some("must lie in (0, 0.5)")
+            }
+            _ => None,
+        }
+    }
+}
+
+/// Why a parameter could not be set by name (the command line's `--set`, the FMU).
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum AssignmentError {
+    #[error("unknown parameter '{name}' ({})", if near.is_empty() {
+        format!("the parameters are {}", PARAMETERS.iter().map(|p| p.name).collect::<Vec<_>>().join(", "))
+    } else {
+        format!("did you mean {}?", near.join(", "))
+    })]
+    Unknown {
+        name: String,
+        near: Vec<&'static str>,
+    },
+    #[error("{name} = {value} {reason}")]
+    Invalid {
+        name: &'static str,
+        value: f64,
+        reason: &'static str,
+    },
+}
+
+/// Parameter names close to `name`: the same but for case, within two edits, or one a
+/// prefix of the other; closest first.
+pub fn near_names(name: &str) -> Vec<&'static str> {
+    let lower = name.to_lowercase();
+    let mut near: Vec<(usize, &'static str)> = PARAMETERS
+        .iter()
+        .filter_map(|p| {
+            let candidate = p.name.to_lowercase();
+            let distance = strsim::levenshtein(&lower, &candidate);
+            let prefix = !lower.is_empty()
+                && (candidate.starts_with(&lower) || lower.starts_with(&candidate));
+            (distance <= 2 || prefix).then_some((distance, p.name))
+        })
+        .collect();
+    near.sort();
+    near.into_iter().map(|(_, n)| n).take(6).collect()
+}
+
 impl Parameters {
+    /// Sets the parameter called `name` (the spec's and the FMU's names) to `value`
+    /// after the checks the FMU applies; on error nothing changes.
+    pub fn assign(&mut self, name: &str, value: f64) -> Result<(), AssignmentError> {
+        let info = Self::info(name).ok_or_else(|| AssignmentError::Unknown {
+            name: name.to_string(),
+            near: near_names(name),
+        })?;
+        if let Some(reason) = info.problem(value) {
+            return Err(AssignmentError::Invalid {
+                name: info.name,
+                value,
+                reason,
+            });
+        }
+        (info.set)(self, value);
+        Ok(())
+    }
+
     /// Checks every parameter against its constraint; the first offender is reported
     /// by name and value.
     pub fn validate(&self) -> Result<(), ParameterError> {
         for info in PARAMETERS {
             let value = (info.get)(self);
-            let reason = match info.constraint {
-                _ if !value.is_finite() => Some("must be finite"),
-                Constraint::Positive if value <= 0.0 => Some("must be > 0"),
-                Constraint::NonNegative if value < 0.0 => Some("must be >= 0"),
-                Constraint::PoissonRatio if !(value > 0.0 && value < 0.5) => {
-                    Some("must lie in (0, 0.5)")
-                }
-                _ => None,
-            };
-            if let Some(reason) = reason {
+            if let Some(reason) = info.problem(value) {
                 return Err(ParameterError {
                     name: info.name,
                     value,
@@ -274,6 +336,45 @@ mod tests {
             };
             assert_eq!(p.validate().unwrap_err().name, "k3");
         }
+    }
+
+    #[test]
+    fn assigns_by_name_with_the_checks_and_suggests_near_names() {
+        let mut p = Parameters::default();
+        p.assign("k1", 1.9e6).unwrap();
+        assert_eq!(p.k1, 1.9e6);
+        p.assign("D1", 0.0).unwrap();
+        let before = p;
+        let err = p.assign("k1", -1.0).unwrap_err();
+        assert_eq!(err.to_string(), "k1 = -1 must be > 0");
+        assert_eq!(
+            p.assign("nu", 0.5).unwrap_err().to_string(),
+            "nu = 0.5 must lie in (0, 0.5)"
+        );
+        assert!(p
+            .assign("m_w", f64::NAN)
+            .unwrap_err()
+            .to_string()
+            .contains("must be finite"));
+        assert_eq!(p, before, "a refused value changes nothing");
+        // Unknown names: near ones suggested, closest first.
+        let err = p.assign("k7", 1.0).unwrap_err().to_string();
+        assert!(
+            err.starts_with("unknown parameter 'k7' (did you mean k1, k2, k3"),
+            "{err}"
+        );
+        let err = p.assign("d3", 1.0).unwrap_err().to_string();
+        assert!(err.contains("did you mean D3"), "{err}");
+        let err = p.assign("i_wz", 1.0).unwrap_err().to_string();
+        assert!(err.contains("did you mean I_wz"), "{err}");
+        let err = p
+            .assign("stiffness_of_everything", 1.0)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("the parameters are a, b, r0,") && err.ends_with("mu, g)"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -717,3 +717,122 @@ fn quasi_static_start_is_mirror_symmetric_and_centred_without_disturbance() {
         z(&centred, Body::Front)
     );
 }
+
+/// `--set` takes the FMU's parameter names with the FMU's checks; an unknown name is an
+/// error that lists the near names; a value set takes effect (no car body: the static
+/// equilibrium carries only the wheelset and half the frame).
+#[test]
+fn set_changes_a_parameter_with_the_fmus_checks() {
+    let out = scratch("set.csv");
+    let out = out.to_str().unwrap();
+    assert_cli_error(
+        &["simulate", "--set", "k1=-1", "--out", out],
+        "--set k1=-1: k1 = -1 must be > 0",
+    );
+    assert_cli_error(
+        &["simulate", "--set", "nu=0.5", "--out", out],
+        "nu = 0.5 must lie in (0, 0.5)",
+    );
+    assert_cli_error(
+        &["simulate", "--set", "k7=1e6", "--out", out],
+        "unknown parameter 'k7' (did you mean k1, k2, k3",
+    );
+    assert_cli_error(&["stability", "--set", "i_wz=600"], "did you mean I_wz");
+    assert_cli_error(
+        &["simulate", "--set", "k1", "--out", out],
+        "'k1' is not NAME=VALUE",
+    );
+    assert_cli_error(
+        &["simulate", "--set", "k1=soft", "--out", out],
+        "'soft' is not a number",
+    );
+    let (ok, _, stderr) = bogie(&[
+        "simulate",
+        "--set",
+        "m_c=0",
+        "--set",
+        "mu=0.3",
+        "--t-end",
+        "0.01",
+        "--disturb",
+        "frame.psi=0",
+        "--out",
+        out,
+    ]);
+    assert!(ok, "{stderr}");
+    let text = std::fs::read_to_string(out).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let first: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let col = |name: &str| first[header.iter().position(|h| *h == name).unwrap()];
+    // The spec's static balance at the centred start: Σ N_z − 2 k3 z0 = F_wfc, with
+    // F_wfc = (m_w + m_f/2 + m_c/4) g and m_c = 0 now.
+    let p = Parameters::default();
+    let load = (p.m_w + p.m_f / 2.0) * p.g;
+    let carried = col("front.left.N_z") + col("front.right.N_z") - 2.0 * p.k3 * col("front.z");
+    assert!((carried / load - 1.0).abs() < 1e-9, "{carried} vs {load}");
+    // Against the default load the wheelset rises by the change of Hertz's approach,
+    // qpen = qpen0 (N / N0)^(2/3) (cos δ at the centre is 1 - 2e-4).
+    let (ok, _, stderr) = bogie(&[
+        "simulate",
+        "--t-end",
+        "0.01",
+        "--disturb",
+        "frame.psi=0",
+        "--out",
+        out,
+    ]);
+    assert!(ok, "{stderr}");
+    let text = std::fs::read_to_string(out).unwrap();
+    let default: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let default_col = |name: &str| default[header.iter().position(|h| *h == name).unwrap()];
+    let centre = project_table().interpolate(0.0).unwrap();
+    let approach = |n: f64| centre.qpen0 * (n / centre.n0).powf(2.0 / 3.0);
+    let expected = approach(default_col("front.left.N_z")) - approach(col("front.left.N_z"));
+    let rise = col("front.z") - default_col("front.z");
+    assert!(
+        (rise / expected - 1.0).abs() < 1e-3,
+        "rise {rise} vs Hertz {expected}"
+    );
+}
+
+/// `bogie stability --linear-only --json` gives v_H in milliseconds, with the
+/// parameters and the table it was computed with; --set moves it.
+#[test]
+fn linear_only_stability_reports_v_h_with_its_parameters() {
+    let run = |set: &[&str]| -> serde_json::Value {
+        let mut args = vec!["stability", "--linear-only", "--json"];
+        args.extend_from_slice(set);
+        let (ok, stdout, stderr) = bogie(&args);
+        assert!(ok, "{stderr}");
+        serde_json::from_str(&stdout).unwrap()
+    };
+    let base = run(&[]);
+    assert!(
+        (base["v_H"].as_f64().unwrap() - 56.42).abs() < 0.1,
+        "{base}"
+    );
+    assert_eq!(base["parameters"]["k4"], Parameters::default().k4);
+    let sha = sha256_hex(&std::fs::read(project_table_path()).unwrap());
+    assert_eq!(base["table_sha256"], sha.as_str());
+    assert!(base.get("v_C").is_none(), "only the linear analysis");
+    // A stiffer primary longitudinal spring (k2, the wheelsets' yaw restraint) raises
+    // v_H, as the classical bogie results have it (measured 56.4 -> 62.5 m/s).
+    let stiff = run(&["--set", "k2=5e6"]);
+    assert_eq!(stiff["parameters"]["k2"], 5e6);
+    assert!(
+        stiff["v_H"].as_f64().unwrap() > base["v_H"].as_f64().unwrap() + 1.0,
+        "{stiff}"
+    );
+}

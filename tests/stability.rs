@@ -188,7 +188,11 @@ fn characteristic_speeds_of_the_project_table() {
         report.hopf.speed
     );
     // The JSON of `bogie stability --json` carries these figures and names the table.
-    let json = report.to_json(&table, &StabilitySettings::default());
+    let json = report.to_json(
+        &table,
+        &StabilitySettings::default(),
+        &Parameters::default(),
+    );
     assert_eq!(json["table_sha256"], table.sha256());
     assert_eq!(json["v_H"], report.hopf.speed);
     assert_eq!(json["v_C_ramp"], report.ramp.collapse);

@@ -13,9 +13,13 @@ use cooperrider_bogie::generator::{self, geometry::TrackLayout, TableSettings};
 use cooperrider_bogie::profiles::{read_point_file, PointAxes, Profile, Uic60Head, S1002};
 use cooperrider_bogie::report::{quantity_names, Snapshot};
 use cooperrider_bogie::simulation::{start_warnings, InitialState};
-use cooperrider_bogie::stability::analysis::{analyse, StabilitySettings};
+use cooperrider_bogie::stability::analysis::{
+    analyse, linear_analysis, linear_json, parameter_values, StabilitySettings,
+};
 use cooperrider_bogie::state::Body;
-use cooperrider_bogie::{ContactTable, Disturbance, Setup, SimulationError, SpeedProfile};
+use cooperrider_bogie::{
+    ContactTable, Disturbance, Parameters, Setup, SimulationError, SpeedProfile,
+};
 
 #[derive(Parser)]
 #[command(
@@ -48,15 +52,26 @@ enum Command {
 struct StabilityArgs {
     #[command(flatten)]
     table: TableArg,
+    #[command(flatten)]
+    params: ParamsArg,
     /// Print one JSON object instead of a summary.
     #[arg(long)]
     json: bool,
+    /// Only the linear analysis: v_H and the hunting frequency (milliseconds).
+    #[arg(long)]
+    linear_only: bool,
+    /// Threads to use [default: all cores]; 1 runs each part in turn (a study running
+    /// its samples in parallel). The figures do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
 }
 
 #[derive(Args)]
 struct BifurcationArgs {
     #[command(flatten)]
     table: TableArg,
+    #[command(flatten)]
+    params: ParamsArg,
     /// Speeds FROM:TO:STEP [m/s].
     #[arg(long, default_value = "20:160:1")]
     speeds: String,
@@ -137,9 +152,43 @@ struct TableArg {
 }
 
 #[derive(Args)]
+struct ParamsArg {
+    /// Set a model parameter, by the spec's and the FMU's name (e.g. k1=1.9e6, D2=0,
+    /// mu=0.2), checked as the FMU checks it; repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+    set: Vec<(String, f64)>,
+}
+
+impl ParamsArg {
+    /// The spec's defaults with every `--set` applied in order.
+    fn parameters(&self) -> Result<Parameters, String> {
+        let mut params = Parameters::default();
+        for (name, value) in &self.set {
+            params
+                .assign(name, *value)
+                .map_err(|e| format!("--set {name}={value}: {e}"))?;
+        }
+        Ok(params)
+    }
+}
+
+fn parse_assignment(text: &str) -> Result<(String, f64), String> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("'{text}' is not NAME=VALUE"))?;
+    let value: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{text}': '{value}' is not a number"))?;
+    Ok((name.trim().to_string(), value))
+}
+
+#[derive(Args)]
 struct SimulateArgs {
     #[command(flatten)]
     table: TableArg,
+    #[command(flatten)]
+    params: ParamsArg,
     /// Speed V0 [m/s].
     #[arg(long, default_value_t = 135.0)]
     speed: f64,
@@ -262,6 +311,7 @@ fn default_table_path() -> Option<PathBuf> {
 fn simulate(args: SimulateArgs) -> Result<(), String> {
     let table = load_table(&args.table)?;
     let mut setup = Setup {
+        params: args.params.parameters()?,
         speed: SpeedProfile::ramp(args.speed, args.ramp_acceleration, args.ramp_start),
         ..Setup::default()
     };
@@ -399,11 +449,37 @@ fn compare_tables(a: &Path, b: &Path) -> Result<(), String> {
 }
 
 fn stability(args: StabilityArgs) -> Result<(), String> {
+    let params = args.params.parameters()?;
     let table = load_table(&args.table)?;
-    let settings = StabilitySettings::default();
-    let report = analyse(&Setup::default(), &table, &settings)?;
+    let mut settings = StabilitySettings::default();
+    if let Some(n) = args.threads {
+        settings.threads = usize::from(n);
+    }
+    let setup = Setup {
+        params,
+        ..Setup::default()
+    };
+    if args.linear_only {
+        let start = std::time::Instant::now();
+        let (hopf, modes) = linear_analysis(&setup, &table, &settings)?;
+        let seconds = start.elapsed().as_secs_f64();
+        if args.json {
+            println!(
+                "{}",
+                linear_json(&hopf, &modes, &table, &settings, &params, seconds)
+            );
+        } else {
+            println!("table: {}", table.source_name());
+            println!(
+                "v_H = {:.2} m/s (hunting frequency {:.3} Hz); {seconds:.3} s",
+                hopf.speed, hopf.frequency
+            );
+        }
+        return Ok(());
+    }
+    let report = analyse(&setup, &table, &settings)?;
     if args.json {
-        println!("{}", report.to_json(&table, &settings));
+        println!("{}", report.to_json(&table, &settings, &params));
     } else {
         println!("table: {}", table.source_name());
         println!(
@@ -443,8 +519,12 @@ fn parse_speeds(text: &str) -> Result<Vec<f64>, String> {
 
 fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
     let speeds = parse_speeds(&args.speeds)?;
+    let params = args.params.parameters()?;
     let table = load_table(&args.table)?;
-    let setup = Setup::default();
+    let setup = Setup {
+        params,
+        ..Setup::default()
+    };
     let settings = StabilitySettings::default();
     let points = cooperrider_bogie::stability::analysis::bifurcation(
         &setup,
@@ -478,6 +558,7 @@ fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
         let json = serde_json::json!({
             "table": table.source_name(),
             "table_sha256": table.sha256(),
+            "parameters": parameter_values(&params),
             "speeds": speeds,
             "points": points.iter().map(|p| serde_json::json!({
                 "V": p.speed, "sweep": if p.up { "up" } else { "down" }, "derailed": p.derailed,

@@ -508,11 +508,8 @@ impl Instance {
                     Some("must be > 0".into())
                 }
                 Binding::MaxStep if value < 0.0 => Some("must be >= 0 (0: no limit)".into()),
-                Binding::ModelParameter(i) => {
-                    let mut params = self.core.settings.params;
-                    (PARAMETERS[i].set)(&mut params, value);
-                    params.validate().err().map(|e| e.reason.to_string())
-                }
+                // The command line's --set applies the same check (Parameters::assign).
+                Binding::ModelParameter(i) => PARAMETERS[i].problem(value).map(str::to_string),
                 _ => None,
             }
         };

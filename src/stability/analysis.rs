@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use crate::integrator::IntegrationError;
 use crate::model::{Bogie, ModelError};
+use crate::params::{Parameters, PARAMETERS};
 use crate::simulation::{Setup, SimulationError};
 use crate::speed::SpeedProfile;
 use crate::table::ContactTable;
@@ -36,6 +37,9 @@ pub struct StabilitySettings {
     pub ramp_hold: f64,
     pub ramp_deceleration: f64,
     pub settle: SettleOptions,
+    /// Threads the analysis may use (1: each part in turn, for a study whose samples
+    /// run in parallel already). The results do not depend on it.
+    pub threads: usize,
 }
 
 impl Default for StabilitySettings {
@@ -53,6 +57,7 @@ impl Default for StabilitySettings {
             ramp_hold: 15.0,
             ramp_deceleration: 3.0,
             settle: SettleOptions::default(),
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         }
     }
 }
@@ -73,13 +78,13 @@ pub struct StabilityReport {
     pub seconds: [f64; 5],
 }
 
-/// Runs the analysis; v_C, the ramp and v_S run in parallel with each other.
-pub fn analyse(
+/// The linear part alone: v_H with its hunting frequency, and the least-damped mode on
+/// the scan (milliseconds; what a study of v_H needs).
+pub fn linear_analysis(
     setup: &Setup,
     table: &Arc<ContactTable>,
     s: &StabilitySettings,
-) -> Result<StabilityReport, String> {
-    let start = Instant::now();
+) -> Result<(Mode, Vec<Mode>), String> {
     let bogie = Bogie::new(
         setup.params,
         table.clone(),
@@ -87,62 +92,114 @@ pub fn analyse(
         setup.model,
     )
     .map_err(|e| e.to_string())?;
-    let (hopf, modes) = hopf_speed(
+    hopf_speed(
         &bogie,
         s.scan_low,
         s.scan_high,
         s.scan_steps,
         s.hopf_tolerance,
-    )?;
+        s.threads,
+    )
+}
+
+/// The `--linear-only --json` object: the linear part of [`StabilityReport::to_json`].
+pub fn linear_json(
+    hopf: &Mode,
+    modes: &[Mode],
+    table: &ContactTable,
+    s: &StabilitySettings,
+    params: &Parameters,
+    seconds: f64,
+) -> serde_json::Value {
+    serde_json::json!({
+        "v_H": hopf.speed,
+        "hunting_frequency_hz": hopf.frequency,
+        "table": table.source_name(),
+        "table_sha256": table.sha256(),
+        "parameters": parameter_values(params),
+        "settings": {
+            "linear_scan": [s.scan_low, s.scan_high, s.scan_steps],
+            "v_H_tolerance": s.hopf_tolerance,
+        },
+        "least_damped_mode": modes.iter().map(|m| serde_json::json!({"V": m.speed, "real": m.real, "frequency_hz": m.frequency})).collect::<Vec<_>>(),
+        "seconds": {"linear": seconds, "total": seconds}
+    })
+}
+
+/// Runs the analysis; v_C, the ramp and v_S run in parallel with each other.
+pub fn analyse(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    s: &StabilitySettings,
+) -> Result<StabilityReport, String> {
+    let start = Instant::now();
+    let (hopf, modes) = linear_analysis(setup, table, s)?;
     let linear_time = start.elapsed().as_secs_f64();
     let symmetric_speed = hopf.speed + 1.0;
-    let (critical, ramp, symmetry, growth, times) = std::thread::scope(|scope| {
-        let c = scope.spawn(|| {
-            let t = Instant::now();
-            critical_speed(
-                setup,
-                table,
-                s.sweep_start,
-                s.sweep_step,
-                s.bracket,
-                &s.settle,
-            )
-            .map(|r| (r, t.elapsed().as_secs_f64()))
-        });
-        let r = scope.spawn(|| {
-            let t = Instant::now();
-            ramp_estimate(
-                setup,
-                table,
-                s.ramp_speed,
-                s.ramp_hold,
-                s.ramp_deceleration,
-                0.5,
-            )
-            .map(|r| (r, t.elapsed().as_secs_f64()))
-        });
-        let g = scope.spawn(|| -> Result<(f64, f64), String> {
-            Ok((
-                growth_rate(setup, table, hopf.speed - 1.0, 1e-5, 6.0)?,
-                growth_rate(setup, table, hopf.speed + 1.0, 1e-5, 6.0)?,
-            ))
-        });
-        let v = Instant::now();
-        let sym = symmetry_breaking_speed(
+    let timed = |start: Instant| start.elapsed().as_secs_f64();
+    let critical_part = || {
+        let t = Instant::now();
+        critical_speed(
+            setup,
+            table,
+            s.sweep_start,
+            s.sweep_step,
+            s.bracket,
+            &s.settle,
+        )
+        .map(|r| (r, timed(t)))
+    };
+    let ramp_part = || {
+        let t = Instant::now();
+        ramp_estimate(
+            setup,
+            table,
+            s.ramp_speed,
+            s.ramp_hold,
+            s.ramp_deceleration,
+            0.5,
+        )
+        .map(|r| (r, timed(t)))
+    };
+    let growth_part = || -> Result<(f64, f64), String> {
+        Ok((
+            growth_rate(setup, table, hopf.speed - 1.0, 1e-5, 6.0)?,
+            growth_rate(setup, table, hopf.speed + 1.0, 1e-5, 6.0)?,
+        ))
+    };
+    let symmetry_part = || {
+        let t = Instant::now();
+        symmetry_breaking_speed(
             setup,
             table,
             symmetric_speed,
             s.asymmetric_speed,
             s.bracket,
             &s.settle,
-        );
-        let v_time = v.elapsed().as_secs_f64();
-        let failed = |_| "an analysis thread failed".to_string();
-        let (critical, c_time) = c.join().map_err(failed)??;
-        let (ramp, r_time) = r.join().map_err(failed)??;
-        let growth = g.join().map_err(failed)??;
-        Ok::<_, String>((critical, ramp, sym?, growth, [c_time, r_time, v_time]))
-    })?;
+        )
+        .map(|r| (r, timed(t)))
+    };
+    // v_C, the ramp and the growth rates in parallel with v_S, or each in turn.
+    let (critical, ramp, growth, symmetry) = if s.threads > 1 {
+        std::thread::scope(|scope| {
+            let c = scope.spawn(critical_part);
+            let r = scope.spawn(ramp_part);
+            let g = scope.spawn(growth_part);
+            let sym = symmetry_part();
+            let failed = |_| "an analysis thread failed".to_string();
+            Ok::<_, String>((
+                c.join().map_err(failed)?,
+                r.join().map_err(failed)?,
+                g.join().map_err(failed)?,
+                sym,
+            ))
+        })?
+    } else {
+        (critical_part(), ramp_part(), growth_part(), symmetry_part())
+    };
+    let ((critical, c_time), (ramp, r_time)) = (critical?, ramp?);
+    let (growth, (symmetry, v_time)) = (growth?, symmetry?);
+    let times = [c_time, r_time, v_time];
     Ok(StabilityReport {
         hopf,
         modes,
@@ -163,7 +220,12 @@ pub fn analyse(
 
 impl StabilityReport {
     /// The `--json` object.
-    pub fn to_json(&self, table: &ContactTable, s: &StabilitySettings) -> serde_json::Value {
+    pub fn to_json(
+        &self,
+        table: &ContactTable,
+        s: &StabilitySettings,
+        params: &Parameters,
+    ) -> serde_json::Value {
         serde_json::json!({
             "v_H": self.hopf.speed,
             "hunting_frequency_hz": self.hopf.frequency,
@@ -175,6 +237,7 @@ impl StabilityReport {
             "growth_rate_above_v_H": self.growth_above,
             "table": table.source_name(),
             "table_sha256": table.sha256(),
+            "parameters": parameter_values(params),
             "settings": {
                 "linear_scan": [s.scan_low, s.scan_high, s.scan_steps],
                 "v_H_tolerance": s.hopf_tolerance,
@@ -196,6 +259,16 @@ impl StabilityReport {
             "seconds": {"linear": self.seconds[0], "v_C": self.seconds[1], "ramp": self.seconds[2], "v_S": self.seconds[3], "total": self.seconds[4]}
         })
     }
+}
+
+/// Every model parameter by name, for the JSON reports.
+pub fn parameter_values(params: &Parameters) -> serde_json::Value {
+    serde_json::Value::Object(
+        PARAMETERS
+            .iter()
+            .map(|p| (p.name.to_string(), serde_json::json!((p.get)(params))))
+            .collect(),
+    )
 }
 
 /// One point of the bifurcation diagram.

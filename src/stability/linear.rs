@@ -143,20 +143,20 @@ pub fn least_damped_mode(bogie: &Bogie, speed: f64) -> Result<Mode, String> {
 }
 
 /// v_H: the speed in [low, high] where the least-damped oscillatory mode's real part
-/// crosses zero, bracketed on a scan of `scan` steps and bisected to `tolerance`.
+/// crosses zero, bracketed on a scan of `scan` steps and bisected to `tolerance`. The
+/// scan's speeds are independent and are shared among `threads` threads.
 pub fn hopf_speed(
     bogie: &Bogie,
     low: f64,
     high: f64,
     scan: usize,
     tolerance: f64,
+    threads: usize,
 ) -> Result<(Mode, Vec<Mode>), String> {
     let speeds: Vec<f64> = (0..=scan)
         .map(|k| low + (high - low) * k as f64 / scan as f64)
         .collect();
-    // The scan's speeds are independent: evaluate them on all cores.
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let chunk = speeds.len().div_ceil(threads);
+    let chunk = speeds.len().div_ceil(threads.max(1));
     let modes: Result<Vec<Mode>, String> = std::thread::scope(|scope| {
         let handles: Vec<_> = speeds
             .chunks(chunk)
