@@ -1,0 +1,217 @@
+"""The study runner (scripts/study.py): a study on a two-worker LocalCluster equals the
+same samples run serially; a worker killed mid-study loses no sample; resuming computes
+only what is missing; a failing sample is recorded and does not stop the study; a
+malformed SPEC is a clear error naming the field."""
+
+import csv
+import importlib.util
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+
+
+@pytest.fixture(scope="module")
+def study(fmu_path):
+    # fmu_path has built target/release/bogie; the runner ships dist/'s FMU to workers.
+    subprocess.run([str(ROOT / "scripts" / "build-fmu")], check=True, capture_output=True)
+    spec = importlib.util.spec_from_file_location("study", ROOT / "scripts" / "study.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    from distributed import Client, LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as c:
+        with Client(c) as client:
+            yield c, client
+
+
+V_H_SPEC = {
+    "name": "test_v_H",
+    "quantities": ["v_H", "hunting_frequency"],
+    "samples": 16,  # Saltelli: 16 * (2 + 2) = 64 runs, enough to tell the indices apart
+    "seed": 3,
+    "design": {"method": "sobol"},
+    "parameters": {"k2": {"range": [3.2e6, 4.0e6]}, "k1": {"range": [1.6e6, 2.0e6]}},
+}
+
+
+def rows_of(out):
+    with open(out / "results.csv", newline="") as f:
+        return sorted(csv.DictReader(f), key=lambda r: int(r["sample"]))
+
+
+def values(rows, quantities):
+    return [(int(r["sample"]), *(r[q] for q in quantities), r["error"]) for r in rows]
+
+
+def test_two_workers_give_the_serial_results_and_the_sobol_indices(study, cluster, tmp_path):
+    spec = study.validate_spec(V_H_SPEC)
+    _, client = cluster
+    assert study.run_study(spec, tmp_path / "serial", client=None, progress=False) == 64
+    assert study.run_study(spec, tmp_path / "dask", client=client, progress=False) == 64
+    serial, dask = rows_of(tmp_path / "serial"), rows_of(tmp_path / "dask")
+    assert values(serial, spec["quantities"]) == values(dask, spec["quantities"])
+    assert [r["sample"] for r in dask] == [str(k) for k in range(64)]
+    sha = study.hashlib.sha256((ROOT / "resources" / "rsgeo.dat").read_bytes()).hexdigest()
+    assert all(r["table_sha256"] == sha and r["version"] == study.VERSION and not r["error"] for r in dask)
+    # The samples are the design's, and v_H follows k2 (the yaw restraint raises it).
+    matrix = study.design_matrix(spec)
+    for r in dask:
+        assert float(r["k2"]) == matrix[int(r["sample"])][0]
+    summary = study.summarise(spec, tmp_path / "dask")
+    v_h = summary["quantities"]["v_H"]
+    assert 50 < v_h["mean"] < 62 and v_h["count"] == 64
+    # v_H is the linear analysis: k2 (the wheelsets' yaw restraint) moves it by about
+    # 2 m/s over this range, k1 (lateral) hardly at all, so k2 carries the variance.
+    sobol = v_h["sobol"]
+    assert sobol["k2"]["ST"] > 0.8 and sobol["k1"]["ST"] < 0.05, sobol
+    for name in ("histogram_v_H.png", "scatter_v_H.png", "sobol_v_H.png", "summary.json"):
+        assert (tmp_path / "dask" / name).stat().st_size > 0, name
+
+
+def test_resume_computes_only_the_missing_samples(study, cluster, tmp_path):
+    spec = study.validate_spec(V_H_SPEC)
+    _, client = cluster
+    out = tmp_path / "resumed"
+    assert study.run_study(spec, out, client=client, limit=5, progress=False) == 5
+    assert len(rows_of(out)) == 5
+    assert study.run_study(spec, out, client=client, progress=False) == 59
+    assert study.run_study(spec, out, client=client, progress=False) == 0
+    rows = rows_of(out)
+    assert [int(r["sample"]) for r in rows] == list(range(64))
+    study.run_study(spec, tmp_path / "whole", client=None, progress=False)
+    assert values(rows, spec["quantities"]) == values(rows_of(tmp_path / "whole"), spec["quantities"])
+    # A results file of another SPEC is refused, not mixed.
+    other = study.validate_spec({**V_H_SPEC, "seed": 4})
+    with pytest.raises(study.SpecError, match="another version of the SPEC"):
+        study.run_study(other, out, client=client, progress=False)
+
+
+def test_failing_samples_are_recorded_and_the_study_goes_on(study, cluster, tmp_path):
+    spec = study.validate_spec({
+        "name": "test_failures", "quantities": ["v_H"], "samples": 12, "seed": 5,
+        "design": {"method": "latin_hypercube"},
+        "parameters": {"nu": {"range": [0.3, 0.7]}},  # nu >= 0.5 is not a solid
+    })
+    _, client = cluster
+    assert study.run_study(spec, tmp_path, client=client, progress=False) == 12
+    rows = rows_of(tmp_path)
+    failed = [r for r in rows if r["error"]]
+    passed = [r for r in rows if not r["error"]]
+    assert failed and passed
+    for r in failed:
+        assert float(r["nu"]) >= 0.5 and "must lie in (0, 0.5)" in r["error"], r
+        assert r["v_H"] == ""
+    for r in passed:
+        assert float(r["nu"]) < 0.5 and float(r["v_H"]) > 0
+    summary = study.summarise(spec, tmp_path)
+    assert len(summary["failed"]) == len(failed)
+    assert summary["quantities"]["v_H"]["count"] == len(passed)
+
+
+def test_a_killed_worker_loses_no_sample(study, tmp_path):
+    from distributed import Client, LocalCluster
+    spec = study.validate_spec({
+        "name": "test_kill", "quantities": ["amplitude", "max_Y_over_Q"], "samples": 6, "seed": 2,
+        "speed": 60.0, "duration": 2.0, "design": {"method": "latin_hypercube"},
+        "parameters": {"D2": {"range": [26e3, 32e3]}},
+    })
+    killed = []
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as c:
+        with Client(c) as client:
+            before = set(client.scheduler_info()["workers"])
+
+            def kill_one(outcome):
+                if not killed:
+                    # Kill a worker process while it works on the next sample.
+                    victim = sorted(client.scheduler_info()["workers"])[0]
+
+                    async def die():  # without waiting for an answer that never comes
+                        os._exit(1)
+
+                    client.run(die, workers=[victim], wait=False)
+                    killed.append(victim)
+
+            computed = study.run_study(spec, tmp_path / "dask", client=client, on_result=kill_one, progress=False)
+            client.wait_for_workers(2, timeout=60)
+            after = set(client.scheduler_info()["workers"])
+    assert killed and killed[0] not in after and after != before, (before, after)
+    assert computed == 6
+    rows = rows_of(tmp_path / "dask")
+    assert [int(r["sample"]) for r in rows] == list(range(6)) and not any(r["error"] for r in rows)
+    study.run_study(spec, tmp_path / "serial", client=None, progress=False)
+    quantities = spec["quantities"]
+    assert values(rows, quantities) == values(rows_of(tmp_path / "serial"), quantities)
+    # At 60 m/s on the project's table the bogie hunts off the flanges (docs/stability.md).
+    amplitudes = np.array([float(r["amplitude"]) for r in rows])
+    assert np.all(amplitudes > 1e-4) and np.all(amplitudes < 5e-3), amplitudes
+
+
+@pytest.mark.parametrize("change, field", [
+    ({"quantities": None}, "quantities: a non-empty list is required"),
+    ({"quantities": ["v_X"]}, "quantities: unknown quantity 'v_X'"),
+    ({"samples": 0}, "samples: 0 must be a positive integer"),
+    ({"design": {"method": "random"}}, "design.method: 'random' is not one of"),
+    ({"design": {"method": "sobol", "level": 3}}, "design.level: unknown field"),
+    ({"parameters": {"k1": {"range": [2e6, 1e6]}}}, "parameters.k1.range: low 2000000.0 must be below high"),
+    ({"parameters": {"k1": {"range": [1e6]}}}, "parameters.k1.range: [low, high] is required"),
+    ({"parameters": {"k1": {"distribution": "normal", "mean": 1.8e6}}}, "parameters.k1.std: None is not a finite number"),
+    ({"parameters": {"k1": {"distribution": "cauchy"}}}, "parameters.k1.distribution: 'cauchy' is not one of"),
+    ({"design": {"method": "full_factorial"}, "parameters": {"k1": {"distribution": "normal", "mean": 1.8e6, "std": 1e5}}},
+     "parameters.k1.distribution: a full factorial design needs ranges"),
+    ({"table": "/no/such/table.dat"}, "table: /no/such/table.dat does not exist"),
+    ({"speeds": 3}, "speeds: unknown field"),
+])
+def test_a_malformed_spec_names_the_field(study, change, field):
+    raw = {**V_H_SPEC, **change}
+    raw = {k: v for k, v in raw.items() if v is not None}
+    with pytest.raises(study.SpecError) as e:
+        study.validate_spec(raw)
+    assert field in str(e.value), str(e.value)
+
+
+def test_the_command_line_reports_a_spec_error_and_runs_a_yaml_spec(study, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "x"\nquantities = ["v_H"]\nsamples = 2\n[design]\nmethod = "sobol"\n'
+                   '[parameters.k1]\nrange = [2, 1]\n')
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), str(bad)],
+                         capture_output=True, text=True)
+    assert run.returncode != 0
+    assert "study: error: parameters.k1.range: low 2.0 must be below high 1.0" in run.stderr, run.stderr
+    good = tmp_path / "grid.yaml"
+    good.write_text("name: grid\nquantities: [v_H]\nsamples: 1\ndesign: {method: full_factorial, levels: 3}\n"
+                    "parameters:\n  k2: {range: [3.0e6, 4.0e6]}\n")
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), str(good), "--workers", "0",
+                          "--out", str(tmp_path / "grid")], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert "3 samples computed" in run.stdout and "3 of 3 finished, 0 failed" in run.stdout, run.stdout
+    rows = rows_of(tmp_path / "grid")
+    assert [float(r["k2"]) for r in rows] == [3.0e6, 3.5e6, 4.0e6]
+    v_h = [float(r["v_H"]) for r in rows]
+    assert v_h[0] < v_h[1] < v_h[2], v_h
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "studies").glob("*.toml")), ids=lambda p: p.name)
+def test_the_shipped_specs_are_valid(study, path):
+    text = path.read_text()
+    if "shared/data/reference" in text and not (ROOT.parent / "shared" / "data" / "reference").is_dir():
+        pytest.skip(f"{path.name} studies the reference table in ../shared/ (third-party data, absent)")
+    spec = study.read_spec(path)
+    matrix = study.design_matrix(spec)
+    assert matrix.shape[1] == len(spec["parameters"])
+    # ±10 % of the spec's defaults: each range is centred on the default.
+    import json
+    defaults = json.loads(subprocess.run(
+        [str(ROOT / "target" / "release" / "bogie"), "stability", "--linear-only", "--json"],
+        capture_output=True, text=True, check=True).stdout)["parameters"]
+    for name, p in spec["parameters"].items():
+        low, high = p["bounds"]
+        assert abs((low + high) / 2 / defaults[name] - 1) < 1e-3, (name, low, high)
