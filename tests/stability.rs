@@ -273,3 +273,41 @@ fn project_table_below_v_h_small_disturbances_decay_and_large_ones_settle_on_a_c
     assert!(cycle.amplitude[1] < front, "{cycle:?}");
     assert!(cycle.is_symmetric(), "{cycle:?}");
 }
+
+/// Parameters that raise v_H to 131 m/s raise v_S above the default start of the v_C
+/// sweep (135 m/s): there the 1 mm disturbance settles on the small cycle born at v_H,
+/// whose collapse (about 130 m/s) is not v_C. The analysis then starts the sweep and the
+/// ramp above v_S, on the flange cycle, and finds its fold far below v_H, as with the
+/// default parameters.
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
+fn v_c_sweep_starts_above_v_s_when_the_parameters_raise_it() {
+    let mut setup = Setup::default();
+    for (name, value) in [("k2", 4.0106e6), ("D3", 483_333.0), ("k6", 2.981e6)] {
+        setup.params.assign(name, value).unwrap();
+    }
+    let table = reference_table();
+    let settings = StabilitySettings::default();
+    let report = analyse(&setup, &table, &settings).unwrap();
+    let (v_c, v_h, v_s) = (&report.critical, report.hopf.speed, &report.symmetry);
+    eprintln!(
+        "v_C [{:.3}, {:.3}], v_H {v_h:.3}, v_S [{:.3}, {:.3}], started at {}",
+        v_c.low, v_c.high, v_s.low, v_s.high, report.sweep_start
+    );
+    assert!(
+        v_s.high + 2.0 > settings.sweep_start,
+        "the case this test is about"
+    );
+    assert!(report.sweep_start > v_s.high && report.ramp_speed == report.sweep_start);
+    assert!(
+        v_c.high < v_h - 40.0,
+        "v_C {} is the flange cycle's fold",
+        v_c.high
+    );
+    assert!(report.ramp.collapse < v_c.low);
+    let json = report.to_json(&table, &settings, &setup.params);
+    assert_eq!(json["settings"]["v_C_sweep_start"], report.sweep_start);
+}

@@ -74,6 +74,10 @@ pub struct StabilityReport {
     pub critical: CriticalSpeed,
     pub ramp: RampEstimate,
     pub symmetry: SymmetryBreaking,
+    /// The speeds the v_C down-sweep and the ramp started from [m/s]: the settings',
+    /// unless v_S lay within 2 m/s of them (see [`analyse`]).
+    pub sweep_start: f64,
+    pub ramp_speed: f64,
     /// Wall times [s]: linear analysis, v_C, ramp, v_S, total.
     pub seconds: [f64; 5],
 }
@@ -137,30 +141,18 @@ pub fn analyse(
     let linear_time = start.elapsed().as_secs_f64();
     let symmetric_speed = hopf.speed + 1.0;
     let timed = |start: Instant| start.elapsed().as_secs_f64();
-    let critical_part = || {
+    let critical_from = |start: f64| {
         let t = Instant::now();
-        critical_speed(
-            setup,
-            table,
-            s.sweep_start,
-            s.sweep_step,
-            s.bracket,
-            &s.settle,
-        )
-        .map(|r| (r, timed(t)))
+        critical_speed(setup, table, start, s.sweep_step, s.bracket, &s.settle)
+            .map(|r| (r, timed(t)))
     };
-    let ramp_part = || {
+    let ramp_from = |start: f64| {
         let t = Instant::now();
-        ramp_estimate(
-            setup,
-            table,
-            s.ramp_speed,
-            s.ramp_hold,
-            s.ramp_deceleration,
-            0.5,
-        )
-        .map(|r| (r, timed(t)))
+        ramp_estimate(setup, table, start, s.ramp_hold, s.ramp_deceleration, 0.5)
+            .map(|r| (r, timed(t)))
     };
+    let critical_part = || critical_from(s.sweep_start);
+    let ramp_part = || ramp_from(s.ramp_speed);
     let growth_part = || -> Result<(f64, f64), String> {
         Ok((
             growth_rate(setup, table, hopf.speed - 1.0, 1e-5, 6.0)?,
@@ -197,8 +189,26 @@ pub fn analyse(
     } else {
         (critical_part(), ramp_part(), growth_part(), symmetry_part())
     };
-    let ((critical, c_time), (ramp, r_time)) = (critical?, ramp?);
     let (growth, (symmetry, v_time)) = (growth?, symmetry?);
+    // v_C and the ramp start on the flange cycle, which exists from v_S on: a start
+    // below v_S + 2 m/s (parameters that raised v_H and v_S) finds the small cycle born
+    // at v_H instead, and its collapse is not v_C. Then both start again above v_S.
+    let sweep_start = if s.sweep_start.min(s.ramp_speed) < symmetry.high + 2.0 {
+        // Just above v_S: far above it the flange motion may not settle at all.
+        (symmetry.high + 2.0).ceil()
+    } else {
+        s.sweep_start
+    };
+    let (critical, ramp, ramp_speed) = if sweep_start != s.sweep_start {
+        (
+            critical_from(sweep_start),
+            ramp_from(sweep_start),
+            sweep_start,
+        )
+    } else {
+        (critical, ramp, s.ramp_speed)
+    };
+    let ((critical, c_time), (ramp, r_time)) = (critical?, ramp?);
     let times = [c_time, r_time, v_time];
     Ok(StabilityReport {
         hopf,
@@ -208,6 +218,8 @@ pub fn analyse(
         critical,
         ramp,
         symmetry,
+        sweep_start,
+        ramp_speed,
         seconds: [
             linear_time,
             times[0],
@@ -242,10 +254,10 @@ impl StabilityReport {
                 "linear_scan": [s.scan_low, s.scan_high, s.scan_steps],
                 "v_H_tolerance": s.hopf_tolerance,
                 "bracket": s.bracket,
-                "v_C_sweep_start": s.sweep_start,
+                "v_C_sweep_start": self.sweep_start,
                 "v_C_sweep_step": s.sweep_step,
                 "v_S_search": [self.hopf.speed + 1.0, s.asymmetric_speed],
-                "ramp": {"speed": s.ramp_speed, "hold": s.ramp_hold, "deceleration": s.ramp_deceleration,
+                "ramp": {"speed": self.ramp_speed, "hold": s.ramp_hold, "deceleration": s.ramp_deceleration,
                          "v_C_ramp": "speed where the front wheelset's amplitude per period (mean of two half-period swings, dated at their middle extremum) first falls below half the largest amplitude per period since the end of the hold",
                          "v_C_ramp_decayed": "speed where max |front.y| over the last 0.5 s first falls below 10 % of its value over the last 0.5 s of the hold"},
                 "settling": {"window_s": s.settle.window, "relative_change": s.settle.relative_change,

@@ -377,8 +377,12 @@ fn settled_cycle(
     }
 }
 
+/// The highest speed the v_S search widens to [m/s] (the linear scan's top).
+pub const HIGHEST_SEARCH_SPEED: f64 = 200.0;
+
 /// v_S: bisection between a speed with a symmetric settled cycle and one with an
-/// asymmetric cycle (both from the set-up's own disturbance), to `tolerance`.
+/// asymmetric cycle (both from the set-up's own disturbance), to `tolerance`. If the
+/// cycle at `asymmetric` is still symmetric, that end moves up in 10 m/s steps.
 pub fn symmetry_breaking_speed(
     setup: &Setup,
     table: &Arc<ContactTable>,
@@ -388,7 +392,14 @@ pub fn symmetry_breaking_speed(
     options: &SettleOptions,
 ) -> Result<SymmetryBreaking, String> {
     let lo_cycle = settled_cycle(setup, table, symmetric, options)?;
-    let hi_cycle = settled_cycle(setup, table, asymmetric, options)?;
+    let mut asymmetric = asymmetric;
+    let mut hi_cycle = settled_cycle(setup, table, asymmetric, options)?;
+    // Parameters that raise v_H raise v_S with it: widen the search upwards in 10 m/s
+    // steps, to the linear scan's top speed.
+    while hi_cycle.is_symmetric() && asymmetric + 10.0 <= HIGHEST_SEARCH_SPEED {
+        asymmetric += 10.0;
+        hi_cycle = settled_cycle(setup, table, asymmetric, options)?;
+    }
     if !lo_cycle.is_symmetric() || hi_cycle.is_symmetric() {
         return Err(format!(
             "no symmetry breaking between {symmetric} m/s ({}) and {asymmetric} m/s ({})",
