@@ -471,10 +471,25 @@ def plot(spec, out, x, y, summary):
         for i, n in enumerate(names):
             axes[0][i].scatter(x[ok, i], values[ok], s=6)
             axes[0][i].set_xlabel(n)
+            axes[0][i].ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
         axes[0][0].set_ylabel(q)
         fig.tight_layout()
         fig.savefig(pathlib.Path(out) / f"scatter_{q}.png", dpi=100)
         plt.close(fig)
+        morris = summary["quantities"][q].get("morris")
+        if morris:
+            fig, ax = plt.subplots(figsize=(1.2 * len(names) + 2, 4))
+            at = np.arange(len(names))
+            ax.bar(at, [morris[n]["mu_star"] for n in names], 0.6,
+                   yerr=[morris[n]["mu_star_conf"] for n in names], label="mu* (mean |elementary effect|)")
+            ax.plot(at, [morris[n]["sigma"] for n in names], "ko", label="sigma (non-linearity, interaction)")
+            ax.set_xticks(at, names)
+            ax.set_ylabel(f"Morris index of {q} (95 % confidence)")
+            ax.set_title(f"{spec['name']}: {q}")
+            ax.legend()
+            fig.tight_layout()
+            fig.savefig(pathlib.Path(out) / f"morris_{q}.png", dpi=100)
+            plt.close(fig)
         indices = summary["quantities"][q].get("sobol")
         if indices:
             fig, ax = plt.subplots(figsize=(1.2 * len(names) + 2, 4))
