@@ -22,6 +22,15 @@ fn scratch(name: &str) -> PathBuf {
     dir.join(name)
 }
 
+/// The first data row of a CSV the command line wrote, by column name.
+fn first_row(path: impl AsRef<std::path::Path>) -> std::collections::HashMap<String, f64> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',');
+    let values = lines.next().unwrap().split(',').map(|v| v.parse().unwrap());
+    header.map(str::to_string).zip(values).collect()
+}
+
 fn bogie(args: &[&str]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_bogie"))
         .args(args)
@@ -417,16 +426,8 @@ fn large_disturbance_warns_and_the_quasi_static_start_carries_it() {
             out.to_str().unwrap(),
         ]);
         assert!(ok, "{stderr}");
-        let text = std::fs::read_to_string(&out).unwrap();
-        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-        let first: Vec<f64> = text
-            .lines()
-            .nth(1)
-            .unwrap()
-            .split(',')
-            .map(|v| v.parse().unwrap())
-            .collect();
-        let col = |name: &str| first[header.iter().position(|h| *h == name).unwrap()];
+        let row = first_row(&out);
+        let col = |name: &str| row[name];
         (
             stderr,
             col("front.left.N_z"),
@@ -760,16 +761,8 @@ fn set_changes_a_parameter_with_the_fmus_checks() {
         out,
     ]);
     assert!(ok, "{stderr}");
-    let text = std::fs::read_to_string(out).unwrap();
-    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    let first: Vec<f64> = text
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
-    let col = |name: &str| first[header.iter().position(|h| *h == name).unwrap()];
+    let row = first_row(out);
+    let col = |name: &str| row[name];
     // The spec's static balance at the centred start: Σ N_z − 2 k3 z0 = F_wfc, with
     // F_wfc = (m_w + m_f/2 + m_c/4) g and m_c = 0 now.
     let p = Parameters::default();
@@ -788,15 +781,8 @@ fn set_changes_a_parameter_with_the_fmus_checks() {
         out,
     ]);
     assert!(ok, "{stderr}");
-    let text = std::fs::read_to_string(out).unwrap();
-    let default: Vec<f64> = text
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
-    let default_col = |name: &str| default[header.iter().position(|h| *h == name).unwrap()];
+    let default = first_row(out);
+    let default_col = |name: &str| default[name];
     let centre = project_table().interpolate(0.0).unwrap();
     let approach = |n: f64| centre.qpen0 * (n / centre.n0).powf(2.0 / 3.0);
     let expected = approach(default_col("front.left.N_z")) - approach(col("front.left.N_z"));

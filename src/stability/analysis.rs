@@ -238,38 +238,42 @@ impl StabilityReport {
         s: &StabilitySettings,
         params: &Parameters,
     ) -> serde_json::Value {
-        serde_json::json!({
-            "v_H": self.hopf.speed,
-            "hunting_frequency_hz": self.hopf.frequency,
+        // The linear part's object, extended by the rest of the analysis.
+        let mut json = linear_json(&self.hopf, &self.modes, table, s, params, self.seconds[0]);
+        let rest = serde_json::json!({
             "v_C": [self.critical.low, self.critical.high],
             "v_C_ramp": self.ramp.collapse,
             "v_C_ramp_decayed": self.ramp.decayed,
             "v_S": [self.symmetry.low, self.symmetry.high],
             "growth_rate_below_v_H": self.growth_below,
             "growth_rate_above_v_H": self.growth_above,
-            "table": table.source_name(),
-            "table_sha256": table.sha256(),
-            "parameters": parameter_values(params),
-            "settings": {
-                "linear_scan": [s.scan_low, s.scan_high, s.scan_steps],
-                "v_H_tolerance": s.hopf_tolerance,
-                "bracket": s.bracket,
-                "v_C_sweep_start": self.sweep_start,
-                "v_C_sweep_step": s.sweep_step,
-                "v_S_search": [self.hopf.speed + 1.0, s.asymmetric_speed],
-                "ramp": {"speed": self.ramp_speed, "hold": s.ramp_hold, "deceleration": s.ramp_deceleration,
-                         "v_C_ramp": "speed where the front wheelset's amplitude per period (mean of two half-period swings, dated at their middle extremum) first falls below half the largest amplitude per period since the end of the hold",
-                         "v_C_ramp_decayed": "speed where max |front.y| over the last 0.5 s first falls below 10 % of its value over the last 0.5 s of the hold"},
-                "settling": {"window_s": s.settle.window, "relative_change": s.settle.relative_change,
-                             "decayed_m": s.settle.decayed, "hunting_m": s.settle.hunting, "max_time_s": s.settle.max_time},
-                "rtol": 1e-6, "atol": 1e-6
-            },
-            "least_damped_mode": self.modes.iter().map(|m| serde_json::json!({"V": m.speed, "real": m.real, "frequency_hz": m.frequency})).collect::<Vec<_>>(),
             "runs": {
                 "v_C": self.critical.runs.iter().map(|(v, h, a)| serde_json::json!([v, h, a])).collect::<Vec<_>>(),
             },
             "seconds": {"linear": self.seconds[0], "v_C": self.seconds[1], "ramp": self.seconds[2], "v_S": self.seconds[3], "total": self.seconds[4]}
-        })
+        });
+        let settings = serde_json::json!({
+            "bracket": s.bracket,
+            "v_C_sweep_start": self.sweep_start,
+            "v_C_sweep_step": s.sweep_step,
+            "v_S_search": [self.hopf.speed + 1.0, s.asymmetric_speed],
+            "ramp": {"speed": self.ramp_speed, "hold": s.ramp_hold, "deceleration": s.ramp_deceleration,
+                     "v_C_ramp": "speed where the front wheelset's amplitude per period (mean of two half-period swings, dated at their middle extremum) first falls below half the largest amplitude per period since the end of the hold",
+                     "v_C_ramp_decayed": "speed where max |front.y| over the last 0.5 s first falls below 10 % of its value over the last 0.5 s of the hold"},
+            "settling": {"window_s": s.settle.window, "relative_change": s.settle.relative_change,
+                         "decayed_m": s.settle.decayed, "hunting_m": s.settle.hunting, "max_time_s": s.settle.max_time},
+            "rtol": 1e-6, "atol": 1e-6
+        });
+        if let (Some(object), serde_json::Value::Object(rest)) = (json.as_object_mut(), rest) {
+            object.extend(rest);
+            if let (Some(target), serde_json::Value::Object(more)) = (
+                object.get_mut("settings").and_then(|v| v.as_object_mut()),
+                settings,
+            ) {
+                target.extend(more);
+            }
+        }
+        json
     }
 }
 
