@@ -54,7 +54,7 @@ def main():
     share = 100.0 * (passed + failed) / total if total else 0.0
     print(f"scripts/test: Rust {r_passed} passed, {r_failed} failed, {r_ignored} ignored; "
           f"Python {p_passed} passed, {p_failed} failed, {p_skipped} skipped")
-    print(f"scripts/test: {passed + failed} of {total} tests run ({share:.0f} %), {passed} passed, "
+    print(f"scripts/test: {passed + failed} of {total} tests run ({share:.1f} %), {passed} passed, "
           f"{failed} failed; {want} not run for want of {SHARED}"
           + (f", {not_run - want} not run for other reasons" if not_run != want else ""))
     print(f"summary: {passed} passed, {failed} failed, {not_run} skipped")

@@ -200,10 +200,15 @@ def test_the_command_line_reports_a_spec_error_and_runs_a_yaml_spec(study, tmp_p
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "studies").glob("*.toml")), ids=lambda p: p.name)
-def test_the_shipped_specs_are_valid(study, path):
+def test_the_shipped_specs_are_valid(study, path, tmp_path):
     text = path.read_text()
     if "shared/data/reference" in text and not (ROOT.parent / "shared" / "data" / "reference").is_dir():
-        pytest.skip(f"{path.name} studies the reference table in ../shared/ (third-party data, absent)")
+        # The design and the ranges need no table: check them with the project's in its
+        # place (the third-party table itself is absent here).
+        text = "\n".join(f'table = "{ROOT / "resources" / "rsgeo.dat"}"' if line.startswith("table =")
+                         else line for line in text.splitlines())
+        path = tmp_path / path.name
+        path.write_text(text)
     spec = study.read_spec(path)
     matrix = study.design_matrix(spec)
     assert matrix.shape[1] == len(spec["parameters"])

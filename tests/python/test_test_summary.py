@@ -46,7 +46,7 @@ def test_counts_come_from_both_reports_and_name_what_needs_shared(tmp_path, caps
     monkeypatch.setattr("sys.argv", ["test_summary.py", str(log), str(junit)])
     summary.main()
     lines = capsys.readouterr().out.splitlines()
-    assert lines[-2] == ("scripts/test: 5 of 9 tests run (56 %), 3 passed, 2 failed; 2 not run for want "
+    assert lines[-2] == ("scripts/test: 5 of 9 tests run (55.6 %), 3 passed, 2 failed; 2 not run for want "
                          "of ../shared/, 2 not run for other reasons")
     # The plain closing line that CI reads.
     assert lines[-1] == "summary: 3 passed, 2 failed, 4 skipped"
