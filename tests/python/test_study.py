@@ -6,6 +6,7 @@ malformed SPEC is a clear error naming the field."""
 import csv
 import importlib.util
 import os
+import pathlib
 import subprocess
 import sys
 
@@ -220,3 +221,52 @@ def test_the_shipped_specs_are_valid(study, path, tmp_path):
     for name, p in spec["parameters"].items():
         low, high = p["bounds"]
         assert abs((low + high) / 2 / defaults[name] - 1) < 1e-3, (name, low, high)
+
+
+def test_an_existing_cluster_by_address_needs_no_checkout_on_the_workers(study, tmp_path):
+    """`--scheduler tcp://HOST:PORT`: a scheduler and two workers started on their own
+    (loopback only), the workers in an empty folder with no checkout; what they need
+    comes from the client."""
+    import json
+    import time
+    dask = pathlib.Path(sys.executable).parent / "dask"
+    scheduler_file = tmp_path / "scheduler.json"
+    empty = tmp_path / "worker-home"
+    empty.mkdir()
+    processes = [subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port", "0",
+                                   "--no-dashboard", "--scheduler-file", str(scheduler_file)],
+                                  cwd=empty, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        deadline = time.monotonic() + 60
+        while not scheduler_file.is_file() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        address = json.loads(scheduler_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:"), address
+        processes.append(subprocess.Popen(
+            [str(dask), "worker", address, "--nworkers", "2", "--nthreads", "1", "--no-dashboard",
+             "--local-directory", str(empty)],
+            cwd=empty, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        from distributed import Client
+        with Client(address, timeout=60) as client:
+            client.wait_for_workers(2, timeout=60)
+            homes = set(client.run(os.getcwd).values())
+        assert homes == {str(empty)}, homes
+        spec_path = tmp_path / "spec.toml"
+        spec_path.write_text('name = "remote"\nquantities = ["v_H"]\nsamples = 4\nseed = 9\n'
+                             '[design]\nmethod = "latin_hypercube"\n[parameters.k2]\nrange = [3.3e6, 4.0e6]\n')
+        run = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), str(spec_path),
+                              "--scheduler", address, "--out", str(tmp_path / "remote")],
+                             capture_output=True, text=True, timeout=300)
+        assert run.returncode == 0, run.stderr
+        assert "4 of 4 finished, 0 failed" in run.stdout, run.stdout
+    finally:
+        for p in reversed(processes):
+            p.terminate()
+        for p in reversed(processes):
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                p.kill()
+    spec = study.read_spec(spec_path)
+    study.run_study(spec, tmp_path / "serial", client=None, progress=False)
+    assert values(rows_of(tmp_path / "remote"), ["v_H"]) == values(rows_of(tmp_path / "serial"), ["v_H"])
