@@ -370,7 +370,7 @@ def run_study(spec, out, client=None, limit=None, retry_failed=False, on_result=
     extra = {"table": spec["table"], "table_sha256": table_sha, "version": VERSION, "spec": spec_hash(spec)}
     new_file = not results.is_file()
     from tqdm import tqdm
-    bar = tqdm(total=len(matrix), initial=len(matrix) - len(todo) if limit is None else len(done),
+    bar = tqdm(total=len(matrix), initial=len(done),
                desc=spec["name"], unit="sample", disable=None if progress else True, file=sys.stderr)
     computed = 0
     with open(results, "a", newline="") as f:
