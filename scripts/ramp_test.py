@@ -12,6 +12,7 @@ Both are compared with the engine's (`bogie stability --json`, same settings).""
 
 import argparse
 import json
+import math
 import pathlib
 import subprocess
 import sys
@@ -54,8 +55,9 @@ class SwingTracker:
         return previous[0], 0.5 * (swing + before)
 
 
-def ramp_speeds(t, y, speed, hold, deceleration):
-    """(v_C_ramp, v_C_ramp_decayed) from samples t, y of the front wheelset."""
+def ramp_speeds(t, y, speed, hold, deceleration, unstable_above=math.inf):
+    """(v_C_ramp, v_C_ramp_decayed) from samples t, y of the front wheelset. Above
+    `unstable_above` (v_H) a collapse or decay that grows back is forgotten."""
     speed_at = lambda time: speed - deceleration * max(0.0, time - hold)
     window = (t >= hold - WINDOW) & (t <= hold)
     amplitude = 0.5 * (y[window].max() - y[window].min())
@@ -69,20 +71,25 @@ def ramp_speeds(t, y, speed, hold, deceleration):
             centre, per_period = found
             if centre >= hold - WINDOW:
                 largest = max(largest, per_period)
+            if collapse is not None and collapse > unstable_above and per_period >= 0.5 * largest:
+                collapse = None
             if collapse is None and centre > hold and per_period < 0.5 * largest:
                 collapse = speed_at(centre)
-        if decayed is None and t[k] >= hold + WINDOW:
+        if (decayed is None or decayed > unstable_above) and t[k] >= hold + WINDOW:
             recent = np.abs(y[(t >= t[k] - WINDOW) & (t <= t[k])]).max()
             if recent < 0.1 * peak:
-                decayed = speed_at(t[k])
-        if collapse is not None and decayed is not None:
+                decayed = speed_at(t[k]) if decayed is None else decayed
+            else:
+                decayed = None
+        if collapse is not None and decayed is not None and speed_at(t[k]) < unstable_above:
             return collapse, decayed
     raise RuntimeError("the hunting did not collapse during the ramp")
 
 
-def fmu_ramp(fmu, speed=135.0, hold=15.0, deceleration=3.0, table=None, interval=0.001):
+def fmu_ramp(fmu, speed=135.0, hold=15.0, deceleration=3.0, table=None, interval=0.001,
+             unstable_above=math.inf):
     """((v_C_ramp, v_C_ramp_decayed) [m/s], result) from a simulation of the FMU with a
-    ramped speed input."""
+    ramped speed input; `unstable_above` is v_H (see ramp_speeds)."""
     from fmpy import simulate_fmu
     t_end = hold + 0.98 * speed / deceleration
     signal = np.array([(0.0, speed), (hold, speed), (t_end, speed - deceleration * (t_end - hold))],
@@ -90,17 +97,17 @@ def fmu_ramp(fmu, speed=135.0, hold=15.0, deceleration=3.0, table=None, interval
     start = {"contact_table": str(table)} if table else {}
     result = simulate_fmu(str(fmu), stop_time=t_end, output_interval=interval, input=signal,
                           start_values=start, output=["front.y", "rear.y", "frame.y", "V_actual"])
-    return ramp_speeds(result["time"], result["front.y"], speed, hold, deceleration), result
+    return ramp_speeds(result["time"], result["front.y"], speed, hold, deceleration, unstable_above), result
 
 
 def engine_ramp(table=None):
-    """(v_C_ramp, v_C_ramp_decayed) of `bogie stability --json`."""
+    """(v_C_ramp, v_C_ramp_decayed, v_H) of `bogie stability --json`."""
     cmd = [str(ROOT / "target" / "release" / "bogie"), "stability", "--json"]
     if table:
         cmd += ["--table", str(table)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     report = json.loads(out)
-    return report["v_C_ramp"], report["v_C_ramp_decayed"]
+    return report["v_C_ramp"], report["v_C_ramp_decayed"], report["v_H"]
 
 
 def main():
@@ -109,8 +116,8 @@ def main():
     p.add_argument("--table", type=pathlib.Path, help="contact table (the FMU's contact_table)")
     p.add_argument("--plot", type=pathlib.Path, default=ROOT / "out" / "ramp-test.png")
     args = p.parse_args()
-    (estimate, decayed), r = fmu_ramp(args.fmu, table=args.table)
-    engine, engine_decayed = engine_ramp(args.table)
+    engine, engine_decayed, v_h = engine_ramp(args.table)
+    (estimate, decayed), r = fmu_ramp(args.fmu, table=args.table, unstable_above=v_h)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -233,11 +233,23 @@ def materialise(payload):
 
 
 def run_bogie(binary, args):
+    """The JSON report of `bogie stability`. A report whose parts failed only in part
+    (its "errors" name them) is returned as it is: the parts that worked are results."""
     run = subprocess.run([binary, *args], capture_output=True, text=True)
     if run.returncode != 0:
+        try:
+            report = json.loads(run.stdout)
+        except ValueError:
+            report = None
+        if isinstance(report, dict) and report.get("errors"):
+            return report
         lines = [line for line in run.stderr.splitlines() if "error:" in line] or run.stderr.splitlines()[-1:]
         raise RuntimeError(lines[-1] if lines else f"bogie exited with {run.returncode}")
     return json.loads(run.stdout)
+
+
+# The quantity that each failed part of `bogie stability` leaves without a value.
+PART_OF = {"v_C": "v_C", "v_C_ramp": "v_C_ramp", "v_C_ramp_decayed": "v_C_ramp", "v_S": "v_S"}
 
 
 def fmu_quantities(fmu, table, values, speed, duration):
@@ -293,15 +305,20 @@ def run_sample(payload, sample, names, row, quantities, speed, duration):
         measured = {
             "v_H": report.get("v_H"),
             "hunting_frequency": report.get("hunting_frequency_hz"),
-            "v_C": sum(report["v_C"]) / 2 if "v_C" in report else None,
+            "v_C": sum(report["v_C"]) / 2 if report.get("v_C") else None,
             "v_C_ramp": report.get("v_C_ramp"),
             "v_C_ramp_decayed": report.get("v_C_ramp_decayed"),
-            "v_S": sum(report["v_S"]) / 2 if "v_S" in report else None,
+            "v_S": sum(report["v_S"]) / 2 if report.get("v_S") else None,
         }
         if "fmu" in kinds:
             measured.update(fmu_quantities(paths["fmu"], paths["table"], values, speed, duration))
         for q in quantities:
             out[q] = measured[q]
+        # Parts of the analysis that failed: their quantities stay empty, the error is
+        # recorded, and the others count.
+        errors = report.get("errors") or {}
+        failed = [f"{q}: {errors[PART_OF[q]]}" for q in quantities if PART_OF.get(q) in errors]
+        out["error"] = "; ".join(failed)
     except Exception as e:  # recorded with the sample, never stops the study
         out["error"] = str(e).replace("\n", " ")
         for q in quantities:

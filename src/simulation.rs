@@ -160,6 +160,22 @@ pub enum SimulationError {
     Output { time: f64, message: String },
 }
 
+impl SimulationError {
+    /// A wheel left the contact table (the model's flange climbing).
+    pub fn left_table(&self) -> bool {
+        matches!(
+            self,
+            SimulationError::Integration {
+                error: IntegrationError::System {
+                    error: ModelError::LeftTable { .. },
+                    ..
+                },
+                ..
+            }
+        )
+    }
+}
+
 /// Everything that defines a run apart from the contact table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Setup {

@@ -43,11 +43,11 @@ fn bogie(args: &[&str]) -> (bool, String, String) {
     )
 }
 
-/// The project's table cut to |y| ≤ `half_width`: a valid table a hunting bogie leaves.
-fn narrow_project_table(half_width: f64) -> Arc<ContactTable> {
+/// The project's table's text cut to |y| ≤ `half_width`: a valid table a hunting bogie
+/// leaves.
+fn narrow_project_table_text(half_width: f64) -> String {
     let text = std::fs::read_to_string(project_table_path()).unwrap();
-    let kept: String = text
-        .lines()
+    text.lines()
         .filter(
             |line| match line.split_whitespace().next().map(str::parse::<f64>) {
                 Some(Ok(y)) => y.abs() <= half_width + 1e-12,
@@ -55,8 +55,11 @@ fn narrow_project_table(half_width: f64) -> Arc<ContactTable> {
             },
         )
         .map(|l| format!("{l}\n"))
-        .collect();
-    Arc::new(ContactTable::parse(&kept, "narrow").unwrap())
+        .collect()
+}
+
+fn narrow_project_table(half_width: f64) -> Arc<ContactTable> {
+    Arc::new(ContactTable::parse(&narrow_project_table_text(half_width), "narrow").unwrap())
 }
 
 #[test]
@@ -821,4 +824,86 @@ fn linear_only_stability_reports_v_h_with_its_parameters() {
         stiff["v_H"].as_f64().unwrap() > base["v_H"].as_f64().unwrap() + 1.0,
         "{stiff}"
     );
+}
+
+/// `narrow_project_table` written to a file the command line reads.
+fn narrow_project_table_file(half_width: f64, name: &str) -> PathBuf {
+    let path = scratch(name);
+    std::fs::write(&path, narrow_project_table_text(half_width)).unwrap();
+    path
+}
+
+/// On a table of ±6.5 mm the hunting motion leaves the table at every speed the v_C
+/// sweep and the ramp may start from (above v_S + 2 m/s): those two parts fail with
+/// the reason, the exit status says so, and the parts that worked (v_H, v_S) are
+/// still in the JSON. v_S counts the speeds where the motion left the table as above
+/// it, and lists them.
+#[test]
+fn stability_reports_the_parts_that_worked_when_others_leave_the_table() {
+    let table = narrow_project_table_file(0.0065, "narrow_6.5mm.dat");
+    let (ok, stdout, stderr) = bogie(&["stability", "--json", "--table", table.to_str().unwrap()]);
+    assert!(!ok, "{stderr}");
+    assert!(
+        stderr.contains("error: the analysis is incomplete: v_C, v_C_ramp failed"),
+        "{stderr}"
+    );
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert!(
+        (json["v_H"].as_f64().unwrap() - 56.42).abs() < 0.01,
+        "{json}"
+    );
+    assert!(
+        json["v_C"].is_null() && json["v_C_ramp"].is_null(),
+        "{json}"
+    );
+    for part in ["v_C", "v_C_ramp"] {
+        let error = json["errors"][part].as_str().unwrap();
+        assert!(error.contains("leaves the contact table"), "{error}");
+        assert!(
+            error.contains("outside its range [-0.0065, 0.0065] m"),
+            "{error}"
+        );
+    }
+    let v_s = json["v_S"].as_array().unwrap();
+    let (low, high) = (v_s[0].as_f64().unwrap(), v_s[1].as_f64().unwrap());
+    assert!(high - low <= 0.05 && low > 56.42, "{v_s:?}");
+    let derailed = json["runs"]["v_S_derailed"].as_array().unwrap();
+    assert!(!derailed.is_empty());
+    assert!(
+        derailed.iter().all(|v| v.as_f64().unwrap() >= high),
+        "{derailed:?}"
+    );
+}
+
+/// On a table of ±6 mm the motion leaves the table at 135 m/s and below: the v_C sweep
+/// starts lower, in 5 m/s steps, at the first speed whose motion stays on the table,
+/// and the sweep and the ramp both start on the hunting motion above v_S + 2 m/s.
+#[test]
+fn the_v_c_sweep_starts_lower_where_the_motion_leaves_the_table() {
+    let table = narrow_project_table_file(0.006, "narrow_6mm.dat");
+    let (ok, stdout, stderr) = bogie(&["stability", "--json", "--table", table.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(json["errors"], serde_json::json!({}));
+    let start = json["settings"]["v_C_sweep_start"].as_f64().unwrap();
+    let derailed: Vec<f64> = json["runs"]["v_C_derailed_starts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let expected: Vec<f64> = (0..derailed.len())
+        .map(|k| 135.0 - 5.0 * k as f64)
+        .collect();
+    assert!(!derailed.is_empty() && derailed == expected, "{derailed:?}");
+    assert_eq!(start, derailed[derailed.len() - 1] - 5.0);
+    let v_s_high = json["v_S"][1].as_f64().unwrap();
+    assert!(start >= v_s_high + 2.0, "start {start}, v_S {v_s_high}");
+    assert!(json["settings"]["ramp"]["speed"].as_f64().unwrap() >= v_s_high + 2.0);
+    // The first run of the sweep, at the start, hunted.
+    let first = &json["runs"]["v_C"][0];
+    assert_eq!(first[0].as_f64(), Some(start));
+    assert_eq!(first[1].as_bool(), Some(true));
+    let v_c = json["v_C"][1].as_f64().unwrap();
+    assert!(v_c < start, "{v_c}");
 }

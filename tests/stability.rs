@@ -7,8 +7,10 @@ use std::sync::Arc;
 
 use common::{project_table, reference_table};
 use cooperrider_bogie::stability::analysis::StabilityReport;
-use cooperrider_bogie::stability::analysis::{analyse, bifurcation, StabilitySettings};
-use cooperrider_bogie::stability::cycles::{settle, Outcome, SettleOptions};
+use cooperrider_bogie::stability::analysis::{analyse, bifurcation, StabilitySettings, BRANCH_GAP};
+use cooperrider_bogie::stability::cycles::{
+    settle, CriticalSpeed, Outcome, RampEstimate, SettleOptions, SymmetryBreaking,
+};
 use cooperrider_bogie::stability::linear::{jacobian, least_damped_mode, steady_state};
 use cooperrider_bogie::state::STATES;
 use cooperrider_bogie::{Bogie, ContactTable, ModelOptions, Parameters, Setup, SpeedProfile};
@@ -86,16 +88,17 @@ fn check_characteristic_speeds(table: Arc<ContactTable>) -> StabilityReport {
     let setup = Setup::default();
     let settings = StabilitySettings::default();
     let report = analyse(&setup, &table, &settings).unwrap();
-    let (v_c, v_h, v_s) = (&report.critical, report.hopf.speed, &report.symmetry);
+    let (v_c, ramp, v_s, growth) = parts(&report);
+    let v_h = report.hopf.speed;
     eprintln!(
         "v_C [{:.3}, {:.3}], v_H {v_h:.3} ({:.3} Hz), v_S [{:.3}, {:.3}], ramp collapse {:.2}, growth {:.4} / {:.4}, {:.2} s",
-        v_c.low, v_c.high, report.hopf.frequency, v_s.low, v_s.high, report.ramp.collapse, report.growth_below, report.growth_above, report.seconds[4]
+        v_c.low, v_c.high, report.hopf.frequency, v_s.low, v_s.high, ramp.collapse, growth.0, growth.1, report.seconds[4]
     );
     assert!(v_c.high < v_h && v_h < v_s.low, "v_C < v_H < v_S");
     assert!(v_c.high - v_c.low <= 0.05 && v_s.high - v_s.low <= 0.05);
     // Growth of a small disturbance changes sign across v_H, at the rate the linear
     // analysis predicts there (Re λ at v_H ± 1 m/s).
-    assert!(report.growth_below < 0.0 && report.growth_above > 0.0);
+    assert!(growth.0 < 0.0 && growth.1 > 0.0);
     let b = Bogie::new(
         Parameters::default(),
         table.clone(),
@@ -103,10 +106,7 @@ fn check_characteristic_speeds(table: Arc<ContactTable>) -> StabilityReport {
         ModelOptions::default(),
     )
     .unwrap();
-    for (speed, rate) in [
-        (v_h - 1.0, report.growth_below),
-        (v_h + 1.0, report.growth_above),
-    ] {
+    for (speed, rate) in [(v_h - 1.0, growth.0), (v_h + 1.0, growth.1)] {
         let mode = least_damped_mode(&b, speed).unwrap();
         assert!(
             (rate - mode.real).abs() < 0.25 * mode.real.abs(),
@@ -115,6 +115,22 @@ fn check_characteristic_speeds(table: Arc<ContactTable>) -> StabilityReport {
         );
     }
     report
+}
+
+/// The nonlinear parts of a report, each of which must have worked.
+fn parts(
+    report: &StabilityReport,
+) -> (&CriticalSpeed, &RampEstimate, &SymmetryBreaking, (f64, f64)) {
+    assert!(report.errors().is_empty(), "{:?}", report.errors());
+    match (
+        &report.critical,
+        &report.ramp,
+        &report.symmetry,
+        &report.growth,
+    ) {
+        (Ok(c), Ok(r), Ok(s), Ok(g)) => (c, r, s, *g),
+        _ => unreachable!("errors() lists every failed part"),
+    }
 }
 
 #[test]
@@ -127,16 +143,16 @@ fn characteristic_speeds_are_ordered_and_consistent() {
     let report = check_characteristic_speeds(table.clone());
     // The spec: symmetric hunting from about 128 m/s, asymmetric at 135.
     assert!(report.hopf.speed > 120.0 && report.hopf.speed < 128.0);
-    assert!(report.symmetry.high < 135.0);
+    let (v_c, ramp, v_s, _) = parts(&report);
+    assert!(v_s.high < 135.0);
     let setup = Setup::default();
-    let (v_c, v_s) = (&report.critical, &report.symmetry);
     // v_C on this table is a fold of the hunting cycle: the cycle collapses to the
     // centred running.
     // The ramp lowers the speed faster than the cycle can follow: its estimate lies
     // below the settled v_C.
-    assert!(report.ramp.collapse < v_c.low);
+    assert!(ramp.collapse < v_c.low);
     // The decay to 10 % takes a few more seconds of the ramp.
-    assert!(report.ramp.decayed < report.ramp.collapse);
+    assert!(ramp.decayed < ramp.collapse);
     // Bracket consistency for v_C: started on the cycle (as the down-sweep reached it at
     // the bracket's top), 0.5 m/s above the bracket the cycle persists, 0.5 m/s below it
     // collapses.
@@ -193,12 +209,14 @@ fn characteristic_speeds_of_the_project_table() {
         &StabilitySettings::default(),
         &Parameters::default(),
     );
+    let (v_c, ramp, _, _) = parts(&report);
     assert_eq!(json["table_sha256"], table.sha256());
     assert_eq!(json["v_H"], report.hopf.speed);
-    assert_eq!(json["v_C_ramp"], report.ramp.collapse);
-    assert_eq!(json["v_C_ramp_decayed"], report.ramp.decayed);
-    assert_eq!(json["v_C"][0], report.critical.low);
-    assert!(report.ramp.decayed < report.ramp.collapse);
+    assert_eq!(json["v_C_ramp"], ramp.collapse);
+    assert_eq!(json["v_C_ramp_decayed"], ramp.decayed);
+    assert_eq!(json["v_C"][0], v_c.low);
+    assert_eq!(json["errors"], serde_json::json!({}));
+    assert!(ramp.decayed < ramp.collapse);
 }
 
 #[test]
@@ -292,22 +310,113 @@ fn v_c_sweep_starts_above_v_s_when_the_parameters_raise_it() {
     let table = reference_table();
     let settings = StabilitySettings::default();
     let report = analyse(&setup, &table, &settings).unwrap();
-    let (v_c, v_h, v_s) = (&report.critical, report.hopf.speed, &report.symmetry);
+    let (v_c, ramp, v_s, _) = parts(&report);
+    let v_h = report.hopf.speed;
     eprintln!(
         "v_C [{:.3}, {:.3}], v_H {v_h:.3}, v_S [{:.3}, {:.3}], started at {}",
-        v_c.low, v_c.high, v_s.low, v_s.high, report.sweep_start
+        v_c.low, v_c.high, v_s.low, v_s.high, v_c.start
     );
     assert!(
         v_s.high + 2.0 > settings.sweep_start,
         "the case this test is about"
     );
-    assert!(report.sweep_start > v_s.high && report.ramp_speed == report.sweep_start);
+    assert!(v_c.start > v_s.high && ramp.speed == v_c.start);
     assert!(
         v_c.high < v_h - 40.0,
         "v_C {} is the flange cycle's fold",
         v_c.high
     );
-    assert!(report.ramp.collapse < v_c.low);
+    assert!(ramp.collapse < v_c.low);
     let json = report.to_json(&table, &settings, &setup.params);
-    assert_eq!(json["settings"]["v_C_sweep_start"], report.sweep_start);
+    assert_eq!(json["settings"]["v_C_sweep_start"], v_c.start);
+}
+
+/// A sample of `studies/reference_v_C_morris.toml`: each of k1, k2, k4, k6, D2, D3 at
+/// one of the design's four levels (0..=3) of its ±10 % range, the rest the spec's.
+/// (The levels exactly: irregular motion amplifies the last digit.)
+fn morris_setup(levels: [u8; 6]) -> Setup {
+    let ranges = [
+        ("k1", 1.6407e6, 2.0053e6),
+        ("k2", 3.2814e6, 4.0106e6),
+        ("k4", 164_070.0, 200_530.0),
+        ("k6", 2.439e6, 2.981e6),
+        ("D2", 26_280.0, 32_120.0),
+        ("D3", 450_000.0, 550_000.0),
+    ];
+    let mut setup = Setup::default();
+    for ((name, low, high), level) in ranges.into_iter().zip(levels) {
+        let value = low + f64::from(level) / 3.0 * (high - low);
+        setup.params.assign(name, value).unwrap();
+    }
+    setup
+}
+
+/// Soft primary springs (k1 −10 %, k6 −3.3 %): at 135 m/s the flange motion is irregular,
+/// bursts that collapse to 0.2 mm and grow back to 5.9 mm, and the first sweep, stepping
+/// down from it, lands on the small cycle born at v_H and finds that cycle's fold just
+/// below v_H. The ramp follows the flange cycle down to about 51 m/s: the sweep runs again
+/// from the ramp's state on that branch, and v_C is the flange cycle's fold, a few m/s
+/// above the ramp's collapse as with the default parameters.
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
+fn v_c_is_the_fold_of_the_flange_cycle_when_the_first_sweep_follows_another_branch() {
+    let setup = morris_setup([0, 1, 2, 1, 1, 1]);
+    let table = reference_table();
+    let report = analyse(&setup, &table, &StabilitySettings::default()).unwrap();
+    let (v_c, ramp, v_s, _) = parts(&report);
+    let v_h = report.hopf.speed;
+    let (upper_low, upper_high) = report.upper_fold.expect("the first sweep's fold");
+    eprintln!(
+        "v_H {v_h:.2}, upper fold [{upper_low:.3}, {upper_high:.3}], v_C [{:.3}, {:.3}] from {}, ramp {:.2}, v_S {:.2}",
+        v_c.low, v_c.high, v_c.start, ramp.collapse, v_s.high
+    );
+    // The small cycle's fold lies just below v_H; the flange cycle's far below it.
+    assert!(upper_high < v_h && upper_low > v_h - 2.0);
+    assert!(v_c.high < v_h - 40.0);
+    assert!(v_c.low > ramp.collapse && v_c.low - ramp.collapse < BRANCH_GAP);
+    assert!(v_c.start >= ramp.collapse + BRANCH_GAP && v_c.start % 5.0 == 0.0);
+    // The bracket is real: from the cycle at its top, 0.5 m/s below it the motion dies.
+    let below = Setup {
+        speed: SpeedProfile::constant(v_c.low - 0.5),
+        ..setup.clone()
+    };
+    let run = settle(
+        &below,
+        &table,
+        Some(v_c.cycle_at_high),
+        &SettleOptions::default(),
+    )
+    .unwrap();
+    assert!(matches!(run.outcome, Outcome::Decayed), "{:?}", run.outcome);
+    let json = report.to_json(&table, &StabilitySettings::default(), &setup.params);
+    assert_eq!(json["v_C_upper_branch_fold"][0], upper_low);
+}
+
+/// Soft springs and low damping (k1, k2, D2, D3 at their lowest levels, k4 high): the
+/// motion leaves the ±17 mm table during the v_S search (flange climbing), which counts
+/// as above v_S; and during the ramp's hold at 135 m/s (above v_H) the irregular
+/// motion dips below half its amplitude and grows back, which is not the collapse.
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
+fn v_s_counts_flange_climbing_above_it_and_the_ramp_ignores_dips_above_v_h() {
+    let setup = morris_setup([2, 0, 3, 1, 0, 0]);
+    let table = reference_table();
+    let report = analyse(&setup, &table, &StabilitySettings::default()).unwrap();
+    let (v_c, ramp, v_s, _) = parts(&report);
+    let v_h = report.hopf.speed;
+    eprintln!(
+        "v_H {v_h:.2}, v_S [{:.3}, {:.3}] derailed at {:?}, v_C [{:.3}, {:.3}], ramp {:.2} / {:.2}",
+        v_s.low, v_s.high, v_s.derailed, v_c.low, v_c.high, ramp.collapse, ramp.decayed
+    );
+    assert!(!v_s.derailed.is_empty());
+    assert!(v_s.derailed.iter().all(|&v| v >= v_s.high));
+    assert!(v_h < v_s.low && v_s.high - v_s.low <= 0.05);
+    assert!(ramp.collapse < v_h && ramp.decayed < ramp.collapse);
+    assert!(v_c.low > ramp.collapse && v_c.low - ramp.collapse < BRANCH_GAP);
 }

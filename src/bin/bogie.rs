@@ -482,19 +482,56 @@ fn stability(args: StabilityArgs) -> Result<(), String> {
         println!("{}", report.to_json(&table, &settings, &params));
     } else {
         println!("table: {}", table.source_name());
+        let failed = |e: &String| format!("failed: {e}");
         println!(
-            "v_H = {:.2} m/s (hunting frequency {:.3} Hz); growth rate of a 1e-5 m disturbance {:.3}/s at v_H - 1, {:.3}/s at v_H + 1",
-            report.hopf.speed, report.hopf.frequency, report.growth_below, report.growth_above
+            "v_H = {:.2} m/s (hunting frequency {:.3} Hz); {}",
+            report.hopf.speed,
+            report.hopf.frequency,
+            report.growth.as_ref().map_or_else(failed, |g| format!(
+                "growth rate of a 1e-5 m disturbance {:.3}/s at v_H - 1, {:.3}/s at v_H + 1",
+                g.0, g.1
+            ))
         );
         println!(
-            "v_C in [{:.3}, {:.3}] m/s (ramp: the hunting collapses at {:.2} m/s, has decayed to 10 % at {:.2} m/s)",
-            report.critical.low, report.critical.high, report.ramp.collapse, report.ramp.decayed
+            "v_C: {}",
+            report.critical.as_ref().map_or_else(failed, |c| format!(
+                "in [{:.3}, {:.3}] m/s (down-sweep from {} m/s)",
+                c.low, c.high, c.start
+            ))
         );
         println!(
-            "v_S in [{:.3}, {:.3}] m/s",
-            report.symmetry.low, report.symmetry.high
+            "ramp from {} m/s: {}",
+            report
+                .ramp
+                .as_ref()
+                .map_or(settings.ramp_speed, |r| r.speed),
+            report.ramp.as_ref().map_or_else(failed, |r| format!(
+                "the hunting collapses at {:.2} m/s, has decayed to 10 % at {:.2} m/s",
+                r.collapse, r.decayed
+            ))
+        );
+        println!(
+            "v_S: {}",
+            report
+                .symmetry
+                .as_ref()
+                .map_or_else(failed, |v| format!("in [{:.3}, {:.3}] m/s", v.low, v.high))
         );
         println!("{:.1} s wall", report.seconds[4]);
+    }
+    let errors = report.errors();
+    if !errors.is_empty() {
+        // The parts that worked are printed above; the exit status says that some failed.
+        let names: Vec<&str> = errors.iter().map(|e| e.0).collect();
+        return Err(format!(
+            "the analysis is incomplete: {} failed ({})",
+            names.join(", "),
+            errors
+                .iter()
+                .map(|(q, e)| format!("{q}: {e}"))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ));
     }
     Ok(())
 }
@@ -569,19 +606,19 @@ fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
     }
     if let Some(plot) = &args.plot {
         let report = analyse(&setup, &table, &settings)?;
+        let middle = |r: Result<(f64, f64), &String>, name: &str| {
+            r.map(|(low, high)| 0.5 * (low + high))
+                .map_err(|e| format!("the plot marks {name}, which failed: {e}"))
+        };
+        let v_c = middle(report.critical.as_ref().map(|c| (c.low, c.high)), "v_C")?;
+        let v_s = middle(report.symmetry.as_ref().map(|v| (v.low, v.high)), "v_S")?;
         let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/plot-bifurcation");
         let status = std::process::Command::new(&script)
             .arg(&args.out)
             .arg(plot)
-            .arg(format!(
-                "{}",
-                0.5 * (report.critical.low + report.critical.high)
-            ))
+            .arg(format!("{v_c}"))
             .arg(format!("{}", report.hopf.speed))
-            .arg(format!(
-                "{}",
-                0.5 * (report.symmetry.low + report.symmetry.high)
-            ))
+            .arg(format!("{v_s}"))
             .arg(table.source_name())
             .status()
             .map_err(|e| format!("cannot run {}: {e}", script.display()))?;

@@ -4,16 +4,15 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::integrator::IntegrationError;
-use crate::model::{Bogie, ModelError};
+use crate::model::Bogie;
 use crate::params::{Parameters, PARAMETERS};
-use crate::simulation::{Setup, SimulationError};
+use crate::simulation::Setup;
 use crate::speed::SpeedProfile;
 use crate::table::ContactTable;
 
 use super::cycles::{
     critical_speed, growth_rate, ramp_estimate, settle, symmetry_breaking_speed, CriticalSpeed,
-    Outcome, RampEstimate, SettleOptions, Start, SymmetryBreaking,
+    Outcome, RampEstimate, SettleOptions, Start, SymmetryBreaking, RAMP_STATE_SPACING,
 };
 use super::linear::{hopf_speed, Mode};
 
@@ -62,24 +61,44 @@ impl Default for StabilitySettings {
     }
 }
 
-/// Everything `bogie stability` reports.
+/// Everything `bogie stability` reports. The nonlinear parts fail one by one: a part
+/// that fails (the motion leaves the contact table, a search that finds no cycle) holds
+/// its error, and the others are still reported.
 #[derive(Debug, Clone)]
 pub struct StabilityReport {
     pub hopf: Mode,
     /// The least-damped oscillatory mode on the linear scan.
     pub modes: Vec<Mode>,
     /// Growth rates [1/s] of a 1e-5 m disturbance 1 m/s below and above v_H.
-    pub growth_below: f64,
-    pub growth_above: f64,
-    pub critical: CriticalSpeed,
-    pub ramp: RampEstimate,
-    pub symmetry: SymmetryBreaking,
-    /// The speeds the v_C down-sweep and the ramp started from [m/s]: the settings',
-    /// unless v_S lay within 2 m/s of them (see [`analyse`]).
-    pub sweep_start: f64,
-    pub ramp_speed: f64,
+    pub growth: Result<(f64, f64), String>,
+    pub critical: Result<CriticalSpeed, String>,
+    /// The fold of another branch of cycles the first down-sweep followed, above the
+    /// ramp's branch and its v_C (see [`analyse`]) [m/s].
+    pub upper_fold: Option<(f64, f64)>,
+    pub ramp: Result<RampEstimate, String>,
+    pub symmetry: Result<SymmetryBreaking, String>,
     /// Wall times [s]: linear analysis, v_C, ramp, v_S, total.
     pub seconds: [f64; 5],
+}
+
+impl StabilityReport {
+    /// The failed parts, by the name of their quantity, with their errors.
+    pub fn errors(&self) -> Vec<(&'static str, &str)> {
+        let mut errors = Vec::new();
+        if let Err(e) = &self.critical {
+            errors.push(("v_C", e.as_str()));
+        }
+        if let Err(e) = &self.ramp {
+            errors.push(("v_C_ramp", e.as_str()));
+        }
+        if let Err(e) = &self.symmetry {
+            errors.push(("v_S", e.as_str()));
+        }
+        if let Err(e) = &self.growth {
+            errors.push(("growth_rate", e.as_str()));
+        }
+        errors
+    }
 }
 
 /// The linear part alone: v_H with its hunting frequency, and the least-damped mode on
@@ -130,7 +149,19 @@ pub fn linear_json(
     })
 }
 
+/// How far above the ramp's collapse a v_C means another branch [m/s]: the ramp's lag
+/// behind the settled cycle is 4.2 m/s on the reference table.
+pub const BRANCH_GAP: f64 = 10.0;
+
 /// Runs the analysis; v_C, the ramp and v_S run in parallel with each other.
+///
+/// v_C and the ramp start on the flange cycle, which exists from v_S on: a start below
+/// v_S + 2 m/s finds the small cycle born at v_H instead, and its collapse is not v_C.
+/// Both start at the settings' speeds and move down in sweep steps where the motion
+/// leaves the contact table, not below v_H + 2 m/s; a part whose start ends up below
+/// v_S + 2 m/s (parameters that raised v_H and v_S, or a lowered start) runs again from
+/// ⌈v_S + 2⌉ (just above v_S: far above it the flange motion may not settle at all).
+/// Without v_S, v_C and the ramp are not reported: their start cannot be checked.
 pub fn analyse(
     setup: &Setup,
     table: &Arc<ContactTable>,
@@ -141,18 +172,38 @@ pub fn analyse(
     let linear_time = start.elapsed().as_secs_f64();
     let symmetric_speed = hopf.speed + 1.0;
     let timed = |start: Instant| start.elapsed().as_secs_f64();
-    let critical_from = |start: f64| {
+    let critical_from = |start: f64, lowest: f64| {
         let t = Instant::now();
-        critical_speed(setup, table, start, s.sweep_step, s.bracket, &s.settle)
-            .map(|r| (r, timed(t)))
+        let result = critical_speed(
+            setup,
+            table,
+            None,
+            start,
+            lowest,
+            s.sweep_step,
+            s.bracket,
+            &s.settle,
+        );
+        (result, timed(t))
     };
-    let ramp_from = |start: f64| {
+    let ramp_from = |start: f64, lowest: f64| {
         let t = Instant::now();
-        ramp_estimate(setup, table, start, s.ramp_hold, s.ramp_deceleration, 0.5)
-            .map(|r| (r, timed(t)))
+        let result = ramp_estimate(
+            setup,
+            table,
+            start,
+            hopf.speed,
+            lowest,
+            s.sweep_step,
+            s.ramp_hold,
+            s.ramp_deceleration,
+            0.5,
+        );
+        (result, timed(t))
     };
-    let critical_part = || critical_from(s.sweep_start);
-    let ramp_part = || ramp_from(s.ramp_speed);
+    let lowest_start = (hopf.speed + 2.0).ceil();
+    let critical_part = || critical_from(s.sweep_start, lowest_start);
+    let ramp_part = || ramp_from(s.ramp_speed, lowest_start);
     let growth_part = || -> Result<(f64, f64), String> {
         Ok((
             growth_rate(setup, table, hopf.speed - 1.0, 1e-5, 6.0)?,
@@ -161,15 +212,15 @@ pub fn analyse(
     };
     let symmetry_part = || {
         let t = Instant::now();
-        symmetry_breaking_speed(
+        let result = symmetry_breaking_speed(
             setup,
             table,
             symmetric_speed,
             s.asymmetric_speed,
             s.bracket,
             &s.settle,
-        )
-        .map(|r| (r, timed(t)))
+        );
+        (result, timed(t))
     };
     // v_C, the ramp and the growth rates in parallel with v_S, or each in turn.
     let (critical, ramp, growth, symmetry) = if s.threads > 1 {
@@ -189,42 +240,73 @@ pub fn analyse(
     } else {
         (critical_part(), ramp_part(), growth_part(), symmetry_part())
     };
-    let (growth, (symmetry, v_time)) = (growth?, symmetry?);
-    // v_C and the ramp start on the flange cycle, which exists from v_S on: a start
-    // below v_S + 2 m/s (parameters that raised v_H and v_S) finds the small cycle born
-    // at v_H instead, and its collapse is not v_C. Then both start again above v_S.
-    let sweep_start = if s.sweep_start.min(s.ramp_speed) < symmetry.high + 2.0 {
-        // Just above v_S: far above it the flange motion may not settle at all.
-        (symmetry.high + 2.0).ceil()
-    } else {
-        s.sweep_start
-    };
-    let (critical, ramp, ramp_speed) = if sweep_start != s.sweep_start {
-        (
-            critical_from(sweep_start),
-            ramp_from(sweep_start),
-            sweep_start,
-        )
-    } else {
-        (critical, ramp, s.ramp_speed)
-    };
-    let ((critical, c_time), (ramp, r_time)) = (critical?, ramp?);
-    let times = [c_time, r_time, v_time];
+    let (symmetry, v_time) = symmetry;
+    let (mut critical, mut ramp) = (critical, ramp);
+    if let Err(e) = &symmetry {
+        // Without v_S there is no telling the flange cycle from the small one born at
+        // v_H (see above): a v_C from an unchecked start is not reported.
+        let unchecked = format!("its start cannot be checked to lie above v_S, which failed: {e}");
+        critical.0 = Err(unchecked.clone());
+        ramp.0 = Err(unchecked);
+    }
+    if let Ok(v_s) = &symmetry {
+        let above_v_s = (v_s.high + 2.0).ceil();
+        let critical_start = critical.0.as_ref().map_or(s.sweep_start, |c| c.start);
+        let ramp_start = ramp.0.as_ref().map_or(s.ramp_speed, |r| r.speed);
+        if critical_start < v_s.high + 2.0 {
+            critical = critical_from(above_v_s, above_v_s);
+        }
+        if ramp_start < v_s.high + 2.0 {
+            ramp = ramp_from(above_v_s, above_v_s);
+        }
+    }
+    // The sweep follows one branch of cycles. Its fold far above the ramp's collapse
+    // (more than BRANCH_GAP) means it followed another branch than the ramp did (the
+    // small cycle born at v_H, after irregular flange motion at the start): v_C is the
+    // lowest speed with a hunting cycle, so the sweep runs again on the ramp's branch,
+    // from the state the ramp passed BRANCH_GAP above its collapse.
+    let mut upper_fold = None;
+    if let (Ok(c), Ok(r)) = (&critical.0, &ramp.0) {
+        let restart = r
+            .states
+            .iter()
+            .filter(|x| x.speed >= r.collapse + BRANCH_GAP)
+            .min_by(|a, b| a.speed.total_cmp(&b.speed));
+        if let (true, Some(restart)) = (c.low > r.collapse + BRANCH_GAP, restart) {
+            let v = (restart.speed / RAMP_STATE_SPACING).floor() * RAMP_STATE_SPACING;
+            let t = Instant::now();
+            let again = critical_speed(
+                setup,
+                table,
+                Some(*restart),
+                v,
+                v,
+                s.sweep_step,
+                s.bracket,
+                &s.settle,
+            );
+            critical.1 += timed(t);
+            if let Ok(lower) = again {
+                if lower.low < c.low {
+                    upper_fold = Some((c.low, c.high));
+                    critical.0 = Ok(lower);
+                }
+            }
+        }
+    }
     Ok(StabilityReport {
         hopf,
         modes,
-        growth_below: growth.0,
-        growth_above: growth.1,
-        critical,
-        ramp,
+        growth,
+        upper_fold,
+        critical: critical.0,
+        ramp: ramp.0,
         symmetry,
-        sweep_start,
-        ramp_speed,
         seconds: [
             linear_time,
-            times[0],
-            times[1],
-            times[2],
+            critical.1,
+            ramp.1,
+            v_time,
             start.elapsed().as_secs_f64(),
         ],
     })
@@ -240,24 +322,32 @@ impl StabilityReport {
     ) -> serde_json::Value {
         // The linear part's object, extended by the rest of the analysis.
         let mut json = linear_json(&self.hopf, &self.modes, table, s, params, self.seconds[0]);
+        let critical = self.critical.as_ref().ok();
+        let ramp = self.ramp.as_ref().ok();
+        let symmetry = self.symmetry.as_ref().ok();
+        let growth = self.growth.as_ref().ok();
         let rest = serde_json::json!({
-            "v_C": [self.critical.low, self.critical.high],
-            "v_C_ramp": self.ramp.collapse,
-            "v_C_ramp_decayed": self.ramp.decayed,
-            "v_S": [self.symmetry.low, self.symmetry.high],
-            "growth_rate_below_v_H": self.growth_below,
-            "growth_rate_above_v_H": self.growth_above,
+            "v_C": critical.map(|c| [c.low, c.high]),
+            "v_C_upper_branch_fold": self.upper_fold.map(|f| [f.0, f.1]),
+            "v_C_ramp": ramp.map(|r| r.collapse),
+            "v_C_ramp_decayed": ramp.map(|r| r.decayed),
+            "v_S": symmetry.map(|v| [v.low, v.high]),
+            "growth_rate_below_v_H": growth.map(|g| g.0),
+            "growth_rate_above_v_H": growth.map(|g| g.1),
+            "errors": serde_json::Value::Object(self.errors().into_iter().map(|(q, e)| (q.to_string(), e.into())).collect()),
             "runs": {
-                "v_C": self.critical.runs.iter().map(|(v, h, a)| serde_json::json!([v, h, a])).collect::<Vec<_>>(),
+                "v_C": critical.map(|c| c.runs.iter().map(|(v, h, a)| serde_json::json!([v, h, a])).collect::<Vec<_>>()),
+                "v_C_derailed_starts": critical.map(|c| c.derailed_starts.clone()),
+                "v_S_derailed": symmetry.map(|v| v.derailed.clone()),
             },
             "seconds": {"linear": self.seconds[0], "v_C": self.seconds[1], "ramp": self.seconds[2], "v_S": self.seconds[3], "total": self.seconds[4]}
         });
         let settings = serde_json::json!({
             "bracket": s.bracket,
-            "v_C_sweep_start": self.sweep_start,
+            "v_C_sweep_start": critical.map_or(s.sweep_start, |c| c.start),
             "v_C_sweep_step": s.sweep_step,
             "v_S_search": [self.hopf.speed + 1.0, s.asymmetric_speed],
-            "ramp": {"speed": self.ramp_speed, "hold": s.ramp_hold, "deceleration": s.ramp_deceleration,
+            "ramp": {"speed": ramp.map_or(s.ramp_speed, |r| r.speed), "hold": s.ramp_hold, "deceleration": s.ramp_deceleration,
                      "v_C_ramp": "speed where the front wheelset's amplitude per period (mean of two half-period swings, dated at their middle extremum) first falls below half the largest amplitude per period since the end of the hold",
                      "v_C_ramp_decayed": "speed where max |front.y| over the last 0.5 s first falls below 10 % of its value over the last 0.5 s of the hold"},
             "settling": {"window_s": s.settle.window, "relative_change": s.settle.relative_change,
@@ -321,14 +411,7 @@ pub fn bifurcation(
             };
             let run = match settle(&run_setup, table, state, options) {
                 Ok(run) => run,
-                Err(SimulationError::Integration {
-                    error:
-                        IntegrationError::System {
-                            error: ModelError::LeftTable { .. },
-                            ..
-                        },
-                    ..
-                }) => {
+                Err(e) if e.left_table() => {
                     // Derailed: recorded, and the next speed starts afresh from the
                     // set-up's own disturbance.
                     out.push(DiagramPoint {

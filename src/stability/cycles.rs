@@ -80,18 +80,23 @@ pub enum Outcome {
     Decayed,
     /// A cycle repeats.
     Settled(Cycle),
-    /// Neither within the time limit; the last window, whether its amplitude grew, and
-    /// whether its changes were still shrinking (converging to a cycle).
+    /// Neither within the time limit; the last window, whether its amplitude grew,
+    /// whether its changes were still shrinking (converging to a cycle), and whether the
+    /// recent windows' amplitudes rose and fell by turns (irregular flange motion: bursts
+    /// that collapse and grow again), with the largest of them [m].
     Unsettled {
         last: Cycle,
         growing: bool,
         converging: bool,
+        irregular: bool,
+        recent_peak: f64,
     },
 }
 
 impl Outcome {
-    /// Hunting: a settled cycle above the hunting amplitude, or an unsettled motion
-    /// that still grows or stays large.
+    /// Hunting: a settled cycle above the hunting amplitude, an unsettled motion that
+    /// still grows or converges above it, or irregular motion whose bursts exceed it.
+    /// (The slow passage past a fold's ghost decays steadily: none of these.)
     pub fn is_hunting(&self, options: &SettleOptions) -> bool {
         match self {
             Outcome::Decayed => false,
@@ -100,7 +105,12 @@ impl Outcome {
                 last,
                 growing,
                 converging,
-            } => (*growing || *converging) && last.amplitude[0] > options.hunting,
+                irregular,
+                recent_peak,
+            } => {
+                ((*growing || *converging) && last.amplitude[0] > options.hunting)
+                    || (*irregular && *recent_peak > options.hunting)
+            }
         }
     }
 }
@@ -109,6 +119,9 @@ impl Outcome {
 #[derive(Debug, Clone)]
 pub struct Settled {
     pub outcome: Outcome,
+    /// Where a continuation goes on from, and its time: the end of the run, or for
+    /// irregular motion the end of the recent window with the largest amplitude (a state
+    /// inside a burst, not in a collapse between two).
     pub state: [f64; STATES],
     pub time: f64,
     /// The (constant) speed of the run [m/s].
@@ -206,6 +219,9 @@ pub fn settle(
     let mut previous: Option<Cycle> = None;
     let mut previous_change: Option<f64> = None;
     let mut steady_windows = 0;
+    // The recent windows: front amplitude and offset, end state and time.
+    let mut recent: std::collections::VecDeque<Window> =
+        std::collections::VecDeque::with_capacity(IRREGULAR_WINDOWS + 1);
     loop {
         let from = simulation.time();
         let mut samples = Vec::with_capacity((options.window / options.sample) as usize + 2);
@@ -215,6 +231,15 @@ pub fn settle(
         })?;
         let cycle = measure(&samples);
         let time = simulation.time();
+        if recent.len() == IRREGULAR_WINDOWS {
+            recent.pop_front();
+        }
+        recent.push_back(Window {
+            amplitude: cycle.amplitude[0],
+            offset: cycle.offset[0],
+            state: *simulation.state(),
+            time,
+        });
         let done = |outcome| Settled {
             outcome,
             state: *simulation.state(),
@@ -241,16 +266,77 @@ pub fn settle(
             if time - t0 >= options.max_time {
                 let converging =
                     previous_change.is_some_and(|d: f64| change.abs() < 0.95 * d.abs());
-                return Ok(done(Outcome::Unsettled {
+                let (irregular, peak) = irregularity(&recent);
+                let mut settled = done(Outcome::Unsettled {
                     last: cycle,
                     growing: change >= 0.0,
                     converging,
-                }));
+                    irregular,
+                    recent_peak: peak.amplitude,
+                });
+                if irregular {
+                    (settled.state, settled.time) = (peak.state, peak.time);
+                }
+                return Ok(settled);
             }
             previous_change = Some(change);
         }
         previous = Some(cycle);
     }
+}
+
+/// How many recent windows the irregularity test looks at (20 s of the default 2 s).
+const IRREGULAR_WINDOWS: usize = 10;
+
+/// One window of a settling run, for the irregularity test.
+#[derive(Debug, Clone, Copy)]
+struct Window {
+    amplitude: f64,
+    offset: f64,
+    state: [f64; STATES],
+    time: f64,
+}
+
+/// Irregular: among the recent windows the amplitude or the offset both rose and fell,
+/// from one window to the next, by more than 1 % of the largest amplitude (bursts that
+/// collapse and grow again; asymmetric cycles that flip from one rail to the other),
+/// and the motion does not die out: the later half's largest amplitude is at least half
+/// the earlier half's. The steady decay past a fold's ghost is none of that. Returns
+/// that and the window with the largest amplitude.
+fn irregularity(recent: &std::collections::VecDeque<Window>) -> (bool, Window) {
+    let Some(&first) = recent.front() else {
+        return (
+            false,
+            Window {
+                amplitude: 0.0,
+                offset: 0.0,
+                state: [0.0; STATES],
+                time: 0.0,
+            },
+        );
+    };
+    let peak = recent.iter().copied().fold(first, |best, w| {
+        if w.amplitude > best.amplitude {
+            w
+        } else {
+            best
+        }
+    });
+    let threshold = 0.01 * peak.amplitude;
+    let both_ways = |value: fn(&Window) -> f64| {
+        let (mut rose, mut fell) = (false, false);
+        for (a, b) in recent.iter().zip(recent.iter().skip(1)) {
+            rose |= value(b) - value(a) > threshold;
+            fell |= value(a) - value(b) > threshold;
+        }
+        rose && fell
+    };
+    let half = recent.len() / 2;
+    let largest = |w: &mut dyn Iterator<Item = &Window>| w.map(|w| w.amplitude).fold(0.0, f64::max);
+    let sustained =
+        largest(&mut recent.iter().skip(half)) >= 0.5 * largest(&mut recent.iter().take(half));
+    let irregular = (both_ways(|w| w.amplitude) || both_ways(|w| w.offset)) && sustained;
+    (irregular, peak)
 }
 
 fn at_speed(setup: &Setup, speed: f64) -> Setup {
@@ -266,6 +352,10 @@ pub struct CriticalSpeed {
     /// v_C lies in [low, high]: at `high` the cycle persists, at `low` it collapses.
     pub low: f64,
     pub high: f64,
+    /// The speed the down-sweep started from, and the higher starts given up because
+    /// the motion there left the contact table [m/s].
+    pub start: f64,
+    pub derailed_starts: Vec<f64>,
     /// Every settling run: speed, hunting, amplitude of the front wheelset [m].
     pub runs: Vec<(f64, bool, f64)>,
     /// A state on the hunting cycle at `high`, and its time.
@@ -282,16 +372,43 @@ fn amplitude_of(o: &Outcome) -> f64 {
 /// v_C: from the hunting cycle at `start_speed`, lower the speed by `step`, each run
 /// starting from the previous end state, until the cycle collapses; then bisect, each
 /// run starting on the cycle at the upper end of the bracket, to `tolerance`.
+///
+/// The first run starts from `from` if given, else from the set-up's own disturbance.
+/// Where the motion at the start speed leaves the contact table (the model's flange
+/// climbing: soft parameters far above v_C), the start moves down by `step`, not below
+/// `lowest_start`; the starts given up are listed in the result.
+#[allow(clippy::too_many_arguments)]
 pub fn critical_speed(
     setup: &Setup,
     table: &Arc<ContactTable>,
+    from: Option<Start>,
     start_speed: f64,
+    lowest_start: f64,
     step: f64,
     tolerance: f64,
     options: &SettleOptions,
 ) -> Result<CriticalSpeed, String> {
     let err = |e: SimulationError| e.to_string();
-    let first = settle(&at_speed(setup, start_speed), table, None, options).map_err(err)?;
+    let mut start_speed = start_speed;
+    let mut derailed_starts = Vec::new();
+    let first = loop {
+        match settle(&at_speed(setup, start_speed), table, from, options) {
+            Ok(first) => break first,
+            Err(e) if e.left_table() && start_speed - step >= lowest_start => {
+                derailed_starts.push(start_speed);
+                start_speed -= step;
+            }
+            Err(e) if e.left_table() => {
+                derailed_starts.push(start_speed);
+                return Err(format!(
+                    "the motion leaves the contact table at the start speed{} {} m/s, and the sweep starts no lower than {lowest_start} m/s: {e}",
+                    if derailed_starts.len() > 1 { "s" } else { "" },
+                    list_speeds(&derailed_starts)
+                ));
+            }
+            Err(e) => return Err(err(e)),
+        }
+    };
     if !first.outcome.is_hunting(options) {
         return Err(format!(
             "no hunting cycle at the start speed {start_speed} m/s"
@@ -348,6 +465,8 @@ pub fn critical_speed(
     Ok(CriticalSpeed {
         low,
         high,
+        start: start_speed,
+        derailed_starts,
         runs,
         cycle_at_high: high_state,
     })
@@ -356,24 +475,33 @@ pub fn critical_speed(
 /// The result of the v_S search.
 #[derive(Debug, Clone)]
 pub struct SymmetryBreaking {
-    /// v_S lies in [low, high]: symmetric cycle at `low`, asymmetric at `high`.
+    /// v_S lies in [low, high]: symmetric cycle at `low`, asymmetric (or the motion
+    /// left the contact table) at `high`.
     pub low: f64,
     pub high: f64,
     pub runs: Vec<(f64, Cycle)>,
+    /// Speeds of the search where the motion left the contact table (the model's flange
+    /// climbing) [m/s]: not symmetric hunting, so they count as above v_S.
+    pub derailed: Vec<f64>,
 }
 
-/// The settled cycle at `speed` from the set-up's own (small) disturbance.
+/// The settled cycle at `speed` from the set-up's own (small) disturbance; `None` when
+/// the motion leaves the contact table.
 fn settled_cycle(
     setup: &Setup,
     table: &Arc<ContactTable>,
     speed: f64,
     options: &SettleOptions,
-) -> Result<Cycle, String> {
-    let run = settle(&at_speed(setup, speed), table, None, options).map_err(|e| e.to_string())?;
+) -> Result<Option<Cycle>, String> {
+    let run = match settle(&at_speed(setup, speed), table, None, options) {
+        Ok(run) => run,
+        Err(e) if e.left_table() => return Ok(None),
+        Err(e) => return Err(e.to_string()),
+    };
     match run.outcome {
-        Outcome::Settled(c) => Ok(c),
+        Outcome::Settled(c) => Ok(Some(c)),
         Outcome::Decayed => Err(format!("the disturbance decays at {speed} m/s: no cycle")),
-        Outcome::Unsettled { last, .. } => Ok(last),
+        Outcome::Unsettled { last, .. } => Ok(Some(last)),
     }
 }
 
@@ -382,7 +510,10 @@ pub const HIGHEST_SEARCH_SPEED: f64 = 200.0;
 
 /// v_S: bisection between a speed with a symmetric settled cycle and one with an
 /// asymmetric cycle (both from the set-up's own disturbance), to `tolerance`. If the
-/// cycle at `asymmetric` is still symmetric, that end moves up in 10 m/s steps.
+/// cycle at `asymmetric` is still symmetric, that end moves up in 10 m/s steps. Motion
+/// that leaves the contact table is not symmetric hunting: it counts as above v_S, so
+/// v_S is where the symmetric cycle is lost, to an asymmetric one or to flange climbing
+/// (soft parameters); the result lists those speeds.
 pub fn symmetry_breaking_speed(
     setup: &Setup,
     table: &Arc<ContactTable>,
@@ -391,47 +522,56 @@ pub fn symmetry_breaking_speed(
     tolerance: f64,
     options: &SettleOptions,
 ) -> Result<SymmetryBreaking, String> {
+    let symmetric_at = |c: &Option<Cycle>| c.as_ref().is_some_and(Cycle::is_symmetric);
+    let describe = |c: &Option<Cycle>| match c {
+        None => "the motion leaves the contact table",
+        Some(c) if c.is_symmetric() => "symmetric",
+        Some(_) => "asymmetric",
+    };
     let lo_cycle = settled_cycle(setup, table, symmetric, options)?;
     let mut asymmetric = asymmetric;
     let mut hi_cycle = settled_cycle(setup, table, asymmetric, options)?;
     // Parameters that raise v_H raise v_S with it: widen the search upwards in 10 m/s
     // steps, to the linear scan's top speed.
-    while hi_cycle.is_symmetric() && asymmetric + 10.0 <= HIGHEST_SEARCH_SPEED {
+    while symmetric_at(&hi_cycle) && asymmetric + 10.0 <= HIGHEST_SEARCH_SPEED {
         asymmetric += 10.0;
         hi_cycle = settled_cycle(setup, table, asymmetric, options)?;
     }
-    if !lo_cycle.is_symmetric() || hi_cycle.is_symmetric() {
+    if !symmetric_at(&lo_cycle) || symmetric_at(&hi_cycle) {
         return Err(format!(
             "no symmetry breaking between {symmetric} m/s ({}) and {asymmetric} m/s ({})",
-            if lo_cycle.is_symmetric() {
-                "symmetric"
-            } else {
-                "asymmetric"
-            },
-            if hi_cycle.is_symmetric() {
-                "symmetric"
-            } else {
-                "asymmetric"
-            }
+            describe(&lo_cycle),
+            describe(&hi_cycle)
         ));
     }
-    let mut runs = vec![(symmetric, lo_cycle), (asymmetric, hi_cycle)];
+    let (mut runs, mut derailed) = (Vec::new(), Vec::new());
+    let mut record = |speed: f64, c: Option<Cycle>| match c {
+        Some(c) => runs.push((speed, c)),
+        None => derailed.push(speed),
+    };
+    record(symmetric, lo_cycle);
+    record(asymmetric, hi_cycle);
     let (mut low, mut high) = (symmetric, asymmetric);
     while high - low > tolerance {
         let mid = 0.5 * (low + high);
         let c = settled_cycle(setup, table, mid, options)?;
-        runs.push((mid, c));
-        if c.is_symmetric() {
+        if symmetric_at(&c) {
             low = mid;
         } else {
             high = mid;
         }
+        record(mid, c);
     }
-    Ok(SymmetryBreaking { low, high, runs })
+    Ok(SymmetryBreaking {
+        low,
+        high,
+        runs,
+        derailed,
+    })
 }
 
 /// The quick ramp estimates of v_C (see [`ramp_estimate`]) [m/s].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RampEstimate {
     /// Where the hunting collapses: the speed at which the front wheelset's amplitude per
     /// period first falls below half the largest amplitude per period since the end of
@@ -442,7 +582,16 @@ pub struct RampEstimate {
     /// over the last `window` s first falls below 10 % of its value at the end of the
     /// hold (several m/s below the collapse, as the decay takes time).
     pub decayed: f64,
+    /// The speed held before the ramp [m/s] (lower than asked when the motion left the
+    /// contact table during the hold at the higher speeds).
+    pub speed: f64,
+    /// States passed on the way down, one at each multiple of [`RAMP_STATE_SPACING`]
+    /// m/s (where the v_C sweep can start on the branch the ramp followed).
+    pub states: Vec<Start>,
 }
+
+/// Spacing of the states a ramp keeps [m/s].
+pub const RAMP_STATE_SPACING: f64 = 5.0;
 
 /// A swing must reverse by this fraction of the hold's amplitude to count as an
 /// extremum: the small bumps of flange impacts are not half periods.
@@ -501,21 +650,84 @@ impl SwingTracker {
 /// The quick ramp estimates of v_C: hold `speed` for `hold` s (reaching the hunting
 /// cycle), then lower it at `deceleration` m/s². The amplitude at the end of the hold
 /// is (max − min)/2 of the front wheelset's lateral motion over the last `window` s of
-/// it; see [`RampEstimate`] for the two speeds read from the ramp.
+/// it; see [`RampEstimate`] for the two speeds read from the ramp. Where the motion
+/// leaves the contact table during the hold, the held speed moves down by `step`, not
+/// below `lowest_start`, as for [`critical_speed`]. Above `unstable_above` (v_H) the
+/// centred running is unstable, so a collapse or decay there that grows back (irregular
+/// flange motion) is forgotten, and the ramp goes on at least to that speed.
+#[allow(clippy::too_many_arguments)]
 pub fn ramp_estimate(
     setup: &Setup,
     table: &Arc<ContactTable>,
     speed: f64,
+    unstable_above: f64,
+    lowest_start: f64,
+    step: f64,
     hold: f64,
     deceleration: f64,
     window: f64,
 ) -> Result<RampEstimate, String> {
+    let mut speed = speed;
+    let mut derailed = Vec::new();
+    loop {
+        match ramp_from(
+            setup,
+            table,
+            speed,
+            unstable_above,
+            hold,
+            deceleration,
+            window,
+        ) {
+            Err(Derailed::DuringHold(_)) if speed - step >= lowest_start => {
+                derailed.push(speed);
+                speed -= step;
+            }
+            Err(Derailed::DuringHold(e)) => {
+                derailed.push(speed);
+                return Err(format!(
+                    "the motion leaves the contact table during the hold at {} m/s, and the ramp starts no lower than {lowest_start} m/s: {e}",
+                    list_speeds(&derailed)
+                ));
+            }
+            Err(Derailed::No(e)) => return Err(e),
+            Ok(estimate) => return Ok(estimate),
+        }
+    }
+}
+
+/// "135, 130 and 125" [m/s].
+fn list_speeds(speeds: &[f64]) -> String {
+    let text: Vec<String> = speeds.iter().map(|v| v.to_string()).collect();
+    match text.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => text.join(""),
+    }
+}
+
+/// Why a ramp failed: the hold left the contact table, or anything else.
+enum Derailed {
+    DuringHold(String),
+    No(String),
+}
+
+fn ramp_from(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    speed: f64,
+    unstable_above: f64,
+    hold: f64,
+    deceleration: f64,
+    window: f64,
+) -> Result<RampEstimate, Derailed> {
     let ramp = Setup {
         speed: SpeedProfile::ramp(speed, -deceleration.abs(), hold),
         ..setup.clone()
     };
     let speed_at = |t: f64| speed - deceleration.abs() * (t - hold).max(0.0);
-    let mut simulation = ramp.build(table.clone()).map_err(|e| e.to_string())?;
+    let mut simulation = ramp
+        .build(table.clone())
+        .map_err(|e| Derailed::No(e.to_string()))?;
     let t_end = hold + speed / deceleration.abs() * 0.98;
     let dt = 1e-3;
     let mut samples: Vec<(f64, f64)> = Vec::new();
@@ -523,8 +735,18 @@ pub fn ramp_estimate(
     // At the end of the hold: max |y| and the swing tracker.
     let mut at_hold: Option<(f64, SwingTracker)> = None;
     let mut largest_per_period = 0.0f64;
+    let mut states: Vec<Start> = Vec::new();
     let run = simulation.run(t_end, dt, |t, x| {
         samples.push((t, x[LATERAL[0]]));
+        let v = speed_at(t);
+        let mark = (v / RAMP_STATE_SPACING).floor() * RAMP_STATE_SPACING;
+        if t > hold && states.last().is_none_or(|s| s.speed > mark) && v - mark < 0.01 {
+            states.push(Start {
+                state: *x,
+                time: t,
+                speed: v,
+            });
+        }
         if at_hold.is_none() && t >= hold {
             let w: Vec<f64> = samples
                 .iter()
@@ -546,27 +768,46 @@ pub fn ramp_estimate(
                 if centre >= hold - window {
                     largest_per_period = largest_per_period.max(per_period);
                 }
+                // Above v_H the centred running is unstable: a dip of irregular motion
+                // that grows back is no collapse.
+                if collapse.is_some_and(|c| c > unstable_above)
+                    && per_period >= 0.5 * largest_per_period
+                {
+                    collapse = None;
+                }
                 if collapse.is_none() && centre > hold && per_period < 0.5 * largest_per_period {
                     collapse = Some(speed_at(centre));
                 }
             }
-            if decayed.is_none() && t >= hold + window {
+            if decayed.is_none_or(|d| d > unstable_above) && t >= hold + window {
                 let recent = samples.iter().rev().take_while(|s| s.0 >= t - window);
                 let now = recent.fold(0.0f64, |m, s| m.max(s.1.abs()));
                 if now < 0.1 * *peak {
-                    decayed = Some(speed_at(t));
+                    decayed = decayed.or(Some(speed_at(t)));
+                } else {
+                    decayed = None;
                 }
             }
-            if collapse.is_some() && decayed.is_some() {
+            if collapse.is_some() && decayed.is_some() && speed_at(t) < unstable_above {
                 return Err("collapsed".to_string());
             }
         }
         Ok(())
     });
     match (collapse, decayed, run) {
-        (Some(collapse), Some(decayed), _) => Ok(RampEstimate { collapse, decayed }),
-        (_, _, Err(e)) if !e.to_string().contains("collapsed") => Err(e.to_string()),
-        _ => Err("the hunting motion did not collapse during the ramp".into()),
+        (Some(collapse), Some(decayed), _) => Ok(RampEstimate {
+            collapse,
+            decayed,
+            speed,
+            states,
+        }),
+        (_, _, Err(e)) if e.left_table() && simulation.time() < hold => {
+            Err(Derailed::DuringHold(e.to_string()))
+        }
+        (_, _, Err(e)) if !e.to_string().contains("collapsed") => Err(Derailed::No(e.to_string())),
+        _ => Err(Derailed::No(
+            "the hunting motion did not collapse during the ramp".into(),
+        )),
     }
 }
 
@@ -707,5 +948,77 @@ mod tests {
             3e-3 * (omega * t).sin() + 1.5e-3 * (2.0 * omega * t).cos()
         }));
         assert!(c.mirror_error > 0.3 && !c.is_symmetric(), "{c:?}");
+    }
+
+    /// Windows of 2 s with the given front amplitudes and offsets [mm].
+    fn windows(amplitudes: &[f64], offsets: &[f64]) -> std::collections::VecDeque<Window> {
+        amplitudes
+            .iter()
+            .zip(offsets)
+            .enumerate()
+            .map(|(k, (&a, &o))| Window {
+                amplitude: a * 1e-3,
+                offset: o * 1e-3,
+                state: [k as f64; STATES],
+                time: 2.0 * k as f64,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn irregular_flange_motion_is_told_from_a_decay_past_a_fold() {
+        let centred = [0.0; 10];
+        // The slow passage past the ghost of a fold: a steady decay, never irregular,
+        // however slow (0.3 % per window).
+        let ghost: Vec<f64> = (0..10).map(|k| 5.0 * 0.997f64.powi(k)).collect();
+        assert!(!irregularity(&windows(&ghost, &centred)).0);
+        // Intermittent bursts (the reference table, k1 = 1.64e6 at 135 m/s): collapses to
+        // 0.2 mm that grow back to 5.9 mm. Irregular; the continuation starts inside the
+        // largest burst.
+        let bursts = [5.87, 0.57, 1.2, 2.58, 5.28, 5.88, 0.19, 0.59, 1.34, 3.76];
+        let (irregular, peak) = irregularity(&windows(&bursts, &centred));
+        assert!(irregular);
+        assert_eq!(
+            (peak.amplitude, peak.time, peak.state[0]),
+            (5.88e-3, 10.0, 5.0)
+        );
+        // An asymmetric cycle flipping from rail to rail: the amplitude barely changes,
+        // the offset swings by ±0.5 mm.
+        let flipping = [5.05, 5.04, 4.87, 5.04, 5.05, 4.87, 5.04, 5.04, 4.82, 4.91];
+        let offsets = [
+            -0.50, 0.50, -0.60, 0.50, -0.50, 0.60, -0.49, 0.49, -0.27, -0.64,
+        ];
+        assert!(irregularity(&windows(&flipping, &offsets)).0);
+        // A beat that dies out (the later half's largest below half the earlier
+        // half's) is a decay, not sustained motion.
+        let dying = [4.0, 2.0, 3.5, 1.5, 3.0, 1.0, 1.6, 0.5, 1.2, 0.3];
+        assert!(!irregularity(&windows(&dying, &centred)).0);
+        // Changes within 1 % of the amplitude are the cycle's own settling noise.
+        let settled = [5.0, 5.02, 4.99, 5.01, 5.0, 5.02, 4.99, 5.01, 5.0, 5.01];
+        assert!(!irregularity(&windows(&settled, &centred)).0);
+        assert!(!irregularity(&std::collections::VecDeque::new()).0);
+    }
+
+    #[test]
+    fn irregular_motion_above_the_hunting_amplitude_counts_as_hunting() {
+        let options = SettleOptions::default();
+        let last = measure(&sampled(|t| 1e-4 * t.sin()));
+        let unsettled = |irregular, recent_peak| Outcome::Unsettled {
+            last,
+            growing: false,
+            converging: false,
+            irregular,
+            recent_peak,
+        };
+        assert!(unsettled(true, 5e-3).is_hunting(&options));
+        assert!(!unsettled(true, 0.5 * options.hunting).is_hunting(&options));
+        assert!(!unsettled(false, 5e-3).is_hunting(&options));
+    }
+
+    #[test]
+    fn speeds_are_listed_in_words() {
+        assert_eq!(list_speeds(&[135.0]), "135");
+        assert_eq!(list_speeds(&[135.0, 130.0]), "135 and 130");
+        assert_eq!(list_speeds(&[135.0, 130.0, 125.5]), "135, 130 and 125.5");
     }
 }

@@ -18,8 +18,8 @@ def load_ramp_test():
 
 def check_ramp(fmu, table, compare_decayed=True):
     ramp = load_ramp_test()
-    (collapse, decayed), result = ramp.fmu_ramp(fmu, table=table)
-    engine_collapse, engine_decayed = ramp.engine_ramp(table)
+    engine_collapse, engine_decayed, v_h = ramp.engine_ramp(table)
+    (collapse, decayed), result = ramp.fmu_ramp(fmu, table=table, unstable_above=v_h)
     print(f"v_C_ramp: FMU {collapse:.3f} m/s, engine {engine_collapse:.3f} m/s; "
           f"decayed: FMU {decayed:.3f}, engine {engine_decayed:.3f}")
     assert abs(collapse - engine_collapse) < 0.5

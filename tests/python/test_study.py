@@ -118,6 +118,38 @@ def test_failing_samples_are_recorded_and_the_study_goes_on(study, cluster, tmp_
     assert summary["quantities"]["v_H"]["count"] == len(passed)
 
 
+def test_a_sample_whose_analysis_fails_in_part_keeps_the_parts_that_worked(study, cluster, tmp_path):
+    # On the project's table cut to |y| <= 6.5 mm the hunting motion leaves the table
+    # wherever the v_C sweep may start: v_C fails, v_H and v_S do not.
+    table = tmp_path / "narrow.dat"
+    table.write_text("".join(
+        line for line in (ROOT / "resources" / "rsgeo.dat").read_text().splitlines(keepends=True)
+        if not line.split() or not _is_number(line.split()[0]) or abs(float(line.split()[0])) <= 0.0065 + 1e-12))
+    spec = study.validate_spec({
+        "name": "test_partial", "quantities": ["v_H", "v_S", "v_C"], "samples": 2, "seed": 1,
+        "table": str(table), "design": {"method": "latin_hypercube"},
+        "parameters": {"D2": {"range": [29.19e3, 29.21e3]}},
+    })
+    _, client = cluster
+    assert study.run_study(spec, tmp_path / "out", client=client, progress=False) == 2
+    rows = rows_of(tmp_path / "out")
+    for r in rows:
+        assert abs(float(r["v_H"]) - 56.42) < 0.05 and float(r["v_S"]) > float(r["v_H"]), r
+        assert r["v_C"] == "" and r["error"].startswith("v_C: the motion leaves the contact table"), r
+    summary = study.summarise(spec, tmp_path / "out")
+    counts = {q: summary["quantities"][q]["count"] for q in spec["quantities"]}
+    assert counts == {"v_H": 2, "v_S": 2, "v_C": 0}
+    assert len(summary["failed"]) == 2
+
+
+def _is_number(text):
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
 def test_a_killed_worker_loses_no_sample(study, tmp_path):
     from distributed import Client, LocalCluster
     spec = study.validate_spec({
