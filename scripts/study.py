@@ -3,7 +3,8 @@ the critical speeds and of time-domain quantities.
 
 A study is described by a SPEC file (TOML or YAML): the parameters with their ranges or
 distributions, the design (full factorial, Latin hypercube, Sobol/Saltelli or Morris,
-through SALib), the quantities, the contact table and the number of samples. Each sample
+through SALib), the quantities, the contact table (or a list of tables: the same design
+on each, in OUT/TABLE-STEM/) and the number of samples. Each sample
 is one task: `bogie stability --json --set ...` for the characteristic speeds, the FMU
 through FMPy for the time-domain quantities. Tasks run on a Dask cluster: a LocalCluster
 on all cores by default, or an existing one (--scheduler tcp://HOST:PORT); the workers
@@ -85,7 +86,8 @@ def validate_spec(raw, base=pathlib.Path(".")):
     """The SPEC as a plain dict with defaults filled in; every problem names its field."""
     if not isinstance(raw, dict):
         raise SpecError("the SPEC must be a table of fields")
-    known = {"name", "quantities", "samples", "seed", "table", "design", "parameters", "speed", "duration"}
+    known = {"name", "quantities", "samples", "seed", "table", "tables", "design", "parameters", "speed",
+             "duration"}
     for key in raw:
         if key not in known:
             raise SpecError(f"{key}: unknown field (known: {', '.join(sorted(known))})")
@@ -105,16 +107,28 @@ def validate_spec(raw, base=pathlib.Path(".")):
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise SpecError(f"seed: {seed!r} must be an integer")
     spec["seed"] = seed
-    table = raw.get("table")
-    if table is None:
+    def table_path(table, field):
+        if not isinstance(table, str):
+            raise SpecError(f"{field}: {table!r} must be a path")
+        path = (base / table) if not os.path.isabs(table) else pathlib.Path(table)
+        if not path.is_file():
+            raise SpecError(f"{field}: {path} does not exist")
+        return str(path.resolve())
+
+    table, tables = raw.get("table"), raw.get("tables")
+    if table is not None and tables is not None:
+        raise SpecError("tables: give either table (one) or tables (a list), not both")
+    if tables is not None:
+        # The same design on each table: one sub-study per table (see study_per_table).
+        if not isinstance(tables, list) or not tables:
+            raise SpecError("tables: a non-empty list of contact table paths is required")
+        spec["tables"] = [table_path(t, f"tables[{k}]") for k, t in enumerate(tables)]
+        if len(set(spec["tables"])) != len(spec["tables"]):
+            raise SpecError("tables: a table is listed twice")
+    elif table is None:
         spec["table"] = str(ROOT / "resources" / "rsgeo.dat")
     else:
-        if not isinstance(table, str):
-            raise SpecError(f"table: {table!r} must be a path")
-        table_path = (base / table) if not os.path.isabs(table) else pathlib.Path(table)
-        if not table_path.is_file():
-            raise SpecError(f"table: {table_path} does not exist")
-        spec["table"] = str(table_path.resolve())
+        spec["table"] = table_path(table, "table")
     spec["speed"] = _number(raw.get("speed", 135.0), "speed")
     if spec["speed"] <= 0:
         raise SpecError(f"speed: {spec['speed']} must be > 0")
@@ -175,6 +189,17 @@ def validate_spec(raw, base=pathlib.Path(".")):
         if spec["design"]["method"] == "full_factorial" and distribution != "uniform":
             raise SpecError(f"{field}.distribution: a full factorial design needs ranges, not a {distribution} distribution")
     return spec
+
+
+def study_per_table(spec, out):
+    """[(spec, folder)]: the study itself, or with `tables` one sub-study per table, each
+    in OUT/TABLE-STEM/ with its own results, summary and plots."""
+    if "tables" not in spec:
+        return [(spec, pathlib.Path(out))]
+    stems = [pathlib.Path(t).stem for t in spec["tables"]]
+    folders = [stem if stems.count(stem) == 1 else f"{k}-{stem}" for k, stem in enumerate(stems)]
+    others = {k: v for k, v in spec.items() if k != "tables"}
+    return [({**others, "table": t}, pathlib.Path(out) / folder) for t, folder in zip(spec["tables"], folders)]
 
 
 def spec_hash(spec):
@@ -373,6 +398,8 @@ def run_study(spec, out, client=None, limit=None, retry_failed=False, on_result=
     """Runs the missing samples of `spec` and appends them to out/results.csv. Without a
     client the samples run here, one after the other (the serial reference). Returns the
     number of samples computed now."""
+    if "tables" in spec:
+        raise SpecError("tables: run_study takes one table; run each of study_per_table(spec, out)")
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.csv"
@@ -553,7 +580,10 @@ def main(argv=None):
         if client is not None:
             print(f"study: Dask dashboard {client.dashboard_link}", file=sys.stderr)
         started = time.perf_counter()  # the study, not the cluster's start-up
-        computed = run_study(spec, out, client=client, limit=args.limit, retry_failed=args.retry_failed)
+        computed = {}
+        for sub_spec, folder in study_per_table(spec, out):
+            computed[folder] = run_study(sub_spec, folder, client=client, limit=args.limit,
+                                         retry_failed=args.retry_failed)
         wall = time.perf_counter() - started
     except SpecError as e:
         raise SystemExit(f"study: error: {e}")
@@ -562,15 +592,18 @@ def main(argv=None):
             client.close()
         if cluster is not None:
             cluster.close()
-    summary = summarise(spec, out)
-    print(f"study: {computed} samples computed in {wall:.1f} s ({computed / wall if wall else 0:.1f} per s); "
-          f"{summary['finished']} of {summary['samples']} finished, {len(summary['failed'])} failed -> {out}")
-    for q, entry in summary["quantities"].items():
-        if "mean" in entry:
-            print(f"study: {q}: mean {entry['mean']:.4g}, std {entry['std']:.3g}, "
-                  f"5-95 % [{entry['quantiles']['0.05']:.4g}, {entry['quantiles']['0.95']:.4g}]")
-        for n, s in entry.get("sobol", {}).items():
-            print(f"study:   {n}: S1 {s['S1']:.3f} ± {s['S1_conf']:.3f}, ST {s['ST']:.3f} ± {s['ST_conf']:.3f}")
+    total = sum(computed.values())
+    print(f"study: {total} samples computed in {wall:.1f} s ({total / wall if wall else 0:.1f} per s)")
+    for sub_spec, folder in study_per_table(spec, out):
+        summary = summarise(sub_spec, folder)
+        print(f"study: {summary['finished']} of {summary['samples']} finished, {len(summary['failed'])} failed "
+              f"on {pathlib.Path(sub_spec['table']).name} -> {folder}")
+        for q, entry in summary["quantities"].items():
+            if "mean" in entry:
+                print(f"study: {q}: mean {entry['mean']:.4g}, std {entry['std']:.3g}, "
+                      f"5-95 % [{entry['quantiles']['0.05']:.4g}, {entry['quantiles']['0.95']:.4g}]")
+            for n, s in entry.get("sobol", {}).items():
+                print(f"study:   {n}: S1 {s['S1']:.3f} ± {s['S1_conf']:.3f}, ST {s['ST']:.3f} ± {s['ST_conf']:.3f}")
 
 
 if __name__ == "__main__":

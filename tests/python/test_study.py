@@ -202,6 +202,11 @@ def test_a_killed_worker_loses_no_sample(study, tmp_path):
      "parameters.k1.distribution: a full factorial design needs ranges"),
     ({"table": "/no/such/table.dat"}, "table: /no/such/table.dat does not exist"),
     ({"speeds": 3}, "speeds: unknown field"),
+    ({"tables": [str(ROOT / "resources" / "rsgeo.dat")], "table": str(ROOT / "resources" / "rsgeo.dat")},
+     "tables: give either table (one) or tables (a list), not both"),
+    ({"tables": []}, "tables: a non-empty list of contact table paths is required"),
+    ({"tables": [str(ROOT / "resources" / "rsgeo.dat"), "/no/such.dat"]}, "tables[1]: /no/such.dat does not exist"),
+    ({"tables": [str(ROOT / "resources" / "rsgeo.dat")] * 2}, "tables: a table is listed twice"),
 ])
 def test_a_malformed_spec_names_the_field(study, change, field):
     raw = {**V_H_SPEC, **change}
@@ -230,6 +235,34 @@ def test_the_command_line_reports_a_spec_error_and_runs_a_yaml_spec(study, tmp_p
     assert [float(r["k2"]) for r in rows] == [3.0e6, 3.5e6, 4.0e6]
     v_h = [float(r["v_H"]) for r in rows]
     assert v_h[0] < v_h[1] < v_h[2], v_h
+
+
+def test_a_list_of_tables_runs_the_design_on_each_in_its_own_folder(study, tmp_path):
+    # The project's table and the same cut to |y| <= 6.5 mm: v_H is the linearisation
+    # about the centred running, which the cut leaves alone; the tables' SHA-256 differ.
+    narrow = tmp_path / "narrow.dat"
+    narrow.write_text("".join(
+        line for line in (ROOT / "resources" / "rsgeo.dat").read_text().splitlines(keepends=True)
+        if not line.split() or not _is_number(line.split()[0]) or abs(float(line.split()[0])) <= 0.0065 + 1e-12))
+    spec = tmp_path / "two.toml"
+    spec.write_text(f'name = "two"\nquantities = ["v_H"]\nsamples = 1\n'
+                    f'tables = ["{ROOT / "resources" / "rsgeo.dat"}", "narrow.dat"]\n'
+                    '[design]\nmethod = "full_factorial"\nlevels = 2\n[parameters.k2]\nrange = [3.3e6, 4.0e6]\n')
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), str(spec), "--workers", "0",
+                          "--out", str(tmp_path / "two")], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert "4 samples computed" in run.stdout, run.stdout
+    assert "2 of 2 finished, 0 failed on rsgeo.dat" in run.stdout and "2 of 2 finished, 0 failed on narrow.dat" in run.stdout
+    whole, cut = rows_of(tmp_path / "two" / "rsgeo"), rows_of(tmp_path / "two" / "narrow")
+    sha = lambda p: study.hashlib.sha256(p.read_bytes()).hexdigest()
+    assert {r["table_sha256"] for r in whole} == {sha(ROOT / "resources" / "rsgeo.dat")}
+    assert {r["table_sha256"] for r in cut} == {sha(narrow)}
+    assert [r["k2"] for r in whole] == [r["k2"] for r in cut] == ["3300000.0", "4000000.0"]
+    for a, b in zip(whole, cut):
+        assert abs(float(a["v_H"]) - float(b["v_H"])) < 1e-6 * float(a["v_H"]), (a, b)
+    assert float(whole[0]["v_H"]) < float(whole[1]["v_H"])
+    for folder in ("rsgeo", "narrow"):
+        assert (tmp_path / "two" / folder / "summary.json").is_file()
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "studies").glob("*.toml")), ids=lambda p: p.name)
