@@ -266,7 +266,7 @@ pub fn settle(
             if time - t0 >= options.max_time {
                 let converging =
                     previous_change.is_some_and(|d: f64| change.abs() < 0.95 * d.abs());
-                let (irregular, peak) = irregularity(&recent);
+                let (irregular, peak) = irregularity(&recent, options.relative_change);
                 let mut settled = done(Outcome::Unsettled {
                     last: cycle,
                     growing: change >= 0.0,
@@ -298,22 +298,21 @@ struct Window {
 }
 
 /// Irregular: among the recent windows the amplitude or the offset both rose and fell,
-/// from one window to the next, by more than 1 % of the largest amplitude (bursts that
-/// collapse and grow again; asymmetric cycles that flip from one rail to the other),
-/// and the motion does not die out: the later half's largest amplitude is at least half
-/// the earlier half's. The steady decay past a fold's ghost is none of that. Returns
-/// that and the window with the largest amplitude.
-fn irregularity(recent: &std::collections::VecDeque<Window>) -> (bool, Window) {
+/// from one window to the next, by more than `noise` (the settling tolerance) times the
+/// largest amplitude: bursts that collapse and grow again, asymmetric cycles that flip
+/// from one rail to the other, a cycle whose amplitude wanders by a fraction of a
+/// percent without settling. And the motion does not die out: the later half's largest
+/// amplitude is at least half the earlier half's. The decay past a fold's ghost only
+/// ever falls. Returns that and the window with the largest amplitude.
+fn irregularity(recent: &std::collections::VecDeque<Window>, noise: f64) -> (bool, Window) {
     let Some(&first) = recent.front() else {
-        return (
-            false,
-            Window {
-                amplitude: 0.0,
-                offset: 0.0,
-                state: [0.0; STATES],
-                time: 0.0,
-            },
-        );
+        let none = Window {
+            amplitude: 0.0,
+            offset: 0.0,
+            state: [0.0; STATES],
+            time: 0.0,
+        };
+        return (false, none);
     };
     let peak = recent.iter().copied().fold(first, |best, w| {
         if w.amplitude > best.amplitude {
@@ -322,7 +321,7 @@ fn irregularity(recent: &std::collections::VecDeque<Window>) -> (bool, Window) {
             best
         }
     });
-    let threshold = 0.01 * peak.amplitude;
+    let threshold = noise * peak.amplitude;
     let both_ways = |value: fn(&Window) -> f64| {
         let (mut rose, mut fell) = (false, false);
         for (a, b) in recent.iter().zip(recent.iter().skip(1)) {
@@ -971,12 +970,13 @@ mod tests {
         // The slow passage past the ghost of a fold: a steady decay, never irregular,
         // however slow (0.3 % per window).
         let ghost: Vec<f64> = (0..10).map(|k| 5.0 * 0.997f64.powi(k)).collect();
-        assert!(!irregularity(&windows(&ghost, &centred)).0);
+        let noise = SettleOptions::default().relative_change;
+        assert!(!irregularity(&windows(&ghost, &centred), noise).0);
         // Intermittent bursts (the reference table, k1 = 1.64e6 at 135 m/s): collapses to
         // 0.2 mm that grow back to 5.9 mm. Irregular; the continuation starts inside the
         // largest burst.
         let bursts = [5.87, 0.57, 1.2, 2.58, 5.28, 5.88, 0.19, 0.59, 1.34, 3.76];
-        let (irregular, peak) = irregularity(&windows(&bursts, &centred));
+        let (irregular, peak) = irregularity(&windows(&bursts, &centred), noise);
         assert!(irregular);
         assert_eq!(
             (peak.amplitude, peak.time, peak.state[0]),
@@ -988,15 +988,23 @@ mod tests {
         let offsets = [
             -0.50, 0.50, -0.60, 0.50, -0.50, 0.60, -0.49, 0.49, -0.27, -0.64,
         ];
-        assert!(irregularity(&windows(&flipping, &offsets)).0);
+        assert!(irregularity(&windows(&flipping, &offsets), noise).0);
+        // An asymmetric cycle whose amplitude wanders by ±0.5 % and never settles (the
+        // reference table, k2 −10 %, D3 +10 % at 135 m/s): sustained, irregular.
+        let wandering = [
+            5.08, 5.123, 5.079, 5.128, 5.079, 5.123, 5.087, 5.108, 5.105, 5.111,
+        ];
+        assert!(irregularity(&windows(&wandering, &centred), noise).0);
         // A beat that dies out (the later half's largest below half the earlier
         // half's) is a decay, not sustained motion.
         let dying = [4.0, 2.0, 3.5, 1.5, 3.0, 1.0, 1.6, 0.5, 1.2, 0.3];
-        assert!(!irregularity(&windows(&dying, &centred)).0);
-        // Changes within 1 % of the amplitude are the cycle's own settling noise.
-        let settled = [5.0, 5.02, 4.99, 5.01, 5.0, 5.02, 4.99, 5.01, 5.0, 5.01];
-        assert!(!irregularity(&windows(&settled, &centred)).0);
-        assert!(!irregularity(&std::collections::VecDeque::new()).0);
+        assert!(!irregularity(&windows(&dying, &centred), noise).0);
+        // Changes within the settling tolerance (0.1 %) are a settling cycle's noise.
+        let settled = [
+            5.0, 5.002, 4.999, 5.001, 5.0, 5.002, 4.999, 5.001, 5.0, 5.001,
+        ];
+        assert!(!irregularity(&windows(&settled, &centred), noise).0);
+        assert!(!irregularity(&std::collections::VecDeque::new(), noise).0);
     }
 
     #[test]
