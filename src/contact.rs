@@ -32,7 +32,7 @@ pub struct ContactAngles {
 impl ContactAngles {
     #[inline]
     pub fn new(delta: f64, phi: f64) -> Self {
-        let (sin_phi, cos_phi) = phi.sin_cos();
+        let (sin_phi, cos_phi) = crate::angles::sin_cos(phi);
         Self::with_roll(delta, sin_phi, cos_phi)
     }
 
@@ -40,7 +40,7 @@ impl ContactAngles {
     /// cos(φ+δ) by the addition theorem.
     #[inline]
     pub fn with_roll(delta: f64, sin_phi: f64, cos_phi: f64) -> Self {
-        let (sin_delta, cos_delta) = delta.sin_cos();
+        let (sin_delta, cos_delta) = crate::angles::sin_cos(delta);
         Self {
             sin_delta,
             cos_delta,

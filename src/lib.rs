@@ -9,6 +9,7 @@
 // `!(x > 0.0)` is the deliberate way to reject NaN together with the out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod angles;
 pub mod bench;
 pub mod contact;
 pub mod creep_force;

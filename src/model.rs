@@ -254,7 +254,7 @@ impl Bogie {
             return Ok(None);
         }
         let motion = wheelset_motion(wheelset, x);
-        let roll = motion.phi.sin_cos();
+        let roll = crate::angles::sin_cos(motion.phi);
         Ok(Some([
             self.wheel_contact(wheelset, Side::Left, &motion, roll, speed)?,
             self.wheel_contact(wheelset, Side::Right, &motion, roll, speed)?,
@@ -281,7 +281,7 @@ impl Bogie {
             let motion = wheelset_motion(wheelset, x);
             let mut loads = WheelsetLoads::default();
             if self.options.contact_forces {
-                let roll = motion.phi.sin_cos();
+                let roll = crate::angles::sin_cos(motion.phi);
                 for side in Side::BOTH {
                     let contact = self.wheel_contact(wheelset, side, &motion, roll, speed)?;
                     loads.add(&contact, motion.psi, motion.phi);

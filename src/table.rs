@@ -174,6 +174,10 @@ pub struct ContactTable {
     step: f64,
     inv_step: f64,
     rows: Vec<[f64; QUANTITIES]>,
+    /// Row i and its slope to row i + 1, (q_i, q_{i+1} − q_i), side by side: the
+    /// interpolation reads one contiguous segment, and each column is one multiply-add
+    /// (bit for bit the same as q_i + f (q_{i+1} − q_i)).
+    segments: Vec<[[f64; QUANTITIES]; 2]>,
     notices: Vec<String>,
     /// SHA-256 of the text the table was read from, lowercase hex: traces every
     /// result to the exact file.
@@ -316,13 +320,30 @@ impl ContactTable {
             step,
             inv_step: 1.0 / step,
             rows,
+            segments: Vec::new(),
             notices: Vec::new(),
             sha256: sha256_hex(text.as_bytes()),
         };
+        table.build_segments();
         if table.rows.iter().all(|q| q[RRY] == 0.0) {
             table.reconstruct_rry()?;
+            table.build_segments();
         }
         Ok(table)
+    }
+
+    fn build_segments(&mut self) {
+        self.segments = self
+            .rows
+            .windows(2)
+            .map(|w| {
+                let mut slope = [0.0; QUANTITIES];
+                for k in 0..QUANTITIES {
+                    slope[k] = w[1][k] - w[0][k];
+                }
+                [w[0], slope]
+            })
+            .collect();
     }
 
     /// The file or name the table came from.
@@ -405,13 +426,12 @@ impl ContactTable {
             });
         }
         let x = x.clamp(0.0, last); // only the END_ROUNDING sliver is affected
-        let i = (x as usize).min(self.rows.len() - 2);
+        let i = (x as usize).min(self.segments.len() - 1);
         let f = x - i as f64;
-        let lo = &self.rows[i];
-        let hi = &self.rows[i + 1];
+        let [value, slope] = &self.segments[i];
         let mut q = [0.0; QUANTITIES];
         for k in 0..QUANTITIES {
-            q[k] = lo[k] + f * (hi[k] - lo[k]);
+            q[k] = value[k] + f * slope[k];
         }
         Ok(TableRow::from_quantities(&q))
     }
@@ -590,6 +610,25 @@ mod tests {
         let t2 = parse(&format!("{text}\n")).unwrap();
         assert_ne!(t.sha256(), t2.sha256());
         assert_eq!(t.fingerprint(), t2.fingerprint());
+    }
+
+    /// The stored slopes give the interpolation q_i + f (q_{i+1} − q_i) bit for bit.
+    #[test]
+    fn segments_interpolate_bit_for_bit_as_the_rows_do() {
+        let table = ContactTable::parse(&synthetic(41, false), "t").unwrap();
+        for k in 0..=4000 {
+            let y = table.y_min() + (table.y_max() - table.y_min()) * k as f64 / 4000.0;
+            let x = ((y - table.y_min) * table.inv_step).clamp(0.0, (table.rows.len() - 1) as f64);
+            let i = (x as usize).min(table.rows.len() - 2);
+            let f = x - i as f64;
+            let (lo, hi) = (&table.rows[i], &table.rows[i + 1]);
+            let mut expected = [0.0; QUANTITIES];
+            for c in 0..QUANTITIES {
+                expected[c] = lo[c] + f * (hi[c] - lo[c]);
+            }
+            let got = table.interpolate(y).unwrap();
+            assert_eq!(got, TableRow::from_quantities(&expected), "y = {y}");
+        }
     }
 
     #[test]
