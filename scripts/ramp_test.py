@@ -3,10 +3,11 @@ held, then lowered at a constant rate, with FMPy as the master. Two speeds are r
 from the ramp, by the rules of the engine's `ramp_estimate` (src/stability/cycles.rs):
 
 - v_C_ramp, where the hunting collapses: the front wheelset's amplitude per period (the
-  mean of two half-period swings between extrema, dated at their middle extremum) first
-  falls below half the largest amplitude per period since the end of the hold;
-- v_C_ramp_decayed, where the motion has decayed: max |y| over the last 0.5 s first falls
-  below 10 % of its value over the last 0.5 s of the hold.
+  mean of two half-period swings between extrema, dated at their middle extremum) falls
+  below half the largest amplitude per period since the end of the hold, for the last
+  time before the motion has decayed (a dip that grows back is no collapse);
+- v_C_ramp_decayed, where the motion has decayed: max |y| over the last 0.5 s falls
+  below 10 % of its value over the last 0.5 s of the hold, and stays there.
 
 Both are compared with the engine's (`bogie stability --json`, same settings)."""
 
@@ -57,7 +58,8 @@ class SwingTracker:
 
 def ramp_speeds(t, y, speed, hold, deceleration, unstable_above=math.inf):
     """(v_C_ramp, v_C_ramp_decayed) from samples t, y of the front wheelset. Above
-    `unstable_above` (v_H) a collapse or decay that grows back is forgotten."""
+    `unstable_above` (v_H) the centred running is unstable: the ramp goes on at least to
+    there. A collapse or decay that grows back is forgotten (the engine's rule)."""
     speed_at = lambda time: speed - deceleration * max(0.0, time - hold)
     window = (t >= hold - WINDOW) & (t <= hold)
     amplitude = 0.5 * (y[window].max() - y[window].min())
@@ -71,11 +73,11 @@ def ramp_speeds(t, y, speed, hold, deceleration, unstable_above=math.inf):
             centre, per_period = found
             if centre >= hold - WINDOW:
                 largest = max(largest, per_period)
-            if collapse is not None and collapse > unstable_above and per_period >= 0.5 * largest:
+            if decayed is None and per_period >= 0.5 * largest:
                 collapse = None
             if collapse is None and centre > hold and per_period < 0.5 * largest:
                 collapse = speed_at(centre)
-        if (decayed is None or decayed > unstable_above) and t[k] >= hold + WINDOW:
+        if t[k] >= hold + WINDOW:
             recent = np.abs(y[(t >= t[k] - WINDOW) & (t <= t[k])]).max()
             if recent < 0.1 * peak:
                 decayed = speed_at(t[k]) if decayed is None else decayed

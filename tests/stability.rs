@@ -7,9 +7,12 @@ use std::sync::Arc;
 
 use common::{project_table, reference_table};
 use cooperrider_bogie::stability::analysis::StabilityReport;
-use cooperrider_bogie::stability::analysis::{analyse, bifurcation, StabilitySettings, BRANCH_GAP};
+use cooperrider_bogie::stability::analysis::{
+    analyse, bifurcation, on_the_ramps_branch, StabilitySettings, BRANCH_GAP,
+};
 use cooperrider_bogie::stability::cycles::{
-    settle, CriticalSpeed, Outcome, RampEstimate, SettleOptions, SymmetryBreaking,
+    critical_speed, ramp_estimate, settle, CriticalSpeed, Outcome, RampEstimate, SettleOptions,
+    SymmetryBreaking,
 };
 use cooperrider_bogie::stability::linear::{jacobian, least_damped_mode, steady_state};
 use cooperrider_bogie::state::STATES;
@@ -351,34 +354,33 @@ fn morris_setup(levels: [u8; 6]) -> Setup {
     setup
 }
 
-/// Soft primary springs (k1 −10 %, k6 −3.3 %): at 135 m/s the flange motion is irregular,
-/// bursts that collapse to 0.2 mm and grow back to 5.9 mm, and the first sweep, stepping
-/// down from it, lands on the small cycle born at v_H and finds that cycle's fold just
-/// below v_H. The ramp follows the flange cycle down to about 51 m/s: the sweep runs again
-/// from the ramp's state on that branch, and v_C is the flange cycle's fold, a few m/s
-/// above the ramp's collapse as with the default parameters.
+/// Soft primary springs (k1 −10 %): at 135 m/s the flange motion is irregular, bursts
+/// that collapse to 0.2 mm and grow back to 5.9 mm; before the irregular motion counted
+/// as hunting and the sweep could restart on the ramp's branch, this sample gave "v_C" =
+/// 123.6 m/s, the fold of the small cycle born at v_H. v_C is the flange cycle's fold, a
+/// few m/s above the ramp's collapse as with the default parameters, and the bracket is
+/// real.
 #[test]
 #[cfg_attr(
     not(reference_data),
     ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
 )]
-fn v_c_is_the_fold_of_the_flange_cycle_when_the_first_sweep_follows_another_branch() {
+fn v_c_is_the_fold_of_the_flange_cycle_after_irregular_motion_at_the_start() {
     let setup = morris_setup([0, 1, 2, 1, 1, 1]);
     let table = reference_table();
     let report = analyse(&setup, &table, &StabilitySettings::default()).unwrap();
     let (v_c, ramp, v_s, _) = parts(&report);
     let v_h = report.hopf.speed;
-    let (upper_low, upper_high) = report.upper_fold.expect("the first sweep's fold");
     eprintln!(
-        "v_H {v_h:.2}, upper fold [{upper_low:.3}, {upper_high:.3}], v_C [{:.3}, {:.3}] from {}, ramp {:.2}, v_S {:.2}",
-        v_c.low, v_c.high, v_c.start, ramp.collapse, v_s.high
+        "v_H {v_h:.2}, other fold {:?}, v_C [{:.3}, {:.3}] from {}, ramp {:.2}, v_S {:.2}",
+        report.upper_fold, v_c.low, v_c.high, v_c.start, ramp.collapse, v_s.high
     );
-    // The small cycle's fold lies just below v_H; the flange cycle's far below it.
-    assert!(upper_high < v_h && upper_low > v_h - 2.0);
     assert!(v_c.high < v_h - 40.0);
     assert!(v_c.low > ramp.collapse && v_c.low - ramp.collapse < BRANCH_GAP);
-    assert!(v_c.start >= ramp.collapse + BRANCH_GAP && v_c.start % 5.0 == 0.0);
-    // The bracket is real: from the cycle at its top, 0.5 m/s below it the motion dies.
+    if let Some((low, high)) = report.upper_fold {
+        assert!(high < v_h && low > v_h - 2.0, "the small cycle's fold");
+    }
+    // From the cycle at the bracket's top, 0.5 m/s below it the motion dies.
     let below = Setup {
         speed: SpeedProfile::constant(v_c.low - 0.5),
         ..setup.clone()
@@ -391,8 +393,79 @@ fn v_c_is_the_fold_of_the_flange_cycle_when_the_first_sweep_follows_another_bran
     )
     .unwrap();
     assert!(matches!(run.outcome, Outcome::Decayed), "{:?}", run.outcome);
-    let json = report.to_json(&table, &StabilitySettings::default(), &setup.params);
-    assert_eq!(json["v_C_upper_branch_fold"][0], upper_low);
+}
+
+/// A sweep started between v_H and v_S (129 m/s, default parameters) follows the small
+/// symmetric cycle born at v_H and finds its fold just below v_H. Its fold lies far
+/// above the ramp's collapse, so the sweep runs again from the ramp's state on the
+/// flange branch, and finds the default analysis's v_C (both sweeps step through
+/// multiples of 5 m/s).
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
+)]
+fn a_sweep_on_another_branch_runs_again_on_the_ramps_branch() {
+    let setup = Setup::default();
+    let table = reference_table();
+    let s = StabilitySettings::default();
+    let small = critical_speed(
+        &setup,
+        &table,
+        None,
+        129.0,
+        129.0,
+        s.sweep_step,
+        s.bracket,
+        &s.settle,
+    )
+    .unwrap();
+    let ramp = ramp_estimate(
+        &setup,
+        &table,
+        135.0,
+        126.37,
+        135.0,
+        s.sweep_step,
+        s.ramp_hold,
+        s.ramp_deceleration,
+        0.5,
+    )
+    .unwrap();
+    eprintln!(
+        "small cycle's fold [{:.3}, {:.3}], ramp {:.3}, {} ramp states",
+        small.low,
+        small.high,
+        ramp.collapse,
+        ramp.states.len()
+    );
+    assert!(
+        small.low > 120.0 && small.high < 126.37,
+        "the small cycle's fold below v_H"
+    );
+    // The ramp kept a state at every multiple of 5 m/s on its way down.
+    let speeds: Vec<f64> = ramp
+        .states
+        .iter()
+        .map(|x| (x.speed / 5.0).floor() * 5.0)
+        .collect();
+    assert!(
+        speeds.windows(2).all(|w| w[0] - w[1] == 5.0) && speeds[0] == 135.0,
+        "{speeds:?}"
+    );
+    let flange = on_the_ramps_branch(&setup, &table, &s, &small, &ramp).expect("a lower fold");
+    let full = analyse(&setup, &table, &s).unwrap();
+    let (v_c, _, _, _) = parts(&full);
+    assert!(full.upper_fold.is_none());
+    // The same fold to the search's tolerance: the brackets overlap, each end within it
+    // (the last bisection probe near the fold depends on the state it starts from).
+    assert!(flange.low < v_c.high && v_c.low < flange.high, "{flange:?}");
+    assert!(
+        (flange.low - v_c.low).abs() <= s.bracket && (flange.high - v_c.high).abs() <= s.bracket
+    );
+    assert!(flange.start >= ramp.collapse + BRANCH_GAP);
+    // No second run where the sweep already found the ramp's branch.
+    assert!(on_the_ramps_branch(&setup, &table, &s, v_c, &ramp).is_none());
 }
 
 /// Soft springs and low damping (k1, k2, D2, D3 at their lowest levels, k4 high): the

@@ -260,39 +260,14 @@ pub fn analyse(
             ramp = ramp_from(above_v_s, above_v_s);
         }
     }
-    // The sweep follows one branch of cycles. Its fold far above the ramp's collapse
-    // (more than BRANCH_GAP) means it followed another branch than the ramp did (the
-    // small cycle born at v_H, after irregular flange motion at the start): v_C is the
-    // lowest speed with a hunting cycle, so the sweep runs again on the ramp's branch,
-    // from the state the ramp passed BRANCH_GAP above its collapse.
     let mut upper_fold = None;
     if let (Ok(c), Ok(r)) = (&critical.0, &ramp.0) {
-        let restart = r
-            .states
-            .iter()
-            .filter(|x| x.speed >= r.collapse + BRANCH_GAP)
-            .min_by(|a, b| a.speed.total_cmp(&b.speed));
-        if let (true, Some(restart)) = (c.low > r.collapse + BRANCH_GAP, restart) {
-            let v = (restart.speed / RAMP_STATE_SPACING).floor() * RAMP_STATE_SPACING;
-            let t = Instant::now();
-            let again = critical_speed(
-                setup,
-                table,
-                Some(*restart),
-                v,
-                v,
-                s.sweep_step,
-                s.bracket,
-                &s.settle,
-            );
-            critical.1 += timed(t);
-            if let Ok(lower) = again {
-                if lower.low < c.low {
-                    upper_fold = Some((c.low, c.high));
-                    critical.0 = Ok(lower);
-                }
-            }
+        let t = Instant::now();
+        if let Some(lower) = on_the_ramps_branch(setup, table, s, c, r) {
+            upper_fold = Some((c.low, c.high));
+            critical.0 = Ok(lower);
         }
+        critical.1 += timed(t);
     }
     Ok(StabilityReport {
         hopf,
@@ -310,6 +285,42 @@ pub fn analyse(
             start.elapsed().as_secs_f64(),
         ],
     })
+}
+
+/// The sweep follows one branch of cycles. Its fold far above the ramp's collapse (more
+/// than [`BRANCH_GAP`]) means it followed another branch than the ramp did (the small
+/// cycle born at v_H, after irregular flange motion at the start). v_C is the lowest
+/// speed with a hunting cycle, so the sweep runs again on the ramp's branch, from the
+/// state the ramp passed [`BRANCH_GAP`] above its collapse; its result if it finds a
+/// lower fold, `None` if the sweep needs no second run or the second finds none.
+pub fn on_the_ramps_branch(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    s: &StabilitySettings,
+    critical: &CriticalSpeed,
+    ramp: &RampEstimate,
+) -> Option<CriticalSpeed> {
+    if critical.low <= ramp.collapse + BRANCH_GAP {
+        return None;
+    }
+    let restart = ramp
+        .states
+        .iter()
+        .filter(|x| x.speed >= ramp.collapse + BRANCH_GAP)
+        .min_by(|a, b| a.speed.total_cmp(&b.speed))?;
+    let v = (restart.speed / RAMP_STATE_SPACING).floor() * RAMP_STATE_SPACING;
+    critical_speed(
+        setup,
+        table,
+        Some(*restart),
+        v,
+        v,
+        s.sweep_step,
+        s.bracket,
+        &s.settle,
+    )
+    .ok()
+    .filter(|lower| lower.low < critical.low)
 }
 
 impl StabilityReport {
@@ -348,8 +359,8 @@ impl StabilityReport {
             "v_C_sweep_step": s.sweep_step,
             "v_S_search": [self.hopf.speed + 1.0, s.asymmetric_speed],
             "ramp": {"speed": ramp.map_or(s.ramp_speed, |r| r.speed), "hold": s.ramp_hold, "deceleration": s.ramp_deceleration,
-                     "v_C_ramp": "speed where the front wheelset's amplitude per period (mean of two half-period swings, dated at their middle extremum) first falls below half the largest amplitude per period since the end of the hold",
-                     "v_C_ramp_decayed": "speed where max |front.y| over the last 0.5 s first falls below 10 % of its value over the last 0.5 s of the hold"},
+                     "v_C_ramp": "speed where the front wheelset's amplitude per period (mean of two half-period swings, dated at their middle extremum) falls below half the largest amplitude per period since the end of the hold, the last time before the motion has decayed",
+                     "v_C_ramp_decayed": "speed where max |front.y| over the last 0.5 s falls below 10 % of its value over the last 0.5 s of the hold and stays there"},
             "settling": {"window_s": s.settle.window, "relative_change": s.settle.relative_change,
                          "decayed_m": s.settle.decayed, "hunting_m": s.settle.hunting, "max_time_s": s.settle.max_time},
             "rtol": 1e-6, "atol": 1e-6

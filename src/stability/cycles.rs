@@ -573,13 +573,14 @@ pub fn symmetry_breaking_speed(
 #[derive(Debug, Clone, PartialEq)]
 pub struct RampEstimate {
     /// Where the hunting collapses: the speed at which the front wheelset's amplitude per
-    /// period first falls below half the largest amplitude per period since the end of
-    /// the hold (the cycle grows while the speed falls, 5.5 → 8.2 mm on the reference
-    /// table, before it collapses): the middle of the collapse a ramp plot shows.
+    /// period falls below half the largest amplitude per period since the end of the
+    /// hold, the last time before the motion has decayed (the cycle grows while the
+    /// speed falls, 5.5 → 8.2 mm on the reference table, before it collapses): the
+    /// middle of the collapse a ramp plot shows.
     pub collapse: f64,
     /// Where the motion has decayed: the speed at which max |y| of the front wheelset
-    /// over the last `window` s first falls below 10 % of its value at the end of the
-    /// hold (several m/s below the collapse, as the decay takes time).
+    /// over the last `window` s falls below 10 % of its value at the end of the hold,
+    /// and stays there (several m/s below the collapse, as the decay takes time).
     pub decayed: f64,
     /// The speed held before the ramp [m/s] (lower than asked when the motion left the
     /// contact table during the hold at the higher speeds).
@@ -651,9 +652,10 @@ impl SwingTracker {
 /// is (max − min)/2 of the front wheelset's lateral motion over the last `window` s of
 /// it; see [`RampEstimate`] for the two speeds read from the ramp. Where the motion
 /// leaves the contact table during the hold, the held speed moves down by `step`, not
-/// below `lowest_start`, as for [`critical_speed`]. Above `unstable_above` (v_H) the
-/// centred running is unstable, so a collapse or decay there that grows back (irregular
-/// flange motion) is forgotten, and the ramp goes on at least to that speed.
+/// below `lowest_start`, as for [`critical_speed`]. A collapse or a decay that grows
+/// back (irregular flange motion, bursts) is forgotten: both speeds are those of the
+/// last fall before the motion stays decayed, and the ramp goes on at least down to
+/// `unstable_above` (v_H), above which the centred running is unstable.
 #[allow(clippy::too_many_arguments)]
 pub fn ramp_estimate(
     setup: &Setup,
@@ -739,7 +741,8 @@ fn ramp_from(
         samples.push((t, x[LATERAL[0]]));
         let v = speed_at(t);
         let mark = (v / RAMP_STATE_SPACING).floor() * RAMP_STATE_SPACING;
-        if t > hold && states.last().is_none_or(|s| s.speed > mark) && v - mark < 0.01 {
+        let mark_of = |s: &Start| (s.speed / RAMP_STATE_SPACING).floor() * RAMP_STATE_SPACING;
+        if t >= hold && states.last().is_none_or(|s| mark_of(s) > mark) && v - mark < 0.01 {
             states.push(Start {
                 state: *x,
                 time: t,
@@ -767,18 +770,16 @@ fn ramp_from(
                 if centre >= hold - window {
                     largest_per_period = largest_per_period.max(per_period);
                 }
-                // Above v_H the centred running is unstable: a dip of irregular motion
-                // that grows back is no collapse.
-                if collapse.is_some_and(|c| c > unstable_above)
-                    && per_period >= 0.5 * largest_per_period
-                {
+                // A dip that grows back (irregular motion, a burst) is no collapse: the
+                // collapse is the last fall below half before the motion has decayed.
+                if decayed.is_none() && per_period >= 0.5 * largest_per_period {
                     collapse = None;
                 }
                 if collapse.is_none() && centre > hold && per_period < 0.5 * largest_per_period {
                     collapse = Some(speed_at(centre));
                 }
             }
-            if decayed.is_none_or(|d| d > unstable_above) && t >= hold + window {
+            if t >= hold + window {
                 let recent = samples.iter().rev().take_while(|s| s.0 >= t - window);
                 let now = recent.fold(0.0f64, |m, s| m.max(s.1.abs()));
                 if now < 0.1 * *peak {
