@@ -624,6 +624,19 @@ fn generated_table_reads_back_and_matches_the_shipped_rows() {
         project_table_path().to_str().unwrap(),
     ]);
     assert!(ok, "{stderr}");
+    // The coarse rows are the shipped rows at the same y: every difference is exactly
+    // zero (a grid point is read, not interpolated).
+    let differences: Vec<&str> = stdout
+        .lines()
+        .skip_while(|l| !l.starts_with("column"))
+        .skip(1)
+        .take(12)
+        .collect();
+    assert_eq!(differences.len(), 12, "{stdout}");
+    for line in differences {
+        let figures: Vec<&str> = line.split_whitespace().skip(1).take(4).collect();
+        assert_eq!(figures, ["0.0000e0"; 4], "{line}");
+    }
     for jump in [
         "between y = 0.20 and 0.30 mm",
         "between y = 5.00 and 5.10 mm",

@@ -85,6 +85,19 @@ pub fn jumps(t: &ContactTable) -> Jumps {
 }
 
 /// Compares `a` and `b` on `a`'s grid points inside the common range (`b` interpolated).
+/// B's values at y: its own row where y is one of its grid points (interpolating there
+/// would add rounding of order 1e-13 to an exact match), interpolated between rows
+/// otherwise.
+fn row_at(b: &ContactTable, y: f64) -> Result<crate::table::TableRow, crate::table::OutOfTable> {
+    let j = ((y - b.y_min()) / b.step()).round();
+    if j >= 0.0 && (b.grid_y(j as usize) - y).abs() <= 1e-9 * b.step() {
+        if let Some(row) = b.row(j as usize) {
+            return Ok(row);
+        }
+    }
+    b.interpolate(y.clamp(b.y_min(), b.y_max()))
+}
+
 pub fn compare(a: &ContactTable, b: &ContactTable) -> Result<Comparison, String> {
     let lo = a.y_min().max(b.y_min());
     let hi = a.y_max().min(b.y_max());
@@ -98,7 +111,7 @@ pub fn compare(a: &ContactTable, b: &ContactTable) -> Result<Comparison, String>
         if y < lo - 1e-12 || y > hi + 1e-12 {
             continue;
         }
-        let (Some(ra), Ok(rb)) = (a.row(i), b.interpolate(y.clamp(b.y_min(), b.y_max()))) else {
+        let (Some(ra), Ok(rb)) = (a.row(i), row_at(b, y)) else {
             continue;
         };
         let (va, vb) = (values(&ra), values(&rb));
