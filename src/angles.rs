@@ -26,6 +26,10 @@ const C12: f64 = 1.0 / 479_001_600.0;
 /// (sin x, cos x).
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
+    if x == 0.0 {
+        // The series would turn −0 into +0; libm keeps the sign.
+        return (x, 1.0);
+    }
     if x.abs() < SMALL_ANGLE {
         let x2 = x * x;
         let sin = x + x * x2 * (S3 + x2 * (S5 + x2 * (S7 + x2 * (S9 + x2 * S11))));
