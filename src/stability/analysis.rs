@@ -149,6 +149,13 @@ pub fn linear_json(
     })
 }
 
+/// `f()` and its wall time [s].
+fn timed<R>(f: impl FnOnce() -> R) -> (R, f64) {
+    let start = Instant::now();
+    let result = f();
+    (result, start.elapsed().as_secs_f64())
+}
+
 /// How far above the ramp's collapse a v_C means another branch [m/s]: the ramp's lag
 /// behind the settled cycle is 4.2 m/s on the reference table.
 pub const BRANCH_GAP: f64 = 10.0;
@@ -171,35 +178,34 @@ pub fn analyse(
     let (hopf, modes) = linear_analysis(setup, table, s)?;
     let linear_time = start.elapsed().as_secs_f64();
     let symmetric_speed = hopf.speed + 1.0;
-    let timed = |start: Instant| start.elapsed().as_secs_f64();
     let critical_from = |start: f64, lowest: f64| {
-        let t = Instant::now();
-        let result = critical_speed(
-            setup,
-            table,
-            None,
-            start,
-            lowest,
-            s.sweep_step,
-            s.bracket,
-            &s.settle,
-        );
-        (result, timed(t))
+        timed(|| {
+            critical_speed(
+                setup,
+                table,
+                None,
+                start,
+                lowest,
+                s.sweep_step,
+                s.bracket,
+                &s.settle,
+            )
+        })
     };
     let ramp_from = |start: f64, lowest: f64| {
-        let t = Instant::now();
-        let result = ramp_estimate(
-            setup,
-            table,
-            start,
-            hopf.speed,
-            lowest,
-            s.sweep_step,
-            s.ramp_hold,
-            s.ramp_deceleration,
-            0.5,
-        );
-        (result, timed(t))
+        timed(|| {
+            ramp_estimate(
+                setup,
+                table,
+                start,
+                hopf.speed,
+                lowest,
+                s.sweep_step,
+                s.ramp_hold,
+                s.ramp_deceleration,
+                0.5,
+            )
+        })
     };
     let lowest_start = (hopf.speed + 2.0).ceil();
     let critical_part = || critical_from(s.sweep_start, lowest_start);
@@ -211,16 +217,16 @@ pub fn analyse(
         ))
     };
     let symmetry_part = || {
-        let t = Instant::now();
-        let result = symmetry_breaking_speed(
-            setup,
-            table,
-            symmetric_speed,
-            s.asymmetric_speed,
-            s.bracket,
-            &s.settle,
-        );
-        (result, timed(t))
+        timed(|| {
+            symmetry_breaking_speed(
+                setup,
+                table,
+                symmetric_speed,
+                s.asymmetric_speed,
+                s.bracket,
+                &s.settle,
+            )
+        })
     };
     // v_C, the ramp and the growth rates in parallel with v_S, or each in turn.
     let (critical, ramp, growth, symmetry) = if s.threads > 1 {
@@ -262,12 +268,12 @@ pub fn analyse(
     }
     let mut upper_fold = None;
     if let (Ok(c), Ok(r)) = (&critical.0, &ramp.0) {
-        let t = Instant::now();
-        if let Some(lower) = on_the_ramps_branch(setup, table, s, c, r) {
+        let (lower, seconds) = timed(|| on_the_ramps_branch(setup, table, s, c, r));
+        if let Some(lower) = lower {
             upper_fold = Some((c.low, c.high));
             critical.0 = Ok(lower);
         }
-        critical.1 += timed(t);
+        critical.1 += seconds;
     }
     Ok(StabilityReport {
         hopf,
