@@ -614,6 +614,10 @@
     <ScalarVariable name="initial_state" valueReference="1" causality="parameter" variability="fixed" description="initial state rule: 'spec' (wheelsets at the centred static height z0, all else zero, plus the disturbances; the published runs) or 'quasi-static' (heights and rolls of wheelsets and frame in quasi-static equilibrium at the disturbed lateral positions and yaws)">
       <String start="spec"/>
     </ScalarVariable>
+    <!-- 144 -->
+    <ScalarVariable name="integration_method" valueReference="2" causality="parameter" variability="fixed" description="the internal integrator: 'dopri5' (Dormand-Prince 5(4), ode45, the published results; the default), 'tsit5' (Tsitouras 5(4)) or 'ros34pw2' (the Rosenbrock-W method ROS34PW2 of order 3 with a reused finite-difference Jacobian); rel_tol and abs_tol apply to each">
+      <String start="dopri5"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

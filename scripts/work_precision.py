@@ -1,7 +1,9 @@
-"""Work-precision study of the engine's DOPRI5 (issue 11): for each table (the
-project's and, when ../shared/ is there, the reference) and speed (135 and 40 m/s),
-`bogie simulate` 25 s at rtol = atol = 1e-4 ... 1e-8 against a converged run at 1e-11,
-reporting the right-hand-side evaluations (deterministic), the largest deviation of the
+"""Work-precision study of the engine's methods (issue 11): for each table (the
+project's and, when ../shared/ is there, the reference), speed (135 and 40 m/s) and
+method (`--method` of `bogie simulate`: dopri5, tsit5, ros34pw2), 25 s over a range of
+rtol = atol against a converged run (DOPRI5 at 1e-11), reporting the right-hand-side
+evaluations (deterministic), the run's CPU time (the child process's, CSV writing
+included, the same for every method), the largest deviation of the
 three lateral displacements over the first 2 s, and the settled cycle's amplitude,
 offset and frequency over 20-25 s (front wheelset). With --diffsol it also runs the
 diffsol comparison (examples/work_precision.rs, built with --features diffsol-study).
@@ -10,6 +12,7 @@ Prints Markdown tables."""
 import argparse
 import csv
 import pathlib
+import resource
 import subprocess
 import sys
 import tempfile
@@ -18,15 +21,26 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 REFERENCE = ROOT.parent / "shared" / "data" / "reference" / "RSGEO_DTU_S1002_UIC60_1in40.dat"
-TOLERANCES = ["1e-8", "1e-7", "1e-6", "1e-5", "1e-4"]
+# The third-order Rosenbrock method needs tighter tolerances for the same accuracy.
+TOLERANCES = {
+    "dopri5": ["1e-8", "1e-7", "1e-6", "1e-5", "1e-4"],
+    "tsit5": ["1e-8", "1e-7", "1e-6", "1e-5", "1e-4"],
+    "ros34pw2": ["1e-9", "1e-8", "1e-7", "1e-6"],
+}
 
 
-def simulate(table, speed, tol, out):
+def simulate(table, speed, tol, out, method="dopri5"):
+    """Runs `bogie simulate`; returns its right-hand-side evaluations and CPU seconds."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     run = subprocess.run([str(ROOT / "target" / "release" / "bogie"), "simulate", "--table", str(table),
-                          "--speed", str(speed), "--rtol", tol, "--atol", tol, "--out", str(out)],
+                          "--speed", str(speed), "--rtol", tol, "--atol", tol, "--method", method,
+                          "--out", str(out)],
                          capture_output=True, text=True, check=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     last = run.stderr.strip().splitlines()[-1]
-    return int(last.split(",")[-1].split()[0])  # "... N right-hand-side evaluations"
+    # "... N right-hand-side evaluations[ (J finite-difference Jacobians)]"
+    evaluations = int(last.split(",")[-1].split()[0])
+    return evaluations, (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
 
 
 def load(path):
@@ -47,43 +61,84 @@ def cycle(t, y):
     return amplitude, offset, frequency
 
 
-def study(table, name, speed, folder):
+def study(table, name, speed, folder, methods, rows):
+    """Prints one case's table; appends (method, tol, evaluations, seconds, deviation) to
+    rows."""
     truth_path = folder / f"{name}_{speed}_1e-11.csv"
-    simulate(table, speed, "1e-11", truth_path)
+    simulate(table, speed, "1e-11", truth_path, "dopri5")
     t0, y0 = load(truth_path)
     a0, o0, f0 = cycle(t0, y0)
     decaying = a0 < 1e-6
     print(f"\n**{name} table, {speed} m/s** (converged: DOPRI5 at 1e-11"
           + (f"; cycle {a0 * 1e3:.4f} mm, offset {o0 * 1e3:.4f} mm, {f0:.4f} Hz)" if not decaying else "; the motion decays)"))
-    print("\n| rtol = atol | evaluations (25 s) | deviation, first 2 s [m] |"
+    print("\n| method | rtol = atol | evaluations (25 s) | CPU [s] | deviation, first 2 s [m] |"
           + ("" if decaying else " amplitude error [m] | offset error [m] | frequency error [Hz] |"))
-    print("|---|---|---|" + ("" if decaying else "---|---|---|"))
-    for tol in TOLERANCES:
-        path = folder / f"{name}_{speed}_{tol}.csv"
-        evaluations = simulate(table, speed, tol, path)
-        t, y = load(path)
-        n = min(int((t <= 2.0 + 1e-9).sum()), int((t0 <= 2.0 + 1e-9).sum()))
-        deviation = np.abs(y[:n] - y0[:n]).max()
-        row = f"| {tol} | {evaluations:,} | {deviation:.1e} |"
-        if not decaying:
-            a, o, f = cycle(t, y)
-            row += f" {abs(a - a0):.1e} | {abs(o - o0):.1e} | {abs(f - f0):.1e} |"
-        print(row.replace(",", " "))
+    print("|---|---|---|---|---|" + ("" if decaying else "---|---|---|"))
+    for method in methods:
+        for tol in TOLERANCES[method]:
+            path = folder / f"{name}_{speed}_{method}_{tol}.csv"
+            evaluations, seconds = simulate(table, speed, tol, path, method)
+            t, y = load(path)
+            n = min(int((t <= 2.0 + 1e-9).sum()), int((t0 <= 2.0 + 1e-9).sum()))
+            deviation = np.abs(y[:n] - y0[:n]).max()
+            rows.append((method, float(tol), evaluations, seconds, deviation))
+            row = f"| {method} | {tol} | {evaluations:,} | {seconds:.2f} | {deviation:.1e} |"
+            if not decaying:
+                a, o, f = cycle(t, y)
+                row += f" {abs(a - a0):.1e} | {abs(o - o0):.1e} | {abs(f - f0):.1e} |"
+            print(row.replace(",", " "), flush=True)
+
+
+def plot(cases, path):
+    """Work-precision diagrams: deviation over the first 2 s against right-hand-side
+    evaluations (25 s), one line per method, the bar (DOPRI5 at 1e-6) dashed."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, len(cases), figsize=(4.2 * len(cases), 4.0), squeeze=False)
+    for ax, (case, rows) in zip(axes[0], cases.items()):
+        for method in dict.fromkeys(r[0] for r in rows):
+            mine = sorted((r for r in rows if r[0] == method), key=lambda r: r[2])
+            ax.loglog([r[2] for r in mine], [r[4] for r in mine], "o-", label=method)
+            for r in mine:
+                ax.annotate(f"{r[1]:.0e}", (r[2], r[4]), fontsize=6, xytext=(3, 3), textcoords="offset points")
+        bar = [r[4] for r in rows if r[0] == "dopri5" and r[1] == 1e-6]
+        if bar:
+            ax.axhline(bar[0], ls="--", color="grey", lw=0.8, label="bar: dopri5 at 1e-6")
+        ax.set_title(case, fontsize=9)
+        ax.set_xlabel("right-hand-side evaluations, 25 s")
+        ax.set_ylabel("lateral deviation, first 2 s [m]")
+        ax.grid(True, which="both", lw=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    print(f"work-precision: plot in {path}", file=sys.stderr)
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(prog="scripts/work-precision", description=__doc__)
     p.add_argument("--diffsol", action="store_true", help="also run examples/work_precision (diffsol's methods)")
+    p.add_argument("--methods", default=",".join(TOLERANCES), help="comma-separated methods [%(default)s]")
+    p.add_argument("--plot", type=pathlib.Path, metavar="FILE.png",
+                   help="plot the 2-s deviation against the evaluations, one panel per case")
     args = p.parse_args(argv)
+    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    unknown = [m for m in methods if m not in TOLERANCES]
+    if unknown or not methods:
+        p.error(f"unknown method(s) {', '.join(unknown) or '(none given)'}; choose from {', '.join(TOLERANCES)}")
     tables = [(ROOT / "resources" / "rsgeo.dat", "project")]
     if REFERENCE.is_file():
         tables.insert(0, (REFERENCE, "reference"))
     else:
         print(f"work-precision: {REFERENCE} is absent: the reference table is not run", file=sys.stderr)
+    cases = {}
     with tempfile.TemporaryDirectory() as tmp:
         for table, name in tables:
             for speed in (135, 40):
-                study(table, name, speed, pathlib.Path(tmp))
+                rows = cases.setdefault(f"{name} table, {speed} m/s", [])
+                study(table, name, speed, pathlib.Path(tmp), methods, rows)
+    if args.plot:
+        plot(cases, args.plot)
     if args.diffsol:
         for table, name in tables:
             for speed in (135, 40):

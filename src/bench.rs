@@ -6,7 +6,7 @@ use std::fmt;
 use std::hint::black_box;
 use std::sync::Arc;
 
-use crate::integrator::Statistics;
+use crate::integrator::{Method, Statistics};
 use crate::simulation::{Setup, SimulationError};
 use crate::speed::SpeedProfile;
 use crate::state::STATES;
@@ -58,6 +58,8 @@ impl RunFigures {
 pub struct BenchReport {
     pub table: String,
     pub runs: usize,
+    pub method: Method,
+    pub tolerance: f64,
     pub rhs_nanoseconds: f64,
     pub rhs_evaluations_timed: u64,
     pub runs_figures: Vec<RunFigures>,
@@ -68,8 +70,8 @@ impl fmt::Display for BenchReport {
         writeln!(f, "table: {}", self.table)?;
         writeln!(
             f,
-            "medians of {} runs, thread CPU time, one thread, rtol = atol = 1e-6",
-            self.runs
+            "medians of {} runs, thread CPU time, one thread, {} at rtol = atol = {:e}",
+            self.runs, self.method, self.tolerance
         )?;
         writeln!(
             f,
@@ -96,6 +98,7 @@ impl fmt::Display for BenchReport {
 }
 
 fn whole_run(
+    base: &Setup,
     table: &Arc<ContactTable>,
     speed: f64,
     t_end: f64,
@@ -103,7 +106,7 @@ fn whole_run(
 ) -> Result<(RunFigures, [f64; STATES]), SimulationError> {
     let setup = Setup {
         speed: SpeedProfile::constant(speed),
-        ..Setup::default()
+        ..base.clone()
     };
     let mut times = Vec::with_capacity(runs);
     let mut last = None;
@@ -128,10 +131,22 @@ fn whole_run(
     ))
 }
 
-/// Runs every benchmark `runs` times.
-pub fn run(table: Arc<ContactTable>, runs: usize) -> Result<BenchReport, SimulationError> {
-    let (hunting, hunting_state) = whole_run(&table, 135.0, 25.0, runs)?;
-    let (decay, _) = whole_run(&table, 40.0, 25.0, runs)?;
+/// Runs every benchmark `runs` times, the whole runs with `method` at rtol = atol =
+/// `tolerance`.
+pub fn run(
+    table: Arc<ContactTable>,
+    runs: usize,
+    method: Method,
+    tolerance: f64,
+) -> Result<BenchReport, SimulationError> {
+    let mut base = Setup {
+        method,
+        ..Setup::default()
+    };
+    base.integrator.rtol = tolerance;
+    base.integrator.atol = tolerance;
+    let (hunting, hunting_state) = whole_run(&base, &table, 135.0, 25.0, runs)?;
+    let (decay, _) = whole_run(&base, &table, 40.0, 25.0, runs)?;
     // The right-hand side at the end state of the hunting run: wheels off centre, every
     // force element active.
     let setup = Setup::default();
@@ -157,6 +172,8 @@ pub fn run(table: Arc<ContactTable>, runs: usize) -> Result<BenchReport, Simulat
     Ok(BenchReport {
         table: table.source_name().to_string(),
         runs,
+        method,
+        tolerance,
         rhs_nanoseconds: median(&mut per_eval),
         rhs_evaluations_timed: EVALUATIONS,
         runs_figures: vec![hunting, decay],

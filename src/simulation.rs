@@ -8,7 +8,8 @@ use crate::equilibrium::{
     quasi_static_state, static_wheelset_height, EquilibriumError, QuasiStaticError,
 };
 use crate::integrator::{
-    Dopri5, Dopri5Snapshot, IntegrationError, Integrator, IntegratorOptions, OdeSystem, Statistics,
+    IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem, Solver,
+    Statistics,
 };
 use crate::model::{Bogie, ModelError, ModelOptions};
 use crate::params::{ParameterError, Parameters};
@@ -184,12 +185,14 @@ pub struct Setup {
     pub model: ModelOptions,
     pub disturbances: Vec<Disturbance>,
     pub integrator: IntegratorOptions,
+    pub method: Method,
     pub start_time: f64,
     pub initial_state: InitialState,
 }
 
 impl Default for Setup {
-    /// The published run: 135 m/s, front wheelset disturbed 1e-3 m, rtol = atol = 1e-6.
+    /// The published run: 135 m/s, front wheelset disturbed 1e-3 m, DOPRI5 at
+    /// rtol = atol = 1e-6.
     fn default() -> Self {
         Self {
             params: Parameters::default(),
@@ -197,6 +200,7 @@ impl Default for Setup {
             model: ModelOptions::default(),
             disturbances: vec![Disturbance::DEFAULT],
             integrator: IntegratorOptions::default(),
+            method: Method::default(),
             start_time: 0.0,
             initial_state: InitialState::default(),
         }
@@ -211,7 +215,7 @@ impl Setup {
         if self.initial_state == InitialState::QuasiStatic {
             x0 = quasi_static_state(&bogie, &x0)?;
         }
-        Simulation::new(bogie, x0, self.start_time, self.integrator)
+        Simulation::new(bogie, x0, self.start_time, self.method, self.integrator)
     }
 }
 
@@ -287,7 +291,7 @@ pub fn initial_state(
 #[derive(Debug, Clone)]
 pub struct Simulation {
     bogie: Bogie,
-    solver: Dopri5<STATES>,
+    solver: Solver<STATES>,
 }
 
 impl Simulation {
@@ -296,10 +300,11 @@ impl Simulation {
         bogie: Bogie,
         x0: [f64; STATES],
         t0: f64,
+        method: Method,
         options: IntegratorOptions,
     ) -> Result<Self, SimulationError> {
         options.validate().map_err(SimulationError::Setup)?;
-        let mut solver = Dopri5::new(options);
+        let mut solver = Solver::new(method, options);
         solver
             .start(&bogie, t0, &x0)
             .map_err(|error| SimulationError::Integration {
@@ -325,16 +330,16 @@ impl Simulation {
         self.solver.statistics()
     }
 
-    pub fn integrator(&self) -> &Dopri5<STATES> {
+    pub fn integrator(&self) -> &Solver<STATES> {
         &self.solver
     }
 
     /// Continues a run from an integrator snapshot (an FMU state).
-    pub fn restore(bogie: Bogie, snapshot: &Dopri5Snapshot<STATES>) -> Self {
-        Self {
+    pub fn restore(bogie: Bogie, snapshot: &IntegratorSnapshot<STATES>) -> Result<Self, String> {
+        Ok(Self {
             bogie,
-            solver: Dopri5::from_snapshot(snapshot),
-        }
+            solver: Solver::from_snapshot(snapshot)?,
+        })
     }
 
     /// Changes the speed profile from the current time on.

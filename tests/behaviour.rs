@@ -630,3 +630,54 @@ fn tolerances_agree_on_the_project_table() {
     assert!(growth < 5e-3 * amplitude, "0-5 s difference {growth}");
     assert!(settled < 5e-3 * amplitude, "5-10 s difference {settled}");
 }
+
+/// Every integration method converges to the same motion of the bogie: over the first
+/// second at 135 m/s on the project's table (the flange contact begins within 0.2 s),
+/// each method's lateral displacements approach the converged solution as its
+/// tolerance is tightened, and at the tight one agree with it to 0.2 µm, against
+/// hunting of millimetres. The converged solution is DOPRI5 at 1e-11: 1.8e-10 m from
+/// DOPRI5 at 1e-12 and 3.2e-10 m from Tsit5 at 1e-11 (measured), whereas at 1e-9 and
+/// 1e-10 DOPRI5 is still 3.4e-7 m off at t = 0.237 s.
+#[test]
+fn every_method_converges_to_the_same_motion() {
+    use cooperrider_bogie::integrator::Method;
+    let table = project_table();
+    let lateral = [
+        position_index(Body::Front, Coordinate::Lateral),
+        position_index(Body::Rear, Coordinate::Lateral),
+        position_index(Body::Frame, Coordinate::Lateral),
+    ];
+    let with = |method: Method, tol: f64| {
+        let mut setup = at_speed(135.0);
+        setup.method = method;
+        setup.integrator.rtol = tol;
+        setup.integrator.atol = tol;
+        run(&setup, &table, 1.0, 1e-3, false)
+    };
+    let truth = with(Method::Dopri5, 1e-11);
+    let deviation = |r: &common::Run| {
+        assert_eq!(r.times, truth.times);
+        r.states
+            .iter()
+            .zip(&truth.states)
+            .flat_map(|(a, b)| lateral.iter().map(move |&i| (a[i] - b[i]).abs()))
+            .fold(0.0f64, f64::max)
+    };
+    let largest = truth
+        .states
+        .iter()
+        .map(|x| x[lateral[0]].abs())
+        .fold(0.0, f64::max);
+    assert!(largest > 3e-3, "flange contact within the second: {largest}");
+    for (method, loose, tight) in [
+        (Method::Dopri5, 1e-5, 1e-8),
+        (Method::Tsit5, 1e-5, 1e-8),
+        (Method::Ros34pw2, 1e-5, 1e-9),
+    ] {
+        let (coarse, fine) = (deviation(&with(method, loose)), deviation(&with(method, tight)));
+        assert!(
+            fine < coarse / 10.0 && fine < 2e-7,
+            "{method}: deviation {coarse:e} m at {loose:e}, {fine:e} m at {tight:e}"
+        );
+    }
+}

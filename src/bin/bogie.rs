@@ -10,6 +10,7 @@ use clap::{Args, Parser, Subcommand};
 
 use cooperrider_bogie::bench;
 use cooperrider_bogie::generator::{self, geometry::TrackLayout, TableSettings};
+use cooperrider_bogie::integrator::Method;
 use cooperrider_bogie::profiles::{read_point_file, PointAxes, Profile, Uic60Head, S1002};
 use cooperrider_bogie::report::{quantity_names, Snapshot};
 use cooperrider_bogie::simulation::{start_warnings, InitialState};
@@ -48,12 +49,33 @@ enum Command {
     Bifurcation(BifurcationArgs),
 }
 
+/// The integration method.
+#[derive(Args)]
+struct MethodArg {
+    /// Integration method: dopri5 (Dormand–Prince 5(4), ode45, the published results),
+    /// tsit5 (Tsitouras 5(4)) or ros34pw2 (Rosenbrock–W of order 3, linearly implicit,
+    /// with a reused finite-difference Jacobian).
+    #[arg(long, default_value = "dopri5", value_name = "METHOD", value_parser = parse_method)]
+    method: Method,
+}
+
+fn parse_method(text: &str) -> Result<Method, String> {
+    Method::from_name(text).ok_or_else(|| {
+        format!(
+            "'{text}' is not an integration method ({})",
+            Method::NAMES.join(", ")
+        )
+    })
+}
+
 #[derive(Args)]
 struct StabilityArgs {
     #[command(flatten)]
     table: TableArg,
     #[command(flatten)]
     params: ParamsArg,
+    #[command(flatten)]
+    method: MethodArg,
     /// Print one JSON object instead of a summary.
     #[arg(long)]
     json: bool,
@@ -72,6 +94,8 @@ struct BifurcationArgs {
     table: TableArg,
     #[command(flatten)]
     params: ParamsArg,
+    #[command(flatten)]
+    method: MethodArg,
     /// Speeds FROM:TO:STEP [m/s].
     #[arg(long, default_value = "20:160:1")]
     speeds: String,
@@ -189,6 +213,8 @@ struct SimulateArgs {
     table: TableArg,
     #[command(flatten)]
     params: ParamsArg,
+    #[command(flatten)]
+    method: MethodArg,
     /// Speed V0 [m/s].
     #[arg(long, default_value_t = 135.0)]
     speed: f64,
@@ -241,6 +267,11 @@ struct BenchArgs {
     /// Repetitions of each measurement (the median is reported).
     #[arg(long, default_value_t = 7)]
     runs: usize,
+    #[command(flatten)]
+    method: MethodArg,
+    /// rtol = atol of the whole runs.
+    #[arg(long, default_value_t = 1e-6)]
+    tol: f64,
 }
 
 fn parse_body(text: &str) -> Result<Body, String> {
@@ -328,6 +359,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         setup.integrator.max_step = h;
     }
     setup.initial_state = args.initial_state;
+    setup.method = args.method.method;
     let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     for warning in start_warnings(&simulation, args.initial_state) {
         eprintln!("bogie: warning: {warning}");
@@ -353,11 +385,20 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     out.flush().map_err(io_error)?;
     let stats = simulation.statistics();
     eprintln!(
-        "bogie: t = {} s, {} accepted and {} rejected steps, {} right-hand-side evaluations",
+        "bogie: t = {} s ({}), {} accepted and {} rejected steps, {} right-hand-side evaluations{}",
         simulation.time(),
+        setup.method,
         stats.accepted_steps,
         stats.rejected_steps,
-        stats.rhs_evaluations
+        stats.rhs_evaluations,
+        if stats.jacobian_evaluations > 0 {
+            format!(
+                " ({} finite-difference Jacobians)",
+                stats.jacobian_evaluations
+            )
+        } else {
+            String::new()
+        }
     );
     match result {
         Ok(()) => Ok(()),
@@ -371,7 +412,8 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
 
 fn run_bench(args: BenchArgs) -> Result<(), String> {
     let table = load_table(&args.table)?;
-    let report = bench::run(table, args.runs.max(1)).map_err(|e| e.to_string())?;
+    let report = bench::run(table, args.runs.max(1), args.method.method, args.tol)
+        .map_err(|e| e.to_string())?;
     print!("{report}");
     Ok(())
 }
@@ -457,6 +499,7 @@ fn stability(args: StabilityArgs) -> Result<(), String> {
     }
     let setup = Setup {
         params,
+        method: args.method.method,
         ..Setup::default()
     };
     if args.linear_only {
@@ -560,6 +603,7 @@ fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
     let table = load_table(&args.table)?;
     let setup = Setup {
         params,
+        method: args.method.method,
         ..Setup::default()
     };
     let settings = StabilitySettings::default();

@@ -1,6 +1,7 @@
 //! What each variable of `modelDescription.xml` means to the engine, and the settings
 //! the FMU's parameters and inputs write to.
 
+use crate::integrator::Method;
 use crate::params::{Parameters, PARAMETERS};
 use crate::report::quantity_names;
 use crate::simulation::InitialState;
@@ -44,6 +45,7 @@ pub enum Binding {
     /// The budget of internal steps of one fmi2DoStep.
     MaxInternalSteps,
     InitialState,
+    IntegrationMethod,
 }
 
 /// The three coordinates that can be disturbed, in `Settings::disturbances` order.
@@ -57,7 +59,9 @@ impl Binding {
             Binding::Output(_) => (Kind::Real, Causality::Output),
             Binding::Statistic(_) => (Kind::Integer, Causality::Output),
             Binding::ContactForces | Binding::Fixed(_) => (Kind::Boolean, Causality::Parameter),
-            Binding::ContactTable | Binding::InitialState => (Kind::String, Causality::Parameter),
+            Binding::ContactTable | Binding::InitialState | Binding::IntegrationMethod => {
+                (Kind::String, Causality::Parameter)
+            }
             Binding::MaxInternalSteps => (Kind::Integer, Causality::Parameter),
             _ => (Kind::Real, Causality::Parameter),
         }
@@ -121,6 +125,7 @@ fn resolve(name: &str) -> Option<Binding> {
         "contact_table" => return Some(Binding::ContactTable),
         "max_internal_steps" => return Some(Binding::MaxInternalSteps),
         "initial_state" => return Some(Binding::InitialState),
+        "integration_method" => return Some(Binding::IntegrationMethod),
         _ => {}
     }
     let engine_name = if name == ACTUAL_SPEED { "V" } else { name };
@@ -149,6 +154,7 @@ pub struct Settings {
     /// At least 1.
     pub max_internal_steps: u64,
     pub initial_state: InitialState,
+    pub method: Method,
 }
 
 /// A value to write into the settings.
@@ -185,6 +191,7 @@ impl Settings {
             contact_table: String::new(),
             max_internal_steps: 1,
             initial_state: InitialState::Spec,
+            method: Method::Dopri5,
         };
         for v in VARIABLES {
             let binding = bind(v)?;
@@ -231,6 +238,14 @@ impl Settings {
                     )
                 })?
             }
+            (Binding::IntegrationMethod, Value::String(t)) => {
+                self.method = Method::from_name(t).ok_or_else(|| {
+                    format!(
+                        "integration_method = '{t}' is not one of {}",
+                        Method::NAMES.join(", ")
+                    )
+                })?
+            }
             (b, v) => return Err(format!("{v:?} cannot be written to {b:?}")),
         }
         Ok(())
@@ -254,6 +269,7 @@ impl Settings {
                 Value::Integer(i32::try_from(self.max_internal_steps).unwrap_or(i32::MAX))
             }
             Binding::InitialState => Value::String(self.initial_state.name()),
+            Binding::IntegrationMethod => Value::String(self.method.name()),
             Binding::Output(_) | Binding::Statistic(_) => return None,
         })
     }
@@ -301,6 +317,7 @@ impl Settings {
             disturbances,
             start_time,
             initial_state: self.initial_state,
+            method: self.method,
             ..Setup::default()
         };
         setup.integrator.rtol = tolerance.unwrap_or(self.rel_tol);

@@ -6,7 +6,9 @@
 //! state names the table (the `contact_table` setting) and is refused if the table
 //! found there differs.
 
-use crate::integrator::{Dopri5Snapshot, IntegratorOptions, Statistics};
+use crate::integrator::{
+    IntegratorOptions, IntegratorSnapshot, JacobianSnapshot, Method, Statistics,
+};
 use crate::model::ModelOptions;
 use crate::params::{Parameters, PARAMETERS};
 use crate::simulation::InitialState;
@@ -19,7 +21,7 @@ use super::instance::{Core, Phase};
 
 const MAGIC: &[u8; 8] = b"CBOGIEST";
 /// Bumped whenever the payload layout changes.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// What a serialized simulation carries besides the table.
 pub struct SavedSimulation {
@@ -27,7 +29,7 @@ pub struct SavedSimulation {
     pub params: Parameters,
     pub speed: SpeedProfile,
     pub options: ModelOptions,
-    pub integrator: Dopri5Snapshot<STATES>,
+    pub integrator: IntegratorSnapshot<STATES>,
 }
 
 /// A decoded state: the core without its simulation, and the simulation's parts.
@@ -229,6 +231,7 @@ fn write_settings(w: &mut Writer, s: &Settings) {
     w.str(&s.contact_table);
     w.u64(s.max_internal_steps);
     w.str(s.initial_state.name());
+    w.str(s.method.name());
 }
 
 fn read_settings(r: &mut Reader) -> Result<Settings, String> {
@@ -246,6 +249,9 @@ fn read_settings(r: &mut Reader) -> Result<Settings, String> {
     let initial_state = r.str()?;
     let initial_state = InitialState::from_name(&initial_state)
         .ok_or_else(|| format!("unknown stored initial_state '{initial_state}'"))?;
+    let method = r.str()?;
+    let method = Method::from_name(&method)
+        .ok_or_else(|| format!("unknown stored integration_method '{method}'"))?;
     let all_finite = [
         speed,
         ramp_acceleration,
@@ -274,10 +280,12 @@ fn read_settings(r: &mut Reader) -> Result<Settings, String> {
         contact_table,
         max_internal_steps,
         initial_state,
+        method,
     })
 }
 
-fn write_integrator(w: &mut Writer, s: &Dopri5Snapshot<STATES>) {
+fn write_integrator(w: &mut Writer, s: &IntegratorSnapshot<STATES>) {
+    w.str(s.method.name());
     w.f64s(&[s.options.rtol, s.options.atol, s.options.max_step]);
     w.option(s.options.initial_step);
     w.f64(s.t);
@@ -293,9 +301,20 @@ fn write_integrator(w: &mut Writer, s: &Dopri5Snapshot<STATES>) {
     w.u64(s.stats.accepted_steps);
     w.u64(s.stats.rejected_steps);
     w.u64(s.stats.rhs_evaluations);
+    w.u64(s.stats.jacobian_evaluations);
+    w.bool(s.jacobian.is_some());
+    if let Some(j) = &s.jacobian {
+        w.bool(j.valid);
+        w.u64(j.age);
+        w.f64s(&j.matrix);
+        w.f64s(&j.time_derivative);
+    }
 }
 
-fn read_integrator(r: &mut Reader) -> Result<Dopri5Snapshot<STATES>, String> {
+fn read_integrator(r: &mut Reader) -> Result<IntegratorSnapshot<STATES>, String> {
+    let method = r.str()?;
+    let method = Method::from_name(&method)
+        .ok_or_else(|| format!("unknown stored integration method '{method}'"))?;
     let [rtol, atol, max_step] = r.f64s::<3>()?;
     let options = IntegratorOptions {
         rtol,
@@ -319,7 +338,35 @@ fn read_integrator(r: &mut Reader) -> Result<Dopri5Snapshot<STATES>, String> {
         accepted_steps: r.u64()?,
         rejected_steps: r.u64()?,
         rhs_evaluations: r.u64()?,
+        jacobian_evaluations: r.u64()?,
     };
+    let jacobian = if r.bool()? {
+        let valid = r.bool()?;
+        let age = r.u64()?;
+        let matrix = r.f64s::<{ STATES * STATES }>()?.to_vec();
+        let time_derivative = r.f64s::<STATES>()?.to_vec();
+        if !matrix.iter().chain(&time_derivative).all(|v| v.is_finite()) {
+            return Err("the stored Jacobian is not finite".into());
+        }
+        Some(JacobianSnapshot {
+            valid,
+            age,
+            matrix,
+            time_derivative,
+        })
+    } else {
+        None
+    };
+    if jacobian.is_some() != (method == Method::Ros34pw2) {
+        return Err(format!(
+            "the stored {method} state {} a Jacobian",
+            if jacobian.is_some() {
+                "carries"
+            } else {
+                "lacks"
+            }
+        ));
+    }
     let finite = [t, h, previous_error, t_previous, h_previous]
         .iter()
         .chain(&y)
@@ -329,7 +376,8 @@ fn read_integrator(r: &mut Reader) -> Result<Dopri5Snapshot<STATES>, String> {
     if !finite || !(h > 0.0) {
         return Err("the stored integrator state is not finite".into());
     }
-    Ok(Dopri5Snapshot {
+    Ok(IntegratorSnapshot {
+        method,
         options,
         t,
         y,
@@ -342,6 +390,7 @@ fn read_integrator(r: &mut Reader) -> Result<Dopri5Snapshot<STATES>, String> {
         h_previous,
         dense,
         stats,
+        jacobian,
     })
 }
 

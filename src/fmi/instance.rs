@@ -1025,7 +1025,10 @@ impl Instance {
                 Ok(b) => b,
                 Err(e) => return Err(self.error(format!("fmi2DeSerializeFMUstate: {e}"))),
             };
-            core.simulation = Some(Simulation::restore(bogie, &saved.integrator));
+            match Simulation::restore(bogie, &saved.integrator) {
+                Ok(simulation) => core.simulation = Some(simulation),
+                Err(e) => return Err(self.error(format!("fmi2DeSerializeFMUstate: {e}"))),
+            }
         }
         Ok(core)
     }

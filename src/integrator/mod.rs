@@ -1,14 +1,155 @@
 //! Time integration of a first-order system y' = f(t, y) of fixed dimension N.
 //!
-//! The model only implements [`OdeSystem`]; methods implement [`Integrator`], so a
-//! second method (an implicit one for stiff variants) can be added without touching the
-//! model. [`Dopri5`] is the explicit Dormand–Prince 5(4) pair of the published results.
+//! The model only implements [`OdeSystem`]; methods implement [`Integrator`], and
+//! [`Solver`] holds whichever [`Method`] a run chose:
+//! - [`Dopri5`], the explicit Dormand–Prince 5(4) pair of the published results (ode45);
+//! - [`Tsit5`], the explicit Tsitouras 5(4) pair;
+//! - [`Ros34pw2`], the linearly implicit Rosenbrock–W method ROS34PW2 with a
+//!   finite-difference Jacobian reused across steps, for the stiff contact modes.
 
-mod dopri5;
+mod dormand_prince;
+mod explicit_rk;
+mod rosenbrock;
+mod solver;
+mod tsitouras;
 
-pub use dopri5::{Dopri5, Dopri5Snapshot};
+pub use dormand_prince::DormandPrince;
+pub use explicit_rk::{Dopri5, EmbeddedPair, ExplicitRk, Tsit5};
+pub use rosenbrock::{Ros34pw2, JACOBIAN_MAX_AGE};
+pub use solver::Solver;
+pub use tsitouras::Tsitouras;
 
 use std::fmt;
+
+/// The integration methods a run can choose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Dormand–Prince 5(4): the published results' method and the default.
+    #[default]
+    Dopri5,
+    /// Tsitouras 5(4).
+    Tsit5,
+    /// Rang & Angermann's Rosenbrock–W method of order 3(2).
+    Ros34pw2,
+}
+
+impl Method {
+    pub const ALL: [Method; 3] = [Method::Dopri5, Method::Tsit5, Method::Ros34pw2];
+    pub const NAMES: [&'static str; 3] = ["dopri5", "tsit5", "ros34pw2"];
+
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Everything that determines the future of a run (stage scratch space excluded): what
+/// an FMU state stores. One layout for every method; `jacobian` is the Rosenbrock
+/// method's and `None` for the explicit pairs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntegratorSnapshot<const N: usize> {
+    pub method: Method,
+    pub options: IntegratorOptions,
+    pub t: f64,
+    pub y: [f64; N],
+    /// f(t, y).
+    pub f: [f64; N],
+    pub h: f64,
+    pub previous_error: f64,
+    pub last_rejected: bool,
+    pub started: bool,
+    pub t_previous: f64,
+    pub h_previous: f64,
+    pub dense: [[f64; N]; 5],
+    pub stats: Statistics,
+    pub jacobian: Option<JacobianSnapshot>,
+}
+
+/// The Jacobian a Rosenbrock run is reusing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JacobianSnapshot {
+    /// Whether a Jacobian has been evaluated since the start or the last refresh.
+    pub valid: bool,
+    /// Accepted steps since it was evaluated.
+    pub age: u64,
+    /// ∂f/∂y, row-major N × N.
+    pub matrix: Vec<f64>,
+    /// ∂f/∂t.
+    pub time_derivative: Vec<f64>,
+}
+
+/// Error weight of a component: max(atol, rtol·max(|y_old|, |y_new|)) (ode45).
+#[inline]
+fn error_scale(options: &IntegratorOptions, old: f64, new: f64) -> f64 {
+    options.atol.max(options.rtol * old.abs().max(new.abs()))
+}
+
+/// Hairer's automatic choice of the first step (*Solving ODEs I*, §II.4), in the
+/// infinity norm; `exponent` is 1/(q + 1) for an error estimate of order q.
+#[allow(clippy::needless_range_loop)]
+fn initial_step<const N: usize, S: OdeSystem<N>>(
+    system: &S,
+    t: f64,
+    y: &[f64; N],
+    f: &[f64; N],
+    options: &IntegratorOptions,
+    exponent: f64,
+    stats: &mut Statistics,
+) -> Result<f64, S::Error> {
+    let mut dnf = 0.0f64;
+    let mut dny = 0.0f64;
+    for i in 0..N {
+        let sk = error_scale(options, y[i], y[i]);
+        dnf = dnf.max((f[i] / sk).abs());
+        dny = dny.max((y[i] / sk).abs());
+    }
+    let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+        1e-6
+    } else {
+        0.01 * dny / dnf
+    };
+    h = h.min(options.max_step);
+    // One explicit Euler step estimates the second derivative.
+    let mut attempts = 0;
+    let mut y_euler = [0.0; N];
+    let f1 = loop {
+        for i in 0..N {
+            y_euler[i] = y[i] + h * f[i];
+        }
+        stats.rhs_evaluations += 1;
+        let mut f1 = [0.0; N];
+        match system.rhs(t + h, &y_euler, &mut f1) {
+            Ok(()) => break f1,
+            Err(e) if attempts >= 20 => return Err(e),
+            Err(_) => {
+                h *= 0.1;
+                attempts += 1;
+            }
+        }
+    };
+    let mut der2 = 0.0f64;
+    for i in 0..N {
+        let sk = error_scale(options, y[i], y[i]);
+        der2 = der2.max(((f1[i] - f[i]) / sk).abs());
+    }
+    der2 /= h;
+    let der12 = der2.max(dnf);
+    let h1 = if !(der12 > 1e-15) || !der12.is_finite() {
+        (h * 1e-3).max(1e-6)
+    } else {
+        (0.01 / der12).powf(exponent)
+    };
+    Ok((100.0 * h).min(h1).min(options.max_step))
+}
 
 /// A system y' = f(t, y) whose evaluation may fail with `Self::Error`.
 pub trait OdeSystem<const N: usize> {
@@ -67,7 +208,10 @@ impl IntegratorOptions {
 pub struct Statistics {
     pub accepted_steps: u64,
     pub rejected_steps: u64,
+    /// All evaluations of f, those of the finite-difference Jacobians included.
     pub rhs_evaluations: u64,
+    /// Jacobians evaluated (the Rosenbrock method; 0 for the explicit pairs).
+    pub jacobian_evaluations: u64,
 }
 
 /// Why integration stopped. Every variant carries the time it happened; the
@@ -148,3 +292,6 @@ pub trait Integrator<const N: usize> {
 
     fn statistics(&self) -> Statistics;
 }
+
+#[cfg(test)]
+mod tests;

@@ -211,7 +211,7 @@ pub fn settle(
             // ΔV/V, a kick that throws the motion off the cycle.)
             let x = s.state;
             let bogie = crate::Bogie::new(setup.params, table.clone(), setup.speed, setup.model)?;
-            crate::Simulation::new(bogie, x, s.time, setup.integrator)?
+            crate::Simulation::new(bogie, x, s.time, setup.method, setup.integrator)?
         }
         None => setup.build(table.clone())?,
     };

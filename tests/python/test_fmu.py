@@ -673,3 +673,45 @@ def test_without_contact_the_held_wheelset_is_an_undamped_oscillator(model):
     # The engine's own test measures 3e-5 of drift in 95 periods; 2 s here are 19.
     assert worst < 1e-4, worst
     s.close()
+
+
+@pytest.mark.parametrize("method", ["tsit5", "ros34pw2"])
+def test_each_integration_method_runs_replays_and_serializes(model, method):
+    # The parameter reaches the engine: the work counters differ from DOPRI5's, and the
+    # motion is the same to the methods' accuracy (hunting of millimetres).
+    default = Slave(model, name="dopri5").start()
+    default.fmu.doStep(0.0, 0.5)
+    s = Slave(model).start(string={"integration_method": method})
+    assert s.fmu.getString([s.vr["integration_method"]]) == [method.encode()]
+    s.fmu.doStep(0.0, 0.5)
+    counters = ["accepted_steps", "rhs_evaluations"]
+    assert s.fmu.getInteger([s.vr[n] for n in counters]) != default.fmu.getInteger(
+        [default.vr[n] for n in counters])
+    y, y_default = s.real(*LATERAL), default.real(*LATERAL)
+    assert max(abs(a - b) for a, b in zip(y, y_default)) < 1e-5
+    assert abs(y[0]) > 1e-3
+    # An FMU state of this method replays bit for bit, in place and serialized into an
+    # instance that started with the default method.
+    state = s.fmu.getFMUstate()
+    s.fmu.doStep(0.5, 0.25)
+    first = all_outputs(s)
+    s.fmu.setFMUstate(state)
+    s.fmu.doStep(0.5, 0.25)
+    assert all_outputs(s) == first
+    data = s.fmu.serializeFMUstate(state)
+    other = Slave(model, name="other").start()
+    restored = other.fmu.deSerializeFMUstate(data)
+    other.fmu.setFMUstate(restored)
+    assert other.fmu.getString([other.vr["integration_method"]]) == [method.encode()]
+    other.fmu.doStep(0.5, 0.25)
+    assert all_outputs(other) == first
+    assert other.fmu.serializeFMUstate(restored) == data
+    for slave in (s, other, default):
+        slave.close()
+
+
+def test_an_unknown_integration_method_is_an_error(model):
+    bad = Slave(model)
+    expect_error(bad, "setString", [bad.vr["integration_method"]], ["ode45"],
+                 fragment="integration_method = 'ode45' is not one of dopri5, tsit5, ros34pw2")
+    bad.close()

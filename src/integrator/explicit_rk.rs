@@ -1,0 +1,467 @@
+//! Explicit embedded Runge–Kutta pairs of seven stages with FSAL (first stage of a step
+//! = last of the one before), PI step-size control (Hairer, Nørsett & Wanner, *Solving
+//! ODEs I*, §II.4 and their DOPRI5 code), ode45's error norm and a 4th-order continuous
+//! extension for dense output. The pair itself (tableau, error weights, dense output) is
+//! a type: [`DormandPrince`] (DOPRI5, ode45) and [`Tsitouras`] (Tsit5).
+
+// The stage loops index several parallel arrays by component; iterators would hide it.
+#![allow(clippy::needless_range_loop)]
+
+use std::fmt;
+use std::marker::PhantomData;
+
+use super::{
+    IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem,
+    Statistics,
+};
+
+/// A seven-stage explicit 5(4) pair whose last stage is f at the new solution (FSAL).
+/// Stage s (2..=6) starts from y + h Σ_j A_s[j] k_j; the solution is y + h Σ_j B[j] k_j.
+pub trait EmbeddedPair: fmt::Debug + Clone + PartialEq {
+    const METHOD: Method;
+    /// Nodes c_2 ... c_6 (c_7 = 1).
+    const C: [f64; 5];
+    const A2: [f64; 1];
+    const A3: [f64; 2];
+    const A4: [f64; 3];
+    const A5: [f64; 4];
+    const A6: [f64; 5];
+    /// Weights of the solution (stage 7 has weight 0).
+    const B: [f64; 6];
+    /// Weights of the error estimate: h Σ_j E[j] k_j is the difference of the two
+    /// members, stage 7 (f at the new solution) included.
+    const E: [f64; 7];
+
+    /// Dense-output coefficients of the step just taken from (y, k) to y_new.
+    fn build_dense<const N: usize>(
+        dense: &mut [[f64; N]; 5],
+        y: &[f64; N],
+        y_new: &[f64; N],
+        k: &[[f64; N]; 7],
+        h: f64,
+    );
+
+    /// The continuous extension at θ = (t − t_n)/h in [0, 1].
+    fn dense_at<const N: usize>(dense: &[[f64; N]; 5], theta: f64, out: &mut [f64; N]);
+}
+
+/// out = y + h Σ_j a_j k_j: the input of a stage. `S` is a constant so the sum unrolls.
+#[inline(always)]
+fn stage_input<const N: usize, const S: usize>(
+    out: &mut [f64; N],
+    y: &[f64; N],
+    h: f64,
+    a: [f64; S],
+    k: &[[f64; N]; 7],
+) {
+    for i in 0..N {
+        let mut sum = 0.0;
+        for j in 0..S {
+            sum += a[j] * k[j][i];
+        }
+        out[i] = y[i] + h * sum;
+    }
+}
+
+/// Why the last attempt failed, reported if the step size then underflows.
+#[derive(Debug, Clone, PartialEq)]
+enum Failure<E> {
+    None,
+    System { time: f64, error: E },
+    NonFinite { time: f64, component: usize },
+}
+
+// PI controller (Hairer's DOPRI5 defaults): β = 0.04, exponent 1/5 − 0.75 β, for the
+// error estimate of order 4 that both pairs have.
+const BETA: f64 = 0.04;
+const EXPONENT: f64 = 0.2 - BETA * 0.75;
+const SAFETY: f64 = 0.9;
+/// Largest step decrease per step: h_new ≥ h / 5.
+const MAX_DECREASE: f64 = 5.0;
+/// Largest step increase per step: h_new ≤ 10 h.
+const MAX_INCREASE: f64 = 10.0;
+/// Step reduction after a failed evaluation (the system said no, or non-finite values).
+pub(super) const FAILURE_REDUCTION: f64 = 0.25;
+
+/// An explicit pair's integrator with all its state: solution, FSAL derivative,
+/// step-size controller and dense-output coefficients. `Clone` copies everything needed
+/// to replay a run bit-identically.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExplicitRk<const N: usize, P: EmbeddedPair> {
+    options: IntegratorOptions,
+    t: f64,
+    y: [f64; N],
+    /// f(t, y) (first stage of the next step, FSAL).
+    f: [f64; N],
+    /// Proposed next step size.
+    h: f64,
+    /// Error of the last accepted step (PI controller memory), ≥ 1e-4.
+    previous_error: f64,
+    last_rejected: bool,
+    started: bool,
+    t_previous: f64,
+    h_previous: f64,
+    /// Continuous-extension coefficients of the last accepted step.
+    dense: [[f64; N]; 5],
+    stats: Statistics,
+    // Stage storage kept here so a step does not put seven arrays on the stack.
+    k: [[f64; N]; 7],
+    y_stage: [f64; N],
+    y_new: [f64; N],
+    pair: PhantomData<P>,
+}
+
+/// DOPRI5: Dormand–Prince 5(4), the method of ode45 and of the published results.
+pub type Dopri5<const N: usize> = ExplicitRk<N, super::DormandPrince>;
+/// Tsit5: Tsitouras 5(4).
+pub type Tsit5<const N: usize> = ExplicitRk<N, super::Tsitouras>;
+
+impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
+    /// The integrator's complete state.
+    pub fn snapshot(&self) -> IntegratorSnapshot<N> {
+        IntegratorSnapshot {
+            method: P::METHOD,
+            options: self.options,
+            t: self.t,
+            y: self.y,
+            f: self.f,
+            h: self.h,
+            previous_error: self.previous_error,
+            last_rejected: self.last_rejected,
+            started: self.started,
+            t_previous: self.t_previous,
+            h_previous: self.h_previous,
+            dense: self.dense,
+            stats: self.stats,
+            jacobian: None,
+        }
+    }
+
+    /// An integrator that continues exactly where the snapshot's left off; the
+    /// snapshot must be of this pair.
+    pub fn from_snapshot(s: &IntegratorSnapshot<N>) -> Result<Self, String> {
+        if s.method != P::METHOD || s.jacobian.is_some() {
+            return Err(format!(
+                "a {} state cannot continue as {}",
+                s.method.name(),
+                P::METHOD.name()
+            ));
+        }
+        Ok(Self {
+            options: s.options,
+            t: s.t,
+            y: s.y,
+            f: s.f,
+            h: s.h,
+            previous_error: s.previous_error,
+            last_rejected: s.last_rejected,
+            started: s.started,
+            t_previous: s.t_previous,
+            h_previous: s.h_previous,
+            dense: s.dense,
+            stats: s.stats,
+            ..Self::new(s.options)
+        })
+    }
+
+    /// Re-evaluates f(t, y) after the system changed at the current time (a new input
+    /// value, a tuned parameter); the step-size controller keeps its state.
+    pub fn refresh<S: OdeSystem<N>>(
+        &mut self,
+        system: &S,
+    ) -> Result<(), IntegrationError<S::Error>> {
+        if !self.started {
+            return Err(IntegrationError::InvalidOptions(
+                "refresh before start".to_string(),
+            ));
+        }
+        self.stats.rhs_evaluations += 1;
+        let mut f = [0.0; N];
+        system
+            .rhs(self.t, &self.y, &mut f)
+            .map_err(|error| IntegrationError::System {
+                time: self.t,
+                error,
+            })?;
+        if let Some(component) = f.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteState {
+                time: self.t,
+                component,
+            });
+        }
+        self.f = f;
+        // The old continuous extension belongs to the old system.
+        self.t_previous = self.t;
+        self.h_previous = 0.0;
+        self.dense[0] = self.y;
+        Ok(())
+    }
+
+    /// A new integrator; call [`Integrator::start`] before stepping.
+    pub fn new(options: IntegratorOptions) -> Self {
+        Self {
+            options,
+            t: 0.0,
+            y: [0.0; N],
+            f: [0.0; N],
+            h: 0.0,
+            previous_error: 1e-4,
+            last_rejected: false,
+            started: false,
+            t_previous: 0.0,
+            h_previous: 0.0,
+            dense: [[0.0; N]; 5],
+            stats: Statistics::default(),
+            k: [[0.0; N]; 7],
+            y_stage: [0.0; N],
+            y_new: [0.0; N],
+            pair: PhantomData,
+        }
+    }
+
+    pub fn options(&self) -> &IntegratorOptions {
+        &self.options
+    }
+
+    /// The step size the controller proposes for the next step.
+    pub fn proposed_step(&self) -> f64 {
+        self.h
+    }
+
+    /// Changes tolerances or limits mid-run; the controller state is kept.
+    pub fn set_options(&mut self, options: IntegratorOptions) -> Result<(), String> {
+        options.validate()?;
+        self.options = options;
+        self.h = self.h.min(options.max_step);
+        Ok(())
+    }
+
+    /// Error weight of component i: max(atol, rtol·max(|y_old|, |y_new|)) (ode45).
+    #[inline]
+    fn scale(&self, old: f64, new: f64) -> f64 {
+        super::error_scale(&self.options, old, new)
+    }
+
+    /// Runs the seven stages for step `h` from (t, y); the result lands in `y_new` and
+    /// `k[6]` = f(t + h, y_new). Returns the error norm, or the failure.
+    fn attempt<S: OdeSystem<N>>(&mut self, system: &S, h: f64) -> Result<f64, Failure<S::Error>> {
+        let t = self.t;
+        let c = P::C;
+        self.k[0] = self.f;
+        stage_input(&mut self.y_stage, &self.y, h, P::A2, &self.k);
+        self.evaluate(system, t + c[0] * h, 1, true)?;
+        stage_input(&mut self.y_stage, &self.y, h, P::A3, &self.k);
+        self.evaluate(system, t + c[1] * h, 2, true)?;
+        stage_input(&mut self.y_stage, &self.y, h, P::A4, &self.k);
+        self.evaluate(system, t + c[2] * h, 3, true)?;
+        stage_input(&mut self.y_stage, &self.y, h, P::A5, &self.k);
+        self.evaluate(system, t + c[3] * h, 4, true)?;
+        stage_input(&mut self.y_stage, &self.y, h, P::A6, &self.k);
+        self.evaluate(system, t + c[4] * h, 5, true)?;
+        stage_input(&mut self.y_new, &self.y, h, P::B, &self.k);
+        self.evaluate(system, t + h, 6, false)?;
+        let mut err = 0.0f64;
+        for i in 0..N {
+            let mut sum = 0.0;
+            for j in 0..7 {
+                sum += P::E[j] * self.k[j][i];
+            }
+            let e = h * sum;
+            let ratio = (e / self.scale(self.y[i], self.y_new[i])).abs();
+            if !ratio.is_finite() || !self.y_new[i].is_finite() {
+                return Err(Failure::NonFinite {
+                    time: t + h,
+                    component: i,
+                });
+            }
+            err = err.max(ratio);
+        }
+        Ok(err)
+    }
+
+    /// k[stage] = f(time, y_stage or y_new).
+    #[inline]
+    fn evaluate<S: OdeSystem<N>>(
+        &mut self,
+        system: &S,
+        time: f64,
+        stage: usize,
+        from_stage: bool,
+    ) -> Result<(), Failure<S::Error>> {
+        self.stats.rhs_evaluations += 1;
+        let y = if from_stage {
+            &self.y_stage
+        } else {
+            &self.y_new
+        };
+        let mut k = [0.0; N];
+        let result = system.rhs(time, y, &mut k);
+        self.k[stage] = k;
+        result.map_err(|error| Failure::System { time, error })?;
+        if let Some(component) = self.k[stage].iter().position(|v| !v.is_finite()) {
+            return Err(Failure::NonFinite { time, component });
+        }
+        Ok(())
+    }
+}
+
+impl<const N: usize, P: EmbeddedPair> Integrator<N> for ExplicitRk<N, P> {
+    fn start<S: OdeSystem<N>>(
+        &mut self,
+        system: &S,
+        t0: f64,
+        y0: &[f64; N],
+    ) -> Result<(), IntegrationError<S::Error>> {
+        self.options
+            .validate()
+            .map_err(IntegrationError::InvalidOptions)?;
+        if !t0.is_finite() {
+            return Err(IntegrationError::InvalidOptions(format!(
+                "start time {t0} is not finite"
+            )));
+        }
+        if let Some(component) = y0.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteState {
+                time: t0,
+                component,
+            });
+        }
+        self.t = t0;
+        self.y = *y0;
+        self.t_previous = t0;
+        self.h_previous = 0.0;
+        self.previous_error = 1e-4;
+        self.last_rejected = false;
+        self.stats = Statistics::default();
+        self.stats.rhs_evaluations += 1;
+        let mut f = [0.0; N];
+        system
+            .rhs(t0, y0, &mut f)
+            .map_err(|error| IntegrationError::System { time: t0, error })?;
+        if let Some(component) = f.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteState {
+                time: t0,
+                component,
+            });
+        }
+        self.f = f;
+        self.h = match self.options.initial_step {
+            Some(h) => h.min(self.options.max_step),
+            None => {
+                super::initial_step(system, t0, y0, &self.f, &self.options, 0.2, &mut self.stats)
+                    .map_err(|error| IntegrationError::System { time: t0, error })?
+            }
+        };
+        self.dense = [*y0, [0.0; N], [0.0; N], [0.0; N], [0.0; N]];
+        self.started = true;
+        Ok(())
+    }
+
+    fn step<S: OdeSystem<N>>(
+        &mut self,
+        system: &S,
+        t_limit: f64,
+    ) -> Result<(), IntegrationError<S::Error>> {
+        if !self.started {
+            return Err(IntegrationError::InvalidOptions(
+                "step before start".to_string(),
+            ));
+        }
+        if !(t_limit > self.t) {
+            return Err(IntegrationError::InvalidOptions(format!(
+                "step limit t = {t_limit} s is not after the current time {} s",
+                self.t
+            )));
+        }
+        let mut failure = Failure::None;
+        loop {
+            let mut h = self.h.min(self.options.max_step);
+            let remaining = t_limit - self.t;
+            // Land on the limit rather than leave a sliver of under 1 % of a step.
+            let last = self.t + 1.01 * h >= t_limit;
+            if last {
+                h = remaining;
+            }
+            let h_min = 16.0 * f64::EPSILON * self.t.abs().max(f64::MIN_POSITIVE);
+            if h < h_min {
+                return Err(match failure {
+                    Failure::System { time, error } => IntegrationError::System { time, error },
+                    Failure::NonFinite { time, component } => {
+                        IntegrationError::NonFiniteState { time, component }
+                    }
+                    Failure::None => IntegrationError::StepSizeUnderflow {
+                        time: self.t,
+                        step: h,
+                    },
+                });
+            }
+            match self.attempt(system, h) {
+                Err(f) => {
+                    // The step ran into a state the system cannot evaluate (or NaN):
+                    // retry shorter; only if that fails down to the smallest step is
+                    // it an error, reported with its cause.
+                    self.stats.rejected_steps += 1;
+                    self.h = h * FAILURE_REDUCTION;
+                    self.last_rejected = true;
+                    failure = f;
+                }
+                Ok(err) if err <= 1.0 => {
+                    let fac11 = err.powf(EXPONENT);
+                    let mut factor = fac11 / self.previous_error.powf(BETA);
+                    factor = (1.0 / MAX_INCREASE).max(MAX_DECREASE.min(factor / SAFETY));
+                    let mut h_new = h / factor;
+                    if self.last_rejected {
+                        h_new = h_new.min(h);
+                    }
+                    self.previous_error = err.max(1e-4);
+                    P::build_dense(&mut self.dense, &self.y, &self.y_new, &self.k, h);
+                    self.t_previous = self.t;
+                    self.h_previous = h;
+                    self.t = if last { t_limit } else { self.t + h };
+                    self.y = self.y_new;
+                    self.f = self.k[6];
+                    self.h = h_new.min(self.options.max_step);
+                    self.last_rejected = false;
+                    self.stats.accepted_steps += 1;
+                    return Ok(());
+                }
+                Ok(err) => {
+                    let fac11 = err.powf(EXPONENT);
+                    self.h = h / MAX_DECREASE.min(fac11 / SAFETY);
+                    self.last_rejected = true;
+                    self.stats.rejected_steps += 1;
+                    failure = Failure::None;
+                }
+            }
+        }
+    }
+
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn state(&self) -> &[f64; N] {
+        &self.y
+    }
+
+    fn last_step_interval(&self) -> (f64, f64) {
+        (self.t_previous, self.t)
+    }
+
+    fn dense_output(&self, t: f64, out: &mut [f64; N]) -> bool {
+        if !(t >= self.t_previous && t <= self.t) {
+            return false;
+        }
+        if self.h_previous == 0.0 || t == self.t {
+            *out = self.y;
+            return true;
+        }
+        let theta = (t - self.t_previous) / self.h_previous;
+        P::dense_at(&self.dense, theta, out);
+        true
+    }
+
+    fn statistics(&self) -> Statistics {
+        self.stats
+    }
+}

@@ -1,0 +1,563 @@
+//! ROS34PW2, the Rosenbrock–W method of J. Rang and L. Angermann, "New Rosenbrock
+//! W-methods of order 3 for partial differential algebraic equations of index 1",
+//! *BIT Numerical Mathematics* 45 (2005) 761–787: four stages, order 3 with an embedded
+//! order-2 solution, L-stable and stiffly accurate. As a W-method it keeps its order
+//! with any approximation of the Jacobian, so one finite-difference Jacobian serves many
+//! steps ([`JACOBIAN_MAX_AGE`]); only the matrix I − γhJ is factored again when h
+//! changes. Each step solves four linear systems with one LU factorisation and needs
+//! four evaluations of f, the last (f at the new solution) being the next step's first.
+//!
+//! The stages, in Hairer & Wanner's form (*Solving ODEs II*, §IV.7, eq. 7.4'):
+//! (I − γhJ) k_i = h f(t + c_i h, y + Σ_{j<i} a_ij k_j) + hJ Σ_{j<i} γ_ij k_j + γ_i h² f_t,
+//! y_new = y + Σ b_i k_i, with error estimate Σ (b_i − b̂_i) k_i. Dense output is the
+//! cubic Hermite interpolant of (y, f) at both ends of the step, of the method's order.
+
+// The stage loops index several parallel arrays by component; iterators would hide it.
+#![allow(clippy::needless_range_loop)]
+// The coefficients are typed as published, digit for digit.
+#![allow(clippy::excessive_precision)]
+
+use nalgebra::{Const, DimMin, SMatrix, SVector};
+
+use super::{
+    error_scale, initial_step, IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot,
+    JacobianSnapshot, Method, OdeSystem, Statistics,
+};
+
+const GAMMA: f64 = 4.3586652150845900e-01;
+// a_ij (stage inputs) and γ_ij (Jacobian couplings), below the diagonal, row by row.
+const A21: f64 = 8.7173304301691801e-01;
+const A31: f64 = 8.4457060015369423e-01;
+const A32: f64 = -1.1299064236397981e-01;
+// Stage 4 starts from y + k_3 (a_41 = a_42 = 0, a_43 = 1).
+const G21: f64 = -8.7173304301691801e-01;
+const G31: f64 = -9.0338057013044082e-01;
+const G32: f64 = 5.4180672388095326e-02;
+const G41: f64 = 2.4212380706095346e-01;
+const G42: f64 = -1.2232505839045147e+00;
+const G43: f64 = 5.4526025533510214e-01;
+/// Nodes c_i = Σ_j a_ij.
+const C2: f64 = A21;
+const C3: f64 = A31 + A32;
+/// γ_i = γ + Σ_j γ_ij, the weights of h² f_t.
+const D: [f64; 4] = [
+    GAMMA,
+    GAMMA + G21,
+    GAMMA + G31 + G32,
+    GAMMA + G41 + G42 + G43,
+];
+const B: [f64; 4] = [
+    2.4212380706095346e-01,
+    -1.2232505839045147e+00,
+    1.5452602553351023e+00,
+    4.3586652150845900e-01,
+];
+const B_EMBEDDED: [f64; 4] = [
+    3.7810903145819369e-01,
+    -9.6042292212423178e-02,
+    5.0000000000000000e-01,
+    2.1793326075422950e-01,
+];
+
+/// Accepted steps one Jacobian serves before it is evaluated again. On the bogie the
+/// step sizes do not depend on the Jacobian's age (the steps are set by accuracy, and
+/// the method is a W-method): 25 s at 135 m/s on the reference table take 189 700 ±
+/// 0.3 % accepted and 61 700 ± 0.4 % rejected steps with a Jacobian at most 5, 20 or
+/// 100 steps old, with or without a new one after each rejection. So the Jacobian is
+/// renewed only by age, and rarely: the finite differences cost N + 1 evaluations.
+pub const JACOBIAN_MAX_AGE: u64 = 100;
+
+const SAFETY: f64 = 0.9;
+/// Error exponent 1/3: the embedded solution is of order 2.
+const EXPONENT: f64 = 1.0 / 3.0;
+const MAX_DECREASE: f64 = 5.0;
+const MAX_INCREASE: f64 = 6.0;
+const FAILURE_REDUCTION: f64 = 0.25;
+
+/// Why the last attempt failed, reported if the step size then underflows.
+#[derive(Debug, Clone, PartialEq)]
+enum Failure<E> {
+    None,
+    System { time: f64, error: E },
+    NonFinite { time: f64, component: usize },
+}
+
+/// The ROS34PW2 integrator with all its state, its Jacobian included.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ros34pw2<const N: usize> {
+    options: IntegratorOptions,
+    t: f64,
+    y: [f64; N],
+    /// f(t, y): the first stage's evaluation.
+    f: [f64; N],
+    h: f64,
+    previous_error: f64,
+    last_rejected: bool,
+    started: bool,
+    t_previous: f64,
+    h_previous: f64,
+    /// Hermite coefficients of the last step in DOPRI5's layout (the last row 0).
+    dense: [[f64; N]; 5],
+    stats: Statistics,
+    jacobian: SMatrix<f64, N, N>,
+    time_derivative: [f64; N],
+    jacobian_valid: bool,
+    jacobian_age: u64,
+    k: [[f64; N]; 4],
+    y_new: [f64; N],
+    f_new: [f64; N],
+}
+
+impl<const N: usize> Ros34pw2<N>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    pub fn new(options: IntegratorOptions) -> Self {
+        Self {
+            options,
+            t: 0.0,
+            y: [0.0; N],
+            f: [0.0; N],
+            h: 0.0,
+            previous_error: 1.0,
+            last_rejected: false,
+            started: false,
+            t_previous: 0.0,
+            h_previous: 0.0,
+            dense: [[0.0; N]; 5],
+            stats: Statistics::default(),
+            jacobian: SMatrix::zeros(),
+            time_derivative: [0.0; N],
+            jacobian_valid: false,
+            jacobian_age: 0,
+            k: [[0.0; N]; 4],
+            y_new: [0.0; N],
+            f_new: [0.0; N],
+        }
+    }
+
+    pub fn snapshot(&self) -> IntegratorSnapshot<N> {
+        IntegratorSnapshot {
+            method: Method::Ros34pw2,
+            options: self.options,
+            t: self.t,
+            y: self.y,
+            f: self.f,
+            h: self.h,
+            previous_error: self.previous_error,
+            last_rejected: self.last_rejected,
+            started: self.started,
+            t_previous: self.t_previous,
+            h_previous: self.h_previous,
+            dense: self.dense,
+            stats: self.stats,
+            jacobian: Some(JacobianSnapshot {
+                valid: self.jacobian_valid,
+                age: self.jacobian_age,
+                matrix: self.jacobian.transpose().as_slice().to_vec(),
+                time_derivative: self.time_derivative.to_vec(),
+            }),
+        }
+    }
+
+    pub fn from_snapshot(s: &IntegratorSnapshot<N>) -> Result<Self, String> {
+        let jacobian = match (&s.method, &s.jacobian) {
+            (Method::Ros34pw2, Some(j)) => j,
+            _ => {
+                return Err(format!(
+                    "a {} state cannot continue as {}",
+                    s.method.name(),
+                    Method::Ros34pw2.name()
+                ))
+            }
+        };
+        if jacobian.matrix.len() != N * N || jacobian.time_derivative.len() != N {
+            return Err(format!(
+                "the stored Jacobian has {} entries and ∂f/∂t {}; the system has {N} states",
+                jacobian.matrix.len(),
+                jacobian.time_derivative.len()
+            ));
+        }
+        let mut time_derivative = [0.0; N];
+        time_derivative.copy_from_slice(&jacobian.time_derivative);
+        Ok(Self {
+            options: s.options,
+            t: s.t,
+            y: s.y,
+            f: s.f,
+            h: s.h,
+            previous_error: s.previous_error,
+            last_rejected: s.last_rejected,
+            started: s.started,
+            t_previous: s.t_previous,
+            h_previous: s.h_previous,
+            dense: s.dense,
+            stats: s.stats,
+            jacobian: SMatrix::from_row_slice(&jacobian.matrix),
+            time_derivative,
+            jacobian_valid: jacobian.valid,
+            jacobian_age: jacobian.age,
+            ..Self::new(s.options)
+        })
+    }
+
+    pub fn options(&self) -> &IntegratorOptions {
+        &self.options
+    }
+
+    /// Re-evaluates f(t, y) after the system changed at the current time; the old
+    /// Jacobian belongs to the old system and is dropped.
+    pub fn refresh<S: OdeSystem<N>>(
+        &mut self,
+        system: &S,
+    ) -> Result<(), IntegrationError<S::Error>> {
+        if !self.started {
+            return Err(IntegrationError::InvalidOptions(
+                "refresh before start".to_string(),
+            ));
+        }
+        self.f =
+            evaluate(system, self.t, &self.y, &mut self.stats).map_err(|f| f.into_error(self.t))?;
+        self.jacobian_valid = false;
+        self.t_previous = self.t;
+        self.h_previous = 0.0;
+        self.dense[0] = self.y;
+        Ok(())
+    }
+
+    /// ∂f/∂y and ∂f/∂t at (t, y) by forward differences of Hairer's size
+    /// √(ε·max(1e-5, |y_j|)); where the system refuses the forward point (a wheel
+    /// beyond the table) the backward one is used.
+    fn evaluate_jacobian<S: OdeSystem<N>>(&mut self, system: &S) -> Result<(), Failure<S::Error>> {
+        let mut column = [0.0; N];
+        for j in 0..N {
+            let delta = (f64::EPSILON * self.y[j].abs().max(1e-5)).sqrt();
+            let mut shifted = self.y;
+            shifted[j] = self.y[j] + delta;
+            self.stats.rhs_evaluations += 1;
+            let mut step = shifted[j] - self.y[j];
+            if system.rhs(self.t, &shifted, &mut column).is_err() {
+                shifted[j] = self.y[j] - delta;
+                step = shifted[j] - self.y[j];
+                self.stats.rhs_evaluations += 1;
+                system
+                    .rhs(self.t, &shifted, &mut column)
+                    .map_err(|error| Failure::System {
+                        time: self.t,
+                        error,
+                    })?;
+            }
+            for i in 0..N {
+                self.jacobian[(i, j)] = (column[i] - self.f[i]) / step;
+            }
+        }
+        let dt = (f64::EPSILON * self.t.abs().max(1e-5)).sqrt();
+        let later = self.t + dt;
+        self.stats.rhs_evaluations += 1;
+        system
+            .rhs(later, &self.y, &mut column)
+            .map_err(|error| Failure::System { time: later, error })?;
+        for i in 0..N {
+            self.time_derivative[i] = (column[i] - self.f[i]) / (later - self.t);
+        }
+        if let Some(component) = self
+            .jacobian
+            .iter()
+            .chain(&self.time_derivative)
+            .position(|v| !v.is_finite())
+        {
+            return Err(Failure::NonFinite {
+                time: self.t,
+                component: component % N,
+            });
+        }
+        self.stats.jacobian_evaluations += 1;
+        self.jacobian_valid = true;
+        self.jacobian_age = 0;
+        Ok(())
+    }
+
+    /// The four stages for step h; the result lands in `y_new` and `f_new`. Returns the
+    /// error norm (infinite if I − γhJ is singular).
+    fn attempt<S: OdeSystem<N>>(&mut self, system: &S, h: f64) -> Result<f64, Failure<S::Error>> {
+        let t = self.t;
+        let w = SMatrix::<f64, N, N>::identity() - self.jacobian * (GAMMA * h);
+        let lu = w.lu();
+        if !lu.is_invertible() {
+            return Ok(f64::INFINITY);
+        }
+        let h2 = h * h;
+        let mut coupling = SVector::<f64, N>::zeros();
+        let mut rhs = SVector::<f64, N>::zeros();
+        let mut u = [0.0; N];
+        // Stage 1 at (t, y): f is known.
+        for i in 0..N {
+            rhs[i] = h * self.f[i] + h2 * D[0] * self.time_derivative[i];
+        }
+        self.solve(&lu, &mut rhs, 0);
+        let stages: [(f64, [f64; 3], [f64; 3]); 3] = [
+            (C2, [A21, 0.0, 0.0], [G21, 0.0, 0.0]),
+            (C3, [A31, A32, 0.0], [G31, G32, 0.0]),
+            (1.0, [0.0, 0.0, 1.0], [G41, G42, G43]),
+        ];
+        for (s, (c, a, g)) in stages.iter().enumerate() {
+            let stage = s + 1;
+            for i in 0..N {
+                let mut sum = 0.0;
+                let mut gsum = 0.0;
+                for j in 0..stage {
+                    sum += a[j] * self.k[j][i];
+                    gsum += g[j] * self.k[j][i];
+                }
+                u[i] = self.y[i] + sum;
+                coupling[i] = gsum;
+            }
+            let time = t + c * h;
+            let fu = evaluate(system, time, &u, &mut self.stats)?;
+            let jk = self.jacobian * coupling;
+            for i in 0..N {
+                rhs[i] = h * fu[i] + h * jk[i] + h2 * D[stage] * self.time_derivative[i];
+            }
+            self.solve(&lu, &mut rhs, stage);
+        }
+        let mut err = 0.0f64;
+        for i in 0..N {
+            let mut sum = 0.0;
+            let mut error = 0.0;
+            for j in 0..4 {
+                sum += B[j] * self.k[j][i];
+                error += (B[j] - B_EMBEDDED[j]) * self.k[j][i];
+            }
+            self.y_new[i] = self.y[i] + sum;
+            let ratio = (error / error_scale(&self.options, self.y[i], self.y_new[i])).abs();
+            if !ratio.is_finite() || !self.y_new[i].is_finite() {
+                return Err(Failure::NonFinite {
+                    time: t + h,
+                    component: i,
+                });
+            }
+            err = err.max(ratio);
+        }
+        self.f_new = evaluate(system, t + h, &self.y_new, &mut self.stats)?;
+        Ok(err)
+    }
+
+    /// k[stage] = W⁻¹ rhs.
+    #[inline]
+    fn solve(
+        &mut self,
+        lu: &nalgebra::linalg::LU<f64, Const<N>, Const<N>>,
+        rhs: &mut SVector<f64, N>,
+        stage: usize,
+    ) {
+        // The factorisation was checked invertible, so the solve succeeds.
+        lu.solve_mut(rhs);
+        self.k[stage].copy_from_slice(rhs.as_slice());
+    }
+
+    fn build_dense_output(&mut self, h: f64) {
+        for i in 0..N {
+            let ydiff = self.y_new[i] - self.y[i];
+            let bspl = h * self.f[i] - ydiff;
+            self.dense[0][i] = self.y[i];
+            self.dense[1][i] = ydiff;
+            self.dense[2][i] = bspl;
+            self.dense[3][i] = ydiff - h * self.f_new[i] - bspl;
+            self.dense[4][i] = 0.0;
+        }
+    }
+}
+
+impl<E> Failure<E> {
+    fn into_error(self, now: f64) -> IntegrationError<E> {
+        match self {
+            Failure::System { time, error } => IntegrationError::System { time, error },
+            Failure::NonFinite { time, component } => {
+                IntegrationError::NonFiniteState { time, component }
+            }
+            Failure::None => IntegrationError::StepSizeUnderflow {
+                time: now,
+                step: 0.0,
+            },
+        }
+    }
+}
+
+/// f(time, y), finite.
+#[inline]
+fn evaluate<const N: usize, S: OdeSystem<N>>(
+    system: &S,
+    time: f64,
+    y: &[f64; N],
+    stats: &mut Statistics,
+) -> Result<[f64; N], Failure<S::Error>> {
+    stats.rhs_evaluations += 1;
+    let mut out = [0.0; N];
+    system
+        .rhs(time, y, &mut out)
+        .map_err(|error| Failure::System { time, error })?;
+    if let Some(component) = out.iter().position(|v| !v.is_finite()) {
+        return Err(Failure::NonFinite { time, component });
+    }
+    Ok(out)
+}
+
+impl<const N: usize> Integrator<N> for Ros34pw2<N>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    fn start<S: OdeSystem<N>>(
+        &mut self,
+        system: &S,
+        t0: f64,
+        y0: &[f64; N],
+    ) -> Result<(), IntegrationError<S::Error>> {
+        self.options
+            .validate()
+            .map_err(IntegrationError::InvalidOptions)?;
+        if !t0.is_finite() {
+            return Err(IntegrationError::InvalidOptions(format!(
+                "start time {t0} is not finite"
+            )));
+        }
+        if let Some(component) = y0.iter().position(|v| !v.is_finite()) {
+            return Err(IntegrationError::NonFiniteState {
+                time: t0,
+                component,
+            });
+        }
+        self.t = t0;
+        self.y = *y0;
+        self.t_previous = t0;
+        self.h_previous = 0.0;
+        self.previous_error = 1.0;
+        self.last_rejected = false;
+        self.jacobian_valid = false;
+        self.stats = Statistics::default();
+        self.f = evaluate(system, t0, y0, &mut self.stats).map_err(|f| f.into_error(t0))?;
+        self.h = match self.options.initial_step {
+            Some(h) => h.min(self.options.max_step),
+            None => initial_step(
+                system,
+                t0,
+                y0,
+                &self.f,
+                &self.options,
+                EXPONENT,
+                &mut self.stats,
+            )
+            .map_err(|error| IntegrationError::System { time: t0, error })?,
+        };
+        self.dense = [*y0, [0.0; N], [0.0; N], [0.0; N], [0.0; N]];
+        self.started = true;
+        Ok(())
+    }
+
+    fn step<S: OdeSystem<N>>(
+        &mut self,
+        system: &S,
+        t_limit: f64,
+    ) -> Result<(), IntegrationError<S::Error>> {
+        if !self.started {
+            return Err(IntegrationError::InvalidOptions(
+                "step before start".to_string(),
+            ));
+        }
+        if !(t_limit > self.t) {
+            return Err(IntegrationError::InvalidOptions(format!(
+                "step limit t = {t_limit} s is not after the current time {} s",
+                self.t
+            )));
+        }
+        let mut failure = Failure::None;
+        loop {
+            let mut h = self.h.min(self.options.max_step);
+            let last = self.t + 1.01 * h >= t_limit;
+            if last {
+                h = t_limit - self.t;
+            }
+            let h_min = 16.0 * f64::EPSILON * self.t.abs().max(f64::MIN_POSITIVE);
+            if h < h_min {
+                return Err(match failure {
+                    Failure::None => IntegrationError::StepSizeUnderflow {
+                        time: self.t,
+                        step: h,
+                    },
+                    other => other.into_error(self.t),
+                });
+            }
+            if !self.jacobian_valid || self.jacobian_age >= JACOBIAN_MAX_AGE {
+                if let Err(f) = self.evaluate_jacobian(system) {
+                    return Err(f.into_error(self.t));
+                }
+            }
+            match self.attempt(system, h) {
+                Err(f) => {
+                    self.stats.rejected_steps += 1;
+                    self.h = h * FAILURE_REDUCTION;
+                    self.last_rejected = true;
+                    failure = f;
+                }
+                Ok(err) if err <= 1.0 => {
+                    let mut factor = SAFETY * err.max(1e-10).powf(-EXPONENT);
+                    factor = factor.clamp(1.0 / MAX_DECREASE, MAX_INCREASE);
+                    if self.last_rejected {
+                        factor = factor.min(1.0);
+                    }
+                    self.previous_error = err;
+                    self.build_dense_output(h);
+                    self.t_previous = self.t;
+                    self.h_previous = h;
+                    self.t = if last { t_limit } else { self.t + h };
+                    self.y = self.y_new;
+                    self.f = self.f_new;
+                    self.h = (h * factor).min(self.options.max_step);
+                    self.last_rejected = false;
+                    self.jacobian_age += 1;
+                    self.stats.accepted_steps += 1;
+                    return Ok(());
+                }
+                Ok(err) => {
+                    let factor = (SAFETY * err.powf(-EXPONENT)).max(1.0 / MAX_DECREASE);
+                    self.h = h * factor;
+                    self.last_rejected = true;
+                    self.stats.rejected_steps += 1;
+                    failure = Failure::None;
+                }
+            }
+        }
+    }
+
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn state(&self) -> &[f64; N] {
+        &self.y
+    }
+
+    fn last_step_interval(&self) -> (f64, f64) {
+        (self.t_previous, self.t)
+    }
+
+    fn dense_output(&self, t: f64, out: &mut [f64; N]) -> bool {
+        if !(t >= self.t_previous && t <= self.t) {
+            return false;
+        }
+        if self.h_previous == 0.0 || t == self.t {
+            *out = self.y;
+            return true;
+        }
+        let theta = (t - self.t_previous) / self.h_previous;
+        let theta1 = 1.0 - theta;
+        let d = &self.dense;
+        for i in 0..N {
+            out[i] = d[0][i] + theta * (d[1][i] + theta1 * (d[2][i] + theta * d[3][i]));
+        }
+        true
+    }
+
+    fn statistics(&self) -> Statistics {
+        self.stats
+    }
+}
