@@ -25,7 +25,7 @@ REFERENCE = ROOT.parent / "shared" / "data" / "reference" / "RSGEO_DTU_S1002_UIC
 TOLERANCES = {
     "dopri5": ["1e-8", "1e-7", "1e-6", "1e-5", "1e-4"],
     "tsit5": ["1e-8", "1e-7", "1e-6", "1e-5", "1e-4"],
-    "ros34pw2": ["1e-9", "1e-8", "1e-7", "1e-6"],
+    "ros34pw2": ["1e-9", "1e-8", "1e-7", "1e-6", "1e-5", "1e-4"],
 }
 
 

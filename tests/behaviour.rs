@@ -668,13 +668,19 @@ fn every_method_converges_to_the_same_motion() {
         .iter()
         .map(|x| x[lateral[0]].abs())
         .fold(0.0, f64::max);
-    assert!(largest > 3e-3, "flange contact within the second: {largest}");
+    assert!(
+        largest > 3e-3,
+        "flange contact within the second: {largest}"
+    );
     for (method, loose, tight) in [
         (Method::Dopri5, 1e-5, 1e-8),
         (Method::Tsit5, 1e-5, 1e-8),
         (Method::Ros34pw2, 1e-5, 1e-9),
     ] {
-        let (coarse, fine) = (deviation(&with(method, loose)), deviation(&with(method, tight)));
+        let (coarse, fine) = (
+            deviation(&with(method, loose)),
+            deviation(&with(method, tight)),
+        );
         assert!(
             fine < coarse / 10.0 && fine < 2e-7,
             "{method}: deviation {coarse:e} m at {loose:e}, {fine:e} m at {tight:e}"

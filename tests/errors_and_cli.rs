@@ -920,3 +920,66 @@ fn the_v_c_sweep_starts_lower_where_the_motion_leaves_the_table() {
     let v_c = json["v_C"][1].as_f64().unwrap();
     assert!(v_c < start, "{v_c}");
 }
+
+/// `--method` chooses the integrator: each one's run says which it was and what it
+/// cost, the Rosenbrock method's with its Jacobians, and all reach the same state to
+/// their accuracy; an unknown name is an error that lists the known ones.
+#[test]
+fn the_method_option_chooses_the_integrator() {
+    let mut ends = Vec::new();
+    for method in ["dopri5", "tsit5", "ros34pw2"] {
+        let out = scratch(&format!("method_{method}.csv"));
+        let (ok, _, stderr) = bogie(&[
+            "simulate",
+            "--method",
+            method,
+            "--speed",
+            "40",
+            "--t-end",
+            "0.5",
+            "--rtol",
+            "1e-9",
+            "--atol",
+            "1e-9",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(ok, "{stderr}");
+        let summary = stderr.lines().last().unwrap_or_default();
+        assert!(summary.contains(&format!("({method})")), "{summary}");
+        assert_eq!(
+            summary.contains("finite-difference Jacobians"),
+            method == "ros34pw2",
+            "{summary}"
+        );
+        let text = std::fs::read_to_string(&out).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let last: Vec<f64> = text
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let column = header.iter().position(|h| *h == "front.y").unwrap();
+        assert_eq!(last[0], 0.5);
+        ends.push(last[column]);
+    }
+    // The 1 mm disturbance at 40 m/s after 0.5 s, by three methods at 1e-9 (at 1e-6
+    // they differ by 3e-7 m, within DOPRI5's 1.3e-6 m error there, BENCHMARKS.md).
+    assert!(ends[0].abs() > 1e-5, "{ends:?}");
+    for end in &ends[1..] {
+        assert!((end - ends[0]).abs() < 1e-8, "{ends:?}");
+    }
+    let out = scratch("never_method.csv");
+    assert_cli_error(
+        &[
+            "simulate",
+            "--method",
+            "ode45",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "'ode45' is not an integration method (dopri5, tsit5, ros34pw2)",
+    );
+}

@@ -7,7 +7,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::Arc;
 
-use cooperrider_bogie::integrator::{Dopri5, Integrator, IntegratorOptions};
+use cooperrider_bogie::integrator::{Integrator, IntegratorOptions, Method, Solver};
 use cooperrider_bogie::state::STATES;
 use cooperrider_bogie::{ContactTable, Setup, SpeedProfile};
 
@@ -55,28 +55,43 @@ fn right_hand_side_and_integrator_steps_do_not_allocate() {
     let simulation = setup.build(synthetic_table()).unwrap();
     let bogie = simulation.bogie().clone();
     let x0 = *simulation.state();
-    let mut solver = Dopri5::<STATES>::new(IntegratorOptions::default());
-    solver.start(&bogie, 0.0, &x0).unwrap();
-
     let before = allocations();
     let mut dx = [0.0; STATES];
     for k in 0..1000 {
         bogie.derivatives(k as f64 * 1e-3, &x0, &mut dx).unwrap();
     }
-    let mut y = [0.0; STATES];
-    for _ in 0..1000 {
-        solver.step(&bogie, 10.0).unwrap();
-        let (t0, t1) = solver.last_step_interval();
-        assert!(solver.dense_output(0.5 * (t0 + t1), &mut y));
-    }
-    let during = allocations() - before;
-    assert!(
-        solver.time() > 0.1,
-        "the steps went somewhere: t = {}",
-        solver.time()
-    );
     assert!(dx.iter().any(|v| *v != 0.0));
-    assert_eq!(during, 0, "{during} allocations on the hot path");
+    let during = allocations() - before;
+    assert_eq!(during, 0, "{during} allocations in the right-hand side");
+    // Every method's steps, the Rosenbrock method's Jacobians and factorisations
+    // included (1000 steps span several Jacobians of at most 100 steps each).
+    for method in Method::ALL {
+        // Steps of at most 1 ms, so that 1000 of them stay within 10 s however smooth
+        // the motion (the Rosenbrock method's steps grow without bound on rest).
+        let options = IntegratorOptions {
+            max_step: 1e-3,
+            ..IntegratorOptions::default()
+        };
+        let mut solver = Solver::<STATES>::new(method, options);
+        solver.start(&bogie, 0.0, &x0).unwrap();
+        let before = allocations();
+        let mut y = [0.0; STATES];
+        for _ in 0..1000 {
+            solver.step(&bogie, 10.0).unwrap();
+            let (t0, t1) = solver.last_step_interval();
+            assert!(solver.dense_output(0.5 * (t0 + t1), &mut y));
+        }
+        let during = allocations() - before;
+        assert!(
+            solver.time() > 0.1,
+            "{method}: the steps went somewhere: t = {}",
+            solver.time()
+        );
+        if method == Method::Ros34pw2 {
+            assert!(solver.statistics().jacobian_evaluations >= 10);
+        }
+        assert_eq!(during, 0, "{method}: {during} allocations on the hot path");
+    }
     // The counter works: a Vec allocates.
     let v: Vec<f64> = Vec::with_capacity(4);
     assert!(allocations() > before && v.capacity() == 4);

@@ -332,6 +332,9 @@ fn v_c_sweep_starts_above_v_s_when_the_parameters_raise_it() {
     assert!(ramp.collapse < v_c.low);
     let json = report.to_json(&table, &settings, &setup.params);
     assert_eq!(json["settings"]["v_C_sweep_start"], v_c.start);
+    // The JSON names the integrator the simulations ran with.
+    assert_eq!(json["settings"]["method"], "dopri5");
+    assert_eq!(json["settings"]["rtol"], setup.integrator.rtol);
 }
 
 /// A sample of `studies/reference_v_C_morris.toml`: each of k1, k2, k4, k6, D2, D3 at

@@ -524,7 +524,12 @@ fn stability(args: StabilityArgs) -> Result<(), String> {
     if args.json {
         println!("{}", report.to_json(&table, &settings, &params));
     } else {
-        println!("table: {}", table.source_name());
+        println!(
+            "table: {}; simulations by {} at rtol = atol = {:e}",
+            table.source_name(),
+            report.method,
+            report.integrator.rtol
+        );
         let failed = |e: &String| format!("failed: {e}");
         println!(
             "v_H = {:.2} m/s (hunting frequency {:.3} Hz); {}",

@@ -4,6 +4,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use crate::integrator::{IntegratorOptions, Method};
 use crate::model::Bogie;
 use crate::params::{Parameters, PARAMETERS};
 use crate::simulation::Setup;
@@ -79,6 +80,9 @@ pub struct StabilityReport {
     pub symmetry: Result<SymmetryBreaking, String>,
     /// Wall times [s]: linear analysis, v_C, ramp, v_S, total.
     pub seconds: [f64; 5],
+    /// The integration method and its options of every simulation of the analysis.
+    pub method: Method,
+    pub integrator: IntegratorOptions,
 }
 
 impl StabilityReport {
@@ -276,6 +280,8 @@ pub fn analyse(
         critical.1 += seconds;
     }
     Ok(StabilityReport {
+        method: setup.method,
+        integrator: setup.integrator,
         hopf,
         modes,
         growth,
@@ -369,7 +375,7 @@ impl StabilityReport {
                      "v_C_ramp_decayed": "speed where max |front.y| over the last 0.5 s falls below 10 % of its value over the last 0.5 s of the hold and stays there"},
             "settling": {"window_s": s.settle.window, "relative_change": s.settle.relative_change,
                          "decayed_m": s.settle.decayed, "hunting_m": s.settle.hunting, "max_time_s": s.settle.max_time},
-            "rtol": 1e-6, "atol": 1e-6
+            "method": self.method.name(), "rtol": self.integrator.rtol, "atol": self.integrator.atol
         });
         if let (Some(object), serde_json::Value::Object(rest)) = (json.as_object_mut(), rest) {
             object.extend(rest);
