@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="CooperriderBogie"
   guid="{26e4a926-fa6b-4893-85d4-7ddc2455b44c}"
-  description="Cooperrider bogie (frame + two wheelsets, 26 states) of a four-axle wagon on straight perfect track: Hertz normal forces, Kalker creep saturated by Shen-Hedrick-Elkins, RSGEO contact table, internal adaptive Dormand-Prince 5(4) integrator"
+  description="Cooperrider bogie (frame + two wheelsets, 26 states) of a four-axle wagon on straight perfect track: Hertz normal forces, Kalker creep saturated by Shen-Hedrick-Elkins, RSGEO contact table, internal adaptive integrators (Dormand-Prince 5(4) by default, Tsitouras 5(4), Rosenbrock-W ROS34PW2); car-body ports at the secondary suspension"
   version="0.1.0"
   generationTool="cooperrider-bogie (hand-written modelDescription.xml)"
   variableNamingConvention="structured"
@@ -19,6 +19,7 @@
   <UnitDefinitions>
     <Unit name="1/m"><BaseUnit m="-1"/></Unit>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
     <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
     <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
@@ -618,6 +619,54 @@
     <ScalarVariable name="integration_method" valueReference="2" causality="parameter" variability="fixed" description="the internal integrator: 'dopri5' (Dormand-Prince 5(4), ode45, the published results; the default), 'tsit5' (Tsitouras 5(4)) or 'ros34pw2' (the Rosenbrock-W method ROS34PW2 of order 3 with a reused finite-difference Jacobian); rel_tol and abs_tol apply to each">
       <String start="dopri5"/>
     </ScalarVariable>
+    <!-- 145 -->
+    <ScalarVariable name="car_body.y" valueReference="189" causality="input" variability="continuous" description="the car body's lateral displacement at this bogie's secondary suspension (the point above the frame's centre at the height of the secondary lateral springs; docs/vehicle.md); 0: the spec's car body fixed in space">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 146 -->
+    <ScalarVariable name="car_body.y_dot" valueReference="190" causality="input" variability="continuous" description="the car body's lateral velocity at this bogie's secondary suspension (the point above the frame's centre at the height of the secondary lateral springs; docs/vehicle.md); 0: the spec's car body fixed in space">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
+    <!-- 147 -->
+    <ScalarVariable name="car_body.z" valueReference="191" causality="input" variability="continuous" description="the car body's vertical displacement at this bogie's secondary suspension (the point above the frame's centre at the height of the secondary lateral springs; docs/vehicle.md); 0: the spec's car body fixed in space">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 148 -->
+    <ScalarVariable name="car_body.z_dot" valueReference="192" causality="input" variability="continuous" description="the car body's vertical velocity at this bogie's secondary suspension (the point above the frame's centre at the height of the secondary lateral springs; docs/vehicle.md); 0: the spec's car body fixed in space">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
+    <!-- 149 -->
+    <ScalarVariable name="car_body.psi" valueReference="193" causality="input" variability="continuous" description="the car body's yaw angle at this bogie's secondary suspension (the point above the frame's centre at the height of the secondary lateral springs; docs/vehicle.md); 0: the spec's car body fixed in space">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- 150 -->
+    <ScalarVariable name="car_body.psi_dot" valueReference="194" causality="input" variability="continuous" description="the car body's yaw rate at this bogie's secondary suspension (the point above the frame's centre at the height of the secondary lateral springs; docs/vehicle.md); 0: the spec's car body fixed in space">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
+    <!-- 151 -->
+    <ScalarVariable name="car_body.phi" valueReference="195" causality="input" variability="continuous" description="the car body's roll angle at this bogie's secondary suspension (the point above the frame's centre at the height of the secondary lateral springs; docs/vehicle.md); 0: the spec's car body fixed in space">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- 152 -->
+    <ScalarVariable name="car_body.phi_dot" valueReference="196" causality="input" variability="continuous" description="the car body's roll rate at this bogie's secondary suspension (the point above the frame's centre at the height of the secondary lateral springs; docs/vehicle.md); 0: the spec's car body fixed in space">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
+    <!-- 153 -->
+    <ScalarVariable name="car_body.F_y" valueReference="197" causality="output" variability="continuous" description="lateral force the secondary suspension exerts on the car body at the reference point (perturbation about static equilibrium; docs/vehicle.md)">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 154 -->
+    <ScalarVariable name="car_body.F_z" valueReference="198" causality="output" variability="continuous" description="vertical force the secondary suspension exerts on the car body at the reference point (perturbation about static equilibrium; docs/vehicle.md)">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 155 -->
+    <ScalarVariable name="car_body.M_z" valueReference="199" causality="output" variability="continuous" description="yaw moment the secondary suspension exerts on the car body at the reference point (perturbation about static equilibrium; docs/vehicle.md)">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- 156 -->
+    <ScalarVariable name="car_body.M_x" valueReference="200" causality="output" variability="continuous" description="roll moment the secondary suspension exerts on the car body at the reference point (perturbation about static equilibrium; docs/vehicle.md)">
+      <Real unit="N.m"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -713,6 +762,10 @@
       <Unknown index="134"/>
       <Unknown index="135"/>
       <Unknown index="136"/>
+      <Unknown index="153"/>
+      <Unknown index="154"/>
+      <Unknown index="155"/>
+      <Unknown index="156"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="45"/>
@@ -807,6 +860,10 @@
       <Unknown index="134"/>
       <Unknown index="135"/>
       <Unknown index="136"/>
+      <Unknown index="153"/>
+      <Unknown index="154"/>
+      <Unknown index="155"/>
+      <Unknown index="156"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -93,6 +93,7 @@ def plot(cases, path):
     """Work-precision diagrams: deviation over the first 2 s against right-hand-side
     evaluations (25 s), one line per method, the bar (DOPRI5 at 1e-6) dashed."""
     import matplotlib
+    import matplotlib.ticker
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, len(cases), figsize=(4.2 * len(cases), 4.0), squeeze=False)
@@ -108,6 +109,7 @@ def plot(cases, path):
         ax.set_title(case, fontsize=9)
         ax.set_xlabel("right-hand-side evaluations, 25 s")
         ax.set_ylabel("lateral deviation, first 2 s [m]")
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.grid(True, which="both", lw=0.3)
         ax.legend(fontsize=7)
     fig.tight_layout()

@@ -11,6 +11,7 @@
 
 pub mod angles;
 pub mod bench;
+pub mod car_body;
 pub mod contact;
 pub mod creep_force;
 pub mod equilibrium;

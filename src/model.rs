@@ -3,11 +3,12 @@
 
 use std::sync::Arc;
 
+use crate::car_body::{CarBodyInput, CarBodyLoads};
 use crate::contact::{evaluate_wheel, ContactConstants, WheelContact, WheelsetMotion};
 use crate::params::{ParameterError, Parameters};
 use crate::speed::SpeedProfile;
 use crate::state::{Body, STATES};
-use crate::suspension::{suspension_forces, SuspensionForces};
+use crate::suspension::{car_body_loads, suspension_forces, SuspensionForces};
 use crate::table::{rounded_metres, ContactTable, OutOfTable, Side};
 
 /// Why the right-hand side cannot be evaluated.
@@ -67,12 +68,13 @@ fn body_slot(body: Body) -> usize {
     }
 }
 
-/// The model: parameters, contact table, speed and switches.
+/// The model: parameters, contact table, speed, the car body's motion and switches.
 #[derive(Debug, Clone)]
 pub struct Bogie {
     params: Parameters,
     table: Arc<ContactTable>,
     speed: SpeedProfile,
+    car_body: CarBodyInput,
     options: ModelOptions,
     constants: ContactConstants,
     static_load: f64,
@@ -151,6 +153,7 @@ impl Bogie {
             params,
             table,
             speed: SpeedProfile::constant(1.0),
+            car_body: CarBodyInput::FIXED,
             options,
             constants: contact_constants(&params),
             static_load: params.wheelset_static_load(),
@@ -185,6 +188,22 @@ impl Bogie {
         })?;
         self.speed = speed;
         Ok(())
+    }
+
+    pub fn car_body(&self) -> &CarBodyInput {
+        &self.car_body
+    }
+
+    /// Replaces the car body's motion (an input of a co-simulation master).
+    pub fn set_car_body(&mut self, car_body: CarBodyInput) -> Result<(), String> {
+        car_body.validate()?;
+        self.car_body = car_body;
+        Ok(())
+    }
+
+    /// What the secondary suspension exerts on the car body at (t, x).
+    pub fn car_body_loads(&self, time: f64, x: &[f64; STATES]) -> CarBodyLoads {
+        car_body_loads(&suspension_forces(&self.params, x, &self.car_body.at(time)))
     }
 
     /// Replaces the parameters (e.g. μ tuned between communication steps).
@@ -269,7 +288,7 @@ impl Bogie {
         dx: &mut [f64; STATES],
     ) -> Result<(), ModelError> {
         let speed = self.speed_at(time)?;
-        let s = suspension_forces(&self.params, x);
+        let s = suspension_forces(&self.params, x, &self.car_body.at(time));
         // Kinematic rows: d(position)/dt = velocity.
         for i in (0..24).step_by(2) {
             dx[i] = x[i + 1];

@@ -1,7 +1,8 @@
-//! What the engine reports at an output time: speed, the 26 states, and per wheel the
-//! contact quantities of the Names list. Names are shared by the CSV writer and
-//! the FMU.
+//! What the engine reports at an output time: speed, the 26 states, per wheel the
+//! contact quantities of the Names list, and the secondary suspension's loads on
+//! the car body. Names are shared by the CSV writer and the FMU.
 
+use crate::car_body::CarBodyLoads;
 use crate::contact::WheelContact;
 use crate::model::{Bogie, ModelError};
 use crate::state::{state_names, Body, STATES};
@@ -14,7 +15,8 @@ pub const WHEEL_QUANTITIES: [&str; 15] = [
 ];
 
 /// Number of reported quantities (everything but time).
-pub const QUANTITY_COUNT: usize = 1 + STATES + 4 * WHEEL_QUANTITIES.len() + 2;
+pub const QUANTITY_COUNT: usize =
+    1 + STATES + 4 * WHEEL_QUANTITIES.len() + 2 + CarBodyLoads::NAMES.len();
 
 /// One wheel's reported contact quantities.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -91,6 +93,8 @@ pub struct Snapshot {
     pub wheels: [[WheelReport; 2]; 2],
     /// Total lateral wheel/rail force per wheelset, Σ Y [N].
     pub sum_y: [f64; 2],
+    /// What the secondary suspension exerts on the car body.
+    pub car_body: CarBodyLoads,
 }
 
 impl Snapshot {
@@ -113,6 +117,7 @@ impl Snapshot {
             state: *x,
             wheels,
             sum_y,
+            car_body: bogie.car_body_loads(time, x),
         })
     }
 
@@ -137,12 +142,14 @@ impl Snapshot {
         }
         out[k] = self.sum_y[0];
         out[k + 1] = self.sum_y[1];
+        out[k + 2..].copy_from_slice(&self.car_body.values());
         out
     }
 }
 
 /// Names of the reported quantities (without `time`): `V`, the states, then per wheel
-/// `front.left.N_x` …, then `front.sum_Y`, `rear.sum_Y`.
+/// `front.left.N_x` …, then `front.sum_Y`, `rear.sum_Y`, then the loads on the car body
+/// `car_body.F_y`, `car_body.F_z`, `car_body.M_z`, `car_body.M_x`.
 pub fn quantity_names() -> Vec<String> {
     let mut names = vec!["V".to_string()];
     names.extend(state_names());
@@ -156,6 +163,7 @@ pub fn quantity_names() -> Vec<String> {
     for wheelset in Body::WHEELSETS {
         names.push(format!("{}.sum_Y", wheelset.name()));
     }
+    names.extend(CarBodyLoads::NAMES.iter().map(|n| format!("car_body.{n}")));
     names
 }
 
@@ -171,8 +179,10 @@ mod tests {
         assert_eq!(names[1], "front.y");
         assert_eq!(names[1 + STATES], "front.left.N_x");
         assert_eq!(names[1 + STATES + 15], "front.right.N_x");
-        assert_eq!(names[QUANTITY_COUNT - 3], "rear.right.Y_over_Q");
-        assert_eq!(names[QUANTITY_COUNT - 1], "rear.sum_Y");
+        assert_eq!(names[QUANTITY_COUNT - 7], "rear.right.Y_over_Q");
+        assert_eq!(names[QUANTITY_COUNT - 5], "rear.sum_Y");
+        assert_eq!(names[QUANTITY_COUNT - 4], "car_body.F_y");
+        assert_eq!(names[QUANTITY_COUNT - 1], "car_body.M_x");
         let mut sorted = names.clone();
         sorted.sort();
         sorted.dedup();

@@ -4,6 +4,7 @@
 use std::fmt;
 use std::sync::Arc;
 
+use crate::car_body::CarBodyInput;
 use crate::equilibrium::{
     quasi_static_state, static_wheelset_height, EquilibriumError, QuasiStaticError,
 };
@@ -188,6 +189,8 @@ pub struct Setup {
     pub method: Method,
     pub start_time: f64,
     pub initial_state: InitialState,
+    /// The car body's motion at the secondary suspension; fixed in space by default.
+    pub car_body: CarBodyInput,
 }
 
 impl Default for Setup {
@@ -203,6 +206,7 @@ impl Default for Setup {
             method: Method::default(),
             start_time: 0.0,
             initial_state: InitialState::default(),
+            car_body: CarBodyInput::FIXED,
         }
     }
 }
@@ -210,7 +214,10 @@ impl Default for Setup {
 impl Setup {
     /// Builds the model and its initial state and starts the integrator.
     pub fn build(&self, table: Arc<ContactTable>) -> Result<Simulation, SimulationError> {
-        let bogie = Bogie::new(self.params, table, self.speed, self.model)?;
+        let mut bogie = Bogie::new(self.params, table, self.speed, self.model)?;
+        bogie
+            .set_car_body(self.car_body)
+            .map_err(SimulationError::Setup)?;
         let mut x0 = initial_state(&bogie, &self.disturbances)?;
         if self.initial_state == InitialState::QuasiStatic {
             x0 = quasi_static_state(&bogie, &x0)?;
@@ -348,6 +355,17 @@ impl Simulation {
             return Ok(());
         }
         self.bogie.set_speed(speed)?;
+        self.solver.refresh(&self.bogie).map_err(|e| self.failed(e))
+    }
+
+    /// Changes the car body's motion from the current time on.
+    pub fn set_car_body(&mut self, car_body: CarBodyInput) -> Result<(), SimulationError> {
+        if *self.bogie.car_body() == car_body {
+            return Ok(());
+        }
+        self.bogie
+            .set_car_body(car_body)
+            .map_err(SimulationError::Setup)?;
         self.solver.refresh(&self.bogie).map_err(|e| self.failed(e))
     }
 

@@ -1,6 +1,9 @@
 //! Suspension springs and dampers (spec `bogie-model.md`, "Suspension forces"),
-//! exactly as specified, small-angle approximations included.
+//! exactly as specified, small-angle approximations included. The secondary elements
+//! (A9–A12, DL, DV, DY, DR) act on the motion of the frame relative to the car body
+//! (`docs/vehicle.md`); with the spec's car body fixed in space that is the frame's own.
 
+use crate::car_body::{CarBodyLoads, CarBodyMotion};
 use crate::params::Parameters;
 use crate::state::STATES;
 
@@ -17,6 +20,8 @@ pub struct SuspensionForces {
     pub yaw_damper: f64,
     /// DR = 2 D1 d2² q̇12 + h2 DL, roll.
     pub roll_damper: f64,
+    /// 2 D1 d2² q̇12, the vertical dampers' share of DR.
+    pub roll_damper_vertical: f64,
 }
 
 impl SuspensionForces {
@@ -27,9 +32,16 @@ impl SuspensionForces {
     }
 }
 
-/// Evaluates every suspension element at state `x` (26 states, spec layout).
+/// Evaluates every suspension element at state `x` (26 states, spec layout) with the car
+/// body at `car_body`. The secondary elements see the frame's motion relative to the
+/// car body's, q − c: subtracting the fixed car body's +0.0 leaves every value as the
+/// spec's, bit for bit.
 #[inline]
-pub fn suspension_forces(p: &Parameters, x: &[f64; STATES]) -> SuspensionForces {
+pub fn suspension_forces(
+    p: &Parameters,
+    x: &[f64; STATES],
+    car_body: &CarBodyMotion,
+) -> SuspensionForces {
     // The spec's generalised positions q1..q12 (positions only) and the velocities used.
     let q = |k: usize| x[2 * (k - 1)];
     let qd = |k: usize| x[2 * (k - 1) + 1];
@@ -47,20 +59,40 @@ pub fn suspension_forces(p: &Parameters, x: &[f64; STATES]) -> SuspensionForces 
         2.0 * p.k3 * (q6 - q10),
         k2d1 * (q7 - q11),
         k3d1 * (q8 - q12),
-        2.0 * p.k4 * (p.h2 * q12 - q9),
-        2.0 * p.k5 * q10,
-        p.k6 * q11,
-        2.0 * p.k5 * p.d2 * p.d2 * q12,
+        // docs/vehicle.md, eq. (V1)-(V4).
+        2.0 * p.k4 * (p.h2 * q12 - (q9 - car_body.y())),
+        2.0 * p.k5 * (q10 - car_body.z()),
+        p.k6 * (q11 - car_body.psi()),
+        2.0 * p.k5 * p.d2 * p.d2 * (q12 - car_body.phi()),
         k3d1 * q3 * q12,
         k3d1 * q7 * q12,
     ];
-    let lateral_damper = 2.0 * p.d_2 * (p.h2 * qd(12) - qd(9));
+    // docs/vehicle.md, eq. (V5)-(V8).
+    let lateral_damper = 2.0 * p.d_2 * (p.h2 * qd(12) - (qd(9) - car_body.y_dot()));
+    let roll_damper_vertical = 2.0 * p.d_1 * p.d2 * p.d2 * (qd(12) - car_body.phi_dot());
     SuspensionForces {
         a,
         lateral_damper,
-        vertical_damper: 2.0 * p.d_1 * qd(10),
-        yaw_damper: p.d_3 * qd(11),
-        roll_damper: 2.0 * p.d_1 * p.d2 * p.d2 * qd(12) + p.h2 * lateral_damper,
+        vertical_damper: 2.0 * p.d_1 * (qd(10) - car_body.z_dot()),
+        yaw_damper: p.d_3 * (qd(11) - car_body.psi_dot()),
+        roll_damper: roll_damper_vertical + p.h2 * lateral_damper,
+        roll_damper_vertical,
+    }
+}
+
+/// What the secondary suspension exerts on the car body at its reference point, the
+/// opposite of what it exerts on the frame (docs/vehicle.md, eq. (V9)-(V12)): the frame
+/// takes A9 + DL laterally, −(A10 + DV) vertically, −(A11 + DY) in yaw and
+/// −h2 (A9 + DL) − (A12 + 2 D1 d2² (q̇12 − φ̇c)) in roll about its centre of mass; the
+/// lateral force acts at the reference point, h2 above it, so it has no roll moment
+/// about the reference point.
+#[inline]
+pub fn car_body_loads(s: &SuspensionForces) -> CarBodyLoads {
+    CarBodyLoads {
+        lateral: -(s.spring(9) + s.lateral_damper),
+        vertical: s.spring(10) + s.vertical_damper,
+        yaw: s.spring(11) + s.yaw_damper,
+        roll: s.spring(12) + s.roll_damper_vertical,
     }
 }
 
@@ -83,7 +115,7 @@ mod tests {
     #[test]
     fn springs_match_hand_computed_values() {
         let p = Parameters::default();
-        let f = suspension_forces(&p, &probe_state());
+        let f = suspension_forces(&p, &probe_state(), &CarBodyMotion::FIXED);
         // A1 = 2·1823e3·(0.001 − 0.009 − 1.074·0.011 − 0.0762·0.012)
         let a1 = 2.0 * 1823e3 * (0.001 - 0.009 - 1.074 * 0.011 - 0.0762 * 0.012);
         assert!((f.spring(1) - a1).abs() < 1e-9 * a1.abs());
@@ -110,7 +142,7 @@ mod tests {
     #[test]
     fn dampers_match_hand_computed_values() {
         let p = Parameters::default();
-        let f = suspension_forces(&p, &probe_state());
+        let f = suspension_forces(&p, &probe_state(), &CarBodyMotion::FIXED);
         // DL = 2·29.2e3·(0.6584·(−0.12) − (−0.09)) = 641.9328
         assert!((f.lateral_damper - 641.9328).abs() < 1e-9);
         // DV = 2·20e3·(−0.10) = −4000, DY = 500e3·(−0.11) = −55000
@@ -123,11 +155,82 @@ mod tests {
 
     #[test]
     fn centred_state_carries_no_suspension_force() {
-        let f = suspension_forces(&Parameters::default(), &[0.0; STATES]);
+        let f = suspension_forces(
+            &Parameters::default(),
+            &[0.0; STATES],
+            &CarBodyMotion::FIXED,
+        );
         assert!(f.a.iter().all(|&a| a == 0.0));
         assert_eq!(
             f.lateral_damper + f.vertical_damper + f.yaw_damper + f.roll_damper,
             0.0
         );
+    }
+
+    /// A car body moving with the frame, so that the secondary suspension is not
+    /// deformed: every secondary force and load vanishes, while the primary ones stay.
+    #[test]
+    fn a_car_body_moving_with_the_frame_deforms_no_secondary_element() {
+        let p = Parameters::default();
+        let x = probe_state();
+        let q = |k: usize| x[2 * (k - 1)];
+        let qd = |k: usize| x[2 * (k - 1) + 1];
+        // P moves laterally by q9 − h2 q12 with the frame (V1), and so on.
+        let with_frame = CarBodyMotion([
+            q(9) - p.h2 * q(12),
+            qd(9) - p.h2 * qd(12),
+            q(10),
+            qd(10),
+            q(11),
+            qd(11),
+            q(12),
+            qd(12),
+        ]);
+        let f = suspension_forces(&p, &x, &with_frame);
+        for k in 9..=12 {
+            assert!(f.spring(k).abs() < 1e-9, "A{k} = {}", f.spring(k));
+        }
+        for d in [
+            f.lateral_damper,
+            f.vertical_damper,
+            f.yaw_damper,
+            f.roll_damper,
+        ] {
+            assert!(d.abs() < 1e-9, "{d}");
+        }
+        let loads = car_body_loads(&f);
+        assert!(loads.values().iter().all(|v| v.abs() < 1e-9), "{loads:?}");
+        let fixed = suspension_forces(&p, &x, &CarBodyMotion::FIXED);
+        assert_eq!(f.a[..8], fixed.a[..8]);
+    }
+
+    /// The relative formulas (V1)-(V8) at a car body of its own, by hand.
+    #[test]
+    fn secondary_elements_act_on_the_relative_motion() {
+        let p = Parameters::default();
+        let c = CarBodyMotion([2e-3, 0.05, -1e-3, 0.02, 3e-3, -0.04, 1e-3, 0.03]);
+        let f = suspension_forces(&p, &probe_state(), &c);
+        // A9 = 2·182.3e3·(0.6584·0.012 − 0.009 + 0.002)
+        let a9 = 2.0 * 182.3e3 * (0.6584 * 0.012 - 0.009 + 0.002);
+        assert!((f.spring(9) - a9).abs() < 1e-9);
+        // A10 = 2·333.3e3·(0.010 + 0.001), A11 = 2710e3·(0.011 − 0.003)
+        assert!((f.spring(10) - 2.0 * 333.3e3 * 0.011).abs() < 1e-9);
+        assert!((f.spring(11) - 2710e3 * 0.008).abs() < 1e-9);
+        // A12 = 2·333.3e3·0.68²·(0.012 − 0.001)
+        assert!((f.spring(12) - 2.0 * 333.3e3 * 0.4624 * 0.011).abs() < 1e-9);
+        // DL = 2·29.2e3·(0.6584·(−0.12) + 0.09 + 0.05), DV = 2·20e3·(−0.10 − 0.02)
+        let dl = 2.0 * 29.2e3 * (0.6584 * -0.12 + 0.09 + 0.05);
+        assert!((f.lateral_damper - dl).abs() < 1e-9);
+        assert!((f.vertical_damper - 2.0 * 20e3 * -0.12).abs() < 1e-9);
+        // DY = 500e3·(−0.11 + 0.04), DR = 2·20e3·0.68²·(−0.12 − 0.03) + 0.6584 DL
+        assert!((f.yaw_damper - 500e3 * -0.07).abs() < 1e-9);
+        let dr = 2.0 * 20e3 * 0.4624 * -0.15 + 0.6584 * dl;
+        assert!((f.roll_damper - dr).abs() < 1e-9);
+        // The loads on the car body, (V9)-(V12).
+        let loads = car_body_loads(&f);
+        assert!((loads.lateral + a9 + dl).abs() < 1e-9);
+        assert!((loads.vertical - (f.spring(10) + f.vertical_damper)).abs() < 1e-9);
+        assert!((loads.yaw - (f.spring(11) + f.yaw_damper)).abs() < 1e-9);
+        assert!((loads.roll - (f.spring(12) + dr - 0.6584 * dl)).abs() < 1e-9);
     }
 }

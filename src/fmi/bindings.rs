@@ -1,6 +1,7 @@
 //! What each variable of `modelDescription.xml` means to the engine, and the settings
 //! the FMU's parameters and inputs write to.
 
+use crate::car_body::{CarBodyInput, CarBodyMotion};
 use crate::integrator::Method;
 use crate::params::{Parameters, PARAMETERS};
 use crate::report::quantity_names;
@@ -27,6 +28,8 @@ pub enum Statistic {
 pub enum Binding {
     /// The speed input V.
     Speed,
+    /// A car-body input `car_body.<name>`: index into [`CarBodyMotion::NAMES`].
+    CarBody(usize),
     /// A model constant: index into [`PARAMETERS`].
     ModelParameter(usize),
     /// An initial displacement `<body>.<y|psi|phi>_start`: body and index 0..3.
@@ -55,7 +58,7 @@ impl Binding {
     /// The type and causality the variable must be declared with.
     fn declaration(self) -> (Kind, Causality) {
         match self {
-            Binding::Speed => (Kind::Real, Causality::Input),
+            Binding::Speed | Binding::CarBody(_) => (Kind::Real, Causality::Input),
             Binding::Output(_) => (Kind::Real, Causality::Output),
             Binding::Statistic(_) => (Kind::Integer, Causality::Output),
             Binding::ContactForces | Binding::Fixed(_) => (Kind::Boolean, Causality::Parameter),
@@ -97,6 +100,12 @@ pub fn bind(variable: &Variable) -> Result<Binding, String> {
 fn resolve(name: &str) -> Option<Binding> {
     if name == "V" {
         return Some(Binding::Speed);
+    }
+    if let Some(k) = name
+        .strip_prefix("car_body.")
+        .and_then(|n| CarBodyMotion::NAMES.iter().position(|c| *c == n))
+    {
+        return Some(Binding::CarBody(k));
     }
     if let Some(i) = PARAMETERS.iter().position(|p| p.name == name) {
         return Some(Binding::ModelParameter(i));
@@ -155,6 +164,8 @@ pub struct Settings {
     pub max_internal_steps: u64,
     pub initial_state: InitialState,
     pub method: Method,
+    /// The car body's motion at the secondary suspension (the inputs `car_body.*`).
+    pub car_body: CarBodyMotion,
 }
 
 /// A value to write into the settings.
@@ -192,6 +203,7 @@ impl Settings {
             max_internal_steps: 1,
             initial_state: InitialState::Spec,
             method: Method::Dopri5,
+            car_body: CarBodyMotion::FIXED,
         };
         for v in VARIABLES {
             let binding = bind(v)?;
@@ -210,6 +222,7 @@ impl Settings {
     pub fn write(&mut self, binding: Binding, value: &Value) -> Result<(), String> {
         match (binding, value) {
             (Binding::Speed, Value::Real(x)) => self.speed = *x,
+            (Binding::CarBody(k), Value::Real(x)) => self.car_body.0[k] = *x,
             (Binding::ModelParameter(i), Value::Real(x)) => {
                 (PARAMETERS[i].set)(&mut self.params, *x)
             }
@@ -255,6 +268,7 @@ impl Settings {
     pub fn read(&self, binding: Binding) -> Option<Value<'_>> {
         Some(match binding {
             Binding::Speed => Value::Real(self.speed),
+            Binding::CarBody(k) => Value::Real(self.car_body.0[k]),
             Binding::ModelParameter(i) => Value::Real((PARAMETERS[i].get)(&self.params)),
             Binding::Disturbance(body, k) => Value::Real(self.disturbances[body_slot(body)][k]),
             Binding::RampAcceleration => Value::Real(self.ramp_acceleration),
@@ -284,6 +298,20 @@ impl Settings {
             rate_origin: if rate == 0.0 { 0.0 } else { origin },
             ramp_acceleration: self.ramp_acceleration,
             ramp_start: self.ramp_start_time,
+        }
+    }
+
+    /// The car body's motion for a step starting at `origin` with input derivatives
+    /// `rates`; as for the speed, without derivatives the origin is left at 0.
+    pub fn car_body_input(&self, rates: [f64; 8], origin: f64) -> CarBodyInput {
+        CarBodyInput {
+            at_origin: self.car_body,
+            rates,
+            origin: if rates.iter().all(|r| *r == 0.0) {
+                0.0
+            } else {
+                origin
+            },
         }
     }
 
@@ -318,6 +346,7 @@ impl Settings {
             start_time,
             initial_state: self.initial_state,
             method: self.method,
+            car_body: self.car_body_input([0.0; 8], start_time),
             ..Setup::default()
         };
         setup.integrator.rtol = tolerance.unwrap_or(self.rel_tol);

@@ -6,6 +6,7 @@
 //! state names the table (the `contact_table` setting) and is refused if the table
 //! found there differs.
 
+use crate::car_body::{CarBodyInput, CarBodyMotion};
 use crate::integrator::{
     IntegratorOptions, IntegratorSnapshot, JacobianSnapshot, Method, Statistics,
 };
@@ -29,6 +30,7 @@ pub struct SavedSimulation {
     pub params: Parameters,
     pub speed: SpeedProfile,
     pub options: ModelOptions,
+    pub car_body: CarBodyInput,
     pub integrator: IntegratorSnapshot<STATES>,
 }
 
@@ -232,6 +234,7 @@ fn write_settings(w: &mut Writer, s: &Settings) {
     w.u64(s.max_internal_steps);
     w.str(s.initial_state.name());
     w.str(s.method.name());
+    w.f64s(&s.car_body.0);
 }
 
 fn read_settings(r: &mut Reader) -> Result<Settings, String> {
@@ -252,6 +255,7 @@ fn read_settings(r: &mut Reader) -> Result<Settings, String> {
     let method = r.str()?;
     let method = Method::from_name(&method)
         .ok_or_else(|| format!("unknown stored integration_method '{method}'"))?;
+    let car_body = CarBodyMotion(r.f64s::<8>()?);
     let all_finite = [
         speed,
         ramp_acceleration,
@@ -262,6 +266,7 @@ fn read_settings(r: &mut Reader) -> Result<Settings, String> {
     ]
     .iter()
     .chain(disturbances.iter().flatten())
+    .chain(&car_body.0)
     .all(|v| v.is_finite());
     if !all_finite {
         return Err("a stored setting is not finite".into());
@@ -281,6 +286,7 @@ fn read_settings(r: &mut Reader) -> Result<Settings, String> {
         max_internal_steps,
         initial_state,
         method,
+        car_body,
     })
 }
 
@@ -402,6 +408,7 @@ pub fn serialize(core: &Core) -> Vec<u8> {
     p.f64(core.start_time);
     p.option(core.stop_time);
     p.f64(core.speed_rate);
+    p.f64s(&core.car_body_rates);
     p.bool(core.terminated);
     p.f64(core.last_successful_time);
     p.bool(core.simulation.is_some());
@@ -414,6 +421,10 @@ pub fn serialize(core: &Core) -> Vec<u8> {
         for body in Body::ALL {
             p.bool(bogie.options().is_fixed(body));
         }
+        let car_body = bogie.car_body();
+        p.f64s(&car_body.at_origin.0);
+        p.f64s(&car_body.rates);
+        p.f64(car_body.origin);
         write_integrator(&mut p, &sim.integrator().snapshot());
     }
     let mut w = Writer::default();
@@ -469,6 +480,10 @@ pub fn deserialize(bytes: &[u8]) -> Result<Decoded, String> {
     let start_time = r.f64()?;
     let stop_time = r.option()?;
     let speed_rate = r.f64()?;
+    let car_body_rates = r.f64s::<8>()?;
+    if !car_body_rates.iter().all(|v| v.is_finite()) {
+        return Err("a stored car-body input derivative is not finite".into());
+    }
     let terminated = r.bool()?;
     let last_successful_time = r.f64()?;
     let simulation = if r.bool()? {
@@ -482,12 +497,19 @@ pub fn deserialize(bytes: &[u8]) -> Result<Decoded, String> {
         for body in Body::ALL {
             options.set_fixed(body, r.bool()?);
         }
+        let car_body = CarBodyInput {
+            at_origin: CarBodyMotion(r.f64s::<8>()?),
+            rates: r.f64s::<8>()?,
+            origin: r.f64()?,
+        };
+        car_body.validate()?;
         let integrator = read_integrator(&mut r)?;
         Some(SavedSimulation {
             table_fingerprint,
             params,
             speed,
             options,
+            car_body,
             integrator,
         })
     } else {
@@ -506,6 +528,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<Decoded, String> {
             start_time,
             stop_time,
             speed_rate,
+            car_body_rates,
             simulation: None,
             terminated,
             last_successful_time,

@@ -71,6 +71,8 @@ pub struct Core {
     pub(super) stop_time: Option<f64>,
     /// Derivative of the speed input for the next communication step.
     pub(super) speed_rate: f64,
+    /// Derivatives of the car-body inputs for the next communication step.
+    pub(super) car_body_rates: [f64; 8],
     pub(super) simulation: Option<Simulation>,
     pub(super) terminated: bool,
     pub(super) last_successful_time: f64,
@@ -84,6 +86,7 @@ impl Core {
             start_time: 0.0,
             stop_time: None,
             speed_rate: 0.0,
+            car_body_rates: [0.0; 8],
             simulation: None,
             terminated: false,
             last_successful_time: 0.0,
@@ -612,7 +615,8 @@ impl Instance {
         status
     }
 
-    /// fmi2SetRealInputDerivatives: first derivatives of the speed input only.
+    /// fmi2SetRealInputDerivatives: first derivatives of the inputs (the speed and the
+    /// car body's motion), applied over the next communication step.
     pub fn set_real_input_derivatives(
         &mut self,
         vrs: &[u32],
@@ -631,12 +635,13 @@ impl Instance {
             return s;
         }
         let mut rate = self.core.speed_rate;
+        let mut car_body_rates = self.core.car_body_rates;
         for (i, &vr) in vrs.iter().enumerate() {
             let (variable, binding) = match self.lookup(CALL, Kind::Real, vr) {
                 Ok(found) => found,
                 Err(s) => return s,
             };
-            if binding != Binding::Speed {
+            if !matches!(binding, Binding::Speed | Binding::CarBody(_)) {
                 return self.error(format!("{CALL}: '{}' is not an input", variable.name));
             }
             if orders[i] != 1 {
@@ -651,9 +656,13 @@ impl Instance {
                     variable.name, values[i]
                 ));
             }
-            rate = values[i];
+            match binding {
+                Binding::CarBody(k) => car_body_rates[k] = values[i],
+                _ => rate = values[i],
+            }
         }
         self.core.speed_rate = rate;
+        self.core.car_body_rates = car_body_rates;
         Status::Ok
     }
 
@@ -836,15 +845,21 @@ impl Instance {
             }
         }
         let profile = self.core.settings.speed_profile(self.core.speed_rate, now);
+        let car_body = self
+            .core
+            .settings
+            .car_body_input(self.core.car_body_rates, now);
         let budget = self.core.settings.max_internal_steps;
         let Some(sim) = self.core.simulation.as_mut() else {
             return self.error(format!("{CALL}: no simulation state exists"));
         };
         let result = sim
             .set_speed(profile)
+            .and_then(|()| sim.set_car_body(car_body))
             .and_then(|()| sim.advance_within(target, budget));
         let reached = sim.time();
         self.core.speed_rate = 0.0;
+        self.core.car_body_rates = [0.0; 8];
         let error = match result {
             Ok(()) => {
                 self.core.last_successful_time = reached;
@@ -1021,10 +1036,13 @@ impl Instance {
                     "fmi2DeSerializeFMUstate: the state was computed with a different contact table".into(),
                 ));
             }
-            let bogie = match Bogie::new(saved.params, table, saved.speed, saved.options) {
+            let mut bogie = match Bogie::new(saved.params, table, saved.speed, saved.options) {
                 Ok(b) => b,
                 Err(e) => return Err(self.error(format!("fmi2DeSerializeFMUstate: {e}"))),
             };
+            if let Err(e) = bogie.set_car_body(saved.car_body) {
+                return Err(self.error(format!("fmi2DeSerializeFMUstate: {e}")));
+            }
             match Simulation::restore(bogie, &saved.integrator) {
                 Ok(simulation) => core.simulation = Some(simulation),
                 Err(e) => return Err(self.error(format!("fmi2DeSerializeFMUstate: {e}"))),

@@ -210,7 +210,11 @@ pub fn settle(
             // (Keeping the absolute spin instead would be a longitudinal creepage of
             // ΔV/V, a kick that throws the motion off the cycle.)
             let x = s.state;
-            let bogie = crate::Bogie::new(setup.params, table.clone(), setup.speed, setup.model)?;
+            let mut bogie =
+                crate::Bogie::new(setup.params, table.clone(), setup.speed, setup.model)?;
+            bogie
+                .set_car_body(setup.car_body)
+                .map_err(SimulationError::Setup)?;
             crate::Simulation::new(bogie, x, s.time, setup.method, setup.integrator)?
         }
         None => setup.build(table.clone())?,

@@ -715,3 +715,95 @@ def test_an_unknown_integration_method_is_an_error(model):
     expect_error(bad, "setString", [bad.vr["integration_method"]], ["ode45"],
                  fragment="integration_method = 'ode45' is not one of dopri5, tsit5, ros34pw2")
     bad.close()
+
+
+CAR_BODY_INPUTS = ["car_body.y", "car_body.y_dot", "car_body.z", "car_body.z_dot",
+                   "car_body.psi", "car_body.psi_dot", "car_body.phi", "car_body.phi_dot"]
+CAR_BODY_LOADS = ["car_body.F_y", "car_body.F_z", "car_body.M_z", "car_body.M_x"]
+
+
+def test_car_body_inputs_left_at_zero_change_nothing(model):
+    # The spec's fixed car body: the inputs at their start value 0, or set to 0, give
+    # every output bit for bit.
+    alone = Slave(model, name="alone").start()
+    zeroed = Slave(model, name="zeroed").start()
+    for k in range(5):
+        zeroed.fmu.setReal([zeroed.vr[n] for n in CAR_BODY_INPUTS], [0.0] * 8)
+        alone.fmu.doStep(0.1 * k, 0.1)
+        zeroed.fmu.doStep(0.1 * k, 0.1)
+    assert all_outputs(alone) == all_outputs(zeroed)
+    # The loads on the car body are those of the secondary suspension on the frame's
+    # own motion: the lateral one is −(A9 + DL) with A9 = 2 k4 (h2 q12 − q9).
+    k4, h2, d_2 = alone.real("k4", "h2", "D2")
+    q9, q12, q9d, q12d = alone.real("frame.y", "frame.phi", "frame.y_dot", "frame.phi_dot")
+    f_y = alone.real("car_body.F_y")
+    expected = -(2 * k4 * (h2 * q12 - q9) + 2 * d_2 * (h2 * q12d - q9d))
+    assert abs(f_y - expected) <= 1e-9 * max(1.0, abs(expected)) and abs(f_y) > 1.0
+    alone.close()
+    zeroed.close()
+
+
+def sway(t):
+    """A car body swaying 2 mm at 1.5 Hz: lateral displacement and velocity."""
+    w = 2 * math.pi * 1.5
+    return 2e-3 * math.sin(w * t), 2e-3 * w * math.cos(w * t)
+
+
+def run_swaying(model, step, derivatives, t_end=0.9, name="sway"):
+    s = Slave(model, name=name).start(real={"V": 40.0})
+    vrs = [s.vr["car_body.y"], s.vr["car_body.y_dot"]]
+    w = 2 * math.pi * 1.5
+    n = round(t_end / step)
+    for k in range(n):
+        t = k * step
+        y, v = sway(t)
+        s.fmu.setReal(vrs, [y, v])
+        if derivatives:
+            s.fmu.setRealInputDerivatives(vrs, [1, 1], [v, -w * w * y])
+        s.fmu.doStep(t, step)
+    out = s.real("frame.y", "car_body.F_y")
+    s.close()
+    return out
+
+
+def test_car_body_input_derivatives_act_within_a_step(model):
+    # Driven at 10 ms steps, a swaying car body's motion held over each step (zero
+    # order) against extrapolated by its derivatives (first order), compared with a
+    # 1 ms run with derivatives: the derivatives make the coarse steps accurate
+    # (measured: the frame's position 8.2e-6 against 2.4e-7 m off, the lateral load
+    # 115 against 1.0 N).
+    reference = run_swaying(model, 0.001, True, name="fine")
+    held = run_swaying(model, 0.01, False, name="held")
+    extrapolated = run_swaying(model, 0.01, True, name="extrapolated")
+    assert abs(reference[0]) > 1e-4 and abs(reference[1]) > 100, reference  # it sways
+    for k in range(2):
+        error_held = abs(held[k] - reference[k])
+        error_extrapolated = abs(extrapolated[k] - reference[k])
+        assert error_extrapolated < error_held / 10, (k, error_held, error_extrapolated)
+
+
+def test_bad_car_body_inputs_are_errors(model):
+    s = Slave(model).start()
+    expect_error(s, "setReal", [s.vr["car_body.phi"]], [float("nan")], fragment="car_body.phi = NaN is not finite")
+    expect_error(s, "setRealInputDerivatives", [s.vr["car_body.z"]], [1], [float("inf")],
+                 fragment="derivative of 'car_body.z' = inf is not finite")
+    expect_error(s, "setRealInputDerivatives", [s.vr["car_body.F_y"]], [1], [1.0],
+                 fragment="'car_body.F_y' is not an input")
+    s.close()
+
+
+def test_fmu_state_carries_the_car_body_inputs_and_their_derivatives(model):
+    s = Slave(model).start(real={"V": 40.0})
+    vrs = [s.vr["car_body.y"], s.vr["car_body.psi"]]
+    s.fmu.setReal(vrs, [1e-3, -2e-4])
+    s.fmu.doStep(0.0, 0.1)
+    s.fmu.setRealInputDerivatives(vrs, [1, 1], [5e-3, 1e-3])
+    data = s.fmu.serializeFMUstate(s.fmu.getFMUstate())
+    s.fmu.doStep(0.1, 0.1)
+    other = Slave(model, name="other").start(real={"V": 40.0})
+    other.fmu.setFMUstate(other.fmu.deSerializeFMUstate(data))
+    assert other.fmu.getReal(vrs) == [1e-3, -2e-4]
+    other.fmu.doStep(0.1, 0.1)
+    assert all_outputs(other) == all_outputs(s)
+    s.close()
+    other.close()
