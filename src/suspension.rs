@@ -233,4 +233,45 @@ mod tests {
         assert!((loads.yaw - (f.spring(11) + f.yaw_damper)).abs() < 1e-9);
         assert!((loads.roll - (f.spring(12) + dr - 0.6584 * dl)).abs() < 1e-9);
     }
+
+    /// With the car body fixed (all inputs +0.0) every secondary element is the spec's
+    /// own expression bit for bit, for states of either sign and with zeros (−0.0
+    /// included), so the fixed car body changes no result.
+    #[test]
+    fn the_fixed_car_body_gives_the_specs_values_bit_for_bit() {
+        let p = Parameters::default();
+        for seed in 0..200u32 {
+            let mut x = [0.0; STATES];
+            for (k, v) in x.iter_mut().enumerate() {
+                let r = ((seed as f64 + 1.0) * (k as f64 + 0.37) * 12.9898).sin();
+                *v = match (seed + k as u32) % 5 {
+                    0 => 0.0,
+                    1 => -0.0,
+                    _ => 1e-2 * r,
+                };
+            }
+            let f = suspension_forces(&p, &x, &CarBodyMotion::FIXED);
+            let q = |k: usize| x[2 * (k - 1)];
+            let qd = |k: usize| x[2 * (k - 1) + 1];
+            // The spec's formulas as written there.
+            let spec = [
+                2.0 * p.k4 * (p.h2 * q(12) - q(9)),
+                2.0 * p.k5 * q(10),
+                p.k6 * q(11),
+                2.0 * p.k5 * p.d2 * p.d2 * q(12),
+            ];
+            for (k, value) in (9..=12).zip(spec) {
+                assert_eq!(f.spring(k).to_bits(), value.to_bits(), "A{k}, seed {seed}");
+            }
+            let dl = 2.0 * p.d_2 * (p.h2 * qd(12) - qd(9));
+            assert_eq!(f.lateral_damper.to_bits(), dl.to_bits());
+            assert_eq!(
+                f.vertical_damper.to_bits(),
+                (2.0 * p.d_1 * qd(10)).to_bits()
+            );
+            assert_eq!(f.yaw_damper.to_bits(), (p.d_3 * qd(11)).to_bits());
+            let dr = 2.0 * p.d_1 * p.d2 * p.d2 * qd(12) + p.h2 * dl;
+            assert_eq!(f.roll_damper.to_bits(), dr.to_bits(), "seed {seed}");
+        }
+    }
 }
