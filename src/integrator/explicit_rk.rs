@@ -11,8 +11,8 @@ use std::fmt;
 use std::marker::PhantomData;
 
 use super::{
-    IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem,
-    Statistics,
+    check_start, check_step, dense_position, evaluate, smallest_step, Failure, IntegrationError,
+    Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem, Statistics,
 };
 
 /// A seven-stage explicit 5(4) pair whose last stage is f at the new solution (FSAL).
@@ -63,14 +63,6 @@ fn stage_input<const N: usize, const S: usize>(
     }
 }
 
-/// Why the last attempt failed, reported if the step size then underflows.
-#[derive(Debug, Clone, PartialEq)]
-enum Failure<E> {
-    None,
-    System { time: f64, error: E },
-    NonFinite { time: f64, component: usize },
-}
-
 // PI controller (Hairer's DOPRI5 defaults): β = 0.04, exponent 1/5 − 0.75 β, for the
 // error estimate of order 4 that both pairs have.
 const BETA: f64 = 0.04;
@@ -81,7 +73,7 @@ const MAX_DECREASE: f64 = 5.0;
 /// Largest step increase per step: h_new ≤ 10 h.
 const MAX_INCREASE: f64 = 10.0;
 /// Step reduction after a failed evaluation (the system said no, or non-finite values).
-pub(super) const FAILURE_REDUCTION: f64 = 0.25;
+const FAILURE_REDUCTION: f64 = 0.25;
 
 /// An explicit pair's integrator with all its state: solution, FSAL derivative,
 /// step-size controller and dense-output coefficients. `Clone` copies everything needed
@@ -175,21 +167,8 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
                 "refresh before start".to_string(),
             ));
         }
-        self.stats.rhs_evaluations += 1;
-        let mut f = [0.0; N];
-        system
-            .rhs(self.t, &self.y, &mut f)
-            .map_err(|error| IntegrationError::System {
-                time: self.t,
-                error,
-            })?;
-        if let Some(component) = f.iter().position(|v| !v.is_finite()) {
-            return Err(IntegrationError::NonFiniteState {
-                time: self.t,
-                component,
-            });
-        }
-        self.f = f;
+        self.f = evaluate(system, self.t, &self.y, &mut self.stats)
+            .map_err(|f| f.into_error(self.t, 0.0))?;
         // The old continuous extension belongs to the old system.
         self.t_previous = self.t;
         self.h_previous = 0.0;
@@ -249,17 +228,17 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
         let c = P::C;
         self.k[0] = self.f;
         stage_input(&mut self.y_stage, &self.y, h, P::A2, &self.k);
-        self.evaluate(system, t + c[0] * h, 1, true)?;
+        self.stage(system, t + c[0] * h, 1, true)?;
         stage_input(&mut self.y_stage, &self.y, h, P::A3, &self.k);
-        self.evaluate(system, t + c[1] * h, 2, true)?;
+        self.stage(system, t + c[1] * h, 2, true)?;
         stage_input(&mut self.y_stage, &self.y, h, P::A4, &self.k);
-        self.evaluate(system, t + c[2] * h, 3, true)?;
+        self.stage(system, t + c[2] * h, 3, true)?;
         stage_input(&mut self.y_stage, &self.y, h, P::A5, &self.k);
-        self.evaluate(system, t + c[3] * h, 4, true)?;
+        self.stage(system, t + c[3] * h, 4, true)?;
         stage_input(&mut self.y_stage, &self.y, h, P::A6, &self.k);
-        self.evaluate(system, t + c[4] * h, 5, true)?;
+        self.stage(system, t + c[4] * h, 5, true)?;
         stage_input(&mut self.y_new, &self.y, h, P::B, &self.k);
-        self.evaluate(system, t + h, 6, false)?;
+        self.stage(system, t + h, 6, false)?;
         let mut err = 0.0f64;
         for i in 0..N {
             let mut sum = 0.0;
@@ -281,26 +260,19 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
 
     /// k[stage] = f(time, y_stage or y_new).
     #[inline]
-    fn evaluate<S: OdeSystem<N>>(
+    fn stage<S: OdeSystem<N>>(
         &mut self,
         system: &S,
         time: f64,
         stage: usize,
         from_stage: bool,
     ) -> Result<(), Failure<S::Error>> {
-        self.stats.rhs_evaluations += 1;
         let y = if from_stage {
             &self.y_stage
         } else {
             &self.y_new
         };
-        let mut k = [0.0; N];
-        let result = system.rhs(time, y, &mut k);
-        self.k[stage] = k;
-        result.map_err(|error| Failure::System { time, error })?;
-        if let Some(component) = self.k[stage].iter().position(|v| !v.is_finite()) {
-            return Err(Failure::NonFinite { time, component });
-        }
+        self.k[stage] = evaluate(system, time, y, &mut self.stats)?;
         Ok(())
     }
 }
@@ -312,20 +284,7 @@ impl<const N: usize, P: EmbeddedPair> Integrator<N> for ExplicitRk<N, P> {
         t0: f64,
         y0: &[f64; N],
     ) -> Result<(), IntegrationError<S::Error>> {
-        self.options
-            .validate()
-            .map_err(IntegrationError::InvalidOptions)?;
-        if !t0.is_finite() {
-            return Err(IntegrationError::InvalidOptions(format!(
-                "start time {t0} is not finite"
-            )));
-        }
-        if let Some(component) = y0.iter().position(|v| !v.is_finite()) {
-            return Err(IntegrationError::NonFiniteState {
-                time: t0,
-                component,
-            });
-        }
+        check_start(&self.options, t0, y0)?;
         self.t = t0;
         self.y = *y0;
         self.t_previous = t0;
@@ -333,18 +292,7 @@ impl<const N: usize, P: EmbeddedPair> Integrator<N> for ExplicitRk<N, P> {
         self.previous_error = 1e-4;
         self.last_rejected = false;
         self.stats = Statistics::default();
-        self.stats.rhs_evaluations += 1;
-        let mut f = [0.0; N];
-        system
-            .rhs(t0, y0, &mut f)
-            .map_err(|error| IntegrationError::System { time: t0, error })?;
-        if let Some(component) = f.iter().position(|v| !v.is_finite()) {
-            return Err(IntegrationError::NonFiniteState {
-                time: t0,
-                component,
-            });
-        }
-        self.f = f;
+        self.f = evaluate(system, t0, y0, &mut self.stats).map_err(|f| f.into_error(t0, 0.0))?;
         self.h = match self.options.initial_step {
             Some(h) => h.min(self.options.max_step),
             None => {
@@ -362,17 +310,7 @@ impl<const N: usize, P: EmbeddedPair> Integrator<N> for ExplicitRk<N, P> {
         system: &S,
         t_limit: f64,
     ) -> Result<(), IntegrationError<S::Error>> {
-        if !self.started {
-            return Err(IntegrationError::InvalidOptions(
-                "step before start".to_string(),
-            ));
-        }
-        if !(t_limit > self.t) {
-            return Err(IntegrationError::InvalidOptions(format!(
-                "step limit t = {t_limit} s is not after the current time {} s",
-                self.t
-            )));
-        }
+        check_step(self.started, self.t, t_limit)?;
         let mut failure = Failure::None;
         loop {
             let mut h = self.h.min(self.options.max_step);
@@ -382,18 +320,8 @@ impl<const N: usize, P: EmbeddedPair> Integrator<N> for ExplicitRk<N, P> {
             if last {
                 h = remaining;
             }
-            let h_min = 16.0 * f64::EPSILON * self.t.abs().max(f64::MIN_POSITIVE);
-            if h < h_min {
-                return Err(match failure {
-                    Failure::System { time, error } => IntegrationError::System { time, error },
-                    Failure::NonFinite { time, component } => {
-                        IntegrationError::NonFiniteState { time, component }
-                    }
-                    Failure::None => IntegrationError::StepSizeUnderflow {
-                        time: self.t,
-                        step: h,
-                    },
-                });
+            if h < smallest_step(self.t) {
+                return Err(failure.into_error(self.t, h));
             }
             match self.attempt(system, h) {
                 Err(f) => {
@@ -449,15 +377,11 @@ impl<const N: usize, P: EmbeddedPair> Integrator<N> for ExplicitRk<N, P> {
     }
 
     fn dense_output(&self, t: f64, out: &mut [f64; N]) -> bool {
-        if !(t >= self.t_previous && t <= self.t) {
-            return false;
+        match dense_position(t, self.t_previous, self.h_previous, self.t) {
+            None => return false,
+            Some(None) => *out = self.y,
+            Some(Some(theta)) => P::dense_at(&self.dense, theta, out),
         }
-        if self.h_previous == 0.0 || t == self.t {
-            *out = self.y;
-            return true;
-        }
-        let theta = (t - self.t_previous) / self.h_previous;
-        P::dense_at(&self.dense, theta, out);
         true
     }
 

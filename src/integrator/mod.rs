@@ -87,6 +87,104 @@ pub struct JacobianSnapshot {
     pub time_derivative: Vec<f64>,
 }
 
+/// Why a step attempt failed, reported if the step size then underflows.
+#[derive(Debug, Clone, PartialEq)]
+enum Failure<E> {
+    None,
+    System { time: f64, error: E },
+    NonFinite { time: f64, component: usize },
+}
+
+impl<E> Failure<E> {
+    /// The error to report when the step size fell to `step` at `now` after this.
+    fn into_error(self, now: f64, step: f64) -> IntegrationError<E> {
+        match self {
+            Failure::System { time, error } => IntegrationError::System { time, error },
+            Failure::NonFinite { time, component } => {
+                IntegrationError::NonFiniteState { time, component }
+            }
+            Failure::None => IntegrationError::StepSizeUnderflow { time: now, step },
+        }
+    }
+}
+
+/// f(time, y), required finite.
+#[inline]
+fn evaluate<const N: usize, S: OdeSystem<N>>(
+    system: &S,
+    time: f64,
+    y: &[f64; N],
+    stats: &mut Statistics,
+) -> Result<[f64; N], Failure<S::Error>> {
+    stats.rhs_evaluations += 1;
+    let mut out = [0.0; N];
+    system
+        .rhs(time, y, &mut out)
+        .map_err(|error| Failure::System { time, error })?;
+    if let Some(component) = out.iter().position(|v| !v.is_finite()) {
+        return Err(Failure::NonFinite { time, component });
+    }
+    Ok(out)
+}
+
+/// The checks of [`Integrator::start`]: usable options, a finite start.
+fn check_start<const N: usize, E>(
+    options: &IntegratorOptions,
+    t0: f64,
+    y0: &[f64; N],
+) -> Result<(), IntegrationError<E>> {
+    options
+        .validate()
+        .map_err(IntegrationError::InvalidOptions)?;
+    if !t0.is_finite() {
+        return Err(IntegrationError::InvalidOptions(format!(
+            "start time {t0} is not finite"
+        )));
+    }
+    if let Some(component) = y0.iter().position(|v| !v.is_finite()) {
+        return Err(IntegrationError::NonFiniteState {
+            time: t0,
+            component,
+        });
+    }
+    Ok(())
+}
+
+/// The checks of [`Integrator::step`]: started, and a limit after the current time.
+fn check_step<E>(started: bool, t: f64, t_limit: f64) -> Result<(), IntegrationError<E>> {
+    if !started {
+        return Err(IntegrationError::InvalidOptions(
+            "step before start".to_string(),
+        ));
+    }
+    if !(t_limit > t) {
+        return Err(IntegrationError::InvalidOptions(format!(
+            "step limit t = {t_limit} s is not after the current time {t} s"
+        )));
+    }
+    Ok(())
+}
+
+/// The smallest step f64 resolves at t (16 ulp of t).
+#[inline]
+fn smallest_step(t: f64) -> f64 {
+    16.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE)
+}
+
+/// Where `t` lies in the last step [t_previous, t_previous + h_previous] = [.., t_now]:
+/// `None` outside it, `Some(None)` at its end or before any step (the state itself),
+/// `Some(Some(θ))` inside.
+#[inline]
+fn dense_position(t: f64, t_previous: f64, h_previous: f64, t_now: f64) -> Option<Option<f64>> {
+    if !(t >= t_previous && t <= t_now) {
+        return None;
+    }
+    if h_previous == 0.0 || t == t_now {
+        return Some(None);
+    }
+    Some(Some((t - t_previous) / h_previous))
+}
+
 /// Error weight of a component: max(atol, rtol·max(|y_old|, |y_new|)) (ode45).
 #[inline]
 fn error_scale(options: &IntegratorOptions, old: f64, new: f64) -> f64 {

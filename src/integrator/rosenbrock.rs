@@ -19,8 +19,10 @@
 
 use nalgebra::{Const, DimMin, SMatrix, SVector};
 
+use super::explicit_rk::EmbeddedPair;
 use super::{
-    error_scale, initial_step, IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot,
+    check_start, check_step, dense_position, error_scale, evaluate, initial_step, smallest_step,
+    DormandPrince, Failure, IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot,
     JacobianSnapshot, Method, OdeSystem, Statistics,
 };
 
@@ -73,14 +75,6 @@ const EXPONENT: f64 = 1.0 / 3.0;
 const MAX_DECREASE: f64 = 5.0;
 const MAX_INCREASE: f64 = 6.0;
 const FAILURE_REDUCTION: f64 = 0.25;
-
-/// Why the last attempt failed, reported if the step size then underflows.
-#[derive(Debug, Clone, PartialEq)]
-enum Failure<E> {
-    None,
-    System { time: f64, error: E },
-    NonFinite { time: f64, component: usize },
-}
 
 /// The ROS34PW2 integrator with all its state, its Jacobian included.
 #[derive(Debug, Clone, PartialEq)]
@@ -216,8 +210,8 @@ where
                 "refresh before start".to_string(),
             ));
         }
-        self.f =
-            evaluate(system, self.t, &self.y, &mut self.stats).map_err(|f| f.into_error(self.t))?;
+        self.f = evaluate(system, self.t, &self.y, &mut self.stats)
+            .map_err(|f| f.into_error(self.t, 0.0))?;
         self.jacobian_valid = false;
         self.t_previous = self.t;
         self.h_previous = 0.0;
@@ -368,40 +362,6 @@ where
     }
 }
 
-impl<E> Failure<E> {
-    fn into_error(self, now: f64) -> IntegrationError<E> {
-        match self {
-            Failure::System { time, error } => IntegrationError::System { time, error },
-            Failure::NonFinite { time, component } => {
-                IntegrationError::NonFiniteState { time, component }
-            }
-            Failure::None => IntegrationError::StepSizeUnderflow {
-                time: now,
-                step: 0.0,
-            },
-        }
-    }
-}
-
-/// f(time, y), finite.
-#[inline]
-fn evaluate<const N: usize, S: OdeSystem<N>>(
-    system: &S,
-    time: f64,
-    y: &[f64; N],
-    stats: &mut Statistics,
-) -> Result<[f64; N], Failure<S::Error>> {
-    stats.rhs_evaluations += 1;
-    let mut out = [0.0; N];
-    system
-        .rhs(time, y, &mut out)
-        .map_err(|error| Failure::System { time, error })?;
-    if let Some(component) = out.iter().position(|v| !v.is_finite()) {
-        return Err(Failure::NonFinite { time, component });
-    }
-    Ok(out)
-}
-
 impl<const N: usize> Integrator<N> for Ros34pw2<N>
 where
     Const<N>: DimMin<Const<N>, Output = Const<N>>,
@@ -412,20 +372,7 @@ where
         t0: f64,
         y0: &[f64; N],
     ) -> Result<(), IntegrationError<S::Error>> {
-        self.options
-            .validate()
-            .map_err(IntegrationError::InvalidOptions)?;
-        if !t0.is_finite() {
-            return Err(IntegrationError::InvalidOptions(format!(
-                "start time {t0} is not finite"
-            )));
-        }
-        if let Some(component) = y0.iter().position(|v| !v.is_finite()) {
-            return Err(IntegrationError::NonFiniteState {
-                time: t0,
-                component,
-            });
-        }
+        check_start(&self.options, t0, y0)?;
         self.t = t0;
         self.y = *y0;
         self.t_previous = t0;
@@ -434,7 +381,7 @@ where
         self.last_rejected = false;
         self.jacobian_valid = false;
         self.stats = Statistics::default();
-        self.f = evaluate(system, t0, y0, &mut self.stats).map_err(|f| f.into_error(t0))?;
+        self.f = evaluate(system, t0, y0, &mut self.stats).map_err(|f| f.into_error(t0, 0.0))?;
         self.h = match self.options.initial_step {
             Some(h) => h.min(self.options.max_step),
             None => initial_step(
@@ -458,17 +405,7 @@ where
         system: &S,
         t_limit: f64,
     ) -> Result<(), IntegrationError<S::Error>> {
-        if !self.started {
-            return Err(IntegrationError::InvalidOptions(
-                "step before start".to_string(),
-            ));
-        }
-        if !(t_limit > self.t) {
-            return Err(IntegrationError::InvalidOptions(format!(
-                "step limit t = {t_limit} s is not after the current time {} s",
-                self.t
-            )));
-        }
+        check_step(self.started, self.t, t_limit)?;
         let mut failure = Failure::None;
         loop {
             let mut h = self.h.min(self.options.max_step);
@@ -476,19 +413,12 @@ where
             if last {
                 h = t_limit - self.t;
             }
-            let h_min = 16.0 * f64::EPSILON * self.t.abs().max(f64::MIN_POSITIVE);
-            if h < h_min {
-                return Err(match failure {
-                    Failure::None => IntegrationError::StepSizeUnderflow {
-                        time: self.t,
-                        step: h,
-                    },
-                    other => other.into_error(self.t),
-                });
+            if h < smallest_step(self.t) {
+                return Err(failure.into_error(self.t, h));
             }
             if !self.jacobian_valid || self.jacobian_age >= JACOBIAN_MAX_AGE {
                 if let Err(f) = self.evaluate_jacobian(system) {
-                    return Err(f.into_error(self.t));
+                    return Err(f.into_error(self.t, h));
                 }
             }
             match self.attempt(system, h) {
@@ -541,18 +471,11 @@ where
     }
 
     fn dense_output(&self, t: f64, out: &mut [f64; N]) -> bool {
-        if !(t >= self.t_previous && t <= self.t) {
-            return false;
-        }
-        if self.h_previous == 0.0 || t == self.t {
-            *out = self.y;
-            return true;
-        }
-        let theta = (t - self.t_previous) / self.h_previous;
-        let theta1 = 1.0 - theta;
-        let d = &self.dense;
-        for i in 0..N {
-            out[i] = d[0][i] + theta * (d[1][i] + theta1 * (d[2][i] + theta * d[3][i]));
+        match dense_position(t, self.t_previous, self.h_previous, self.t) {
+            None => return false,
+            Some(None) => *out = self.y,
+            // DOPRI5's form with its last row 0 is the cubic Hermite interpolant.
+            Some(Some(theta)) => DormandPrince::dense_at(&self.dense, theta, out),
         }
         true
     }
