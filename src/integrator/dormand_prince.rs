@@ -19,6 +19,27 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
+/// Rows 0–3 of the continuous extension: the cubic Hermite interpolant of (y, f) at both
+/// ends of the step (f0 at the start, f1 at the end), in Hairer's CONTD5 layout. With row
+/// 4 zero it is the whole interpolant (ROS34PW2's dense output).
+pub(super) fn hermite_rows<const N: usize>(
+    dense: &mut [[f64; N]; 5],
+    y: &[f64; N],
+    y_new: &[f64; N],
+    f0: &[f64; N],
+    f1: &[f64; N],
+    h: f64,
+) {
+    for i in 0..N {
+        let ydiff = y_new[i] - y[i];
+        let bspl = h * f0[i] - ydiff;
+        dense[0][i] = y[i];
+        dense[1][i] = ydiff;
+        dense[2][i] = bspl;
+        dense[3][i] = ydiff - h * f1[i] - bspl;
+    }
+}
+
 impl EmbeddedPair for DormandPrince {
     const METHOD: Method = Method::Dopri5;
     const C: [f64; 5] = [1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0];
@@ -64,13 +85,8 @@ impl EmbeddedPair for DormandPrince {
         k: &[[f64; N]; 7],
         h: f64,
     ) {
+        hermite_rows(dense, y, y_new, &k[0], &k[6], h);
         for i in 0..N {
-            let ydiff = y_new[i] - y[i];
-            let bspl = h * k[0][i] - ydiff;
-            dense[0][i] = y[i];
-            dense[1][i] = ydiff;
-            dense[2][i] = bspl;
-            dense[3][i] = ydiff - h * k[6][i] - bspl;
             dense[4][i] = h
                 * (D1 * k[0][i]
                     + D3 * k[2][i]

@@ -19,6 +19,7 @@
 
 use nalgebra::{Const, DimMin, SMatrix, SVector};
 
+use super::dormand_prince::hermite_rows;
 use super::explicit_rk::EmbeddedPair;
 use super::{
     check_start, check_step, dense_position, error_scale, evaluate, initial_step, smallest_step,
@@ -350,15 +351,15 @@ where
     }
 
     fn build_dense_output(&mut self, h: f64) {
-        for i in 0..N {
-            let ydiff = self.y_new[i] - self.y[i];
-            let bspl = h * self.f[i] - ydiff;
-            self.dense[0][i] = self.y[i];
-            self.dense[1][i] = ydiff;
-            self.dense[2][i] = bspl;
-            self.dense[3][i] = ydiff - h * self.f_new[i] - bspl;
-            self.dense[4][i] = 0.0;
-        }
+        hermite_rows(
+            &mut self.dense,
+            &self.y,
+            &self.y_new,
+            &self.f,
+            &self.f_new,
+            h,
+        );
+        self.dense[4] = [0.0; N];
     }
 }
 
