@@ -29,6 +29,7 @@ pub mod stability;
 pub mod state;
 pub mod suspension;
 pub mod table;
+pub mod vehicle;
 
 pub use model::{Bogie, ModelError, ModelOptions};
 pub use params::Parameters;

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use crate::car_body::{CarBodyInput, CarBodyLoads};
+use crate::car_body::{CarBodyInput, CarBodyLoads, CarBodyMotion};
 use crate::contact::{evaluate_wheel, ContactConstants, WheelContact, WheelsetMotion};
 use crate::params::{ParameterError, Parameters};
 use crate::speed::SpeedProfile;
@@ -203,7 +203,7 @@ impl Bogie {
 
     /// What the secondary suspension exerts on the car body at (t, x).
     pub fn car_body_loads(&self, time: f64, x: &[f64; STATES]) -> CarBodyLoads {
-        car_body_loads(&suspension_forces(&self.params, x, &self.car_body.at(time)))
+        self.car_body_loads_at(x, &self.car_body.at(time))
     }
 
     /// Replaces the parameters (e.g. μ tuned between communication steps).
@@ -280,15 +280,48 @@ impl Bogie {
         ]))
     }
 
-    /// The right-hand side dx/dt = f(t, x) of the 26 states.
+    /// The right-hand side dx/dt = f(t, x) of the 26 states, with the car body moving as
+    /// this model's [`CarBodyInput`] says (fixed in space by default).
     pub fn derivatives(
         &self,
         time: f64,
         x: &[f64; STATES],
         dx: &mut [f64; STATES],
     ) -> Result<(), ModelError> {
+        self.accelerations(time, x, &self.car_body.at(time), dx)
+            .map(|_| ())
+    }
+
+    /// The right-hand side with the car body at `car_body` (a whole vehicle integrated as
+    /// one system), and what the secondary suspension then exerts on the car body.
+    pub fn coupled_derivatives(
+        &self,
+        time: f64,
+        x: &[f64; STATES],
+        car_body: &CarBodyMotion,
+        dx: &mut [f64; STATES],
+    ) -> Result<CarBodyLoads, ModelError> {
+        self.accelerations(time, x, car_body, dx)
+            .map(|s| car_body_loads(&s))
+    }
+
+    /// What the secondary suspension exerts on the car body at (x, car_body).
+    pub fn car_body_loads_at(&self, x: &[f64; STATES], car_body: &CarBodyMotion) -> CarBodyLoads {
+        car_body_loads(&suspension_forces(&self.params, x, car_body))
+    }
+
+    /// The right-hand side with the car body at `car_body`; returns the suspension
+    /// forces it used.
+    #[inline(always)]
+    fn accelerations(
+        &self,
+        time: f64,
+        x: &[f64; STATES],
+        car_body: &CarBodyMotion,
+        dx: &mut [f64; STATES],
+    ) -> Result<SuspensionForces, ModelError> {
         let speed = self.speed_at(time)?;
-        let s = suspension_forces(&self.params, x, &self.car_body.at(time));
+        let s = suspension_forces(&self.params, x, car_body);
         // Kinematic rows: d(position)/dt = velocity.
         for i in (0..24).step_by(2) {
             dx[i] = x[i + 1];
@@ -318,7 +351,7 @@ impl Bogie {
                 }
             }
         }
-        Ok(())
+        Ok(s)
     }
 
     /// The five wheelset equations of the spec (lateral, vertical, yaw, roll, spin).

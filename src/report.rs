@@ -2,7 +2,7 @@
 //! contact quantities of the Names list, and the secondary suspension's loads on
 //! the car body. Names are shared by the CSV writer and the FMU.
 
-use crate::car_body::CarBodyLoads;
+use crate::car_body::{CarBodyLoads, CarBodyMotion};
 use crate::contact::WheelContact;
 use crate::model::{Bogie, ModelError};
 use crate::state::{state_names, Body, STATES};
@@ -100,6 +100,17 @@ pub struct Snapshot {
 impl Snapshot {
     /// Evaluates the report of `bogie` at (t, x).
     pub fn evaluate(bogie: &Bogie, time: f64, x: &[f64; STATES]) -> Result<Self, ModelError> {
+        Self::evaluate_with(bogie, time, x, &bogie.car_body().at(time))
+    }
+
+    /// Evaluates the report of `bogie` at (t, x) with the car body at `car_body` (a
+    /// bogie of the whole wagon).
+    pub fn evaluate_with(
+        bogie: &Bogie,
+        time: f64,
+        x: &[f64; STATES],
+        car_body: &CarBodyMotion,
+    ) -> Result<Self, ModelError> {
         let speed = bogie.speed_at(time)?;
         let mut wheels = [[WheelReport::default(); 2]; 2];
         let mut sum_y = [0.0; 2];
@@ -117,7 +128,7 @@ impl Snapshot {
             state: *x,
             wheels,
             sum_y,
-            car_body: bogie.car_body_loads(time, x),
+            car_body: bogie.car_body_loads_at(x, car_body),
         })
     }
 

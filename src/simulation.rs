@@ -4,6 +4,8 @@
 use std::fmt;
 use std::sync::Arc;
 
+use nalgebra::{Const, DimMin};
+
 use crate::car_body::CarBodyInput;
 use crate::equilibrium::{
     quasi_static_state, static_wheelset_height, EquilibriumError, QuasiStaticError,
@@ -423,69 +425,94 @@ impl Simulation {
     /// Integrates to `t_end`, calling `output(t, x)` at `t0 + k·interval` (computed by
     /// multiplication, never by accumulation) and at `t_end`, with x from the
     /// integrator's dense output: outputs never shorten the steps.
-    pub fn run<F>(
-        &mut self,
-        t_end: f64,
-        interval: f64,
-        mut output: F,
-    ) -> Result<(), SimulationError>
+    pub fn run<F>(&mut self, t_end: f64, interval: f64, output: F) -> Result<(), SimulationError>
     where
         F: FnMut(f64, &[f64; STATES]) -> Result<(), String>,
     {
-        let t0 = self.solver.time();
-        if !(t_end.is_finite() && t_end > t0) {
-            return Err(SimulationError::Setup(format!(
-                "end time {t_end} s must be finite and after the start time {t0} s"
-            )));
-        }
-        if !(interval.is_finite() && interval > 0.0) {
-            return Err(SimulationError::Setup(format!(
-                "output interval {interval} s must be finite and > 0"
-            )));
-        }
-        let count = ((t_end - t0) / interval * (1.0 + 1e-12)).floor() as u64;
-        let output_time = |k: u64| {
-            if k > count {
-                t_end
-            } else {
-                t0 + k as f64 * interval
+        integrate_on_grid(&mut self.solver, &self.bogie, t_end, interval, output).map_err(|e| {
+            match e {
+                GridError::Setup(message) => SimulationError::Setup(message),
+                GridError::Output { time, message } => SimulationError::Output { time, message },
+                GridError::Integration(error) => self.failed(error),
             }
-        };
-        // t_end closes the series unless the grid already lands on it.
-        let last = if t_end - output_time(count) > 1e-9 * interval {
-            count + 1
-        } else {
-            count
-        };
-        let emit = |k: u64, x: &[f64; STATES], output: &mut F| {
-            let t = if k == last { t_end } else { output_time(k) };
-            output(t, x).map_err(|message| SimulationError::Output { time: t, message })
-        };
-        let mut next = 0u64;
-        emit(next, &self.solver.state().clone(), &mut output)?;
-        next += 1;
-        let mut x = [0.0; STATES];
-        while next <= last {
-            self.step(t_end)?;
-            let t_now = self.solver.time();
-            while next <= last {
-                let t = if next == last {
-                    t_end
-                } else {
-                    output_time(next)
-                };
-                if t > t_now {
-                    break;
-                }
-                if !self.solver.dense_output(t, &mut x) {
-                    x = *self.solver.state();
-                }
-                emit(next, &x, &mut output)?;
-                next += 1;
-            }
-        }
-        Ok(())
+        })
     }
+}
+
+/// Why [`integrate_on_grid`] stopped short.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GridError<E> {
+    /// The end time or the interval is not acceptable.
+    Setup(String),
+    Integration(IntegrationError<E>),
+    /// The output callback refused a row.
+    Output {
+        time: f64,
+        message: String,
+    },
+}
+
+/// Integrates `system` with `solver` to `t_end`, calling `output(t, x)` at
+/// `t0 + k·interval` (computed by multiplication, never by accumulation) and at `t_end`,
+/// with x from the integrator's dense output: outputs never shorten the steps.
+pub fn integrate_on_grid<const N: usize, S, F>(
+    solver: &mut Solver<N>,
+    system: &S,
+    t_end: f64,
+    interval: f64,
+    mut output: F,
+) -> Result<(), GridError<S::Error>>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+    S: OdeSystem<N>,
+    F: FnMut(f64, &[f64; N]) -> Result<(), String>,
+{
+    let t0 = solver.time();
+    if !(t_end.is_finite() && t_end > t0) {
+        return Err(GridError::Setup(format!(
+            "end time {t_end} s must be finite and after the start time {t0} s"
+        )));
+    }
+    if !(interval.is_finite() && interval > 0.0) {
+        return Err(GridError::Setup(format!(
+            "output interval {interval} s must be finite and > 0"
+        )));
+    }
+    let count = ((t_end - t0) / interval * (1.0 + 1e-12)).floor() as u64;
+    let output_time = |k: u64| {
+        if k > count {
+            t_end
+        } else {
+            t0 + k as f64 * interval
+        }
+    };
+    // t_end closes the series unless the grid already lands on it.
+    let last = if t_end - output_time(count) > 1e-9 * interval {
+        count + 1
+    } else {
+        count
+    };
+    let time_of = |k: u64| if k == last { t_end } else { output_time(k) };
+    let mut emit = |k: u64, x: &[f64; N]| {
+        let time = time_of(k);
+        output(time, x).map_err(|message| GridError::Output { time, message })
+    };
+    let mut next = 0u64;
+    emit(next, &solver.state().clone())?;
+    next += 1;
+    let mut x = [0.0; N];
+    while next <= last {
+        solver.step(system, t_end).map_err(GridError::Integration)?;
+        let t_now = solver.time();
+        while next <= last && time_of(next) <= t_now {
+            if !solver.dense_output(time_of(next), &mut x) {
+                x = *solver.state();
+            }
+            emit(next, &x)?;
+            next += 1;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

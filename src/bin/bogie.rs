@@ -10,14 +10,17 @@ use clap::{Args, Parser, Subcommand};
 
 use cooperrider_bogie::bench;
 use cooperrider_bogie::generator::{self, geometry::TrackLayout, TableSettings};
-use cooperrider_bogie::integrator::Method;
+use cooperrider_bogie::integrator::{IntegratorOptions, Method, Statistics};
 use cooperrider_bogie::profiles::{read_point_file, PointAxes, Profile, Uic60Head, S1002};
 use cooperrider_bogie::report::{quantity_names, Snapshot};
-use cooperrider_bogie::simulation::{start_warnings, InitialState};
+use cooperrider_bogie::simulation::{low_speed_warning, start_warnings, InitialState};
+use cooperrider_bogie::speed::LOWEST_VALID_SPEED;
 use cooperrider_bogie::stability::analysis::{
     analyse, linear_analysis, linear_json, parameter_values, StabilitySettings,
 };
 use cooperrider_bogie::state::Body;
+use cooperrider_bogie::vehicle::simulation::{wagon_quantities, wagon_quantity_names};
+use cooperrider_bogie::vehicle::{CarBodyParameters, WagonDisturbance, WagonRunError, WagonSetup};
 use cooperrider_bogie::{
     ContactTable, Disturbance, Parameters, Setup, SimulationError, SpeedProfile,
 };
@@ -47,6 +50,9 @@ enum Command {
     Stability(StabilityArgs),
     /// Settled amplitude against speed on an up- and a down-sweep.
     Bifurcation(BifurcationArgs),
+    /// The whole wagon: a car body on two bogies.
+    #[command(subcommand)]
+    Vehicle(VehicleCommand),
 }
 
 /// The integration method.
@@ -207,14 +213,9 @@ fn parse_assignment(text: &str) -> Result<(String, f64), String> {
     Ok((name.trim().to_string(), value))
 }
 
+/// The options every simulation shares: speed, time, tolerances, outputs.
 #[derive(Args)]
-struct SimulateArgs {
-    #[command(flatten)]
-    table: TableArg,
-    #[command(flatten)]
-    params: ParamsArg,
-    #[command(flatten)]
-    method: MethodArg,
+struct RunArgs {
     /// Speed V0 [m/s].
     #[arg(long, default_value_t = 135.0)]
     speed: f64,
@@ -233,10 +234,6 @@ struct SimulateArgs {
     /// Output interval [s] (outputs come from dense output; they never shorten steps).
     #[arg(long, default_value_t = 0.001)]
     output_interval: f64,
-    /// Initial disturbance body.coordinate=value, body front|rear|frame, coordinate
-    /// y|psi|phi; repeatable. Given at all, it replaces the default front.y=1e-3.
-    #[arg(long, value_name = "BODY.COORD=VALUE", value_parser = Disturbance::parse)]
-    disturb: Vec<Disturbance>,
     /// Speed ramp: V = V0 + A·max(0, t − T) [m/s²].
     #[arg(long, default_value_t = 0.0, value_name = "A")]
     ramp_acceleration: f64,
@@ -246,6 +243,43 @@ struct SimulateArgs {
     /// Switch the wheel/rail contact forces off.
     #[arg(long)]
     no_contact: bool,
+    /// CSV output file.
+    #[arg(long, value_name = "FILE.csv")]
+    out: PathBuf,
+}
+
+impl RunArgs {
+    fn speed_profile(&self) -> SpeedProfile {
+        SpeedProfile::ramp(self.speed, self.ramp_acceleration, self.ramp_start)
+    }
+
+    fn integrator(&self) -> IntegratorOptions {
+        let mut options = IntegratorOptions {
+            rtol: self.rtol,
+            atol: self.atol,
+            ..IntegratorOptions::default()
+        };
+        if let Some(h) = self.max_step {
+            options.max_step = h;
+        }
+        options
+    }
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    #[command(flatten)]
+    table: TableArg,
+    #[command(flatten)]
+    params: ParamsArg,
+    #[command(flatten)]
+    method: MethodArg,
+    #[command(flatten)]
+    run: RunArgs,
+    /// Initial disturbance body.coordinate=value, body front|rear|frame, coordinate
+    /// y|psi|phi; repeatable. Given at all, it replaces the default front.y=1e-3.
+    #[arg(long, value_name = "BODY.COORD=VALUE", value_parser = Disturbance::parse)]
+    disturb: Vec<Disturbance>,
     /// Hold bodies fixed at their initial state: any of front, rear, frame.
     #[arg(long, value_delimiter = ',', value_name = "BODIES", value_parser = parse_body)]
     fix: Vec<Body>,
@@ -255,9 +289,55 @@ struct SimulateArgs {
     /// disturbances).
     #[arg(long, default_value = "spec", value_name = "RULE", value_parser = parse_initial_state)]
     initial_state: InitialState,
-    /// CSV output file.
-    #[arg(long, value_name = "FILE.csv")]
-    out: PathBuf,
+}
+
+#[derive(Subcommand)]
+enum VehicleCommand {
+    /// Simulate the whole wagon (car body and two bogies, 62 states, one system) and
+    /// write every reported quantity to a CSV file.
+    #[command(allow_negative_numbers = true)]
+    Simulate(VehicleSimulateArgs),
+}
+
+#[derive(Args)]
+struct CarBodyArg {
+    /// Set a car-body parameter: m_c [kg], I_cx, I_cy, I_cz [kg m^2], l (half the bogie
+    /// distance) [m], h_c (centre of mass above the secondary lateral springs) [m];
+    /// repeatable.
+    #[arg(long = "car-body-set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+    set: Vec<(String, f64)>,
+}
+
+impl CarBodyArg {
+    fn parameters(&self) -> Result<CarBodyParameters, String> {
+        let mut params = CarBodyParameters::default();
+        for (name, value) in &self.set {
+            params
+                .assign(name, *value)
+                .map_err(|e| format!("--car-body-set {name}={value}: {e}"))?;
+        }
+        Ok(params)
+    }
+}
+
+#[derive(Args)]
+struct VehicleSimulateArgs {
+    #[command(flatten)]
+    table: TableArg,
+    /// Bogie parameters, the same for both bogies.
+    #[command(flatten)]
+    params: ParamsArg,
+    #[command(flatten)]
+    car_body: CarBodyArg,
+    #[command(flatten)]
+    method: MethodArg,
+    #[command(flatten)]
+    run: RunArgs,
+    /// Initial disturbance bogie.body.coordinate=value, bogie leading|trailing, body
+    /// front|rear|frame, coordinate y|psi|phi; repeatable. Given at all, it replaces the
+    /// default leading.front.y=1e-3.
+    #[arg(long, value_name = "BOGIE.BODY.COORD=VALUE", value_parser = WagonDisturbance::parse)]
+    disturb: Vec<WagonDisturbance>,
 }
 
 #[derive(Args)]
@@ -288,6 +368,7 @@ fn main() -> ExitCode {
         Command::Table(TableCommand::Compare { a, b }) => compare_tables(&a, &b),
         Command::Stability(args) => stability(args),
         Command::Bifurcation(args) => bifurcation(args),
+        Command::Vehicle(VehicleCommand::Simulate(args)) => vehicle_simulate(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -343,51 +424,123 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     let table = load_table(&args.table)?;
     let mut setup = Setup {
         params: args.params.parameters()?,
-        speed: SpeedProfile::ramp(args.speed, args.ramp_acceleration, args.ramp_start),
+        speed: args.run.speed_profile(),
+        integrator: args.run.integrator(),
+        method: args.method.method,
+        initial_state: args.initial_state,
         ..Setup::default()
     };
     if !args.disturb.is_empty() {
         setup.disturbances = args.disturb.clone();
     }
-    setup.model.contact_forces = !args.no_contact;
+    setup.model.contact_forces = !args.run.no_contact;
     for body in &args.fix {
         setup.model.set_fixed(*body, true);
     }
-    setup.integrator.rtol = args.rtol;
-    setup.integrator.atol = args.atol;
-    if let Some(h) = args.max_step {
-        setup.integrator.max_step = h;
-    }
-    setup.initial_state = args.initial_state;
-    setup.method = args.method.method;
     let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     for warning in start_warnings(&simulation, args.initial_state) {
         eprintln!("bogie: warning: {warning}");
     }
-    let file = File::create(&args.out)
-        .map_err(|e| format!("cannot create {}: {e}", args.out.display()))?;
-    let mut out = BufWriter::new(file);
-    let io_error = |e: std::io::Error| format!("writing {}: {e}", args.out.display());
-    writeln!(out, "time,{}", quantity_names().join(",")).map_err(io_error)?;
     let bogie = simulation.bogie().clone();
-    let mut line = String::with_capacity(2048);
-    let result = simulation.run(args.t_end, args.output_interval, |t, x| {
+    let mut csv = CsvWriter::create(&args.run.out, &quantity_names())?;
+    let result = simulation.run(args.run.t_end, args.run.output_interval, |t, x| {
         let snapshot = Snapshot::evaluate(&bogie, t, x).map_err(|e| e.to_string())?;
-        line.clear();
-        line.push_str(&format!("{t:e}"));
-        for v in snapshot.values() {
-            line.push(',');
-            line.push_str(&format!("{v:e}"));
-        }
-        line.push('\n');
-        out.write_all(line.as_bytes()).map_err(|e| e.to_string())
+        csv.row(t, &snapshot.values())
     });
-    out.flush().map_err(io_error)?;
-    let stats = simulation.statistics();
+    csv.finish()?;
+    print_statistics(simulation.time(), setup.method, &simulation.statistics());
+    match result {
+        Ok(()) => Ok(()),
+        Err(e @ SimulationError::Integration { .. }) => Err(format!(
+            "{e} (rows up to then are in {})",
+            args.run.out.display()
+        )),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
+    let table = load_table(&args.table)?;
+    let mut setup = WagonSetup {
+        params: args.params.parameters()?,
+        car_body: args.car_body.parameters()?,
+        speed: args.run.speed_profile(),
+        integrator: args.run.integrator(),
+        method: args.method.method,
+        ..WagonSetup::default()
+    };
+    if !args.disturb.is_empty() {
+        setup.disturbances = args.disturb.clone();
+    }
+    setup.model.contact_forces = !args.run.no_contact;
+    let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
+    let speed = setup.speed.at(setup.start_time);
+    if speed < LOWEST_VALID_SPEED {
+        eprintln!("bogie: warning: {}", low_speed_warning(speed));
+    }
+    let wagon = simulation.wagon().clone();
+    let mut csv = CsvWriter::create(&args.run.out, &wagon_quantity_names())?;
+    let result = simulation.run(args.run.t_end, args.run.output_interval, |t, x| {
+        let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
+        csv.row(t, &values)
+    });
+    csv.finish()?;
+    print_statistics(simulation.time(), setup.method, &simulation.statistics());
+    match result {
+        Ok(()) => Ok(()),
+        Err(e @ WagonRunError::Integration { .. }) => Err(format!(
+            "{e} (rows up to then are in {})",
+            args.run.out.display()
+        )),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// A CSV file of `time` and the named quantities, one row per output time.
+struct CsvWriter {
+    out: BufWriter<File>,
+    path: PathBuf,
+    line: String,
+}
+
+impl CsvWriter {
+    fn create(path: &Path, names: &[String]) -> Result<Self, String> {
+        let file =
+            File::create(path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+        let mut writer = Self {
+            out: BufWriter::new(file),
+            path: path.to_path_buf(),
+            line: String::with_capacity(4096),
+        };
+        writeln!(writer.out, "time,{}", names.join(","))
+            .map_err(|e| format!("writing {}: {e}", path.display()))?;
+        Ok(writer)
+    }
+
+    fn row(&mut self, time: f64, values: &[f64]) -> Result<(), String> {
+        use std::fmt::Write as _;
+        self.line.clear();
+        let _ = write!(self.line, "{time:e}");
+        for v in values {
+            let _ = write!(self.line, ",{v:e}");
+        }
+        self.line.push('\n');
+        self.out
+            .write_all(self.line.as_bytes())
+            .map_err(|e| e.to_string())
+    }
+
+    fn finish(mut self) -> Result<(), String> {
+        self.out
+            .flush()
+            .map_err(|e| format!("writing {}: {e}", self.path.display()))
+    }
+}
+
+/// The run's closing line on standard error.
+fn print_statistics(time: f64, method: Method, stats: &Statistics) {
     eprintln!(
-        "bogie: t = {} s ({}), {} accepted and {} rejected steps, {} right-hand-side evaluations{}",
-        simulation.time(),
-        setup.method,
+        "bogie: t = {time} s ({method}), {} accepted and {} rejected steps, {} right-hand-side evaluations{}",
         stats.accepted_steps,
         stats.rejected_steps,
         stats.rhs_evaluations,
@@ -400,14 +553,6 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
             String::new()
         }
     );
-    match result {
-        Ok(()) => Ok(()),
-        Err(e @ SimulationError::Integration { .. }) => Err(format!(
-            "{e} (rows up to then are in {})",
-            args.out.display()
-        )),
-        Err(e) => Err(e.to_string()),
-    }
 }
 
 fn run_bench(args: BenchArgs) -> Result<(), String> {

@@ -1,0 +1,278 @@
+//! A run of the whole wagon: set-up (each bogie's static equilibrium plus disturbances
+//! per bogie and body, the car body at rest), stepping with dense output, and the
+//! reported quantities: every bogie quantity of `bogie simulate` prefixed `leading.` or
+//! `trailing.`, then the car body's states `car_body.*`.
+
+use std::fmt;
+use std::sync::Arc;
+
+use crate::integrator::{
+    IntegrationError, Integrator, IntegratorOptions, Method, OdeSystem, Solver, Statistics,
+};
+use crate::model::{Bogie, ModelOptions};
+use crate::params::Parameters;
+use crate::report::{quantity_names, Snapshot, QUANTITY_COUNT};
+use crate::simulation::{initial_state, integrate_on_grid, Disturbance, GridError};
+use crate::speed::SpeedProfile;
+use crate::state::{Body, Coordinate, STATES};
+use crate::table::ContactTable;
+
+use super::car_body::{
+    motion_at, BogiePosition, CarBodyParameters, CAR_BODY_STATES, CAR_BODY_STATE_NAMES,
+};
+use super::wagon::{bogie_offset, bogie_state, car_body_state, Wagon, WagonError, WAGON_STATES};
+
+impl OdeSystem<WAGON_STATES> for Wagon {
+    type Error = WagonError;
+    #[inline]
+    fn rhs(
+        &self,
+        t: f64,
+        y: &[f64; WAGON_STATES],
+        dydt: &mut [f64; WAGON_STATES],
+    ) -> Result<(), WagonError> {
+        self.derivatives(t, y, dydt)
+    }
+}
+
+/// An initial displacement of one body of one bogie: `leading.front.y=1e-3`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WagonDisturbance {
+    pub bogie: BogiePosition,
+    pub disturbance: Disturbance,
+}
+
+impl WagonDisturbance {
+    /// The published disturbance on the leading bogie: its front wheelset 1e-3 m
+    /// laterally.
+    pub const DEFAULT: WagonDisturbance = WagonDisturbance {
+        bogie: BogiePosition::Leading,
+        disturbance: Disturbance::DEFAULT,
+    };
+
+    /// Parses `leading.front.y=1e-3` (bogie `leading` or `trailing`, then a bogie
+    /// disturbance as `bogie simulate --disturb` takes it).
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let (bogie, rest) = text.split_once('.').ok_or_else(|| {
+            format!("disturbance '{text}' is not of the form bogie.body.coordinate=value")
+        })?;
+        let bogie = BogiePosition::from_name(bogie.trim()).ok_or_else(|| {
+            format!("disturbance '{text}': unknown bogie '{bogie}' (leading, trailing)")
+        })?;
+        let disturbance =
+            Disturbance::parse(rest).map_err(|e| format!("disturbance '{text}': {e}"))?;
+        Ok(Self { bogie, disturbance })
+    }
+}
+
+impl fmt::Display for WagonDisturbance {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}.{}", self.bogie, self.disturbance)
+    }
+}
+
+/// Why a wagon run could not be set up or did not reach its end.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum WagonRunError {
+    #[error("{0}")]
+    Setup(String),
+    #[error("integration failed: {error}; last accepted state at t = {last_accepted_time} s")]
+    Integration {
+        error: IntegrationError<WagonError>,
+        last_accepted_time: f64,
+    },
+    #[error("output failed at t = {time} s: {message}")]
+    Output { time: f64, message: String },
+}
+
+/// Everything that defines a wagon run apart from the contact table. Both bogies have
+/// the same parameters and model options, and run at the same speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WagonSetup {
+    pub params: Parameters,
+    pub car_body: CarBodyParameters,
+    pub speed: SpeedProfile,
+    pub model: ModelOptions,
+    pub disturbances: Vec<WagonDisturbance>,
+    pub integrator: IntegratorOptions,
+    pub method: Method,
+    pub start_time: f64,
+}
+
+impl Default for WagonSetup {
+    /// 135 m/s, the leading bogie's front wheelset disturbed 1e-3 m, DOPRI5 at
+    /// rtol = atol = 1e-6: the published bogie run, under the wagon.
+    fn default() -> Self {
+        Self {
+            params: Parameters::default(),
+            car_body: CarBodyParameters::default(),
+            speed: SpeedProfile::constant(135.0),
+            model: ModelOptions::default(),
+            disturbances: vec![WagonDisturbance::DEFAULT],
+            integrator: IntegratorOptions::default(),
+            method: Method::default(),
+            start_time: 0.0,
+        }
+    }
+}
+
+impl WagonSetup {
+    /// The wagon model (both bogies on `table`).
+    pub fn wagon(&self, table: Arc<ContactTable>) -> Result<Wagon, WagonRunError> {
+        let setup = |e: &dyn fmt::Display| WagonRunError::Setup(e.to_string());
+        let bogie =
+            Bogie::new(self.params, table, self.speed, self.model).map_err(|e| setup(&e))?;
+        Wagon::new(bogie.clone(), bogie, self.car_body).map_err(|e| setup(&e))
+    }
+
+    /// The initial state: each bogie's spec initial state (wheelsets at the static
+    /// height) with its disturbances, the car body at rest in its static equilibrium.
+    pub fn initial_state(&self, wagon: &Wagon) -> Result<[f64; WAGON_STATES], WagonRunError> {
+        let mut x = [0.0; WAGON_STATES];
+        for position in BogiePosition::BOTH {
+            let own: Vec<Disturbance> = self
+                .disturbances
+                .iter()
+                .filter(|d| d.bogie == position)
+                .map(|d| d.disturbance)
+                .collect();
+            let x_bogie = initial_state(wagon.bogie(position), &own)
+                .map_err(|e| WagonRunError::Setup(format!("{position} bogie: {e}")))?;
+            let offset = bogie_offset(position);
+            x[offset..offset + STATES].copy_from_slice(&x_bogie);
+        }
+        Ok(x)
+    }
+
+    /// Builds the wagon and its initial state and starts the integrator.
+    pub fn build(&self, table: Arc<ContactTable>) -> Result<WagonSimulation, WagonRunError> {
+        let wagon = self.wagon(table)?;
+        let x0 = self.initial_state(&wagon)?;
+        WagonSimulation::new(wagon, x0, self.start_time, self.method, self.integrator)
+    }
+}
+
+/// A running wagon simulation: the model and its integrator.
+#[derive(Debug, Clone)]
+pub struct WagonSimulation {
+    wagon: Wagon,
+    solver: Solver<WAGON_STATES>,
+}
+
+impl WagonSimulation {
+    pub fn new(
+        wagon: Wagon,
+        x0: [f64; WAGON_STATES],
+        t0: f64,
+        method: Method,
+        options: IntegratorOptions,
+    ) -> Result<Self, WagonRunError> {
+        options.validate().map_err(WagonRunError::Setup)?;
+        let mut solver = Solver::new(method, options);
+        solver
+            .start(&wagon, t0, &x0)
+            .map_err(|error| WagonRunError::Integration {
+                error,
+                last_accepted_time: t0,
+            })?;
+        Ok(Self { wagon, solver })
+    }
+
+    pub fn wagon(&self) -> &Wagon {
+        &self.wagon
+    }
+
+    pub fn time(&self) -> f64 {
+        self.solver.time()
+    }
+
+    pub fn state(&self) -> &[f64; WAGON_STATES] {
+        self.solver.state()
+    }
+
+    pub fn statistics(&self) -> Statistics {
+        self.solver.statistics()
+    }
+
+    pub fn method(&self) -> Method {
+        self.solver.method()
+    }
+
+    /// Integrates until the state is exactly at `t`.
+    pub fn advance_to(&mut self, t: f64) -> Result<(), WagonRunError> {
+        while self.solver.time() < t {
+            self.solver
+                .step(&self.wagon, t)
+                .map_err(|error| WagonRunError::Integration {
+                    error,
+                    last_accepted_time: self.solver.time(),
+                })?;
+        }
+        Ok(())
+    }
+
+    /// Integrates to `t_end` with outputs on the grid `t0 + k·interval` and at `t_end`
+    /// (as [`crate::Simulation::run`]).
+    pub fn run<F>(&mut self, t_end: f64, interval: f64, output: F) -> Result<(), WagonRunError>
+    where
+        F: FnMut(f64, &[f64; WAGON_STATES]) -> Result<(), String>,
+    {
+        integrate_on_grid(&mut self.solver, &self.wagon, t_end, interval, output).map_err(|e| {
+            match e {
+                GridError::Setup(message) => WagonRunError::Setup(message),
+                GridError::Output { time, message } => WagonRunError::Output { time, message },
+                GridError::Integration(error) => WagonRunError::Integration {
+                    error,
+                    last_accepted_time: self.solver.time(),
+                },
+            }
+        })
+    }
+}
+
+/// Number of reported wagon quantities (everything but time).
+pub const WAGON_QUANTITY_COUNT: usize = 1 + 2 * (QUANTITY_COUNT - 1) + CAR_BODY_STATES;
+
+/// Names of the reported wagon quantities (without `time`): `V`, each bogie's
+/// quantities of [`quantity_names`] but `V`, prefixed `leading.` and `trailing.` (its
+/// `car_body.F_y` … are its loads on the car body), then `car_body.y` … `car_body.theta_dot`.
+pub fn wagon_quantity_names() -> Vec<String> {
+    let bogie_names = quantity_names();
+    let mut names = vec!["V".to_string()];
+    for position in BogiePosition::BOTH {
+        names.extend(bogie_names[1..].iter().map(|n| format!("{position}.{n}")));
+    }
+    names.extend(CAR_BODY_STATE_NAMES.iter().map(|n| format!("car_body.{n}")));
+    names
+}
+
+/// The reported wagon quantities at (t, x), in the order of [`wagon_quantity_names`].
+pub fn wagon_quantities(
+    wagon: &Wagon,
+    time: f64,
+    x: &[f64; WAGON_STATES],
+) -> Result<Vec<f64>, WagonError> {
+    let body = car_body_state(x);
+    let mut out = Vec::with_capacity(WAGON_QUANTITY_COUNT);
+    for position in BogiePosition::BOTH {
+        let bogie = wagon.bogie(position);
+        let motion = motion_at(wagon.car_body(), &body, position);
+        let snapshot = Snapshot::evaluate_with(bogie, time, &bogie_state(x, position), &motion)
+            .map_err(|error| WagonError {
+                bogie: position,
+                error,
+            })?;
+        let values = snapshot.values();
+        if out.is_empty() {
+            out.push(values[0]);
+        }
+        out.extend_from_slice(&values[1..]);
+    }
+    out.extend_from_slice(&body);
+    Ok(out)
+}
+
+/// The state index of `coordinate`'s position of `body` of the bogie at `position`.
+pub fn wagon_position_index(position: BogiePosition, body: Body, coordinate: Coordinate) -> usize {
+    bogie_offset(position) + crate::state::position_index(body, coordinate)
+}

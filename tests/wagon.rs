@@ -1,0 +1,426 @@
+//! The whole wagon as one system (docs/vehicle.md): a car body on two bogies, 62
+//! states. Its assembly is checked by the laws it must obey (momentum balance, rigid
+//! motion, a heavy car body reducing it to the standalone bogie) and its behaviour by
+//! hunting above v_H and decay below.
+
+mod common;
+
+use std::sync::Arc;
+
+use common::project_table;
+use cooperrider_bogie::integrator::IntegratorOptions;
+use cooperrider_bogie::state::{position_index, velocity_index, Body, Coordinate};
+use cooperrider_bogie::vehicle::simulation::{
+    wagon_position_index, wagon_quantities, wagon_quantity_names, WAGON_QUANTITY_COUNT,
+};
+use cooperrider_bogie::vehicle::wagon::{bogie_offset, CAR_BODY_OFFSET};
+use cooperrider_bogie::vehicle::{
+    BogiePosition, CarBodyParameters, WagonDisturbance, WagonSetup, WAGON_STATES,
+};
+use cooperrider_bogie::{ContactTable, Disturbance, Parameters, Setup, SpeedProfile};
+
+/// A state with every body of the wagon moving: millimetres and centimetres per second,
+/// a different value in every component; the wheelsets at their static height.
+fn moving_state(setup: &WagonSetup, table: Arc<ContactTable>) -> [f64; WAGON_STATES] {
+    let wagon = setup.wagon(table).unwrap();
+    let mut x = setup.initial_state(&wagon).unwrap();
+    for (k, v) in x.iter_mut().enumerate() {
+        *v += 1e-3 * ((k as f64 * 0.37).sin() + 0.1);
+    }
+    x
+}
+
+/// The rates of change of the wagon's momenta: lateral and vertical Σ m a, yaw
+/// Σ (I_z ψ̈ + x m ÿ) about the car body's centre and roll Σ (I_x φ̈ − h m ÿ) about the
+/// frames' centre-of-mass height, from the 62 accelerations.
+fn momentum_rates(p: &Parameters, c: &CarBodyParameters, dx: &[f64; WAGON_STATES]) -> [f64; 4] {
+    let mut rates = [0.0; 4];
+    let mut add =
+        |mass: f64, yaw_inertia: f64, roll_inertia: f64, x: f64, h: f64, acc: [f64; 4]| {
+            // acc: lateral, vertical, yaw, roll accelerations.
+            rates[0] += mass * acc[0];
+            rates[1] += mass * acc[1];
+            rates[2] += yaw_inertia * acc[2] + x * mass * acc[0];
+            rates[3] += roll_inertia * acc[3] - h * mass * acc[0];
+        };
+    for position in BogiePosition::BOTH {
+        let x_i = position.sign() * c.l;
+        let offset = bogie_offset(position);
+        let acc = |body: Body| {
+            [
+                Coordinate::Lateral,
+                Coordinate::Vertical,
+                Coordinate::Yaw,
+                Coordinate::Roll,
+            ]
+            .map(|co| dx[offset + velocity_index(body, co)])
+        };
+        add(p.m_f, p.i_fz, p.i_fx, x_i, 0.0, acc(Body::Frame));
+        add(p.m_w, p.i_wz, p.i_wx, x_i + p.b, -p.h1, acc(Body::Front));
+        add(p.m_w, p.i_wz, p.i_wx, x_i - p.b, -p.h1, acc(Body::Rear));
+    }
+    let body = |k: usize| dx[CAR_BODY_OFFSET + 2 * k + 1];
+    add(
+        c.mass,
+        c.i_z,
+        c.i_x,
+        0.0,
+        p.h2 + c.h_c,
+        [body(0), body(1), body(2), body(3)],
+    );
+    rates
+}
+
+/// Without wheel/rail forces nothing acts on the wagon from outside but the wheelsets'
+/// static loads: the secondary suspensions' forces on frames and car body cancel, and
+/// so do their moments about any axis, so the lateral momentum and the yaw and roll
+/// angular momenta do not change, and the vertical changes by the static loads alone.
+/// A wrong sign or lever arm in the car-body coupling breaks one of the four.
+#[test]
+fn internal_forces_leave_the_momenta_unchanged() {
+    let mut setup = WagonSetup::default();
+    setup.model.contact_forces = false;
+    let table = project_table();
+    let x = moving_state(&setup, table.clone());
+    let wagon = setup.wagon(table).unwrap();
+    let mut dx = [0.0; WAGON_STATES];
+    wagon.derivatives(0.2, &x, &mut dx).unwrap();
+    let p = &setup.params;
+    let rates = momentum_rates(p, &setup.car_body, &dx);
+    let static_loads = 4.0 * wagon.bogie(BogiePosition::Leading).static_load();
+    // Scale: the largest single body's force or moment in the sums.
+    let scale = (0..WAGON_STATES)
+        .skip(1)
+        .step_by(2)
+        .map(|k| dx[k].abs())
+        .fold(0.0, f64::max)
+        * setup.car_body.mass;
+    assert!(scale > 1e3, "the state loads the suspension: {scale}");
+    assert!(rates[0].abs() < 1e-9 * scale, "lateral {rates:?}");
+    assert!(
+        (rates[1] + static_loads).abs() < 1e-9 * static_loads,
+        "vertical {rates:?}"
+    );
+    assert!(
+        rates[2].abs() < 1e-9 * scale * setup.car_body.l,
+        "yaw {rates:?}"
+    );
+    assert!(rates[3].abs() < 1e-9 * scale, "roll {rates:?}");
+}
+
+/// With wheel/rail forces, the wagon's lateral momentum changes by the sum of the
+/// lateral wheel/rail forces Σ Y that the report gives for every wheelset.
+#[test]
+fn lateral_momentum_changes_by_the_wheel_rail_forces() {
+    let setup = WagonSetup {
+        speed: SpeedProfile::constant(60.0),
+        ..WagonSetup::default()
+    };
+    let table = project_table();
+    let x = moving_state(&setup, table.clone());
+    let wagon = setup.wagon(table).unwrap();
+    let mut dx = [0.0; WAGON_STATES];
+    wagon.derivatives(0.2, &x, &mut dx).unwrap();
+    let rates = momentum_rates(&setup.params, &setup.car_body, &dx);
+    let names = wagon_quantity_names();
+    let values = wagon_quantities(&wagon, 0.2, &x).unwrap();
+    let sum_y: f64 = names
+        .iter()
+        .zip(&values)
+        .filter(|(n, _)| n.ends_with(".sum_Y"))
+        .map(|(_, v)| v)
+        .sum();
+    assert_eq!(names.iter().filter(|n| n.ends_with(".sum_Y")).count(), 4);
+    assert!(sum_y.abs() > 1e3, "the wheels push: {sum_y}");
+    assert!(
+        (rates[0] - sum_y).abs() < 1e-9 * sum_y.abs(),
+        "{} vs {sum_y}",
+        rates[0]
+    );
+}
+
+/// A rigid motion of car body and frames together (lateral, vertical, yaw, roll and
+/// pitch, with rates) deforms no secondary spring or damper: the frames placed where the
+/// car body's kinematics (V13)-(V16) put them feel no load from it.
+#[test]
+fn a_rigid_motion_of_car_body_and_frames_loads_no_secondary_element() {
+    let setup = WagonSetup::default();
+    let c = setup.car_body;
+    let p = setup.params;
+    let wagon = setup.wagon(project_table()).unwrap();
+    let body = [
+        2e-3, 0.01, -1e-3, 0.02, 1.2e-3, -0.03, -0.8e-3, 0.015, 0.6e-3, -0.01,
+    ];
+    let mut x = [0.0; WAGON_STATES];
+    x[CAR_BODY_OFFSET..].copy_from_slice(&body);
+    for position in BogiePosition::BOTH {
+        let x_i = position.sign() * c.l;
+        // The frame's centre of mass lies h_c + h2 below the car body's.
+        let h = c.h_c + p.h2;
+        let frame = [
+            body[0] + x_i * body[4] + h * body[6],
+            body[1] + x_i * body[5] + h * body[7],
+            body[2] - x_i * body[8],
+            body[3] - x_i * body[9],
+            body[4],
+            body[5],
+            body[6],
+            body[7],
+        ];
+        let base = bogie_offset(position) + position_index(Body::Frame, Coordinate::Lateral);
+        x[base..base + 8].copy_from_slice(&frame);
+    }
+    let loads = wagon.car_body_loads(&x);
+    for l in loads {
+        for v in l.values() {
+            assert!(v.abs() < 1e-9, "{loads:?}");
+        }
+    }
+    // Not vacuous: moving one frame alone does load the car body.
+    x[wagon_position_index(BogiePosition::Trailing, Body::Frame, Coordinate::Lateral)] += 1e-3;
+    let loads = wagon.car_body_loads(&x);
+    // The car body is pulled towards the displaced frame by both lateral springs.
+    assert!(
+        (loads[1].lateral - 2.0 * p.k4 * 1e-3).abs() < 1e-6,
+        "{loads:?}"
+    );
+    assert!(loads[0].lateral.abs() < 1e-9, "{loads:?}");
+}
+
+#[test]
+fn the_report_names_every_value() {
+    let names = wagon_quantity_names();
+    assert_eq!(names.len(), WAGON_QUANTITY_COUNT);
+    assert_eq!(names[0], "V");
+    assert_eq!(names[1], "leading.front.y");
+    assert!(names.contains(&"trailing.rear.right.Y_over_Q".to_string()));
+    assert!(names.contains(&"trailing.car_body.M_x".to_string()));
+    assert_eq!(names[WAGON_QUANTITY_COUNT - 10], "car_body.y");
+    assert_eq!(names[WAGON_QUANTITY_COUNT - 1], "car_body.theta_dot");
+    let mut sorted = names.clone();
+    sorted.sort();
+    sorted.dedup();
+    assert_eq!(sorted.len(), names.len(), "names are unique");
+    let setup = WagonSetup::default();
+    let table = project_table();
+    let x = moving_state(&setup, table.clone());
+    let wagon = setup.wagon(table).unwrap();
+    let values = wagon_quantities(&wagon, 0.0, &x).unwrap();
+    assert_eq!(values.len(), names.len());
+    let at = |name: &str| values[names.iter().position(|n| n == name).unwrap()];
+    assert_eq!(at("V"), 135.0);
+    assert_eq!(
+        at("trailing.frame.psi"),
+        x[bogie_offset(BogiePosition::Trailing) + 20]
+    );
+    assert_eq!(at("car_body.phi"), x[CAR_BODY_OFFSET + 6]);
+}
+
+/// With a car body 1e6 times heavier (mass and inertias), the car body barely moves and
+/// each bogie of the wagon runs as the standalone bogie under a fixed car body: both
+/// bogies disturbed as the published run, each equals the standalone run.
+///
+/// The bound. The point P yields to a lateral force as a mass of
+/// 1 / (1/m + l²/I_z + h_c²/I_x) = 7.3e9 kg here; the hunting bogies' ≈ 2e4 N at
+/// ≈ 5 Hz then move it by F / (m_eff ω²) ≈ 3e-9 m. DOPRI5 at rtol = atol = 1e-11 is
+/// converged to better than that (1e-10 is not: 1.2e-7 m; 1e-11 and 1e-12 agree at
+/// 4e-9 m), so the bogies must agree with the standalone run to 1e-8 m over 2 s of
+/// growing hunting at 135 m/s. The trailing bogie, were it left undisturbed, would be
+/// excited by those 3e-9 m at its unstable hunting mode and reach 1.2e-6 m: physics,
+/// not error, so both bogies start disturbed.
+#[test]
+fn a_heavy_car_body_leaves_each_bogie_standalone() {
+    let tolerance = 1e-11;
+    let integrator = IntegratorOptions {
+        rtol: tolerance,
+        atol: tolerance,
+        ..IntegratorOptions::default()
+    };
+    let c = CarBodyParameters::default();
+    let setup = WagonSetup {
+        car_body: CarBodyParameters {
+            mass: c.mass * 1e6,
+            i_x: c.i_x * 1e6,
+            i_y: c.i_y * 1e6,
+            i_z: c.i_z * 1e6,
+            ..c
+        },
+        integrator,
+        disturbances: BogiePosition::BOTH
+            .map(|bogie| WagonDisturbance {
+                bogie,
+                disturbance: Disturbance::DEFAULT,
+            })
+            .to_vec(),
+        ..WagonSetup::default()
+    };
+    let t_end = 2.0;
+    let mut wagon = setup.build(project_table()).unwrap();
+    wagon.advance_to(t_end).unwrap();
+    let standalone = Setup {
+        integrator,
+        ..Setup::default()
+    };
+    let mut bogie = standalone.build(project_table()).unwrap();
+    bogie.advance_to(t_end).unwrap();
+    let x = wagon.state();
+    let leading = bogie_offset(BogiePosition::Leading);
+    let trailing = bogie_offset(BogiePosition::Trailing);
+    let mut largest = [0.0f64; 2];
+    let mut motion = 0.0f64;
+    for body in Body::ALL {
+        let i = position_index(body, Coordinate::Lateral);
+        largest[0] = largest[0].max((x[leading + i] - bogie.state()[i]).abs());
+        largest[1] = largest[1].max((x[trailing + i] - bogie.state()[i]).abs());
+        motion = motion.max(bogie.state()[i].abs());
+    }
+    assert!(motion > 1e-4, "the standalone bogie moves: {motion}");
+    for (position, deviation) in BogiePosition::BOTH.iter().zip(largest) {
+        assert!(
+            deviation < 1e-8,
+            "{position} bogie off the standalone one by {deviation} m"
+        );
+    }
+    // Not vacuous: under the real car body the same start differs from the standalone.
+    let mut light = WagonSetup {
+        car_body: c,
+        ..setup
+    }
+    .build(project_table())
+    .unwrap();
+    light.advance_to(t_end).unwrap();
+    let i = position_index(Body::Front, Coordinate::Lateral);
+    let off = (light.state()[leading + i] - bogie.state()[i]).abs();
+    assert!(off > 1e-6, "{off}");
+}
+
+/// A wheel leaving the table is an error that names the bogie.
+#[test]
+fn a_bogie_leaving_the_table_is_named() {
+    let setup = WagonSetup {
+        disturbances: vec![WagonDisturbance {
+            bogie: BogiePosition::Trailing,
+            disturbance: Disturbance::parse("rear.y=0.5").unwrap(),
+        }],
+        ..WagonSetup::default()
+    };
+    let e = setup.build(project_table()).unwrap_err().to_string();
+    assert!(
+        e.contains("trailing bogie: rear") && e.contains("left the contact table"),
+        "{e}"
+    );
+    for bad in [
+        "front.y=1e-3",
+        "middle.front.y=1e-3",
+        "leading.front.z=1e-3",
+        "leading.front.y=x",
+    ] {
+        assert!(WagonDisturbance::parse(bad).is_err(), "{bad}");
+    }
+    let d = WagonDisturbance::parse("trailing.frame.psi=-2e-4").unwrap();
+    assert_eq!(d.to_string(), "trailing.frame.psi=-0.0002");
+}
+
+/// Half the peak-to-peak lateral motion of every wheelset and frame of both bogies
+/// (leading front, rear, frame, then trailing), and of the car body's centre, over
+/// [from, t_end] of a wagon run at `speed` on `table`.
+fn late_amplitudes(table: Arc<ContactTable>, speed: f64, from: f64, t_end: f64) -> ([f64; 6], f64) {
+    let mut run = WagonSetup {
+        speed: SpeedProfile::constant(speed),
+        ..WagonSetup::default()
+    }
+    .build(table)
+    .unwrap();
+    let mut range = [(f64::INFINITY, f64::NEG_INFINITY); 7];
+    run.run(t_end, 1e-3, |t, x| {
+        if t >= from {
+            let indices = BogiePosition::BOTH
+                .iter()
+                .flat_map(|p| Body::ALL.map(|b| wagon_position_index(*p, b, Coordinate::Lateral)))
+                .chain([CAR_BODY_OFFSET]);
+            for (r, i) in range.iter_mut().zip(indices) {
+                *r = (r.0.min(x[i]), r.1.max(x[i]));
+            }
+        }
+        Ok(())
+    })
+    .unwrap();
+    let half = range.map(|(lo, hi)| 0.5 * (hi - lo));
+    (
+        [half[0], half[1], half[2], half[3], half[4], half[5]],
+        half[6],
+    )
+}
+
+/// Hunting: every wheelset and frame of both bogies oscillates, over 10–15 s, by more
+/// than ±1.2 mm, beyond the run's only disturbance (1 mm of the leading front
+/// wheelset): the trailing bogie, undisturbed, is set hunting through the car body.
+fn assert_both_bogies_hunt_at_135(table: Arc<ContactTable>) {
+    let (hunting, _) = late_amplitudes(table, 135.0, 10.0, 15.0);
+    for (k, a) in hunting.iter().enumerate() {
+        assert!(
+            *a > 1.2e-3,
+            "body {k} of the six does not hunt at 135 m/s: ±{a} m"
+        );
+    }
+}
+
+/// Issue 9: at 135 m/s both bogies hunt, at 40 m/s everything decays, to within ±10 µm
+/// after 8 s.
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs ../shared/data/reference (third-party table)"
+)]
+fn on_the_reference_table_both_bogies_hunt_at_135_and_all_decays_at_40() {
+    let table = common::reference_table();
+    assert_both_bogies_hunt_at_135(table.clone());
+    let (decayed, car_body) = late_amplitudes(table, 40.0, 8.0, 10.0);
+    for (k, a) in decayed.iter().enumerate() {
+        assert!(
+            *a < 1e-5,
+            "body {k} of the six has not decayed at 40 m/s: ±{a} m"
+        );
+    }
+    assert!(car_body < 1e-5, "car body at 40 m/s: ±{car_body} m");
+}
+
+/// On the project's table both bogies hunt at 135 m/s too. At 40 m/s the standalone
+/// bogie keeps a small cycle instead of decaying (±0.25 mm, docs/stability.md); under
+/// the car body the disturbed leading bogie keeps the standalone's cycle to 5 %, and
+/// nothing comes near the flanges (±0.5 mm).
+#[test]
+fn on_the_project_table_both_bogies_hunt_at_135_and_keep_the_small_cycle_at_40() {
+    assert_both_bogies_hunt_at_135(project_table());
+    let (wagon, car_body) = late_amplitudes(project_table(), 40.0, 8.0, 10.0);
+    let mut bogie = Setup {
+        speed: SpeedProfile::constant(40.0),
+        ..Setup::default()
+    }
+    .build(project_table())
+    .unwrap();
+    let i = position_index(Body::Front, Coordinate::Lateral);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    bogie
+        .run(10.0, 1e-3, |t, x| {
+            if t >= 8.0 {
+                (lo, hi) = (lo.min(x[i]), hi.max(x[i]));
+            }
+            Ok(())
+        })
+        .unwrap();
+    let standalone = 0.5 * (hi - lo);
+    assert!(
+        standalone > 1e-4,
+        "the standalone's small cycle: ±{standalone} m"
+    );
+    assert!(
+        (wagon[0] - standalone).abs() < 0.05 * standalone,
+        "leading front ±{} m, standalone ±{standalone} m",
+        wagon[0]
+    );
+    for (k, a) in wagon.iter().enumerate() {
+        assert!(*a < 5e-4, "body {k} of the six at 40 m/s: ±{a} m");
+    }
+    assert!(car_body < 5e-4, "car body at 40 m/s: ±{car_body} m");
+}
