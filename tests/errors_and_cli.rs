@@ -983,3 +983,128 @@ fn the_method_option_chooses_the_integrator() {
         "'ode45' is not an integration method (dopri5, tsit5, ros34pw2)",
     );
 }
+
+/// `bogie vehicle simulate`: the wagon's CSV has every bogie column twice, prefixed, and
+/// the car body's states; the default disturbance is on the leading bogie alone, and
+/// options reach the run.
+#[test]
+fn cli_vehicle_simulate_writes_both_bogies_and_the_car_body() {
+    let out = scratch("wagon.csv");
+    let (ok, _, stderr) = bogie(&[
+        "vehicle",
+        "simulate",
+        "--t-end",
+        "0.02",
+        "--speed",
+        "60",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stderr.contains("(dopri5)") && stderr.contains("right-hand-side evaluations"),
+        "{stderr}"
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    assert_eq!(
+        header.len(),
+        1 + cooperrider_bogie::vehicle::simulation::WAGON_QUANTITY_COUNT
+    );
+    assert_eq!(text.lines().count(), 1 + 21, "rows at 0, 1, …, 20 ms");
+    let row = first_row(&out);
+    assert_eq!(row["V"], 60.0);
+    assert_eq!(row["leading.front.y"], 1e-3);
+    assert_eq!(row["trailing.front.y"], 0.0);
+    assert_eq!(row["car_body.y"], 0.0);
+    for name in [
+        "trailing.rear.right.Y_over_Q",
+        "leading.car_body.F_y",
+        "car_body.theta_dot",
+    ] {
+        assert!(header.contains(&name), "{name}");
+    }
+    let (ok, _, stderr) = bogie(&[
+        "vehicle",
+        "simulate",
+        "--t-end",
+        "0.01",
+        "--disturb",
+        "trailing.frame.psi=2e-4",
+        "--car-body-set",
+        "m_c=40000",
+        "--no-contact",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let row = first_row(&out);
+    assert_eq!(
+        row["leading.front.y"], 0.0,
+        "a given disturbance replaces the default"
+    );
+    assert_eq!(row["trailing.frame.psi"], 2e-4);
+    assert_eq!(row["leading.front.left.N_z"], 0.0, "no contact");
+}
+
+#[test]
+fn cli_vehicle_errors_are_one_clear_line() {
+    let out = scratch("never-wagon.csv");
+    let out = out.to_str().unwrap();
+    let base = ["vehicle", "simulate", "--t-end", "0.01", "--out", out];
+    let with = |extra: &[&'static str]| {
+        let mut v: Vec<&str> = base.to_vec();
+        v.extend_from_slice(extra);
+        v
+    };
+    assert_cli_error(
+        &with(&["--car-body-set", "m_c=-1"]),
+        "car-body parameter m_c = -1: must be finite and > 0",
+    );
+    assert_cli_error(
+        &with(&["--car-body-set", "mass=1"]),
+        "no such car-body parameter",
+    );
+    assert_cli_error(
+        &with(&["--disturb", "middle.front.y=1e-3"]),
+        "unknown bogie 'middle'",
+    );
+    assert_cli_error(
+        &with(&["--disturb", "leading.front.z=1e-3"]),
+        "cannot be disturbed",
+    );
+    assert_cli_error(
+        &with(&["--disturb", "trailing.rear.y=0.5"]),
+        "trailing bogie: rear",
+    );
+    assert_cli_error(&with(&["--set", "k4=-3"]), "k4");
+    assert_cli_error(
+        &with(&["--set", "m_c=40000"]),
+        "in a wagon the car body's mass is --car-body-set m_c",
+    );
+    assert_cli_error(&["vehicle", "linear", "--speed", "NaN"], "--speed NaN m/s");
+}
+
+/// `bogie vehicle linear --json`: v_H of the wagon and of its bogie, the five car-body
+/// modes, the parameters, the table.
+#[test]
+fn cli_vehicle_linear_reports_v_h_and_the_car_body_modes() {
+    let (ok, stdout, stderr) = bogie(&["vehicle", "linear", "--json", "--threads", "1"]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let v_h = json["v_H"].as_f64().unwrap();
+    let bogie_v_h = json["bogie_v_H"].as_f64().unwrap();
+    assert!(v_h > 20.0 && (v_h - bogie_v_h).abs() < 1.0, "{json}");
+    let modes = json["car_body_modes"].as_array().unwrap();
+    let names: Vec<&str> = modes.iter().map(|m| m["mode"].as_str().unwrap()).collect();
+    for kind in ["lower sway", "upper sway", "bounce", "pitch", "yaw"] {
+        assert_eq!(names.iter().filter(|n| **n == kind).count(), 1, "{names:?}");
+    }
+    for m in modes {
+        let zeta = m["damping_ratio"].as_f64().unwrap();
+        assert!(zeta > 0.0 && zeta < 1.0, "{m}");
+    }
+    assert_eq!(json["car_body_parameters"]["m_c"], 44_388.0);
+    assert_eq!(json["modes_at_speed"], 40.0);
+    assert!(json["table_sha256"].as_str().unwrap().len() == 64);
+}

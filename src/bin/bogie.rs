@@ -19,6 +19,7 @@ use cooperrider_bogie::stability::analysis::{
     analyse, linear_analysis, linear_json, parameter_values, StabilitySettings,
 };
 use cooperrider_bogie::state::Body;
+use cooperrider_bogie::vehicle::modes::linear_report;
 use cooperrider_bogie::vehicle::simulation::{wagon_quantities, wagon_quantity_names};
 use cooperrider_bogie::vehicle::{CarBodyParameters, WagonDisturbance, WagonRunError, WagonSetup};
 use cooperrider_bogie::{
@@ -297,6 +298,28 @@ enum VehicleCommand {
     /// write every reported quantity to a CSV file.
     #[command(allow_negative_numbers = true)]
     Simulate(VehicleSimulateArgs),
+    /// The wagon's linear analysis: its v_H beside the single bogie's, and the car
+    /// body's modes (lower and upper sway, bounce, pitch, yaw) at a speed.
+    Linear(VehicleLinearArgs),
+}
+
+#[derive(Args)]
+struct VehicleLinearArgs {
+    #[command(flatten)]
+    table: TableArg,
+    #[command(flatten)]
+    params: ParamsArg,
+    #[command(flatten)]
+    car_body: CarBodyArg,
+    /// Speed of the mode analysis [m/s] (below v_H: about the centred running).
+    #[arg(long, default_value_t = 40.0)]
+    speed: f64,
+    /// Print one JSON object instead of a summary.
+    #[arg(long)]
+    json: bool,
+    /// Threads for the v_H scans [default: all cores].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
 }
 
 #[derive(Args)]
@@ -305,19 +328,33 @@ struct CarBodyArg {
     /// distance) [m], h_c (centre of mass above the secondary lateral springs) [m];
     /// repeatable.
     #[arg(long = "car-body-set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
-    set: Vec<(String, f64)>,
+    car_body_set: Vec<(String, f64)>,
 }
 
-impl CarBodyArg {
-    fn parameters(&self) -> Result<CarBodyParameters, String> {
-        let mut params = CarBodyParameters::default();
-        for (name, value) in &self.set {
-            params
-                .assign(name, *value)
-                .map_err(|e| format!("--car-body-set {name}={value}: {e}"))?;
-        }
-        Ok(params)
+/// The bogies' and the car body's parameters of a wagon. The car body has one mass: its
+/// m_c is also the bogies' m_c, the mass whose weight the wheelsets carry, so it is set
+/// with --car-body-set only.
+fn wagon_parameters(
+    bogie: &ParamsArg,
+    car_body: &CarBodyArg,
+) -> Result<(Parameters, CarBodyParameters), String> {
+    if bogie.set.iter().any(|(name, _)| name == "m_c") {
+        return Err(
+            "--set m_c: in a wagon the car body's mass is --car-body-set m_c (it is both its \
+             inertia and the static load the bogies carry)"
+                .to_string(),
+        );
     }
+    let mut params = bogie.parameters()?;
+    let mut body = CarBodyParameters::default();
+    for (name, value) in &car_body.car_body_set {
+        body.assign(name, *value)
+            .map_err(|e| format!("--car-body-set {name}={value}: {e}"))?;
+    }
+    params
+        .assign("m_c", body.mass)
+        .map_err(|e| format!("--car-body-set m_c={}: {e}", body.mass))?;
+    Ok((params, body))
 }
 
 #[derive(Args)]
@@ -369,6 +406,7 @@ fn main() -> ExitCode {
         Command::Stability(args) => stability(args),
         Command::Bifurcation(args) => bifurcation(args),
         Command::Vehicle(VehicleCommand::Simulate(args)) => vehicle_simulate(args),
+        Command::Vehicle(VehicleCommand::Linear(args)) => vehicle_linear(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -461,9 +499,10 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
 
 fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
     let table = load_table(&args.table)?;
+    let (params, car_body) = wagon_parameters(&args.params, &args.car_body)?;
     let mut setup = WagonSetup {
-        params: args.params.parameters()?,
-        car_body: args.car_body.parameters()?,
+        params,
+        car_body,
         speed: args.run.speed_profile(),
         integrator: args.run.integrator(),
         method: args.method.method,
@@ -494,6 +533,49 @@ fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
         )),
         Err(e) => Err(e.to_string()),
     }
+}
+
+fn vehicle_linear(args: VehicleLinearArgs) -> Result<(), String> {
+    let table = load_table(&args.table)?;
+    if !(args.speed.is_finite() && args.speed >= LOWEST_VALID_SPEED) {
+        return Err(format!(
+            "--speed {} m/s: the modes need a finite speed >= {LOWEST_VALID_SPEED} m/s",
+            args.speed
+        ));
+    }
+    let (params, car_body) = wagon_parameters(&args.params, &args.car_body)?;
+    let setup = WagonSetup {
+        params,
+        car_body,
+        speed: SpeedProfile::constant(args.speed),
+        ..WagonSetup::default()
+    };
+    let wagon = setup.wagon(table.clone()).map_err(|e| e.to_string())?;
+    let mut settings = StabilitySettings::default();
+    if let Some(n) = args.threads {
+        settings.threads = n.into();
+    }
+    let start = std::time::Instant::now();
+    let report = linear_report(&wagon, args.speed, &settings)?;
+    let seconds = start.elapsed().as_secs_f64();
+    if args.json {
+        let mut json = report.to_json();
+        json["table"] = table.source_name().into();
+        json["table_sha256"] = table.sha256().into();
+        json["parameters"] = parameter_values(&setup.params);
+        json["car_body_parameters"] = CarBodyParameters::NAMES
+            .iter()
+            .zip(setup.car_body.values())
+            .map(|(n, v)| (n.to_string(), serde_json::json!(v)))
+            .collect::<serde_json::Map<_, _>>()
+            .into();
+        json["seconds"] = seconds.into();
+        println!("{json}");
+    } else {
+        print!("{report}");
+        eprintln!("bogie: linear analysis in {seconds:.2} s");
+    }
+    Ok(())
 }
 
 /// A CSV file of `time` and the named quantities, one row per output time.

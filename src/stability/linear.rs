@@ -10,104 +10,262 @@ use crate::simulation::initial_state;
 use crate::speed::SpeedProfile;
 use crate::state::STATES;
 
-/// State indices that are unknowns of the steady state: the 12 positions and 2 spins.
-fn unknowns() -> [usize; 14] {
-    let mut u = [0; 14];
-    for (k, slot) in u.iter_mut().take(12).enumerate() {
-        *slot = 2 * k;
+/// A model the linear analysis can linearise about its centred steady state: the bogie,
+/// and the whole wagon built of two.
+pub trait Linearisable: Sync + Sized {
+    /// Number of first-order states.
+    fn states(&self) -> usize;
+    /// The steady state's unknowns: (state index, residual row, Newton's
+    /// finite-difference step). The positions with their accelerations; the spins with
+    /// their own derivatives.
+    fn steady_unknowns(&self) -> Vec<(usize, usize, f64)>;
+    /// Newton's start: the static equilibrium.
+    fn static_state(&self) -> Result<Vec<f64>, String>;
+    /// dx/dt at t = 0.
+    fn rhs(&self, x: &[f64], dx: &mut [f64]) -> Result<(), String>;
+    /// The Jacobian's central-difference step for state `i` (scale 1).
+    fn jacobian_step(&self, i: usize) -> f64;
+    /// A copy running at the constant `speed`.
+    fn at_speed(&self, speed: f64) -> Result<Self, String>;
+    /// The (initial) speed, for messages.
+    fn speed(&self) -> f64;
+}
+
+/// The bogie's finite-difference steps: lateral positions stay well inside one cell
+/// (1e-5 m) of the contact table so the central difference sees its two adjacent cells.
+pub fn bogie_fd_step(i: usize) -> f64 {
+    if i >= 24 || i % 2 == 1 {
+        1e-6
+    } else {
+        1e-8
     }
-    u[12] = 24;
-    u[13] = 25;
-    u
 }
 
-/// The residual of the steady state: accelerations and spin derivatives.
-fn residual(bogie: &Bogie, x: &[f64; STATES]) -> Result<DVector<f64>, String> {
-    let mut dx = [0.0; STATES];
-    bogie
-        .derivatives(0.0, x, &mut dx)
-        .map_err(|e| e.to_string())?;
-    let rows: Vec<f64> = (0..12)
-        .map(|k| dx[2 * k + 1])
-        .chain([dx[24], dx[25]])
-        .collect();
-    Ok(DVector::from_vec(rows))
+impl Linearisable for Bogie {
+    fn states(&self) -> usize {
+        STATES
+    }
+
+    fn steady_unknowns(&self) -> Vec<(usize, usize, f64)> {
+        (0..12)
+            .map(|k| (2 * k, 2 * k + 1, 1e-9))
+            .chain([(24, 24, 1e-6), (25, 25, 1e-6)])
+            .collect()
+    }
+
+    fn static_state(&self) -> Result<Vec<f64>, String> {
+        Ok(initial_state(self, &[])
+            .map_err(|e| e.to_string())?
+            .to_vec())
+    }
+
+    fn rhs(&self, x: &[f64], dx: &mut [f64]) -> Result<(), String> {
+        let x: &[f64; STATES] = x.try_into().map_err(|_| state_size(x.len(), STATES))?;
+        let dx: &mut [f64; STATES] = dx.try_into().map_err(|_| "dx: wrong size".to_string())?;
+        self.derivatives(0.0, x, dx).map_err(|e| e.to_string())
+    }
+
+    fn jacobian_step(&self, i: usize) -> f64 {
+        bogie_fd_step(i)
+    }
+
+    fn at_speed(&self, speed: f64) -> Result<Self, String> {
+        let mut b = self.clone();
+        b.set_speed(SpeedProfile::constant(speed))
+            .map_err(|e| e.to_string())?;
+        Ok(b)
+    }
+
+    fn speed(&self) -> f64 {
+        Bogie::speed(self).initial
+    }
 }
 
-/// The centred steady state of `bogie` at its (constant) speed: positions and spin
+/// The message for a state vector of the wrong length.
+pub fn state_size(got: usize, expected: usize) -> String {
+    format!("a state of {got} components where the model has {expected}")
+}
+
+/// The residual of the steady state: the rows of the unknowns.
+fn residual<M: Linearisable>(
+    model: &M,
+    unknowns: &[(usize, usize, f64)],
+    x: &[f64],
+) -> Result<DVector<f64>, String> {
+    let mut dx = vec![0.0; model.states()];
+    model.rhs(x, &mut dx)?;
+    Ok(DVector::from_iterator(
+        unknowns.len(),
+        unknowns.iter().map(|&(_, row, _)| dx[row]),
+    ))
+}
+
+/// The centred steady state of `model` at its (constant) speed: positions and spin
 /// perturbations at which every acceleration vanishes, velocities zero. Newton's method
 /// from the static equilibrium, with a finite-difference Jacobian.
-pub fn steady_state(bogie: &Bogie) -> Result<[f64; STATES], String> {
-    let mut x = initial_state(bogie, &[]).map_err(|e| e.to_string())?;
-    let u = unknowns();
+pub fn steady_state_of<M: Linearisable>(model: &M) -> Result<Vec<f64>, String> {
+    let mut x = model.static_state()?;
+    let u = model.steady_unknowns();
     for _ in 0..50 {
-        let r = residual(bogie, &x)?;
+        let r = residual(model, &u, &x)?;
         if r.amax() < 1e-9 {
             return Ok(x);
         }
-        let mut j = DMatrix::zeros(14, 14);
-        for (col, &i) in u.iter().enumerate() {
-            let h = if i >= 24 { 1e-6 } else { 1e-9 };
-            let mut plus = x;
-            let mut minus = x;
+        let mut j = DMatrix::zeros(u.len(), u.len());
+        for (col, &(i, _, h)) in u.iter().enumerate() {
+            let mut plus = x.clone();
+            let mut minus = x.clone();
             plus[i] += h;
             minus[i] -= h;
-            let column = (residual(bogie, &plus)? - residual(bogie, &minus)?) / (2.0 * h);
+            let column = (residual(model, &u, &plus)? - residual(model, &u, &minus)?) / (2.0 * h);
             j.set_column(col, &column);
         }
         let step = j
             .lu()
             .solve(&(-r))
             .ok_or("steady state: singular Jacobian")?;
-        for (k, &i) in u.iter().enumerate() {
+        for (k, &(i, _, _)) in u.iter().enumerate() {
             x[i] += step[k];
         }
     }
     Err(format!(
         "steady state: Newton did not converge at V = {} m/s",
-        bogie.speed().initial
+        model.speed()
     ))
 }
 
-/// Finite-difference steps per state: lateral positions stay well inside one cell
-/// (1e-5 m) of the contact table so the central difference sees its two adjacent cells.
-fn fd_step(i: usize, scale: f64) -> f64 {
-    let base = if i >= 24 || i % 2 == 1 { 1e-6 } else { 1e-8 };
-    base * scale
+/// The bogie's centred steady state ([`steady_state_of`]).
+pub fn steady_state(bogie: &Bogie) -> Result<[f64; STATES], String> {
+    let x = steady_state_of(bogie)?;
+    x.as_slice()
+        .try_into()
+        .map_err(|_| state_size(x.len(), STATES))
 }
 
-/// The Jacobian ∂f/∂x of the right-hand side at `x` by central differences (steps
-/// scaled by `scale`, 1 by default).
-pub fn jacobian(bogie: &Bogie, x: &[f64; STATES], scale: f64) -> Result<DMatrix<f64>, String> {
-    let mut j = DMatrix::zeros(STATES, STATES);
-    let mut f_plus = [0.0; STATES];
-    let mut f_minus = [0.0; STATES];
-    for i in 0..STATES {
-        let h = fd_step(i, scale);
-        let mut plus = *x;
-        let mut minus = *x;
-        plus[i] += h;
-        minus[i] -= h;
-        bogie
-            .derivatives(0.0, &plus, &mut f_plus)
-            .map_err(|e| e.to_string())?;
-        bogie
-            .derivatives(0.0, &minus, &mut f_minus)
-            .map_err(|e| e.to_string())?;
-        for r in 0..STATES {
+/// The Jacobian ∂f/∂x of `model`'s right-hand side at `x` by central differences
+/// (steps scaled by `scale`, 1 by default).
+pub fn jacobian_of<M: Linearisable>(
+    model: &M,
+    x: &[f64],
+    scale: f64,
+) -> Result<DMatrix<f64>, String> {
+    let n = model.states();
+    if x.len() != n {
+        return Err(state_size(x.len(), n));
+    }
+    let mut j = DMatrix::zeros(n, n);
+    let mut f_plus = vec![0.0; n];
+    let mut f_minus = vec![0.0; n];
+    let mut plus = x.to_vec();
+    let mut minus = x.to_vec();
+    for i in 0..n {
+        let h = model.jacobian_step(i) * scale;
+        plus[i] = x[i] + h;
+        minus[i] = x[i] - h;
+        model.rhs(&plus, &mut f_plus)?;
+        model.rhs(&minus, &mut f_minus)?;
+        plus[i] = x[i];
+        minus[i] = x[i];
+        for r in 0..n {
             j[(r, i)] = (f_plus[r] - f_minus[r]) / (2.0 * h);
         }
     }
     Ok(j)
 }
 
-/// Eigenvalues (re, im) of a real square matrix.
+/// The bogie's Jacobian ([`jacobian_of`]).
+pub fn jacobian(bogie: &Bogie, x: &[f64; STATES], scale: f64) -> Result<DMatrix<f64>, String> {
+    jacobian_of(bogie, x, scale)
+}
+
+/// Eigenvalues (re, im) of a real square matrix, by nalgebra's real Schur form; empty
+/// if that does not converge ([`try_eigenvalues`]).
 pub fn eigenvalues(m: &DMatrix<f64>) -> Vec<(f64, f64)> {
-    m.clone()
-        .complex_eigenvalues()
-        .iter()
-        .map(|c| (c.re, c.im))
-        .collect()
+    try_eigenvalues(m).unwrap_or_default()
+}
+
+/// Schur iterations allowed per eigenvalue.
+const SCHUR_ITERATIONS_PER_EIGENVALUE: usize = 100;
+
+/// The eigenvalues (re, im) of `m`, or an error when nalgebra's real Schur iteration
+/// does not converge on it.
+///
+/// nalgebra's Francis iteration has no exceptional shifts and, without a limit, can
+/// loop for ever (nalgebra issues #611, #764, #1528). It does so on the wagon's 62 × 62
+/// Jacobian at some speeds: at 50, 70, 120 m/s … of a 5 m/s scan on the project's
+/// table. So it runs with an iteration limit, on `m` first (the bogie's figures stay as
+/// they were), then on exact similarity transforms of it, which have the same
+/// eigenvalues but lead the iteration another way: `m` balanced (Parlett & Reinsch,
+/// by powers of two), and both with the states in reverse order (a permutation).
+pub fn try_eigenvalues(m: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, String> {
+    let n = m.nrows();
+    let reversed = DMatrix::from_fn(n, n, |r, c| m[(n - 1 - r, n - 1 - c)]);
+    let candidates = [
+        m.clone(),
+        balance(m.clone()),
+        balance(reversed.clone()),
+        reversed,
+    ];
+    for candidate in candidates {
+        let limit = SCHUR_ITERATIONS_PER_EIGENVALUE * n.max(1);
+        if let Some(schur) = nalgebra::linalg::Schur::try_new(candidate, f64::EPSILON, limit) {
+            return Ok(schur
+                .complex_eigenvalues()
+                .iter()
+                .map(|c| (c.re, c.im))
+                .collect());
+        }
+    }
+    Err(format!(
+        "the eigenvalues of a {n} x {n} Jacobian did not converge (nalgebra's Schur \
+         iteration, also on the balanced and the permuted matrix)"
+    ))
+}
+
+/// Parlett & Reinsch's balancing (as LAPACK's dgebal without permutation): scales row
+/// and column i by a power of two until their off-diagonal 1-norms are within a factor
+/// of two; the eigenvalues are those of `m`.
+fn balance(mut m: DMatrix<f64>) -> DMatrix<f64> {
+    let n = m.nrows();
+    let radix = 2.0f64;
+    let mut converged = false;
+    while !converged {
+        converged = true;
+        for i in 0..n {
+            let mut c = 0.0;
+            let mut r = 0.0;
+            for j in 0..n {
+                if j != i {
+                    c += m[(j, i)].abs();
+                    r += m[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            while c < r / radix {
+                f *= radix;
+                c *= radix * radix;
+            }
+            while c > r * radix {
+                f /= radix;
+                c /= radix * radix;
+            }
+            // (c + r) / f: the new column norm c0·f plus the new row norm r/f.
+            if (c + r) / f < 0.95 * s {
+                converged = false;
+                for j in 0..n {
+                    m[(i, j)] /= f;
+                }
+                for j in 0..n {
+                    m[(j, i)] *= f;
+                }
+            }
+        }
+    }
+    m
 }
 
 /// The least-damped oscillatory mode at one speed.
@@ -123,14 +281,12 @@ pub struct Mode {
 /// Oscillatory means at least this frequency [Hz] (excludes real pairs split by rounding).
 const MIN_FREQUENCY: f64 = 0.05;
 
-/// The least-damped oscillatory mode of `bogie` (a copy is set to `speed`).
-pub fn least_damped_mode(bogie: &Bogie, speed: f64) -> Result<Mode, String> {
-    let mut b = bogie.clone();
-    b.set_speed(SpeedProfile::constant(speed))
-        .map_err(|e| e.to_string())?;
-    let x = steady_state(&b)?;
-    let j = jacobian(&b, &x, 1.0)?;
-    eigenvalues(&j)
+/// The least-damped oscillatory mode of `model` (a copy is set to `speed`).
+pub fn least_damped_mode<M: Linearisable>(model: &M, speed: f64) -> Result<Mode, String> {
+    let b = model.at_speed(speed)?;
+    let x = steady_state_of(&b)?;
+    let j = jacobian_of(&b, &x, 1.0)?;
+    try_eigenvalues(&j)?
         .into_iter()
         .filter(|(_, im)| *im > 2.0 * std::f64::consts::PI * MIN_FREQUENCY)
         .map(|(re, im)| Mode {
@@ -145,8 +301,8 @@ pub fn least_damped_mode(bogie: &Bogie, speed: f64) -> Result<Mode, String> {
 /// v_H: the speed in [low, high] where the least-damped oscillatory mode's real part
 /// crosses zero, bracketed on a scan of `scan` steps and bisected to `tolerance`. The
 /// scan's speeds are independent and are shared among `threads` threads.
-pub fn hopf_speed(
-    bogie: &Bogie,
+pub fn hopf_speed<M: Linearisable>(
+    bogie: &M,
     low: f64,
     high: f64,
     scan: usize,

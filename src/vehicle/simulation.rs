@@ -87,6 +87,11 @@ pub enum WagonRunError {
 
 /// Everything that defines a wagon run apart from the contact table. Both bogies have
 /// the same parameters and model options, and run at the same speed.
+///
+/// The bogies' `params.m_c` is the mass whose weight their wheelsets carry (the spec's
+/// static load); `car_body.mass` is the mass the car body moves with. They are one mass
+/// and equal by default (the command line sets both); the heavy-car-body check scales
+/// the second alone.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WagonSetup {
     pub params: Parameters,
