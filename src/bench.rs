@@ -11,6 +11,7 @@ use crate::simulation::{Setup, SimulationError};
 use crate::speed::SpeedProfile;
 use crate::state::STATES;
 use crate::table::ContactTable;
+use crate::vehicle::{WagonRunError, WagonSetup};
 
 /// CPU time consumed by the calling thread [s].
 pub fn thread_cpu_seconds() -> f64 {
@@ -79,22 +80,52 @@ impl fmt::Display for BenchReport {
             self.rhs_nanoseconds, self.rhs_evaluations_timed
         )?;
         for r in &self.runs_figures {
-            writeln!(
-                f,
-                "{} s at {} m/s: {:.2} ms (min {:.2} ms), real-time factor {:.0}, {} accepted + {} rejected steps, {} evaluations, {:.1} ns per evaluation incl. integrator",
-                r.simulated_seconds,
-                r.speed,
-                r.median_cpu_seconds * 1e3,
-                r.min_cpu_seconds * 1e3,
-                r.real_time_factor(),
-                r.stats.accepted_steps,
-                r.stats.rejected_steps,
-                r.stats.rhs_evaluations,
-                r.median_cpu_seconds * 1e9 / r.stats.rhs_evaluations as f64,
-            )?;
+            writeln!(f, "{r}")?;
         }
         Ok(())
     }
+}
+
+impl fmt::Display for RunFigures {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} s at {} m/s: {:.2} ms (min {:.2} ms), real-time factor {:.0}, {} accepted + {} rejected steps, {} evaluations, {:.1} ns per evaluation incl. integrator",
+            self.simulated_seconds,
+            self.speed,
+            self.median_cpu_seconds * 1e3,
+            self.min_cpu_seconds * 1e3,
+            self.real_time_factor(),
+            self.stats.accepted_steps,
+            self.stats.rejected_steps,
+            self.stats.rhs_evaluations,
+            self.median_cpu_seconds * 1e9 / self.stats.rhs_evaluations as f64,
+        )
+    }
+}
+
+/// `runs` timings of `run_once` (thread CPU time), which returns the run's statistics.
+fn timed_runs<E>(
+    speed: f64,
+    t_end: f64,
+    runs: usize,
+    mut run_once: impl FnMut() -> Result<Statistics, E>,
+) -> Result<RunFigures, E> {
+    let mut times = Vec::with_capacity(runs);
+    let mut stats = Statistics::default();
+    for _ in 0..runs.max(1) {
+        let start = thread_cpu_seconds();
+        stats = run_once()?;
+        times.push(thread_cpu_seconds() - start);
+    }
+    let min = times.iter().copied().fold(f64::INFINITY, f64::min);
+    Ok(RunFigures {
+        speed,
+        simulated_seconds: t_end,
+        median_cpu_seconds: median(&mut times),
+        min_cpu_seconds: min,
+        stats,
+    })
 }
 
 fn whole_run(
@@ -108,27 +139,44 @@ fn whole_run(
         speed: SpeedProfile::constant(speed),
         ..base.clone()
     };
-    let mut times = Vec::with_capacity(runs);
-    let mut last = None;
-    for _ in 0..runs {
-        let start = thread_cpu_seconds();
+    let mut state = [0.0; STATES];
+    let figures = timed_runs(speed, t_end, runs, || {
         let mut simulation = setup.build(table.clone())?;
         simulation.advance_to(t_end)?;
-        times.push(thread_cpu_seconds() - start);
-        last = Some((simulation.statistics(), *simulation.state()));
-    }
-    let (stats, state) = last.unwrap_or_default();
-    let min = times.iter().copied().fold(f64::INFINITY, f64::min);
-    Ok((
-        RunFigures {
-            speed,
-            simulated_seconds: t_end,
-            median_cpu_seconds: median(&mut times),
-            min_cpu_seconds: min,
-            stats,
-        },
-        state,
-    ))
+        state = *simulation.state();
+        Ok::<_, SimulationError>(simulation.statistics())
+    })?;
+    Ok((figures, state))
+}
+
+/// The whole wagon (`bogie vehicle bench`): 25 s at 135 and at 40 m/s, as the bogie's
+/// whole runs.
+pub fn wagon_runs(
+    table: Arc<ContactTable>,
+    runs: usize,
+    method: Method,
+    tolerance: f64,
+) -> Result<Vec<RunFigures>, WagonRunError> {
+    let mut base = WagonSetup {
+        method,
+        ..WagonSetup::default()
+    };
+    base.integrator.rtol = tolerance;
+    base.integrator.atol = tolerance;
+    [135.0, 40.0]
+        .into_iter()
+        .map(|speed| {
+            let setup = WagonSetup {
+                speed: SpeedProfile::constant(speed),
+                ..base.clone()
+            };
+            timed_runs(speed, 25.0, runs, || {
+                let mut simulation = setup.build(table.clone())?;
+                simulation.advance_to(25.0)?;
+                Ok::<_, WagonRunError>(simulation.statistics())
+            })
+        })
+        .collect()
 }
 
 /// Runs every benchmark `runs` times, the whole runs with `method` at rtol = atol =

@@ -301,6 +301,8 @@ enum VehicleCommand {
     /// The wagon's linear analysis: its v_H beside the single bogie's, and the car
     /// body's modes (lower and upper sway, bounce, pitch, yaw) at a speed.
     Linear(VehicleLinearArgs),
+    /// Measure whole wagon runs: 25 s at 135 and 40 m/s (single thread).
+    Bench(BenchArgs),
 }
 
 #[derive(Args)]
@@ -407,6 +409,7 @@ fn main() -> ExitCode {
         Command::Bifurcation(args) => bifurcation(args),
         Command::Vehicle(VehicleCommand::Simulate(args)) => vehicle_simulate(args),
         Command::Vehicle(VehicleCommand::Linear(args)) => vehicle_linear(args),
+        Command::Vehicle(VehicleCommand::Bench(args)) => vehicle_bench(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -533,6 +536,22 @@ fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
         )),
         Err(e) => Err(e.to_string()),
     }
+}
+
+fn vehicle_bench(args: BenchArgs) -> Result<(), String> {
+    let table = load_table(&args.table)?;
+    let runs = args.runs.max(1);
+    let figures = bench::wagon_runs(table.clone(), runs, args.method.method, args.tol)
+        .map_err(|e| e.to_string())?;
+    println!("table: {}", table.source_name());
+    println!(
+        "the whole wagon (62 states): medians of {runs} runs, thread CPU time, one thread, {} at rtol = atol = {:e}",
+        args.method.method, args.tol
+    );
+    for r in figures {
+        println!("{r}");
+    }
+    Ok(())
 }
 
 fn vehicle_linear(args: VehicleLinearArgs) -> Result<(), String> {
