@@ -96,3 +96,39 @@ fn right_hand_side_and_integrator_steps_do_not_allocate() {
     let v: Vec<f64> = Vec::with_capacity(4);
     assert!(allocations() > before && v.capacity() == 4);
 }
+
+/// The whole wagon's right-hand side and its integrator steps allocate nothing either.
+#[test]
+fn the_wagons_right_hand_side_and_steps_do_not_allocate() {
+    use cooperrider_bogie::vehicle::{WagonSetup, WAGON_STATES};
+    let setup = WagonSetup {
+        speed: SpeedProfile::constant(40.0),
+        ..WagonSetup::default()
+    };
+    let wagon = setup.wagon(synthetic_table()).unwrap();
+    let x0 = setup.initial_state(&wagon).unwrap();
+    let mut dx = [0.0; WAGON_STATES];
+    let before = allocations();
+    for k in 0..1000 {
+        wagon.derivatives(k as f64 * 1e-3, &x0, &mut dx).unwrap();
+    }
+    let during = allocations() - before;
+    assert!(dx.iter().any(|v| *v != 0.0));
+    assert_eq!(
+        during, 0,
+        "{during} allocations in the wagon's right-hand side"
+    );
+    let options = IntegratorOptions {
+        max_step: 1e-3,
+        ..IntegratorOptions::default()
+    };
+    let mut solver = Solver::<WAGON_STATES>::new(Method::Dopri5, options);
+    solver.start(&wagon, 0.0, &x0).unwrap();
+    let before = allocations();
+    for _ in 0..500 {
+        solver.step(&wagon, 10.0).unwrap();
+    }
+    let during = allocations() - before;
+    assert!(solver.time() > 0.1);
+    assert_eq!(during, 0, "{during} allocations in 500 wagon steps");
+}
