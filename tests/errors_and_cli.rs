@@ -1108,3 +1108,44 @@ fn cli_vehicle_linear_reports_v_h_and_the_car_body_modes() {
     assert_eq!(json["modes_at_speed"], 40.0);
     assert!(json["table_sha256"].as_str().unwrap().len() == 64);
 }
+
+/// A run whose motion leaves the table midway ends with the reason, which bogie and
+/// wheel, and where the rows up to then are; those rows are in the file.
+#[test]
+fn a_run_leaving_the_table_midway_keeps_its_rows_and_says_so() {
+    let table = narrow_project_table_file(0.005, "narrow_5mm.dat");
+    let table = table.to_str().unwrap();
+    for (command, out, fragment) in [
+        (
+            &["simulate"][..],
+            "left_bogie.csv",
+            "wheel left the contact table",
+        ),
+        (
+            &["vehicle", "simulate"][..],
+            "left_wagon.csv",
+            "leading bogie: front",
+        ),
+    ] {
+        let out = scratch(out);
+        let mut args = command.to_vec();
+        args.extend([
+            "--table",
+            table,
+            "--t-end",
+            "5",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let (ok, _, stderr) = bogie(&args);
+        assert!(!ok, "{args:?}: {stderr}");
+        let expected = format!("(rows up to then are in {})", out.display());
+        assert!(
+            stderr.contains(&expected) && stderr.contains(fragment),
+            "{stderr}"
+        );
+        assert!(stderr.contains("left the contact table"), "{stderr}");
+        let rows = std::fs::read_to_string(&out).unwrap().lines().count();
+        assert!(rows > 100, "{args:?}: {rows} rows kept");
+    }
+}

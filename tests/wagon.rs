@@ -238,13 +238,7 @@ fn a_heavy_car_body_leaves_each_bogie_standalone() {
     };
     let c = CarBodyParameters::default();
     let setup = WagonSetup {
-        car_body: CarBodyParameters {
-            mass: c.mass * 1e6,
-            i_x: c.i_x * 1e6,
-            i_y: c.i_y * 1e6,
-            i_z: c.i_z * 1e6,
-            ..c
-        },
+        car_body: c.with_inertia_scaled(1e6),
         integrator,
         disturbances: BogiePosition::BOTH
             .map(|bogie| WagonDisturbance {

@@ -148,13 +148,7 @@ fn the_wagons_v_h_is_the_bogies_under_a_heavy_car_body() {
     use cooperrider_bogie::vehicle::modes::linear_report;
     let c = CarBodyParameters::default();
     let heavy = WagonSetup {
-        car_body: CarBodyParameters {
-            mass: c.mass * 1e6,
-            i_x: c.i_x * 1e6,
-            i_y: c.i_y * 1e6,
-            i_z: c.i_z * 1e6,
-            ..c
-        },
+        car_body: c.with_inertia_scaled(1e6),
         ..WagonSetup::default()
     };
     let settings = StabilitySettings::default();

@@ -490,14 +490,8 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     });
     csv.finish()?;
     print_statistics(simulation.time(), setup.method, &simulation.statistics());
-    match result {
-        Ok(()) => Ok(()),
-        Err(e @ SimulationError::Integration { .. }) => Err(format!(
-            "{e} (rows up to then are in {})",
-            args.run.out.display()
-        )),
-        Err(e) => Err(e.to_string()),
-    }
+    let midway = matches!(result, Err(SimulationError::Integration { .. }));
+    run_outcome(result, midway, &args.run.out)
 }
 
 fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
@@ -528,14 +522,24 @@ fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
     });
     csv.finish()?;
     print_statistics(simulation.time(), setup.method, &simulation.statistics());
-    match result {
-        Ok(()) => Ok(()),
-        Err(e @ WagonRunError::Integration { .. }) => Err(format!(
-            "{e} (rows up to then are in {})",
-            args.run.out.display()
-        )),
-        Err(e) => Err(e.to_string()),
-    }
+    let midway = matches!(result, Err(WagonRunError::Integration { .. }));
+    run_outcome(result, midway, &args.run.out)
+}
+
+/// A run's result for the command line: a failure `midway` (the integration stopped)
+/// says that the rows up to then are in `out`.
+fn run_outcome<E: std::fmt::Display>(
+    result: Result<(), E>,
+    midway: bool,
+    out: &Path,
+) -> Result<(), String> {
+    result.map_err(|e| {
+        if midway {
+            format!("{e} (rows up to then are in {})", out.display())
+        } else {
+            e.to_string()
+        }
+    })
 }
 
 fn vehicle_bench(args: BenchArgs) -> Result<(), String> {

@@ -124,6 +124,18 @@ impl CarBodyParameters {
         })
     }
 
+    /// The same car body with its mass and inertias `factor` times larger (the check
+    /// that a heavy car body leaves each bogie standalone).
+    pub fn with_inertia_scaled(&self, factor: f64) -> Self {
+        Self {
+            mass: self.mass * factor,
+            i_x: self.i_x * factor,
+            i_y: self.i_y * factor,
+            i_z: self.i_z * factor,
+            ..*self
+        }
+    }
+
     pub fn values(&self) -> [f64; 6] {
         [self.mass, self.i_x, self.i_y, self.i_z, self.l, self.h_c]
     }
