@@ -167,7 +167,7 @@ fn kinetic_weights(wagon: &Wagon) -> [f64; WAGON_STATES] {
     w
 }
 
-/// The eigenvector of `j` for the eigenvalue `lambda`, by two steps of inverse
+/// The eigenvector of `j` for the eigenvalue `lambda`, by three steps of inverse
 /// iteration with a shift just off λ (so that the shifted matrix is invertible).
 fn eigenvector(j: &DMatrix<f64>, lambda: Complex<f64>) -> Result<DVector<Complex<f64>>, String> {
     let n = j.nrows();
