@@ -139,4 +139,14 @@ impl CarBodyLoads {
     pub fn values(&self) -> [f64; 4] {
         [self.lateral, self.vertical, self.yaw, self.roll]
     }
+
+    /// The loads of [`CarBodyLoads::values`] order.
+    pub fn from_values([lateral, vertical, yaw, roll]: [f64; 4]) -> Self {
+        Self {
+            lateral,
+            vertical,
+            yaw,
+            roll,
+        }
+    }
 }

@@ -7,7 +7,7 @@ use std::ffi::{c_void, CStr, CString};
 use std::ptr::{null, null_mut};
 
 use common::fmi::{callbacks, instantiate, resources, vr, ERROR, OK};
-use cooperrider_bogie::fmi::description::GUID;
+use cooperrider_bogie::fmi::description::BOGIE;
 use cooperrider_bogie::fmi::ffi::*;
 use cooperrider_bogie::fmi::instance::Phase;
 
@@ -69,7 +69,7 @@ fn bad_component_pointers_and_arguments_are_errors() {
 fn instantiate_refuses_wrong_guid_type_and_null_arguments() {
     let cb = callbacks();
     let uri = CString::new(format!("file://{}", resources().display())).unwrap();
-    let guid = CString::new(GUID).unwrap();
+    let guid = CString::new(BOGIE.guid).unwrap();
     // SAFETY: the calls under test must cope with these arguments.
     unsafe {
         assert!(fmi2Instantiate(

@@ -12,8 +12,7 @@ use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Mutex;
 
-use super::description::LOG_CATEGORIES;
-use super::instance::{Core, Instance, LogRecord, Phase, Status, StatusKind};
+use super::instance::{instantiate, LogRecord, Phase, SavedState, Slave, Status, StatusKind};
 
 pub type Fmi2Component = *mut c_void;
 pub type Fmi2ComponentEnvironment = *mut c_void;
@@ -49,7 +48,7 @@ const ERROR: Fmi2Status = Status::Error as Fmi2Status;
 
 /// What an `fmi2Component` points to.
 struct Handle {
-    instance: Instance,
+    instance: Box<dyn Slave>,
     logger: Fmi2CallbackLogger,
     environment: Fmi2ComponentEnvironment,
     name: CString,
@@ -259,7 +258,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             ),
             None => None,
         };
-        let instance = Instance::new(name, guid, location, logging_on != 0)?;
+        let instance = instantiate(guid, location, logging_on != 0)?;
         Ok(Handle {
             instance,
             logger,
@@ -299,8 +298,8 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
         // SAFETY: `c` was created by Box::into_raw in fmi2Instantiate and was live.
         let handle = unsafe { Box::from_raw(c as *mut Handle) };
         for state in &handle.states {
-            // SAFETY: every registered state is a Box<Core> made by this module.
-            drop(unsafe { Box::from_raw(*state as *mut Core) });
+            // SAFETY: every registered state is a Box<SavedState> made by this module.
+            drop(unsafe { Box::from_raw(*state as *mut SavedState) });
         }
         let _ = catch_unwind(AssertUnwindSafe(|| drop(handle)));
     }
@@ -331,7 +330,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
                     Err(_) => {
                         return h.instance.report_error(format!(
                             "fmi2SetDebugLogging: a category is not UTF-8 (known: {})",
-                            LOG_CATEGORIES.join(", ")
+                            super::instance::CATEGORIES.join(", ")
                         ))
                     }
                 }
@@ -602,12 +601,12 @@ fn registered(h: &Handle, state: Fmi2FmuState) -> bool {
 }
 
 /// Stores `core` in `*slot`: overwrites a state of this instance, or makes a new one.
-unsafe fn store_state(h: &mut Handle, slot: *mut Fmi2FmuState, core: Core) {
+unsafe fn store_state(h: &mut Handle, slot: *mut Fmi2FmuState, core: SavedState) {
     // SAFETY: `slot` is non-NULL (checked by callers).
     let current = unsafe { *slot };
     if registered(h, current) {
-        // SAFETY: registered states are live Box<Core> of this instance.
-        unsafe { *(current as *mut Core) = core };
+        // SAFETY: registered states are live Box<SavedState> of this instance.
+        unsafe { *(current as *mut SavedState) = core };
     } else {
         let ptr = Box::into_raw(Box::new(core)) as Fmi2FmuState;
         h.states.insert(ptr as usize);
@@ -648,7 +647,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) 
                 return foreign_state(h, "fmi2SetFMUstate");
             }
             // SAFETY: a registered state of this instance.
-            let core = &*(state as *const Core);
+            let core = &*(state as *const SavedState);
             h.instance.set_state(core)
         })
     }
@@ -673,8 +672,8 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
             if !h.states.remove(&(current as usize)) {
                 return foreign_state(h, "fmi2FreeFMUstate");
             }
-            // SAFETY: it was registered, hence a Box<Core> made here.
-            drop(Box::from_raw(current as *mut Core));
+            // SAFETY: it was registered, hence a Box<SavedState> made here.
+            drop(Box::from_raw(current as *mut SavedState));
             *state = std::ptr::null_mut();
             Status::Ok
         })
@@ -698,8 +697,13 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
                 return foreign_state(h, "fmi2SerializedFMUstateSize");
             }
             // SAFETY: a registered state of this instance.
-            *size = h.instance.serialize(&*(state as *const Core)).len();
-            Status::Ok
+            match h.instance.serialize(&*(state as *const SavedState)) {
+                Ok(data) => {
+                    *size = data.len();
+                    Status::Ok
+                }
+                Err(status) => status,
+            }
         })
     }
 }
@@ -720,7 +724,10 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
                 return foreign_state(h, CALL);
             }
             // SAFETY: a registered state of this instance.
-            let data = h.instance.serialize(&*(state as *const Core));
+            let data = match h.instance.serialize(&*(state as *const SavedState)) {
+                Ok(data) => data,
+                Err(status) => return status,
+            };
             if size < data.len() {
                 return h.instance.report_error(format!(
                     "{CALL}: buffer of {size} bytes given, the state needs {} \
@@ -871,7 +878,7 @@ unsafe fn status_call<T>(
     call: &'static str,
     kind: c_int,
     value: *mut T,
-    query: impl FnOnce(&mut Instance, StatusKind, &mut T) -> Status,
+    query: impl FnOnce(&mut dyn Slave, StatusKind, &mut T) -> Status,
 ) -> Fmi2Status {
     unsafe {
         with_handle(c, call, |h| {
@@ -883,7 +890,7 @@ unsafe fn status_call<T>(
             if value.is_null() {
                 return null_argument(h, call, "value");
             }
-            query(&mut h.instance, kind, &mut *value)
+            query(h.instance.as_mut(), kind, &mut *value)
         })
     }
 }

@@ -1,10 +1,14 @@
 //! The FMI 2.0 Co-Simulation layer: a thin, safe translation between the C ABI and the
-//! engine. `description` is generated from `modelDescription.xml`; `bindings` maps each
-//! variable to the engine; `instance` is the state machine; `fmu_state` the serialized
-//! states; `ffi` the exported C functions.
+//! engine, for each FMU the crate builds. `description` is generated from the model
+//! descriptions; `model` is what a model supplies to become an FMU; `instance` the state
+//! machine they share; `fmu_state` the serialized states; `ffi` the exported C
+//! functions, one binary for every FMU (`fmi2Instantiate` picks the model by its GUID).
+//! `bogie` is `CooperriderBogie.fmu`, `car_body` is `CarBody.fmu`.
 
-pub mod bindings;
+pub mod bogie;
+pub mod car_body;
 pub mod description;
 pub mod ffi;
 pub mod fmu_state;
 pub mod instance;
+pub mod model;

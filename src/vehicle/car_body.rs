@@ -198,15 +198,11 @@ pub fn motion_at(
     ])
 }
 
-/// dx/dt of the car body under the two bogies' loads at their reference points
-/// (docs/vehicle.md, eq. (V17)-(V22)), `loads` indexed by [`BogiePosition::index`].
+/// The car body's accelerations (ÿ, z̈, ψ̈, φ̈, θ̈ of its centre of mass) under the two
+/// bogies' loads at their reference points (docs/vehicle.md, eq. (V17)-(V21)), `loads`
+/// indexed by [`BogiePosition::index`]. Linear in the loads.
 #[inline]
-pub fn derivatives(
-    p: &CarBodyParameters,
-    x: &[f64; CAR_BODY_STATES],
-    loads: &[CarBodyLoads; 2],
-    dx: &mut [f64; CAR_BODY_STATES],
-) {
+pub fn accelerations(p: &CarBodyParameters, loads: &[CarBodyLoads; 2]) -> [f64; 5] {
     let (mut f_y, mut f_z, mut m_z, mut m_x, mut m_y) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for position in BogiePosition::BOTH {
         let x_i = position.sign() * p.l;
@@ -217,14 +213,49 @@ pub fn derivatives(
         m_x += load.roll + p.h_c * load.lateral;
         m_y -= x_i * load.vertical;
     }
-    for k in (0..CAR_BODY_STATES).step_by(2) {
-        dx[k] = x[k + 1];
+    [
+        f_y / p.mass,
+        f_z / p.mass,
+        m_z / p.i_z,
+        m_x / p.i_x,
+        m_y / p.i_y,
+    ]
+}
+
+/// dx/dt of the car body under the two bogies' loads at their reference points
+/// (docs/vehicle.md, eq. (V17)-(V22)), `loads` indexed by [`BogiePosition::index`].
+#[inline]
+pub fn derivatives(
+    p: &CarBodyParameters,
+    x: &[f64; CAR_BODY_STATES],
+    loads: &[CarBodyLoads; 2],
+    dx: &mut [f64; CAR_BODY_STATES],
+) {
+    let a = accelerations(p, loads);
+    for k in 0..5 {
+        dx[2 * k] = x[2 * k + 1];
+        dx[2 * k + 1] = a[k];
     }
-    dx[1] = f_y / p.mass;
-    dx[3] = f_z / p.mass;
-    dx[5] = m_z / p.i_z;
-    dx[7] = m_x / p.i_x;
-    dx[9] = m_y / p.i_y;
+}
+
+/// Advances the car body by `h` under loads that vary linearly over the step,
+/// `loads + rates·τ` for τ in [0, h] (docs/vehicle.md, eq. (V27)). Given the loads the
+/// car body's equations are five double integrators, so this is their exact solution:
+/// q(h) = q + q̇ h + a h²/2 + ȧ h³/6, q̇(h) = q̇ + a h + ȧ h²/2.
+pub fn advance(
+    p: &CarBodyParameters,
+    x: &mut [f64; CAR_BODY_STATES],
+    loads: &[CarBodyLoads; 2],
+    rates: &[CarBodyLoads; 2],
+    h: f64,
+) {
+    let a = accelerations(p, loads);
+    let a_dot = accelerations(p, rates);
+    for k in 0..5 {
+        let (q, q_dot) = (x[2 * k], x[2 * k + 1]);
+        x[2 * k] = q + h * (q_dot + h * (a[k] / 2.0 + h * a_dot[k] / 6.0));
+        x[2 * k + 1] = q_dot + h * (a[k] + h * a_dot[k] / 2.0);
+    }
 }
 
 #[cfg(test)]
@@ -340,5 +371,71 @@ mod tests {
         );
         p.assign("h_c", -0.2).unwrap();
         assert_eq!(p.h_c, -0.2);
+    }
+
+    /// The closed form is the solution of (V17)-(V22): DOPRI5 at rtol 1e-12 on the same
+    /// equations, loads linear in time, ends at the same state.
+    #[test]
+    fn the_closed_form_advance_solves_the_equations() {
+        use crate::integrator::{Integrator, IntegratorOptions, Method, OdeSystem, Solver};
+        struct Driven {
+            p: CarBodyParameters,
+            loads: [CarBodyLoads; 2],
+            rates: [CarBodyLoads; 2],
+        }
+        impl OdeSystem<CAR_BODY_STATES> for Driven {
+            type Error = String;
+            fn rhs(
+                &self,
+                t: f64,
+                x: &[f64; CAR_BODY_STATES],
+                dx: &mut [f64; CAR_BODY_STATES],
+            ) -> Result<(), String> {
+                let at = |l: &CarBodyLoads, r: &CarBodyLoads| {
+                    load(
+                        l.lateral + r.lateral * t,
+                        l.vertical + r.vertical * t,
+                        l.yaw + r.yaw * t,
+                        l.roll + r.roll * t,
+                    )
+                };
+                let loads = [
+                    at(&self.loads[0], &self.rates[0]),
+                    at(&self.loads[1], &self.rates[1]),
+                ];
+                derivatives(&self.p, x, &loads, dx);
+                Ok(())
+            }
+        }
+        let driven = Driven {
+            p: CarBodyParameters::default(),
+            loads: [load(1e4, -3e4, 2e3, -5e3), load(-7e3, 4e4, -1e3, 6e3)],
+            rates: [load(-2e4, 1e4, 3e3, 2e3), load(5e3, -6e4, 4e3, -1e3)],
+        };
+        let x0 = [
+            1e-3, 0.01, -2e-3, 0.02, 1e-4, -1e-3, 2e-4, 3e-3, -1e-4, 2e-3,
+        ];
+        let h = 0.37;
+        let mut exact = x0;
+        advance(&driven.p, &mut exact, &driven.loads, &driven.rates, h);
+        let options = IntegratorOptions {
+            rtol: 1e-12,
+            atol: 1e-14,
+            ..IntegratorOptions::default()
+        };
+        let mut solver = Solver::new(Method::Dopri5, options);
+        solver.start(&driven, 0.0, &x0).unwrap();
+        while solver.time() < h {
+            solver.step(&driven, h).unwrap();
+        }
+        for (k, (a, b)) in exact.iter().zip(solver.state()).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-11 * (1.0 + a.abs()),
+                "{}: closed form {a}, DOPRI5 {b}",
+                CAR_BODY_STATE_NAMES[k]
+            );
+        }
+        // The motion is not trivial: every state moved.
+        assert!(exact.iter().zip(&x0).all(|(a, b)| (a - b).abs() > 1e-6));
     }
 }

@@ -4,7 +4,7 @@ use std::ffi::{c_char, CStr, CString};
 use std::path::PathBuf;
 use std::ptr::{null, null_mut};
 
-use cooperrider_bogie::fmi::description::{by_name, GUID};
+use cooperrider_bogie::fmi::description::BOGIE;
 use cooperrider_bogie::fmi::ffi::*;
 
 pub const OK: i32 = 0;
@@ -29,7 +29,7 @@ pub fn callbacks() -> Fmi2CallbackFunctions {
 }
 
 pub fn vr(name: &str) -> u32 {
-    by_name(name).unwrap().value_reference
+    BOGIE.by_name(name).unwrap().value_reference
 }
 
 pub struct Fmu {
@@ -39,7 +39,7 @@ pub struct Fmu {
 
 pub fn instantiate(callbacks: &Fmi2CallbackFunctions) -> Fmu {
     let uri = CString::new(format!("file://{}", resources().display())).unwrap();
-    let guid = CString::new(GUID).unwrap();
+    let guid = CString::new(BOGIE.guid).unwrap();
     // SAFETY: valid C strings and callbacks.
     let c = unsafe {
         fmi2Instantiate(

@@ -57,6 +57,19 @@ def reference_fmu_path(tmp_path_factory, reference_table):
 
 
 @pytest.fixture(scope="session")
+def car_body_path(fmu_path):
+    """The car-body FMU, packaged by the same scripts/build-fmu run beside the bogie's."""
+    path = fmu_path.parent / "CarBody.fmu"
+    assert path.is_file(), "scripts/build-fmu did not write CarBody.fmu beside the bogie's FMU"
+    return path
+
+
+@pytest.fixture(scope="session")
+def car_body_model(car_body_path):
+    return extracted(car_body_path)
+
+
+@pytest.fixture(scope="session")
 def bogie_cli(fmu_path):
     # fmu_path has run `cargo build --release`, which builds the command line too.
     path = ROOT / "target" / "release" / "bogie"

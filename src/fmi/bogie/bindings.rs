@@ -1,5 +1,5 @@
-//! What each variable of `modelDescription.xml` means to the engine, and the settings
-//! the FMU's parameters and inputs write to.
+//! What each variable of the bogie's `modelDescription.xml` means to the engine, and the
+//! settings the FMU's parameters and inputs write to.
 
 use crate::car_body::{CarBodyInput, CarBodyMotion};
 use crate::integrator::Method;
@@ -9,7 +9,8 @@ use crate::simulation::InitialState;
 use crate::state::{Body, Coordinate};
 use crate::{Disturbance, ModelOptions, Setup, SpeedProfile};
 
-use super::description::{Causality, Kind, Start, Variability, Variable, VARIABLES};
+use crate::fmi::description::{Causality, Kind, Variability, Variable};
+use crate::fmi::model::Value;
 
 /// The XML name of the reported actual speed (the engine calls it `V`, which the FMU
 /// uses for the speed input).
@@ -71,7 +72,7 @@ impl Binding {
     }
 
     /// Whether the engine can take a new value between communication steps.
-    fn can_be_tuned(self) -> bool {
+    pub(super) fn can_be_tuned(self) -> bool {
         matches!(self, Binding::ModelParameter(_) | Binding::MaxInternalSteps)
     }
 }
@@ -168,15 +169,6 @@ pub struct Settings {
     pub car_body: CarBodyMotion,
 }
 
-/// A value to write into the settings.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Value<'a> {
-    Real(f64),
-    Integer(i32),
-    Boolean(bool),
-    String(&'a str),
-}
-
 pub fn body_slot(body: Body) -> usize {
     match body {
         Body::Front => 0,
@@ -186,9 +178,9 @@ pub fn body_slot(body: Body) -> usize {
 }
 
 impl Settings {
-    /// The settings as the XML's start values define them.
-    pub fn from_start_values() -> Result<Self, String> {
-        let mut s = Settings {
+    /// The settings before the start values are applied.
+    pub fn blank() -> Self {
+        Settings {
             speed: 0.0,
             params: Parameters::default(),
             disturbances: [[0.0; 3]; 3],
@@ -204,18 +196,7 @@ impl Settings {
             initial_state: InitialState::Spec,
             method: Method::Dopri5,
             car_body: CarBodyMotion::FIXED,
-        };
-        for v in VARIABLES {
-            let binding = bind(v)?;
-            match v.start {
-                Start::Real(x) => s.write(binding, &Value::Real(x))?,
-                Start::Boolean(b) => s.write(binding, &Value::Boolean(b))?,
-                Start::String(t) => s.write(binding, &Value::String(t))?,
-                Start::Integer(i) => s.write(binding, &Value::Integer(i))?,
-                Start::None => {}
-            }
         }
-        Ok(s)
     }
 
     /// Writes a value; only values of the binding's type are accepted.
@@ -363,11 +344,13 @@ impl Settings {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fmi::description::{Start, BOGIE};
+    use crate::fmi::model::start_settings;
     use crate::report::QUANTITY_COUNT;
 
     #[test]
     fn every_variable_of_the_model_description_is_wired() {
-        for v in VARIABLES {
+        for v in BOGIE.variables {
             if let Err(e) = bind(v) {
                 panic!("{e}");
             }
@@ -376,7 +359,7 @@ mod tests {
 
     #[test]
     fn every_engine_quantity_and_parameter_is_in_the_model_description() {
-        let bindings: Vec<Binding> = VARIABLES.iter().map(|v| bind(v).unwrap()).collect();
+        let bindings: Vec<Binding> = BOGIE.variables.iter().map(|v| bind(v).unwrap()).collect();
         for k in 0..QUANTITY_COUNT {
             assert!(
                 bindings.contains(&Binding::Output(k)),
@@ -401,7 +384,7 @@ mod tests {
 
     #[test]
     fn start_values_are_the_spec_defaults() {
-        let s = Settings::from_start_values().unwrap();
+        let s = start_settings::<super::super::BogieFmu>().unwrap();
         assert_eq!(s.params, Parameters::default());
         assert_eq!(s.speed, 135.0);
         assert_eq!(s.disturbances[0], [1e-3, 0.0, 0.0]);

@@ -1,0 +1,296 @@
+//! The bogie FMU, `CooperriderBogie.fmu`: the engine's [`Simulation`] behind the FMI
+//! layer. `bindings` says what each variable of `modelDescription.xml` means, `state`
+//! how a run is saved in an FMU state.
+
+pub mod bindings;
+pub mod state;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use crate::integrator::IntegrationError;
+use crate::model::{Bogie, ModelError};
+use crate::params::PARAMETERS;
+use crate::report::{Snapshot, QUANTITY_COUNT};
+use crate::simulation::{low_speed_warning, start_warnings, Simulation, SimulationError};
+use crate::speed::LOWEST_VALID_SPEED;
+use crate::table::{rounded_metres, ContactTable};
+
+use super::description::{ModelDescription, Variable, BOGIE};
+use super::fmu_state::{Reader, Writer};
+use super::model::{FmuModel, Services, StepOutcome, Value};
+use bindings::{Binding, Settings, Statistic};
+
+/// The bogie as an FMU.
+pub struct BogieFmu;
+
+/// The contact table last loaded, by path; kept until fmi2Reset.
+pub type TableCache = Option<(PathBuf, Arc<ContactTable>)>;
+
+/// Input-derivative slots: the speed, then the eight car-body inputs.
+const SPEED_SLOT: usize = 0;
+const CAR_BODY_SLOTS: usize = 1;
+
+/// The contact table the settings name: the file given in `contact_table`, or
+/// `resources/rsgeo.dat` when it is empty. Loaded once per path until fmi2Reset.
+fn table(services: Services<TableCache>, settings: &Settings) -> Result<Arc<ContactTable>, String> {
+    let path = if settings.contact_table.is_empty() {
+        let resources = services.resources.clone().map_err(|why| {
+            format!("the FMU's own contact table is needed (contact_table is empty) but {why}")
+        })?;
+        resources.join("rsgeo.dat")
+    } else {
+        PathBuf::from(&settings.contact_table)
+    };
+    if let Some((cached, table)) = services.cache.as_ref() {
+        if *cached == path {
+            return Ok(table.clone());
+        }
+    }
+    let table = Arc::new(ContactTable::from_file(&path).map_err(|e| e.to_string())?);
+    for notice in table.notices() {
+        services.log.event(notice.clone());
+    }
+    services.log.event(format!(
+        "loaded contact table {} ({} rows, y from {} to {} m), SHA-256 {}",
+        path.display(),
+        table.len(),
+        rounded_metres(table.y_min()),
+        rounded_metres(table.y_max()),
+        table.sha256()
+    ));
+    *services.cache = Some((path, table.clone()));
+    Ok(table)
+}
+
+impl FmuModel for BogieFmu {
+    const DESCRIPTION: &'static ModelDescription = &BOGIE;
+    const STATE_MAGIC: &'static [u8; 8] = b"CBOGIEST";
+    const STATE_FORMAT: u32 = 3;
+
+    type Binding = Binding;
+    type Settings = Settings;
+    type Run = Simulation;
+    type Rates = [f64; 9];
+    type Outputs = [f64; QUANTITY_COUNT];
+    type Saved = state::SavedSimulation;
+    type Cache = TableCache;
+
+    fn bind(variable: &Variable) -> Result<Binding, String> {
+        bindings::bind(variable)
+    }
+
+    fn blank_settings() -> Settings {
+        Settings::blank()
+    }
+
+    fn write(settings: &mut Settings, binding: Binding, value: &Value) -> Result<(), String> {
+        settings.write(binding, value)
+    }
+
+    fn read(settings: &Settings, binding: Binding) -> Option<Value<'_>> {
+        settings.read(binding)
+    }
+
+    fn real_problem(binding: Binding, value: f64) -> Option<String> {
+        match binding {
+            Binding::Speed if value <= 0.0 => Some("must be > 0 m/s".into()),
+            Binding::RelativeTolerance | Binding::AbsoluteTolerance if value <= 0.0 => {
+                Some("must be > 0".into())
+            }
+            Binding::MaxStep if value < 0.0 => Some("must be >= 0 (0: no limit)".into()),
+            // The command line's --set applies the same check (Parameters::assign).
+            Binding::ModelParameter(i) => PARAMETERS[i].problem(value).map(str::to_string),
+            _ => None,
+        }
+    }
+
+    fn write_warning(binding: Binding, value: &Value) -> Option<String> {
+        match (binding, value) {
+            (Binding::Speed, Value::Real(v)) if *v < LOWEST_VALID_SPEED => {
+                Some(low_speed_warning(*v))
+            }
+            _ => None,
+        }
+    }
+
+    fn real_output(binding: Binding) -> Option<usize> {
+        match binding {
+            Binding::Output(k) => Some(k),
+            _ => None,
+        }
+    }
+
+    fn integer_output(run: Option<&Simulation>, binding: Binding) -> Option<u64> {
+        let Binding::Statistic(which) = binding else {
+            return None;
+        };
+        let stats = run.map(Simulation::statistics).unwrap_or_default();
+        Some(match which {
+            Statistic::AcceptedSteps => stats.accepted_steps,
+            Statistic::RejectedSteps => stats.rejected_steps,
+            Statistic::RhsEvaluations => stats.rhs_evaluations,
+        })
+    }
+
+    fn input_slot(binding: Binding) -> Option<usize> {
+        match binding {
+            Binding::Speed => Some(SPEED_SLOT),
+            Binding::CarBody(k) => Some(CAR_BODY_SLOTS + k),
+            _ => None,
+        }
+    }
+
+    /// Every change rebuilds the initial state, except the step budget, which only the
+    /// steps read.
+    fn rebuilds(binding: Binding) -> bool {
+        binding != Binding::MaxInternalSteps
+    }
+
+    fn set_tolerance(settings: &mut Settings, tolerance: f64) -> Option<String> {
+        settings.rel_tol = tolerance;
+        None
+    }
+
+    fn build(
+        services: Services<TableCache>,
+        settings: &Settings,
+        start_time: f64,
+    ) -> Result<Simulation, String> {
+        let table = table(services, settings)?;
+        let setup = settings.setup(start_time, None);
+        setup.build(table).map_err(|e| e.to_string())
+    }
+
+    fn start_warnings(run: &Simulation, settings: &Settings) -> Vec<String> {
+        start_warnings(run, settings.initial_state)
+    }
+
+    fn tune(run: &mut Simulation, settings: &Settings) -> Result<(), String> {
+        run.set_params(settings.params).map_err(|e| e.to_string())
+    }
+
+    fn time(run: &Simulation) -> f64 {
+        run.time()
+    }
+
+    fn outputs(run: &Simulation) -> Result<[f64; QUANTITY_COUNT], String> {
+        Snapshot::evaluate(run.bogie(), run.time(), run.state())
+            .map(|s| s.values())
+            .map_err(|e| e.to_string())
+    }
+
+    fn step(
+        sim: &mut Simulation,
+        settings: &Settings,
+        rates: &[f64; 9],
+        now: f64,
+        target: f64,
+    ) -> StepOutcome {
+        let profile = settings.speed_profile(rates[SPEED_SLOT], now);
+        let mut car_body_rates = [0.0; 8];
+        car_body_rates.copy_from_slice(&rates[CAR_BODY_SLOTS..]);
+        let car_body = settings.car_body_input(car_body_rates, now);
+        let budget = settings.max_internal_steps;
+        let result = sim
+            .set_speed(profile)
+            .and_then(|()| sim.set_car_body(car_body))
+            .and_then(|()| sim.advance_within(target, budget));
+        let reached = sim.time();
+        let error = match result {
+            Ok(()) => {
+                let speed = profile.at(reached);
+                if speed < LOWEST_VALID_SPEED && profile.at(now) >= LOWEST_VALID_SPEED {
+                    return StepOutcome::Warning(format!(
+                        "at t = {reached} s: {}",
+                        low_speed_warning(speed)
+                    ));
+                }
+                return StepOutcome::Ok;
+            }
+            Err(e) => e,
+        };
+        let speed_zero = profile.first_non_positive(now, target);
+        let (why, ends_the_run) = match (&error, speed_zero) {
+            (
+                SimulationError::Integration {
+                    error:
+                        IntegrationError::System {
+                            time,
+                            error: error @ ModelError::LeftTable { .. },
+                        },
+                    ..
+                },
+                _,
+            ) => (format!("derailment at t = {time} s: {error}"), true),
+            (
+                SimulationError::Integration {
+                    error:
+                        IntegrationError::System { .. } | IntegrationError::StepSizeUnderflow { .. },
+                    ..
+                }
+                | SimulationError::StepBudget { .. },
+                Some(zero),
+            ) => (
+                format!(
+                    "the speed V(t) (V = {} m/s, ramp_acceleration = {} m/s² from t = {} s, input \
+                     derivative {} m/s²) reaches 0 m/s at t = {zero} s, within this step, and the \
+                     model needs V > 0 ({error})",
+                    profile.initial, profile.ramp_acceleration, profile.ramp_start, profile.rate
+                ),
+                true,
+            ),
+            (
+                SimulationError::Integration {
+                    error: IntegrationError::StepSizeUnderflow { .. },
+                    ..
+                },
+                None,
+            ) => (error.to_string(), false),
+            (SimulationError::StepBudget { .. }, None) => (
+                format!(
+                    "{error}; raise max_internal_steps (now {budget}) or shorten the communication step"
+                ),
+                false,
+            ),
+            _ => return StepOutcome::Error(error.to_string()),
+        };
+        StepOutcome::Discard { why, ends_the_run }
+    }
+
+    fn write_settings(w: &mut Writer, settings: &Settings) {
+        state::write_settings(w, settings);
+    }
+
+    fn read_settings(r: &mut Reader) -> Result<Settings, String> {
+        state::read_settings(r)
+    }
+
+    fn save(w: &mut Writer, run: &Simulation) {
+        state::save(w, run);
+    }
+
+    fn read_saved(r: &mut Reader) -> Result<state::SavedSimulation, String> {
+        state::read_saved(r)
+    }
+
+    /// The table is not in the bytes: load the one the state names and make sure it is
+    /// the table the state was computed with.
+    fn restore(
+        services: Services<TableCache>,
+        settings: &Settings,
+        saved: state::SavedSimulation,
+    ) -> Result<Simulation, String> {
+        let table = table(services, settings)
+            .map_err(|e| format!("the contact table of the state cannot be loaded: {e}"))?;
+        if table.fingerprint() != saved.table_fingerprint {
+            return Err("the state was computed with a different contact table".into());
+        }
+        let mut bogie = Bogie::new(saved.params, table, saved.speed, saved.options)
+            .map_err(|e| e.to_string())?;
+        bogie
+            .set_car_body(saved.car_body)
+            .map_err(|e| e.to_string())?;
+        Simulation::restore(bogie, &saved.integrator)
+    }
+}

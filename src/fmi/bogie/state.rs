@@ -1,0 +1,357 @@
+//! The bogie's part of a serialized FMU state: its settings and its simulation (the
+//! engine's parameters, speed profile, options, car-body input and integrator). The
+//! contact table is not stored, only its fingerprint: the state names the table (the
+//! `contact_table` setting) and is refused if the table found there differs.
+
+use crate::car_body::{CarBodyInput, CarBodyMotion};
+use crate::fmi::fmu_state::{Reader, Writer};
+use crate::integrator::{
+    IntegratorOptions, IntegratorSnapshot, JacobianSnapshot, Method, Statistics,
+};
+use crate::model::ModelOptions;
+use crate::params::{Parameters, PARAMETERS};
+use crate::simulation::{InitialState, Simulation};
+use crate::speed::SpeedProfile;
+use crate::state::{Body, STATES};
+
+use super::bindings::Settings;
+
+/// What a serialized simulation carries besides the table.
+pub struct SavedSimulation {
+    pub table_fingerprint: u64,
+    pub params: Parameters,
+    pub speed: SpeedProfile,
+    pub options: ModelOptions,
+    pub car_body: CarBodyInput,
+    pub integrator: IntegratorSnapshot<STATES>,
+}
+
+fn write_params(w: &mut Writer, p: &Parameters) {
+    w.u32(PARAMETERS.len() as u32);
+    for info in PARAMETERS {
+        w.f64((info.get)(p));
+    }
+}
+
+fn read_params(r: &mut Reader) -> Result<Parameters, String> {
+    let n = r.u32()? as usize;
+    if n != PARAMETERS.len() {
+        return Err(format!(
+            "{n} parameters stored, this model has {}",
+            PARAMETERS.len()
+        ));
+    }
+    let mut p = Parameters::default();
+    for info in PARAMETERS {
+        (info.set)(&mut p, r.f64()?);
+    }
+    p.validate().map_err(|e| e.to_string())?;
+    Ok(p)
+}
+
+fn write_speed(w: &mut Writer, s: &SpeedProfile) {
+    w.f64s(&[
+        s.initial,
+        s.rate,
+        s.rate_origin,
+        s.ramp_acceleration,
+        s.ramp_start,
+    ]);
+}
+
+fn read_speed(r: &mut Reader) -> Result<SpeedProfile, String> {
+    let [initial, rate, rate_origin, ramp_acceleration, ramp_start] = r.f64s::<5>()?;
+    let s = SpeedProfile {
+        initial,
+        rate,
+        rate_origin,
+        ramp_acceleration,
+        ramp_start,
+    };
+    s.validate()?;
+    Ok(s)
+}
+
+pub fn write_settings(w: &mut Writer, s: &Settings) {
+    w.f64(s.speed);
+    write_params(w, &s.params);
+    for body in &s.disturbances {
+        w.f64s(body);
+    }
+    w.f64s(&[
+        s.ramp_acceleration,
+        s.ramp_start_time,
+        s.rel_tol,
+        s.abs_tol,
+        s.max_step,
+    ]);
+    w.bool(s.contact_forces);
+    for &f in &s.fixed {
+        w.bool(f);
+    }
+    w.str(&s.contact_table);
+    w.u64(s.max_internal_steps);
+    w.str(s.initial_state.name());
+    w.str(s.method.name());
+    w.f64s(&s.car_body.0);
+}
+
+pub fn read_settings(r: &mut Reader) -> Result<Settings, String> {
+    let speed = r.f64()?;
+    let params = read_params(r)?;
+    let disturbances = [r.f64s::<3>()?, r.f64s::<3>()?, r.f64s::<3>()?];
+    let [ramp_acceleration, ramp_start_time, rel_tol, abs_tol, max_step] = r.f64s::<5>()?;
+    let contact_forces = r.bool()?;
+    let fixed = [r.bool()?, r.bool()?, r.bool()?];
+    let contact_table = r.str()?;
+    let max_internal_steps = r.u64()?;
+    if max_internal_steps == 0 {
+        return Err("the stored max_internal_steps is 0".into());
+    }
+    let initial_state = r.str()?;
+    let initial_state = InitialState::from_name(&initial_state)
+        .ok_or_else(|| format!("unknown stored initial_state '{initial_state}'"))?;
+    let method = r.str()?;
+    let method = Method::from_name(&method)
+        .ok_or_else(|| format!("unknown stored integration_method '{method}'"))?;
+    let car_body = CarBodyMotion(r.f64s::<8>()?);
+    let all_finite = [
+        speed,
+        ramp_acceleration,
+        ramp_start_time,
+        rel_tol,
+        abs_tol,
+        max_step,
+    ]
+    .iter()
+    .chain(disturbances.iter().flatten())
+    .chain(&car_body.0)
+    .all(|v| v.is_finite());
+    if !all_finite {
+        return Err("a stored setting is not finite".into());
+    }
+    Ok(Settings {
+        speed,
+        params,
+        disturbances,
+        ramp_acceleration,
+        ramp_start_time,
+        rel_tol,
+        abs_tol,
+        max_step,
+        contact_forces,
+        fixed,
+        contact_table,
+        max_internal_steps,
+        initial_state,
+        method,
+        car_body,
+    })
+}
+
+fn write_integrator(w: &mut Writer, s: &IntegratorSnapshot<STATES>) {
+    w.str(s.method.name());
+    w.f64s(&[s.options.rtol, s.options.atol, s.options.max_step]);
+    w.option(s.options.initial_step);
+    w.f64(s.t);
+    w.f64s(&s.y);
+    w.f64s(&s.f);
+    w.f64s(&[s.h, s.previous_error]);
+    w.bool(s.last_rejected);
+    w.bool(s.started);
+    w.f64s(&[s.t_previous, s.h_previous]);
+    for row in &s.dense {
+        w.f64s(row);
+    }
+    w.u64(s.stats.accepted_steps);
+    w.u64(s.stats.rejected_steps);
+    w.u64(s.stats.rhs_evaluations);
+    w.u64(s.stats.jacobian_evaluations);
+    w.bool(s.jacobian.is_some());
+    if let Some(j) = &s.jacobian {
+        w.bool(j.valid);
+        w.u64(j.age);
+        w.f64s(&j.matrix);
+        w.f64s(&j.time_derivative);
+    }
+}
+
+fn read_integrator(r: &mut Reader) -> Result<IntegratorSnapshot<STATES>, String> {
+    let method = r.str()?;
+    let method = Method::from_name(&method)
+        .ok_or_else(|| format!("unknown stored integration method '{method}'"))?;
+    let [rtol, atol, max_step] = r.f64s::<3>()?;
+    let options = IntegratorOptions {
+        rtol,
+        atol,
+        max_step,
+        initial_step: r.option()?,
+    };
+    options.validate()?;
+    let t = r.f64()?;
+    let y = r.f64s::<STATES>()?;
+    let f = r.f64s::<STATES>()?;
+    let [h, previous_error] = r.f64s::<2>()?;
+    let last_rejected = r.bool()?;
+    let started = r.bool()?;
+    let [t_previous, h_previous] = r.f64s::<2>()?;
+    let mut dense = [[0.0; STATES]; 5];
+    for row in &mut dense {
+        *row = r.f64s::<STATES>()?;
+    }
+    let stats = Statistics {
+        accepted_steps: r.u64()?,
+        rejected_steps: r.u64()?,
+        rhs_evaluations: r.u64()?,
+        jacobian_evaluations: r.u64()?,
+    };
+    let jacobian = if r.bool()? {
+        let valid = r.bool()?;
+        let age = r.u64()?;
+        let matrix = r.f64s::<{ STATES * STATES }>()?.to_vec();
+        let time_derivative = r.f64s::<STATES>()?.to_vec();
+        if !matrix.iter().chain(&time_derivative).all(|v| v.is_finite()) {
+            return Err("the stored Jacobian is not finite".into());
+        }
+        Some(JacobianSnapshot {
+            valid,
+            age,
+            matrix,
+            time_derivative,
+        })
+    } else {
+        None
+    };
+    if jacobian.is_some() != (method == Method::Ros34pw2) {
+        return Err(format!(
+            "the stored {method} state {} a Jacobian",
+            if jacobian.is_some() {
+                "carries"
+            } else {
+                "lacks"
+            }
+        ));
+    }
+    let finite = [t, h, previous_error, t_previous, h_previous]
+        .iter()
+        .chain(&y)
+        .chain(&f)
+        .chain(dense.iter().flatten())
+        .all(|v| v.is_finite());
+    if !finite || !(h > 0.0) {
+        return Err("the stored integrator state is not finite".into());
+    }
+    Ok(IntegratorSnapshot {
+        method,
+        options,
+        t,
+        y,
+        f,
+        h,
+        previous_error,
+        last_rejected,
+        started,
+        t_previous,
+        h_previous,
+        dense,
+        stats,
+        jacobian,
+    })
+}
+
+/// The simulation's bytes.
+pub fn save(p: &mut Writer, sim: &Simulation) {
+    let bogie = sim.bogie();
+    p.u64(bogie.table().fingerprint());
+    write_params(p, bogie.params());
+    write_speed(p, bogie.speed());
+    p.bool(bogie.options().contact_forces);
+    for body in Body::ALL {
+        p.bool(bogie.options().is_fixed(body));
+    }
+    let car_body = bogie.car_body();
+    p.f64s(&car_body.at_origin.0);
+    p.f64s(&car_body.rates);
+    p.f64(car_body.origin);
+    write_integrator(p, &sim.integrator().snapshot());
+}
+
+/// Decodes what [`save`] wrote.
+pub fn read_saved(r: &mut Reader) -> Result<SavedSimulation, String> {
+    let table_fingerprint = r.u64()?;
+    let params = read_params(r)?;
+    let speed = read_speed(r)?;
+    let mut options = ModelOptions {
+        contact_forces: r.bool()?,
+        ..ModelOptions::default()
+    };
+    for body in Body::ALL {
+        options.set_fixed(body, r.bool()?);
+    }
+    let car_body = CarBodyInput {
+        at_origin: CarBodyMotion(r.f64s::<8>()?),
+        rates: r.f64s::<8>()?,
+        origin: r.f64()?,
+    };
+    car_body.validate()?;
+    let integrator = read_integrator(r)?;
+    Ok(SavedSimulation {
+        table_fingerprint,
+        params,
+        speed,
+        options,
+        car_body,
+        integrator,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::BogieFmu;
+    use super::*;
+    use crate::fmi::description::BOGIE;
+    use crate::fmi::fmu_state::{deserialize, serialize};
+    use crate::fmi::instance::{Instance, Slave, Status};
+    use crate::fmi::model::FmuModel;
+
+    fn vr(name: &str) -> u32 {
+        BOGIE
+            .by_name(name)
+            .map(|v| v.value_reference)
+            .unwrap_or(u32::MAX)
+    }
+
+    /// Every setting, the two added in format 2 included, survives the bytes; a state of
+    /// another format version is refused by name.
+    #[test]
+    fn settings_round_trip_through_the_bytes() {
+        let mut instance = Instance::<BogieFmu>::new(BOGIE.guid, None, false).unwrap();
+        assert_eq!(
+            instance.set_string(&[vr("initial_state")], &["quasi-static"]),
+            Status::Ok
+        );
+        assert_eq!(
+            instance.set_integer(&[vr("max_internal_steps")], &[1234]),
+            Status::Ok
+        );
+        assert_eq!(
+            instance.set_real(&[vr("rear.psi_start"), vr("k1")], &[-2e-4, 1.9e6]),
+            Status::Ok
+        );
+        let core = instance.core();
+        let bytes = serialize(core);
+        let (decoded, simulation) = deserialize::<BogieFmu>(&bytes).unwrap();
+        assert_eq!(decoded.settings(), core.settings());
+        assert_eq!(decoded.settings().max_internal_steps, 1234);
+        assert_eq!(decoded.settings().initial_state, InitialState::QuasiStatic);
+        assert!(simulation.is_none());
+        // The same bytes again: serialization is a function of the state.
+        assert_eq!(serialize(&decoded), bytes);
+        // A format-1 state (this FMU before the two settings) is refused, not misread.
+        let mut old = bytes.clone();
+        let magic = BogieFmu::STATE_MAGIC.len();
+        old[magic..magic + 4].copy_from_slice(&1u32.to_le_bytes());
+        let err = deserialize::<BogieFmu>(&old).err().unwrap_or_default();
+        assert!(err.contains("format version 1"), "{err}");
+    }
+}

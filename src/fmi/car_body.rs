@@ -1,0 +1,602 @@
+//! The car-body FMU, `CarBody.fmu` (issue 9 part 2): the rigid car body of
+//! `crate::vehicle::car_body`, moved by the loads of two bogies, the leading one at x = +l
+//! and the trailing one at x = −l. Its inputs are what each bogie FMU outputs
+//! (`car_body.F_y` … of the bogie → `leading.F_y` … here), its outputs what each bogie
+//! takes (`leading.y` … here → `car_body.y` … of the bogie).
+//!
+//! Given the loads, the car body's equations are five double integrators: each
+//! communication step is integrated in closed form, exactly, with the loads held or, with
+//! input derivatives, linear over the step (docs/vehicle.md, eq. (V27)). There is no
+//! internal integrator, hence no tolerance and no step counters.
+
+use crate::car_body::{CarBodyLoads, CarBodyMotion};
+use crate::vehicle::car_body::{
+    advance, motion_at, BogiePosition, CarBodyParameters, CAR_BODY_STATES, CAR_BODY_STATE_NAMES,
+};
+
+use super::description::{Causality, Kind, ModelDescription, Variability, Variable, CAR_BODY};
+use super::fmu_state::{Reader, Writer};
+use super::model::{FmuModel, Services, StepOutcome, Value};
+
+/// The car body as an FMU.
+pub struct CarBodyFmu;
+
+/// The displacements that start values can give: y, z, ψ, φ, θ of the centre of mass.
+pub const START_NAMES: [&str; 5] = [
+    "y_start",
+    "z_start",
+    "psi_start",
+    "phi_start",
+    "theta_start",
+];
+
+/// The prefix of the centre of mass's outputs.
+pub const CENTRE: &str = "centre_of_mass";
+
+/// Real outputs: the motion at each bogie's point, then the centre of mass's states.
+const MOTIONS: usize = CarBodyMotion::NAMES.len();
+pub const OUTPUT_COUNT: usize = 2 * MOTIONS + CAR_BODY_STATES;
+const LOADS: usize = CarBodyLoads::NAMES.len();
+
+/// What a variable of `fmus/CarBody/modelDescription.xml` means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CarBodyBinding {
+    /// Index into [`CarBodyParameters::NAMES`].
+    Parameter(usize),
+    /// Index into [`START_NAMES`].
+    Start(usize),
+    /// The input `<position>.<load>`: index into [`CarBodyLoads::NAMES`].
+    Load(BogiePosition, usize),
+    /// The output `<position>.<motion>`: index into [`CarBodyMotion::NAMES`].
+    Motion(BogiePosition, usize),
+    /// The output `centre_of_mass.<state>`: index into [`CAR_BODY_STATE_NAMES`].
+    State(usize),
+}
+
+impl CarBodyBinding {
+    fn resolve(name: &str) -> Option<Self> {
+        if let Some(i) = CarBodyParameters::NAMES.iter().position(|n| *n == name) {
+            return Some(Self::Parameter(i));
+        }
+        if let Some(k) = START_NAMES.iter().position(|n| *n == name) {
+            return Some(Self::Start(k));
+        }
+        let (prefix, rest) = name.split_once('.')?;
+        if prefix == CENTRE {
+            return CAR_BODY_STATE_NAMES
+                .iter()
+                .position(|n| *n == rest)
+                .map(Self::State);
+        }
+        let bogie = BogiePosition::from_name(prefix)?;
+        if let Some(k) = CarBodyLoads::NAMES.iter().position(|n| *n == rest) {
+            return Some(Self::Load(bogie, k));
+        }
+        CarBodyMotion::NAMES
+            .iter()
+            .position(|n| *n == rest)
+            .map(|k| Self::Motion(bogie, k))
+    }
+
+    /// The type and causality the variable must be declared with.
+    fn causality(self) -> Causality {
+        match self {
+            Self::Parameter(_) | Self::Start(_) => Causality::Parameter,
+            Self::Load(..) => Causality::Input,
+            Self::Motion(..) | Self::State(_) => Causality::Output,
+        }
+    }
+}
+
+/// Everything the car body's parameters and inputs set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CarBodySettings {
+    pub params: CarBodyParameters,
+    /// y, z, ψ, φ, θ of the centre of mass at the start time; the rates start at 0.
+    pub start: [f64; 5],
+    /// The loads of the two bogies, by [`BogiePosition::index`].
+    pub loads: [CarBodyLoads; 2],
+}
+
+/// The running car body.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CarBodyRun {
+    pub params: CarBodyParameters,
+    pub time: f64,
+    /// The states of [`CAR_BODY_STATE_NAMES`].
+    pub x: [f64; CAR_BODY_STATES],
+}
+
+impl CarBodyRun {
+    fn check(&self) -> Result<(), String> {
+        self.params.validate().map_err(|e| e.to_string())?;
+        if !self.time.is_finite() || !self.x.iter().all(|v| v.is_finite()) {
+            return Err("the stored car-body state is not finite".into());
+        }
+        Ok(())
+    }
+}
+
+fn load_slot(position: BogiePosition, k: usize) -> usize {
+    position.index() * LOADS + k
+}
+
+fn load_mut(loads: &mut [CarBodyLoads; 2], position: BogiePosition, k: usize) -> &mut f64 {
+    let load = &mut loads[position.index()];
+    match k {
+        0 => &mut load.lateral,
+        1 => &mut load.vertical,
+        2 => &mut load.yaw,
+        _ => &mut load.roll,
+    }
+}
+
+fn write_f64s<const N: usize>(w: &mut Writer, values: [f64; N]) {
+    w.f64s(&values);
+}
+
+fn read_params(r: &mut Reader) -> Result<CarBodyParameters, String> {
+    let [mass, i_x, i_y, i_z, l, h_c] = r.f64s::<6>()?;
+    let params = CarBodyParameters {
+        mass,
+        i_x,
+        i_y,
+        i_z,
+        l,
+        h_c,
+    };
+    params.validate().map_err(|e| e.to_string())?;
+    Ok(params)
+}
+
+impl FmuModel for CarBodyFmu {
+    const DESCRIPTION: &'static ModelDescription = &CAR_BODY;
+    const STATE_MAGIC: &'static [u8; 8] = b"CCARBODY";
+    const STATE_FORMAT: u32 = 1;
+
+    type Binding = CarBodyBinding;
+    type Settings = CarBodySettings;
+    type Run = CarBodyRun;
+    type Rates = [f64; 2 * LOADS];
+    type Outputs = [f64; OUTPUT_COUNT];
+    type Saved = CarBodyRun;
+    type Cache = ();
+
+    fn bind(variable: &Variable) -> Result<CarBodyBinding, String> {
+        let name = variable.name;
+        let binding = CarBodyBinding::resolve(name).ok_or_else(|| {
+            format!(
+                "variable '{name}' of the car body's model description is not wired to the model"
+            )
+        })?;
+        let causality = binding.causality();
+        if (variable.kind, variable.causality) != (Kind::Real, causality) {
+            return Err(format!(
+                "variable '{name}' is declared {:?} {:?}; the car body serves it as Real {causality:?}",
+                variable.kind, variable.causality
+            ));
+        }
+        if variable.variability == Variability::Tunable {
+            return Err(format!(
+                "variable '{name}' is declared tunable; the car body's parameters are fixed"
+            ));
+        }
+        Ok(binding)
+    }
+
+    fn blank_settings() -> CarBodySettings {
+        CarBodySettings {
+            params: CarBodyParameters::default(),
+            start: [0.0; 5],
+            loads: [CarBodyLoads::default(); 2],
+        }
+    }
+
+    fn write(
+        settings: &mut CarBodySettings,
+        binding: CarBodyBinding,
+        value: &Value,
+    ) -> Result<(), String> {
+        let Value::Real(x) = *value else {
+            return Err(format!("{value:?} cannot be written to {binding:?}"));
+        };
+        match binding {
+            CarBodyBinding::Parameter(i) => settings
+                .params
+                .assign(CarBodyParameters::NAMES[i], x)
+                .map_err(|e| e.to_string())?,
+            CarBodyBinding::Start(k) => settings.start[k] = x,
+            CarBodyBinding::Load(position, k) => *load_mut(&mut settings.loads, position, k) = x,
+            CarBodyBinding::Motion(..) | CarBodyBinding::State(_) => {
+                return Err(format!("{binding:?} is an output"))
+            }
+        }
+        Ok(())
+    }
+
+    fn read(settings: &CarBodySettings, binding: CarBodyBinding) -> Option<Value<'_>> {
+        Some(Value::Real(match binding {
+            CarBodyBinding::Parameter(i) => settings.params.values()[i],
+            CarBodyBinding::Start(k) => settings.start[k],
+            CarBodyBinding::Load(position, k) => settings.loads[position.index()].values()[k],
+            CarBodyBinding::Motion(..) | CarBodyBinding::State(_) => return None,
+        }))
+    }
+
+    fn real_problem(binding: CarBodyBinding, value: f64) -> Option<String> {
+        let CarBodyBinding::Parameter(i) = binding else {
+            return None;
+        };
+        CarBodyParameters::default()
+            .assign(CarBodyParameters::NAMES[i], value)
+            .err()
+            .map(|e| e.reason.to_string())
+    }
+
+    fn write_warning(_: CarBodyBinding, _: &Value) -> Option<String> {
+        None
+    }
+
+    fn real_output(binding: CarBodyBinding) -> Option<usize> {
+        match binding {
+            CarBodyBinding::Motion(position, k) => Some(position.index() * MOTIONS + k),
+            CarBodyBinding::State(k) => Some(2 * MOTIONS + k),
+            _ => None,
+        }
+    }
+
+    fn integer_output(_: Option<&CarBodyRun>, _: CarBodyBinding) -> Option<u64> {
+        None
+    }
+
+    fn input_slot(binding: CarBodyBinding) -> Option<usize> {
+        match binding {
+            CarBodyBinding::Load(position, k) => Some(load_slot(position, k)),
+            _ => None,
+        }
+    }
+
+    /// The initial state is the start values: the loads, read at each step, do not
+    /// change it.
+    fn rebuilds(binding: CarBodyBinding) -> bool {
+        matches!(
+            binding,
+            CarBodyBinding::Parameter(_) | CarBodyBinding::Start(_)
+        )
+    }
+
+    fn set_tolerance(_: &mut CarBodySettings, tolerance: f64) -> Option<String> {
+        Some(format!(
+            "tolerance {tolerance} not used: the car body integrates each communication step in closed form, exactly"
+        ))
+    }
+
+    fn build(
+        _: Services<()>,
+        settings: &CarBodySettings,
+        start_time: f64,
+    ) -> Result<CarBodyRun, String> {
+        settings.params.validate().map_err(|e| e.to_string())?;
+        let mut x = [0.0; CAR_BODY_STATES];
+        for (k, value) in settings.start.iter().enumerate() {
+            x[2 * k] = *value;
+        }
+        Ok(CarBodyRun {
+            params: settings.params,
+            time: start_time,
+            x,
+        })
+    }
+
+    fn start_warnings(_: &CarBodyRun, _: &CarBodySettings) -> Vec<String> {
+        Vec::new()
+    }
+
+    fn tune(_: &mut CarBodyRun, _: &CarBodySettings) -> Result<(), String> {
+        Err("the car body's parameters are fixed during a run".into())
+    }
+
+    fn time(run: &CarBodyRun) -> f64 {
+        run.time
+    }
+
+    fn outputs(run: &CarBodyRun) -> Result<[f64; OUTPUT_COUNT], String> {
+        let mut out = [0.0; OUTPUT_COUNT];
+        for position in BogiePosition::BOTH {
+            let at = position.index() * MOTIONS;
+            out[at..at + MOTIONS].copy_from_slice(&motion_at(&run.params, &run.x, position).0);
+        }
+        out[2 * MOTIONS..].copy_from_slice(&run.x);
+        Ok(out)
+    }
+
+    fn step(
+        run: &mut CarBodyRun,
+        settings: &CarBodySettings,
+        rates: &[f64; 2 * LOADS],
+        now: f64,
+        target: f64,
+    ) -> StepOutcome {
+        let load_rates = BogiePosition::BOTH.map(|position| {
+            let at = load_slot(position, 0);
+            let mut values = [0.0; LOADS];
+            values.copy_from_slice(&rates[at..at + LOADS]);
+            CarBodyLoads::from_values(values)
+        });
+        let mut x = run.x;
+        advance(
+            &run.params,
+            &mut x,
+            &settings.loads,
+            &load_rates,
+            target - now,
+        );
+        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+            return StepOutcome::Discard {
+                why: format!(
+                    "the car body's {} would become {} under the loads {:?}",
+                    CAR_BODY_STATE_NAMES[k], x[k], settings.loads
+                ),
+                ends_the_run: false,
+            };
+        }
+        run.x = x;
+        run.time = target;
+        StepOutcome::Ok
+    }
+
+    fn write_settings(w: &mut Writer, settings: &CarBodySettings) {
+        write_f64s(w, settings.params.values());
+        w.f64s(&settings.start);
+        for load in &settings.loads {
+            write_f64s(w, load.values());
+        }
+    }
+
+    fn read_settings(r: &mut Reader) -> Result<CarBodySettings, String> {
+        let params = read_params(r)?;
+        let start = r.f64s::<5>()?;
+        let loads = [
+            CarBodyLoads::from_values(r.f64s::<LOADS>()?),
+            CarBodyLoads::from_values(r.f64s::<LOADS>()?),
+        ];
+        let finite = start.iter().all(|v| v.is_finite())
+            && loads
+                .iter()
+                .all(|l| l.values().iter().all(|v| v.is_finite()));
+        if !finite {
+            return Err("a stored setting is not finite".into());
+        }
+        Ok(CarBodySettings {
+            params,
+            start,
+            loads,
+        })
+    }
+
+    fn save(w: &mut Writer, run: &CarBodyRun) {
+        write_f64s(w, run.params.values());
+        w.f64(run.time);
+        w.f64s(&run.x);
+    }
+
+    fn read_saved(r: &mut Reader) -> Result<CarBodyRun, String> {
+        let run = CarBodyRun {
+            params: read_params(r)?,
+            time: r.f64()?,
+            x: r.f64s::<CAR_BODY_STATES>()?,
+        };
+        run.check()?;
+        Ok(run)
+    }
+
+    fn restore(
+        _: Services<()>,
+        _: &CarBodySettings,
+        saved: CarBodyRun,
+    ) -> Result<CarBodyRun, String> {
+        Ok(saved)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi::instance::{Instance, Slave, Status};
+    use crate::fmi::model::start_settings;
+
+    fn vr(name: &str) -> u32 {
+        CAR_BODY
+            .by_name(name)
+            .map(|v| v.value_reference)
+            .unwrap_or(u32::MAX)
+    }
+
+    fn started() -> Instance<CarBodyFmu> {
+        let mut instance = Instance::<CarBodyFmu>::new(CAR_BODY.guid, None, false).unwrap();
+        assert_eq!(instance.setup_experiment(None, 0.0, None), Status::Ok);
+        assert_eq!(instance.enter_initialization_mode(), Status::Ok);
+        assert_eq!(instance.exit_initialization_mode(), Status::Ok);
+        instance
+    }
+
+    #[test]
+    fn every_variable_is_wired_and_every_quantity_declared() {
+        let bindings: Vec<CarBodyBinding> = CAR_BODY
+            .variables
+            .iter()
+            .map(|v| CarBodyFmu::bind(v).unwrap_or_else(|e| panic!("{e}")))
+            .collect();
+        for i in 0..CarBodyParameters::NAMES.len() {
+            assert!(bindings.contains(&CarBodyBinding::Parameter(i)));
+        }
+        for k in 0..START_NAMES.len() {
+            assert!(bindings.contains(&CarBodyBinding::Start(k)));
+        }
+        for position in BogiePosition::BOTH {
+            for k in 0..LOADS {
+                assert!(bindings.contains(&CarBodyBinding::Load(position, k)));
+            }
+            for k in 0..MOTIONS {
+                assert!(bindings.contains(&CarBodyBinding::Motion(position, k)));
+            }
+        }
+        for k in 0..CAR_BODY_STATES {
+            assert!(bindings.contains(&CarBodyBinding::State(k)));
+        }
+        assert_eq!(bindings.len(), 6 + 5 + 2 * LOADS + OUTPUT_COUNT);
+    }
+
+    #[test]
+    fn start_values_are_the_issues_defaults() {
+        let s = start_settings::<CarBodyFmu>().unwrap();
+        assert_eq!(s.params, CarBodyParameters::default());
+        assert_eq!(s.start, [0.0; 5]);
+        assert_eq!(s.loads, [CarBodyLoads::default(); 2]);
+    }
+
+    #[test]
+    fn a_declaration_the_model_cannot_serve_is_refused() {
+        let input_as_output = Variable {
+            name: "leading.F_y",
+            value_reference: 0,
+            kind: Kind::Real,
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            start: crate::fmi::description::Start::None,
+        };
+        let err = CarBodyFmu::bind(&input_as_output).unwrap_err();
+        assert!(err.contains("serves it as Real Input"), "{err}");
+        let unknown = Variable {
+            name: "middle.F_y",
+            ..input_as_output
+        };
+        assert!(CarBodyFmu::bind(&unknown)
+            .unwrap_err()
+            .contains("not wired"));
+    }
+
+    /// A lateral force at the leading bogie alone: the centre of mass accelerates by
+    /// F/m, the body yaws by F l / I_z and rolls by F h_c / I_x (V17, V19, V20), and
+    /// after one step every state is the closed form's.
+    #[test]
+    fn a_step_moves_the_body_as_the_equations_say() {
+        let mut instance = started();
+        let (force, h) = (1.0e4, 0.5);
+        assert_eq!(
+            instance.set_real(&[vr("leading.F_y")], &[force]),
+            Status::Ok
+        );
+        assert_eq!(instance.do_step(0.0, h), Status::Ok);
+        let p = CarBodyParameters::default();
+        let names = [
+            "centre_of_mass.y",
+            "centre_of_mass.psi",
+            "centre_of_mass.phi",
+            "centre_of_mass.y_dot",
+        ];
+        let mut got = [0.0; 4];
+        let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+        assert_eq!(instance.get_real(&vrs, &mut got), Status::Ok);
+        let expected = [
+            force / p.mass * h * h / 2.0,
+            force * p.l / p.i_z * h * h / 2.0,
+            force * p.h_c / p.i_x * h * h / 2.0,
+            force / p.mass * h,
+        ];
+        for ((name, g), e) in names.iter().zip(got).zip(expected) {
+            assert!((g - e).abs() <= 1e-15 * e.abs(), "{name}: {g} against {e}");
+        }
+        // The leading point moves by y + l ψ + h_c φ, the trailing one by y − l ψ + h_c φ.
+        let mut points = [0.0; 2];
+        assert_eq!(
+            instance.get_real(&[vr("leading.y"), vr("trailing.y")], &mut points),
+            Status::Ok
+        );
+        let [y, psi, phi, _] = expected;
+        assert!((points[0] - (y + p.l * psi + p.h_c * phi)).abs() < 1e-15);
+        assert!((points[1] - (y - p.l * psi + p.h_c * phi)).abs() < 1e-15);
+    }
+
+    /// A load's derivative acts within the step: a ramp of the vertical force from 0
+    /// gives z = Ḟ h³ / (6 m), and the same bytes of state replay it.
+    #[test]
+    fn input_derivatives_act_within_the_step_and_states_replay() {
+        let mut instance = started();
+        let rate = 2.0e5;
+        assert_eq!(
+            instance.set_real_input_derivatives(&[vr("trailing.F_z")], &[1], &[rate]),
+            Status::Ok
+        );
+        let saved = instance.get_state();
+        let bytes = instance.serialize(&saved).unwrap();
+        let h = 0.2;
+        assert_eq!(instance.do_step(0.0, h), Status::Ok);
+        let mut z = [0.0];
+        assert_eq!(
+            instance.get_real(&[vr("centre_of_mass.z")], &mut z),
+            Status::Ok
+        );
+        let p = CarBodyParameters::default();
+        let expected = rate * h.powi(3) / (6.0 * p.mass);
+        assert!(
+            (z[0] - expected).abs() <= 1e-14 * expected,
+            "{} against {expected}",
+            z[0]
+        );
+        let first_run = z[0];
+        // The derivative applied to that step only.
+        assert_eq!(instance.do_step(h, h), Status::Ok);
+        let mut z_dot = [0.0];
+        assert_eq!(
+            instance.get_real(&[vr("centre_of_mass.z_dot")], &mut z_dot),
+            Status::Ok
+        );
+        let expected_rate = rate * h * h / (2.0 * p.mass);
+        assert!((z_dot[0] - expected_rate).abs() <= 1e-14 * expected_rate);
+        // Back to the saved state through the bytes: the same step again, and the
+        // restored state serializes to the same bytes.
+        let restored = instance.deserialize(&bytes).unwrap();
+        assert_eq!(instance.serialize(&restored).unwrap(), bytes);
+        assert_eq!(instance.set_state(&restored), Status::Ok);
+        assert_eq!(instance.do_step(0.0, h), Status::Ok);
+        assert_eq!(
+            instance.get_real(&[vr("centre_of_mass.z")], &mut z),
+            Status::Ok
+        );
+        assert_eq!(z[0].to_bits(), first_run.to_bits());
+    }
+
+    #[test]
+    fn bad_values_are_refused_by_name() {
+        let mut instance = Instance::<CarBodyFmu>::new(CAR_BODY.guid, None, false).unwrap();
+        assert_eq!(instance.set_real(&[vr("m_c")], &[-1.0]), Status::Error);
+        assert_eq!(
+            instance.set_real(&[vr("leading.M_x")], &[f64::NAN]),
+            Status::Error
+        );
+        assert_eq!(instance.set_real(&[vr("leading.y")], &[0.0]), Status::Error);
+        let messages: Vec<String> = instance
+            .take_records()
+            .into_iter()
+            .map(|r| r.message)
+            .collect();
+        assert!(
+            messages[0].contains("m_c = -1") && messages[0].contains("> 0"),
+            "{messages:?}"
+        );
+        assert!(
+            messages[1].contains("leading.M_x = NaN is not finite"),
+            "{messages:?}"
+        );
+        assert!(
+            messages[2].contains("'leading.y' is an output"),
+            "{messages:?}"
+        );
+        // Nothing was written.
+        assert_eq!(
+            instance.core().settings().params,
+            CarBodyParameters::default()
+        );
+    }
+}
