@@ -1,0 +1,98 @@
+"""Simulate the wagon as a co-simulation: dist/vehicle.ssp (two CooperriderBogie FMUs and
+the CarBody FMU) run by the FMPy master of scripts/wagon_cosim.py, or by libcosim; write
+a CSV of every body's motion and a PNG plot of it.
+
+The defaults are the engine's default wagon (`bogie vehicle simulate`): 25 s at 135 m/s,
+the leading bogie's front wheelset disturbed by 1 mm, communication step 1 ms, inputs
+extrapolated linearly over each step (FMPy master; libcosim holds them)."""
+
+import argparse
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "scripts"))
+import wagon_cosim  # noqa: E402
+
+BODIES = ["front", "rear", "frame"]
+CAR_BODY = ["y", "psi", "phi", "z", "theta"]
+
+
+def outputs():
+    names = [f"{b}.{body}.{q}" for b in ("leading", "trailing") for body in BODIES for q in ("y", "psi")]
+    return names + [f"car_body.centre_of_mass.{q}" for q in CAR_BODY]
+
+
+def plot(rows, names, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = rows[:, 0]
+    column = {n: rows[:, k + 1] for k, n in enumerate(names)}
+    fig, axes = plt.subplots(3, 1, figsize=(11, 9), sharex=True)
+    for ax, bogie in zip(axes[:2], ("leading", "trailing")):
+        for body in BODIES:
+            ax.plot(t, 1e3 * column[f"{bogie}.{body}.y"], lw=0.6, label=body)
+        ax.set_ylabel(f"{bogie} bogie y [mm]")
+        ax.legend(loc="upper left", ncol=3)
+    ax = axes[2]
+    ax.plot(t, 1e3 * column["car_body.centre_of_mass.y"], lw=0.8, label="y [mm]")
+    ax.plot(t, 1e3 * column["car_body.centre_of_mass.psi"], lw=0.8, label="ψ [mrad]")
+    ax.plot(t, 1e3 * column["car_body.centre_of_mass.phi"], lw=0.8, label="φ [mrad]")
+    ax.set_ylabel("car body")
+    ax.set_xlabel("t [s]")
+    ax.legend(loc="upper left", ncol=3)
+    fig.suptitle("The wagon as a co-simulation (vehicle.ssp)")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+
+
+def main():
+    p = argparse.ArgumentParser(prog="scripts/simulate-vehicle", description=__doc__)
+    p.add_argument("--ssp", type=pathlib.Path, default=ROOT / "dist" / "vehicle.ssp")
+    p.add_argument("--master", choices=["fmpy", "libcosim"], default="fmpy")
+    p.add_argument("--speed", type=float, help="speed V of both bogies [m/s] (FMU default 135)")
+    p.add_argument("--stop-time", type=float, default=25.0, help="[s], default 25")
+    p.add_argument("--step", type=float, default=1e-3, help="communication step [s], default 0.001")
+    p.add_argument("--output-interval", type=float, default=0.002, help="CSV rows and plotted samples [s], default 0.002")
+    p.add_argument("--hold-inputs", action="store_true",
+                   help="FMPy master: hold the inputs over each step instead of extrapolating them")
+    p.add_argument("--out", type=pathlib.Path, default=ROOT / "out" / "vehicle.csv")
+    p.add_argument("--plot", type=pathlib.Path, default=ROOT / "out" / "vehicle.png")
+    args = p.parse_args()
+    for name in ("stop_time", "step", "output_interval"):
+        value = getattr(args, name)
+        if not (value > 0 and np.isfinite(value)):
+            raise SystemExit(f"simulate-vehicle: error: --{name.replace('_', '-')} {value} must be finite and > 0")
+    if args.speed is not None and not (args.speed > 0 and np.isfinite(args.speed)):
+        raise SystemExit(f"simulate-vehicle: error: --speed {args.speed} must be finite and > 0 m/s")
+    start = {b: {"V": args.speed} for b in ("leading", "trailing")} if args.speed else None
+    names = outputs()
+    started = time.perf_counter()
+    try:
+        if args.master == "fmpy":
+            master = wagon_cosim.FmpyMaster(wagon_cosim.read_system(args.ssp), start, not args.hold_inputs)
+            try:
+                rows = master.run(args.stop_time, args.step, names, args.output_interval, progress=True)
+            finally:
+                master.close()
+        else:
+            rows, _ = wagon_cosim.run_libcosim(args.ssp, args.step, args.stop_time, names,
+                                               args.output_interval, start)
+    except (wagon_cosim.WiringError, wagon_cosim.StepError, ValueError) as e:
+        raise SystemExit(f"simulate-vehicle: error: {e}")
+    wall = time.perf_counter() - started
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    np.savetxt(args.out, rows, delimiter=",", header=",".join(["time"] + names), comments="", fmt="%.10g")
+    plot(rows, names, args.plot)
+    print(f"simulate-vehicle: {args.stop_time} s in {wall:.1f} s ({args.stop_time / wall:.0f}x real time, "
+          f"{args.master} master, step {args.step} s); wrote {args.out} and {args.plot}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,347 @@
+"""The wagon as a co-simulation (issue 9 part 4, docs/vehicle.md): `vehicle.ssp` (SSP 1.0:
+two CooperriderBogie FMUs and the CarBody FMU wired at their car-body ports) read,
+checked and run by libcosim or by a plain FMPy master loop.
+
+`read_system` reads the SSP and checks its wiring against the FMUs' own model
+descriptions: every connection joins an output to an input of the same type and unit,
+every connector and parameter exists. A fault is a `WiringError` naming the
+connection, the variable and the mismatch, before any FMU is instantiated.
+
+`FmpyMaster` steps the three FMUs with a fixed communication step, Jacobi style: at each
+communication point every output is read, every input set, then every FMU steps. With
+`extrapolate=True` it also gives each input the derivative of its source's last two
+values (fmi2SetRealInputDerivatives), so that the inputs are linear, not held, over the
+step; both FMUs apply input derivatives within the step.
+
+`run_libcosim` runs the same SSP with libcosim's fixed-step algorithm (inputs held).
+"""
+
+import math
+import pathlib
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from dataclasses import dataclass, field
+
+import numpy as np
+
+NS = {
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+}
+
+
+class WiringError(Exception):
+    """The SSP cannot be run as written: what, where, which value."""
+
+
+class StepError(Exception):
+    """An FMU refused a step (e.g. a wheel left the contact table): which FMU, when and
+    what it logged."""
+
+
+@dataclass
+class Component:
+    name: str
+    source: str
+    path: pathlib.Path
+    model_description: object
+    variables: dict
+    parameters: dict = field(default_factory=dict)
+
+
+@dataclass
+class Connection:
+    start: tuple
+    end: tuple
+
+    def __str__(self):
+        return f"{self.start[0]}.{self.start[1]} -> {self.end[0]}.{self.end[1]}"
+
+
+@dataclass
+class System:
+    ssp: pathlib.Path
+    directory: pathlib.Path
+    components: dict
+    connections: list
+    default_step: float | None
+    stop_time: float | None
+
+
+def unpack(ssp, directory=None):
+    """The SSP's folder: `ssp` itself when it is one, else its archive extracted."""
+    ssp = pathlib.Path(ssp)
+    if ssp.is_dir():
+        return ssp
+    if not ssp.is_file():
+        raise WiringError(f"{ssp}: no such SSP file")
+    directory = pathlib.Path(directory or tempfile.mkdtemp(prefix="wagon-ssp-"))
+    try:
+        with zipfile.ZipFile(ssp) as z:
+            z.extractall(directory)
+    except zipfile.BadZipFile as e:
+        raise WiringError(f"{ssp}: not an SSP archive ({e})") from None
+    return directory
+
+
+def _unit(variable):
+    return getattr(variable, "unit", None) or (variable.declaredType.unit if variable.declaredType else None)
+
+
+def read_system(ssp, directory=None):
+    """Reads and checks the SSP (an archive or its folder)."""
+    from fmpy import read_model_description
+
+    folder = unpack(ssp, directory)
+    ssd_path = folder / "SystemStructure.ssd"
+    if not ssd_path.is_file():
+        raise WiringError(f"{ssp}: no SystemStructure.ssd")
+    try:
+        root = ET.parse(ssd_path).getroot()
+    except ET.ParseError as e:
+        raise WiringError(f"{ssd_path}: not XML ({e})") from None
+    system = root.find("ssd:System", NS)
+    if system is None:
+        raise WiringError(f"{ssd_path}: no <ssd:System>")
+    components = {}
+    for element in system.findall("ssd:Elements/ssd:Component", NS):
+        name, source = element.get("name"), element.get("source")
+        if name in components:
+            raise WiringError(f"component '{name}' is declared twice")
+        path = folder / source
+        if not path.is_file():
+            raise WiringError(f"component '{name}': its FMU {source} is not in the SSP")
+        md = read_model_description(str(path))
+        variables = {v.name: v for v in md.modelVariables}
+        component = Component(name, source, path, md, variables)
+        for connector in element.findall("ssd:Connectors/ssd:Connector", NS):
+            cname, kind = connector.get("name"), connector.get("kind")
+            variable = variables.get(cname)
+            if variable is None:
+                raise WiringError(f"component '{name}': connector '{cname}' is no variable of {source}")
+            if kind in ("input", "output") and variable.causality != kind:
+                raise WiringError(f"component '{name}': connector '{cname}' is declared {kind}; "
+                                  f"{source} has it as {variable.causality}")
+            real = connector.find("ssc:Real", NS)
+            if real is not None and real.get("unit") not in (None, _unit(variable)):
+                raise WiringError(f"component '{name}': connector '{cname}' has unit {real.get('unit')}; "
+                                  f"{source} has {_unit(variable)}")
+        for parameter in element.findall(".//ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS):
+            pname = parameter.get("name")
+            variable = variables.get(pname)
+            if variable is None or variable.causality not in ("parameter", "input"):
+                what = "no variable" if variable is None else f"an {variable.causality}"
+                raise WiringError(f"component '{name}': parameter '{pname}' is {what} of {source}")
+            real = parameter.find("ssv:Real", NS)
+            if real is None or variable.type != "Real":
+                raise WiringError(f"component '{name}': parameter '{pname}' needs an ssv:{variable.type} value")
+            value = float(real.get("value"))
+            if not math.isfinite(value):
+                raise WiringError(f"component '{name}': parameter '{pname}' = {value} is not finite")
+            component.parameters[pname] = value
+        components[name] = component
+    connections = []
+    fed = {}
+    for k, c in enumerate(system.findall("ssd:Connections/ssd:Connection", NS), start=1):
+        connection = Connection((c.get("startElement"), c.get("startConnector")),
+                                (c.get("endElement"), c.get("endConnector")))
+        where = f"connection {k} ({connection})"
+        ends = []
+        for (element, connector), role in [(connection.start, "output"), (connection.end, "input")]:
+            component = components.get(element)
+            if component is None:
+                raise WiringError(f"{where}: no component '{element}' (components: {', '.join(components)})")
+            variable = component.variables.get(connector)
+            if variable is None:
+                raise WiringError(f"{where}: {component.source} ('{element}') has no variable '{connector}'")
+            if variable.causality != role:
+                raise WiringError(f"{where}: '{element}.{connector}' is an {variable.causality}, "
+                                  f"the connection needs an {role} there")
+            ends.append(variable)
+        source, sink = ends
+        if source.type != sink.type:
+            raise WiringError(f"{where}: type {source.type} into {sink.type}")
+        if _unit(source) != _unit(sink):
+            raise WiringError(f"{where}: unit {_unit(source)} into {_unit(sink)}")
+        if connection.end in fed:
+            raise WiringError(f"{where}: input '{connection.end[0]}.{connection.end[1]}' is already "
+                              f"fed by {fed[connection.end]}")
+        fed[connection.end] = connection
+        connections.append(connection)
+    step, stop = None, None
+    experiment = root.find("ssd:DefaultExperiment", NS)
+    if experiment is not None:
+        stop = float(experiment.get("stopTime")) if experiment.get("stopTime") else None
+        for algorithm in experiment.iter():
+            if algorithm.tag.endswith("FixedStepAlgorithm"):
+                step = float(algorithm.get("baseStepSize"))
+    return System(pathlib.Path(ssp), folder, components, connections, step, stop)
+
+
+class FmpyMaster:
+    """A plain FMPy master loop over the system's FMUs (see the module's text)."""
+
+    def __init__(self, system, start_values=None, extrapolate=False):
+        import ctypes
+
+        import fmpy
+        from fmpy import extract
+        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+        from fmpy.logging import addLoggerProxy
+
+        self.system = system
+        self.extrapolate = extrapolate
+        self.slaves = {}
+        self.messages = []
+
+        def log(env, instance, status, category, message):
+            self.messages.append((instance.decode(), status, message.decode(errors="replace")))
+
+        # The FMUs' messages (warnings, errors, why a step was discarded) are kept for the
+        # error a failed step raises.
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(log)
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
+        addLoggerProxy(ctypes.byref(self.callbacks))
+        for name, component in system.components.items():
+            md = component.model_description
+            unzipped = extract(str(component.path))
+            slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+            slave.instantiate(callbacks=self.callbacks)
+            slave.setupExperiment(startTime=0.0)
+            values = dict(component.parameters)
+            values.update((start_values or {}).get(name, {}))
+            for vname, value in values.items():
+                variable = component.variables.get(vname)
+                if variable is None:
+                    raise WiringError(f"start value for '{name}.{vname}': {component.source} has no such variable")
+                if variable.type == "Boolean":
+                    slave.setBoolean([variable.valueReference], [bool(value)])
+                else:
+                    slave.setReal([variable.valueReference], [float(value)])
+            slave.enterInitializationMode()
+            slave.exitInitializationMode()
+            self.slaves[name] = slave
+        # The connections grouped by source and by sink, so that an exchange is one
+        # getReal per source FMU and one setReal (and setRealInputDerivatives) per sink.
+        self.sources = {}
+        for k, c in enumerate(system.connections):
+            vr = system.components[c.start[0]].variables[c.start[1]].valueReference
+            self.sources.setdefault(c.start[0], ([], []))
+            self.sources[c.start[0]][0].append(vr)
+            self.sources[c.start[0]][1].append(k)
+        self.sinks = {}
+        for k, c in enumerate(system.connections):
+            vr = system.components[c.end[0]].variables[c.end[1]].valueReference
+            self.sinks.setdefault(c.end[0], ([], []))
+            self.sinks[c.end[0]][0].append(vr)
+            self.sinks[c.end[0]][1].append(k)
+        self.previous = None
+
+    def vr(self, element, name):
+        return self.system.components[element].variables[name].valueReference
+
+    def get(self, element, names):
+        return self.slaves[element].getReal([self.vr(element, n) for n in names])
+
+    def exchange(self, h):
+        """Every connection's value from its source's output to its sink's input; with
+        extrapolation also the derivative of the last two values."""
+        values = np.empty(len(self.system.connections))
+        for element, (vrs, ks) in self.sources.items():
+            values[ks] = self.slaves[element].getReal(vrs)
+        for element, (vrs, ks) in self.sinks.items():
+            self.slaves[element].setReal(vrs, list(values[ks]))
+        if self.extrapolate and self.previous is not None:
+            rates = (values - self.previous) / h
+            for element, (vrs, ks) in self.sinks.items():
+                self.slaves[element].setRealInputDerivatives(vrs, [1] * len(vrs), list(rates[ks]))
+        self.previous = values
+
+    def run(self, stop_time, step_size, outputs, output_interval=None, progress=False):
+        """Steps to `stop_time`; samples `outputs` ("element.variable") every
+        `output_interval` (a multiple of `step_size`). Communication points are k·h.
+        `progress`: a bar on a terminal (tqdm; none when stderr is not one)."""
+        from tqdm import tqdm
+
+        every = max(1, round((output_interval or step_size) / step_size))
+        if abs(every * step_size - (output_interval or step_size)) > 1e-9 * step_size:
+            raise ValueError(f"output interval {output_interval} s is not a multiple of the step {step_size} s")
+        n = round(stop_time / step_size)
+        names = [o.split(".", 1) for o in outputs]
+        rows = []
+        bar = tqdm(total=n, unit="step", desc="wagon", disable=None if progress else True)
+        for k in range(n + 1):
+            if k % every == 0:
+                rows.append([k * step_size] + [self.get(e, [v])[0] for e, v in names])
+                bar.update(min(every, n - bar.n))
+            if k < n:
+                self.exchange(step_size)
+                for name, slave in self.slaves.items():
+                    self.do_step(name, slave, k * step_size, step_size)
+        bar.close()
+        return np.array(rows)
+
+    def do_step(self, name, slave, t, h):
+        from fmpy.fmi1 import FMICallException
+
+        try:
+            slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        except FMICallException as e:
+            said = [m for instance, status, m in self.messages if instance == name and status >= 2]
+            raise StepError(f"{name}: fmi2DoStep from t = {t:.6g} s failed ({e}): "
+                            f"{said[-1] if said else 'the FMU logged nothing'}") from None
+
+    def close(self):
+        for slave in self.slaves.values():
+            slave.terminate()
+            slave.freeInstance()
+        self.slaves = {}
+
+
+def run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values=None):
+    """Runs the SSP with libcosim's fixed-step algorithm; samples `outputs` every
+    `output_interval`. Returns the rows and the wall time of the simulation."""
+    import time
+
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.WARNING)
+    read_system(ssp)  # libcosim's own errors do not name the variable: check first
+    # libcosim counts time in integer nanoseconds.
+    execution = CosimExecution.from_ssp_file(str(ssp), step_size=round(step_size * 1e9))
+    if execution is None:
+        raise WiringError(f"libcosim could not load {ssp}")
+    index = {}
+    refs = {}
+    for info in execution.slave_infos():
+        name = info.name.decode()
+        index[name] = info.index
+        refs[name] = {v.name.decode(): v.reference for v in execution.slave_variables(info.index)}
+    for element, values in (start_values or {}).items():
+        for vname, value in values.items():
+            if isinstance(value, bool):
+                execution.boolean_initial_value(index[element], refs[element][vname], value)
+            else:
+                execution.real_initial_value(index[element], refs[element][vname], float(value))
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    names = [o.split(".", 1) for o in outputs]
+    rows = []
+    n = round(stop_time / output_interval)
+    start = time.perf_counter()
+    for k in range(n + 1):
+        if k > 0 and not execution.simulate_until(target_time=round(k * output_interval * 1e9)):
+            raise RuntimeError(f"libcosim failed before t = {k * output_interval} s")
+        row = [k * output_interval]
+        for element, vname in names:
+            row += observer.last_real_values(index[element], [refs[element][vname]])
+        rows.append(row)
+    return np.array(rows), time.perf_counter() - start

@@ -1,0 +1,240 @@
+"""The wagon as a co-simulation (issue 9 parts 4 and 5): dist/vehicle.ssp wires two bogie
+FMUs and the car-body FMU; libcosim and the FMPy master of scripts/wagon_cosim.py run it,
+and it converges to the engine's monolithic wagon (`bogie vehicle simulate`) as the
+communication step shrinks."""
+
+import csv
+import importlib.util
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import REFERENCE_TABLE, ROOT, STEP_SEQUENCE_BAR
+
+
+def load_script(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+cosim = load_script("wagon_cosim")
+LATERAL = ["front.y", "rear.y", "frame.y"]
+OUTPUTS = [f"{b}.{n}" for b in ("leading", "trailing") for n in LATERAL] + ["car_body.centre_of_mass.y"]
+# The monolithic CSV names the car body's states car_body.<state>.
+MONOLITHIC = OUTPUTS[:-1] + ["car_body.y"]
+STEPS = [4e-3, 2e-3, 1e-3, 5e-4]
+
+
+@pytest.fixture(scope="session")
+def ssp_path(fmu_path):
+    path = fmu_path.parent / "vehicle.ssp"
+    assert path.is_file(), "scripts/build-fmu did not write vehicle.ssp beside the FMUs"
+    return path
+
+
+@pytest.fixture(scope="session")
+def reference_ssp_path(reference_fmu_path):
+    return reference_fmu_path.parent / "vehicle.ssp"
+
+
+def monolithic(bogie_cli, tmp_path, t_end, interval, tolerance=1e-6, table=None, extra=()):
+    """The engine's wagon: the columns of MONOLITHIC every `interval` up to `t_end`."""
+    out = tmp_path / "monolithic.csv"
+    command = [str(bogie_cli), "vehicle", "simulate", "--t-end", str(t_end), "--rtol", str(tolerance),
+               "--atol", str(tolerance), "--output-interval", str(interval), "--out", str(out), *extra]
+    if table is not None:
+        command += ["--table", str(table)]
+    subprocess.run(command, check=True, capture_output=True)
+    with open(out) as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        columns = [header.index("time")] + [header.index(n) for n in MONOLITHIC]
+        rows = np.array([[float(row[c]) for c in columns] for row in reader])
+    out.unlink()
+    return rows
+
+
+def fmpy_run(ssp, t_end, step, interval, extrapolate, start_values=None):
+    master = cosim.FmpyMaster(cosim.read_system(ssp), start_values=start_values, extrapolate=extrapolate)
+    try:
+        return master.run(t_end, step, OUTPUTS, interval)
+    finally:
+        master.close()
+
+
+def test_the_ssp_is_valid_ssp_1_0_and_is_the_wagon(ssp_path):
+    from fmpy.ssp.ssd import read_ssd
+
+    ssd = read_ssd(str(ssp_path), validate=True)  # against the SSP 1.0 schema
+    assert [e.name for e in ssd.system.elements] == ["leading", "trailing", "car_body"]
+    system = cosim.read_system(ssp_path)
+    assert len(system.connections) == 24  # 8 motions and 4 loads per bogie
+    assert system.components["trailing"].parameters == {"front.y_start": 0.0}
+    assert system.components["leading"].parameters == {}
+    assert system.default_step == 0.001
+    fed = {c.end for c in system.connections}
+    for position in ("leading", "trailing"):
+        for name in cosim_port_motion():
+            assert (position, f"car_body.{name}") in fed
+        for name in ["F_y", "F_z", "M_z", "M_x"]:
+            assert ("car_body", f"{position}.{name}") in fed
+
+
+def cosim_port_motion():
+    return ["y", "y_dot", "z", "z_dot", "psi", "psi_dot", "phi", "phi_dot"]
+
+
+BAD_WIRING = [
+    ("an unknown variable", 'endConnector="car_body.phi_dot"', 'endConnector="car_body.phi_ddot"',
+     "CooperriderBogie.fmu ('leading') has no variable 'car_body.phi_ddot'"),
+    ("a unit mismatch", 'startConnector="leading.y" endElement="leading" endConnector="car_body.y"',
+     'startConnector="leading.y" endElement="leading" endConnector="car_body.psi"',
+     "(car_body.leading.y -> leading.car_body.psi): unit m into rad"),
+    ("a causality mismatch", 'startElement="leading" startConnector="car_body.F_y"',
+     'startElement="leading" startConnector="car_body.y"',
+     "'leading.car_body.y' is an input, the connection needs an output there"),
+    ("an unknown component", 'startElement="trailing" startConnector="car_body.F_y"',
+     'startElement="trailer" startConnector="car_body.F_y"', "no component 'trailer'"),
+    ("a connector with the wrong unit", '<ssd:Connector name="car_body.F_y" kind="output"><ssc:Real unit="N"/>',
+     '<ssd:Connector name="car_body.F_y" kind="output"><ssc:Real unit="N.m"/>',
+     "connector 'car_body.F_y' has unit N.m; resources/CooperriderBogie.fmu has N"),
+    ("a connector of the wrong kind", '<ssd:Connector name="leading.F_z" kind="input">',
+     '<ssd:Connector name="leading.F_z" kind="output">', "connector 'leading.F_z' is declared output"),
+    ("an unknown parameter", 'name="front.y_start"', 'name="front.y_strat"', "parameter 'front.y_strat' is no variable"),
+]
+
+
+@pytest.mark.parametrize("what,before,after,message", BAD_WIRING, ids=[b[0] for b in BAD_WIRING])
+def test_bad_wiring_is_a_clear_error(ssp_path, tmp_path, what, before, after, message):
+    folder = cosim.unpack(ssp_path, tmp_path / "ssp")
+    ssd = folder / "SystemStructure.ssd"
+    text = ssd.read_text()
+    assert before in text, what
+    ssd.write_text(text.replace(before, after, 1))
+    with pytest.raises(cosim.WiringError) as error:
+        cosim.read_system(folder)
+    assert message in str(error.value), str(error.value)
+    # libcosim, given the same SSP, is told the same before it loads anything.
+    with pytest.raises(cosim.WiringError) as error:
+        cosim.run_libcosim(folder, 1e-3, 0.01, OUTPUTS, 0.01)
+    assert message in str(error.value)
+
+
+def test_libcosim_and_the_fmpy_master_run_the_ssp_alike(ssp_path):
+    """Both masters hold the inputs over the step (libcosim gives no input derivatives),
+    1 ms, 2 s at 135 m/s on the project's table. libcosim's communication points are
+    integer nanoseconds, so the bogies' internal step sequences part in the last bits:
+    the two runs agree within STEP_SEQUENCE_BAR."""
+    held = fmpy_run(ssp_path, 2.0, 1e-3, 0.01, extrapolate=False)
+    lc, _ = cosim.run_libcosim(ssp_path, 1e-3, 2.0, OUTPUTS, 0.01)
+    assert np.all(lc[1:, 1:] != 0.0)
+    # libcosim's observer has no values before the first step: compare from 0.01 s on.
+    difference = np.abs(lc[1:, 1:] - held[1:, 1:]).max()
+    print(f"libcosim vs FMPy master, 2 s: {difference:.3e} m")
+    assert difference < STEP_SEQUENCE_BAR
+    # Both bogies hunt; the trailing one only through the car body (it starts undisturbed).
+    assert np.abs(held[:, 1:7]).max(axis=0).min() > 2e-3
+
+
+def deviations(ssp, bogie_cli, tmp_path, t_end, table=None, contact=True):
+    """The largest deviation of the lateral displacements of every body from the
+    monolithic wagon's over [0, t_end], both at rtol = atol = 1e-10 so that the
+    integrators' error is far below the coupling's, at each step of STEPS, for each
+    scheme: held inputs and linearly extrapolated ones."""
+    tight = {"rel_tol": 1e-10, "abs_tol": 1e-10, "contact_forces": contact}
+    start_values = {"leading": tight, "trailing": tight}
+    reference = monolithic(bogie_cli, tmp_path, t_end, 0.02, 1e-10, table,
+                           () if contact else ("--no-contact",))
+    found = {}
+    for extrapolate in (False, True):
+        found[extrapolate] = []
+        for h in STEPS:
+            rows = fmpy_run(ssp, t_end, h, 0.02, extrapolate, start_values)
+            found[extrapolate].append(np.abs(rows[:, 1:] - reference[:, 1:]).max())
+    for extrapolate, values in found.items():
+        orders = np.log2(np.array(values[:-1]) / np.array(values[1:]))
+        print(f"extrapolate={extrapolate}: deviations {['%.3e' % v for v in values]} orders {np.round(orders, 2)}")
+    return found, np.abs(reference[:, 1:]).max()
+
+
+def test_the_cosimulation_converges_to_the_monolithic_wagon(ssp_path, bogie_cli, tmp_path):
+    """Without wheel/rail forces (the part of the model that runs on any table; the
+    bogies' and the car body's suspensions are all there) over 2 s after the leading
+    bogie's 1 mm: the extrapolated scheme converges with order 2 at every halving
+    (measured 2.00), and at 1 ms deviates by less than 2e-6 m of the 1 mm motion; the
+    held inputs converge too (first order in the limit; at these steps 0.3-1.4)."""
+    found, motion = deviations(ssp_path, bogie_cli, tmp_path, 2.0, contact=False)
+    assert motion > 9e-4
+    orders = np.log2(np.array(found[True][:-1]) / np.array(found[True][1:]))
+    assert np.all((orders > 1.9) & (orders < 2.1)), orders
+    assert found[True][STEPS.index(1e-3)] < 2e-6
+    assert all(a > b for a, b in zip(found[False], found[False][1:])), found[False]
+
+
+def test_the_cosimulation_converges_to_the_monolithic_wagon_on_the_reference_table(
+        reference_ssp_path, bogie_cli, tmp_path):
+    """With the wheel/rail forces, at 135 m/s on the reference table over 2 s of growing
+    hunting: held inputs converge with order 1 (measured 0.99-1.00), extrapolated ones
+    with order 2 (2.01-2.03) at every halving. The bound this proves at 1 ms: 2.6e-5 m
+    held and 7.2e-7 m extrapolated, of a 1 mm motion."""
+    found, motion = deviations(reference_ssp_path, bogie_cli, tmp_path, 2.0, REFERENCE_TABLE)
+    assert motion > 9e-4
+    for extrapolate, (low, high), bound in [(False, (0.9, 1.1), 3e-5), (True, (1.9, 2.1), 1e-6)]:
+        orders = np.log2(np.array(found[extrapolate][:-1]) / np.array(found[extrapolate][1:]))
+        assert np.all((orders > low) & (orders < high)), (extrapolate, orders)
+        assert found[extrapolate][STEPS.index(1e-3)] < bound
+
+
+def test_hunting_amplitude_matches_the_monolithic_wagon(ssp_path, bogie_cli, tmp_path):
+    """The published run's wagon, 8 s at 135 m/s on the project's table, where both bogies
+    reach the flange cycle within 0.5 s: at 1 ms each master gives every wheelset's
+    hunting amplitude (half its peak-to-peak over 4-8 s, 6.5 mm) to 1 % of the monolithic
+    wagon's. Measured: FMPy master (extrapolated) 0.001-0.17 %, libcosim (held)
+    0.008-0.18 %. The frames' ~2 mm motion is not a clean cycle (its amplitude varies by
+    7 % from window to window in the monolithic run itself) and is not compared."""
+    wheelsets = [k for k, name in enumerate(OUTPUTS, start=1) if ".front." in name or ".rear." in name]
+    reference = monolithic(bogie_cli, tmp_path, 8.0, 0.001)
+    extrapolated = fmpy_run(ssp_path, 8.0, 1e-3, 0.001, True)
+    held, _ = cosim.run_libcosim(ssp_path, 1e-3, 8.0, OUTPUTS, 0.001)
+    t = reference[:, 0]
+    window = (t >= 4.0) & (t <= 8.0)
+    expected = np.array([0.5 * np.ptp(reference[window, k]) for k in wheelsets])
+    assert np.all(expected > 6e-3), expected  # the flange cycle
+    for master, rows in [("FMPy", extrapolated), ("libcosim", held)]:
+        assert np.allclose(rows[:, 0], t)
+        amplitude = np.array([0.5 * np.ptp(rows[window, k]) for k in wheelsets])
+        relative = amplitude / expected - 1
+        print(f"{master}: wheelset amplitudes against the monolithic wagon's {np.round(100 * relative, 3)} %")
+        assert np.all(np.abs(relative) < 0.01), (master, relative)
+
+
+def test_on_the_reference_table_both_bogies_hunt_at_135_and_all_decays_at_40(reference_ssp_path):
+    """The co-simulation (FMPy master, 1 ms) behaves as the spec says the bogie does and
+    as the monolithic wagon does (tests/wagon.rs): at 135 m/s every wheelset and frame of
+    both bogies moves by more than the only disturbance (1 mm, the leading front
+    wheelset) over 10-15 s; at 40 m/s everything is within 10 µm after 8 s."""
+    hunting = fmpy_run(reference_ssp_path, 15.0, 1e-3, 0.01, True)
+    late = hunting[:, 0] >= 10.0
+    assert np.all(np.abs(hunting[late, 1:7]).max(axis=0) > 1.2e-3), np.abs(hunting[late, 1:7]).max(axis=0)
+    slow = {"V": 40.0}
+    decay = fmpy_run(reference_ssp_path, 10.0, 1e-3, 0.01, True, {"leading": slow, "trailing": slow})
+    assert np.abs(decay[:, 1:7]).max() >= 1e-3 * 0.999  # the disturbance was there
+    assert np.abs(decay[decay[:, 0] >= 8.0, 1:]).max() < 1e-5
+
+
+def test_simulate_vehicle_runs_the_wagon_and_plots_every_body(ssp_path, tmp_path):
+    """scripts/simulate-vehicle's work on a short run: the CSV of every body and the plot."""
+    out, plot = tmp_path / "wagon.csv", tmp_path / "wagon.png"
+    venv_python = ROOT / ".venv" / "bin" / "python"
+    run = subprocess.run([str(venv_python), str(ROOT / "scripts" / "simulate_vehicle.py"), "--ssp", str(ssp_path),
+                          "--stop-time", "0.5", "--out", str(out), "--plot", str(plot)],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    with open(out) as f:
+        header = next(csv.reader(f))
+    for name in OUTPUTS + ["car_body.centre_of_mass.psi", "car_body.centre_of_mass.phi"]:
+        assert name in header
+    assert plot.stat().st_size > 10_000
