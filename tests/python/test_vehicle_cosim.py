@@ -238,3 +238,27 @@ def test_simulate_vehicle_runs_the_wagon_and_plots_every_body(ssp_path, tmp_path
     for name in OUTPUTS + ["car_body.centre_of_mass.psi", "car_body.centre_of_mass.phi"]:
         assert name in header
     assert plot.stat().st_size > 10_000
+
+
+def test_wagon_fmu_is_the_held_input_cosimulation_in_one_fmu(ssp_path, tmp_path):
+    """dist/Wagon.fmu (FMPy's container around the three FMUs): it validates, its
+    packaging is reproducible, and at any communication step (1 ms, its internal step,
+    or 10 ms) it is the FMPy master with held inputs at 1 ms, bit for bit."""
+    from fmpy import simulate_fmu
+    from fmpy.validation import validate_fmu
+
+    builder = load_script("build_wagon_fmu")
+    wagon = tmp_path / "Wagon.fmu"
+    builder.build(ssp_path, wagon)
+    assert validate_fmu(str(wagon)) == []
+    again = tmp_path / "again.fmu"
+    builder.build(ssp_path, again)
+    assert again.read_bytes() == wagon.read_bytes()
+    held = fmpy_run(ssp_path, 2.0, 1e-3, 0.01, extrapolate=False)
+    names = [n if not n.startswith("car_body.") else "car_body.y" for n in OUTPUTS]
+    for step in (1e-3, 1e-2):
+        result = simulate_fmu(str(wagon), stop_time=2.0, step_size=step, output_interval=0.01)
+        packed = np.array([result[n] for n in names]).T
+        assert np.array_equal(packed, held[:, 1:]), step
+    assert np.abs(held[:, 4]).max() > 2e-3  # the trailing bogie hunts (through the car body)
+    assert result["trailing.front.y"][0] == 0.0  # the SSP's parameter reached the container

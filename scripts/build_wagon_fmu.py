@@ -1,0 +1,144 @@
+"""Build dist/Wagon.fmu: the wagon of dist/vehicle.ssp (two bogie FMUs and the car-body
+FMU) packed into one FMI 2.0 Co-Simulation FMU with FMPy's container (`fmpy.container_fmu`,
+its prebuilt `container_fmu` binary). The container steps its three FMUs with a fixed
+internal step of 1 ms, passing the connections' values at each internal step (the
+inputs held over the step, like libcosim).
+
+Outside, the container offers the speed `V` (both bogies), the SSP's parameter values
+as its parameters (`trailing.front.y_start` = 0), the lateral displacement of every
+wheelset and frame, and the car body's y, psi and phi.
+
+FMPy's `create_container_fmu` archives its working folder into itself and writes the
+connections' type as FMI 2's "Real", which the container binary refuses: this script
+packs the same parts itself, with "Float64", reproducibly.
+
+usage: scripts/build_wagon_fmu.py [--ssp dist/vehicle.ssp] [--out dist/Wagon.fmu]
+"""
+
+import argparse
+import json
+import pathlib
+import sys
+import tempfile
+import zipfile
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "scripts"))
+import wagon_cosim  # noqa: E402
+
+# A fixed GUID: the same sources give the same Wagon.fmu.
+GUID = "{5b0e6c1e-53d4-4c4a-9b59-7c2a3f1e8a11}"
+INTERNAL_STEP = 1e-3
+FIXED_TIME = (1980, 1, 1, 0, 0, 0)
+
+
+def configuration(system):
+    from fmpy.container_fmu.config import Component, Configuration, Connection
+    from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
+
+    components = {name: Component(name=name, filename=c.path, modelDescription=c.model_description)
+                  for name, c in system.components.items()}
+    md = ModelDescription(fmiVersion="2.0", modelName="Wagon", instantiationToken=GUID,
+                          description="A rigid car body on two Cooperrider bogies (vehicle.ssp) in one FMU: "
+                                      "FMPy's container, internal step 1 ms")
+    md.coSimulation = CoSimulation(modelIdentifier="container_fmu", fixedInternalStepSize=INTERNAL_STEP,
+                                   canHandleVariableCommunicationStepSize=True)
+    md.defaultExperiment = DefaultExperiment(startTime="0", stopTime="25", stepSize="0.001")
+    md.unitDefinitions = list(system.components["leading"].model_description.unitDefinitions)
+    mappings = {}
+
+    def expose(name, causality, targets, unit, start=None):
+        variability = "fixed" if causality == "parameter" else "continuous"
+        variable = ModelVariable(name=name, type="Real", causality=causality, variability=variability, unit=unit)
+        variable.start = start
+        variable.description = " and ".join(f"{e}.{n}" for e, n in targets)
+        md.modelVariables.append(variable)
+        mappings[variable] = [(components[e], system.components[e].variables[n]) for e, n in targets]
+        if causality == "output":
+            md.outputs.append(Unknown(index=len(md.modelVariables), variable=variable))
+            md.initialUnknowns.append(Unknown(index=len(md.modelVariables), variable=variable))
+
+    expose("V", "input", [("leading", "V"), ("trailing", "V")], "m/s", "135")
+    # The SSP's parameter values (the trailing bogie starts undisturbed) become the
+    # container's parameters, so that Wagon.fmu is the wagon of vehicle.ssp.
+    for element, component in system.components.items():
+        for name, value in component.parameters.items():
+            unit = getattr(component.variables[name], "unit", None)
+            expose(f"{element}.{name}", "parameter", [(element, name)], unit, repr(value))
+    for bogie in ("leading", "trailing"):
+        for body in ("front", "rear", "frame"):
+            expose(f"{bogie}.{body}.y", "output", [(bogie, f"{body}.y")], "m")
+    for q, unit in (("y", "m"), ("psi", "rad"), ("phi", "rad")):
+        expose(f"car_body.{q}", "output", [("car_body", f"centre_of_mass.{q}")], unit)
+    connections = [
+        Connection(startElement=components[c.start[0]],
+                   startConnectors=[system.components[c.start[0]].variables[c.start[1]]],
+                   endElement=components[c.end[0]],
+                   endConnectors=[system.components[c.end[0]].variables[c.end[1]]])
+        for c in system.connections
+    ]
+    return Configuration(parallelDoStep=False, modelDescription=md, components=list(components.values()),
+                         connections=connections, variableMappings=mappings)
+
+
+def build(ssp, out):
+    from fmpy.container_fmu import write_configuration
+    from fmpy.model_description import write_model_description
+
+    with tempfile.TemporaryDirectory() as work:
+        work = pathlib.Path(work)
+        # An archive is unpacked into the work folder, a folder is read where it is.
+        system = wagon_cosim.read_system(ssp, work / "ssp")
+        config = configuration(system)
+        # The container binary keeps value reference 0 for the time (as in FMI 3): its
+        # variable k is value reference k + 1.
+        for i, variable in enumerate(config.modelDescription.modelVariables):
+            variable.valueReference = i + 1
+        write_model_description(config.modelDescription, work / "modelDescription.xml")
+        write_configuration(config, work / "container.json")
+        settings = json.loads((work / "container.json").read_text())
+        # FMI 2's "Real" is the container's Float64 (FMPy converts the variables only).
+        for connection in settings["connections"]:
+            if connection["variableType"] == "Real":
+                connection["variableType"] = "Float64"
+        entries = {
+            "modelDescription.xml": ((work / "modelDescription.xml").read_bytes(), 0o644),
+            "resources/container.json": (json.dumps(settings, indent=4).encode(), 0o644),
+        }
+        import fmpy.container_fmu
+        binary = pathlib.Path(fmpy.container_fmu.__file__).parent / "binaries" / "x86_64-linux" / "container_fmu.so"
+        entries["binaries/linux64/container_fmu.so"] = (binary.read_bytes(), 0o755)
+        for component in config.components:
+            with zipfile.ZipFile(component.filename) as nested:
+                for info in nested.infolist():
+                    if not info.is_dir():
+                        mode = 0o755 if info.filename.startswith("binaries/") else 0o644
+                        entries[f"resources/{pathlib.Path(component.filename).stem}/{info.filename}"] = (
+                            nested.read(info), mode)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    partial = out.with_suffix(".fmu.partial")
+    with zipfile.ZipFile(partial, "w") as fmu:
+        for name in sorted(entries):
+            data, mode = entries[name]
+            info = zipfile.ZipInfo(name, date_time=FIXED_TIME)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = (0o100000 | mode) << 16
+            info.create_system = 3
+            fmu.writestr(info, data, compresslevel=9)
+    partial.replace(out)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--ssp", type=pathlib.Path, default=ROOT / "dist" / "vehicle.ssp")
+    parser.add_argument("--out", type=pathlib.Path, default=ROOT / "dist" / "Wagon.fmu")
+    args = parser.parse_args()
+    try:
+        build(args.ssp, args.out)
+    except wagon_cosim.WiringError as e:
+        raise SystemExit(f"build_wagon_fmu: error: {e}")
+    print(f"build_wagon_fmu: wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
