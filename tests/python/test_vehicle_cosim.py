@@ -262,3 +262,42 @@ def test_wagon_fmu_is_the_held_input_cosimulation_in_one_fmu(ssp_path, tmp_path)
         assert np.array_equal(packed, held[:, 1:]), step
     assert np.abs(held[:, 4]).max() > 2e-3  # the trailing bogie hunts (through the car body)
     assert result["trailing.front.y"][0] == 0.0  # the SSP's parameter reached the container
+
+
+def test_what_the_bogies_exert_the_car_body_receives_at_every_port(ssp_path):
+    """Across the FMU boundary, under the FMPy master with held inputs: over each 1 ms
+    step the car body's momenta change by exactly the loads the two bogie FMUs output at
+    its start (lateral: m Δẏ = h Σ F_y; yaw: I_z Δψ̇ = h Σ (M_z + x_i F_y); vertical and
+    roll alike). With tests/car_body_port.rs (each bogie's frame loses what its output
+    says the car body receives) this is action = reaction at every port."""
+    m_c, i_x, i_z, l, h_c = 44_388.0, 2.80e5, 5.0e5, 7.5, 0.9
+    master = cosim.FmpyMaster(cosim.read_system(ssp_path), extrapolate=False)
+    h = 1e-3
+    rates = [f"centre_of_mass.{q}" for q in ("y_dot", "z_dot", "psi_dot", "phi_dot")]
+    try:
+        changes, expectations = [], []
+        for k in range(300):
+            loads = {b: master.get(b, [f"car_body.{n}" for n in ("F_y", "F_z", "M_z", "M_x")])
+                     for b in ("leading", "trailing")}
+            before = np.array(master.get("car_body", rates))
+            master.exchange(h)
+            for name, slave in master.slaves.items():
+                master.do_step(name, slave, k * h, h)
+            change = np.array(master.get("car_body", rates)) - before
+            (fy1, fz1, mz1, mx1), (fy2, fz2, mz2, mx2) = loads["leading"], loads["trailing"]
+            expected = h * np.array([
+                (fy1 + fy2) / m_c,
+                (fz1 + fz2) / m_c,
+                (mz1 + mz2 + l * (fy1 - fy2)) / i_z,
+                (mx1 + mx2 + h_c * (fy1 + fy2)) / i_x,
+            ])
+            changes.append(change)
+            expectations.append(expected)
+        changes, expectations = np.array(changes), np.array(expectations)
+        scale = np.abs(expectations).max(axis=0)
+        assert np.all(scale > 0), scale  # every load acts
+        worst = (np.abs(changes - expectations).max(axis=0) / scale).max()
+        print(f"largest momentum residual over 300 steps, of the largest change: {worst:.2e}")
+        assert worst < 1e-9
+    finally:
+        master.close()

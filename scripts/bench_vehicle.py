@@ -1,0 +1,61 @@
+"""Benchmark of the wagon's co-simulation: 25 s at 135 m/s, communication step 1 ms,
+through libcosim (dist/vehicle.ssp), FMPy's container (dist/Wagon.fmu under FMPy's
+simulate_fmu) and the FMPy master of scripts/wagon_cosim.py; wall time, median of
+--runs runs, and the real-time factor. The monolithic wagon's figures: `bogie vehicle
+bench`.
+
+usage: scripts/bench_vehicle.py [--ssp dist/vehicle.ssp] [--wagon dist/Wagon.fmu]
+                                [--stop-time 25] [--runs 3]"""
+
+import argparse
+import pathlib
+import statistics
+import sys
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "scripts"))
+import wagon_cosim  # noqa: E402
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--ssp", type=pathlib.Path, default=ROOT / "dist" / "vehicle.ssp")
+    p.add_argument("--wagon", type=pathlib.Path, default=ROOT / "dist" / "Wagon.fmu")
+    p.add_argument("--stop-time", type=float, default=25.0)
+    p.add_argument("--runs", type=int, default=3)
+    args = p.parse_args()
+    from fmpy import simulate_fmu
+
+    outputs = ["leading.front.y"]
+    # libcosim's figure is its simulation alone: loading the SSP (unpacking the FMUs)
+    # takes about 0.1 s more per run.
+    runs = {
+        "libcosim (vehicle.ssp)": lambda: wagon_cosim.run_libcosim(args.ssp, 1e-3, args.stop_time, outputs, 0.1)[1],
+        "FMPy container (Wagon.fmu)": lambda: simulate_fmu(str(args.wagon), stop_time=args.stop_time,
+                                                           step_size=1e-3, output_interval=0.1),
+    }
+
+    def master():
+        m = wagon_cosim.FmpyMaster(wagon_cosim.read_system(args.ssp), extrapolate=False)
+        try:
+            m.run(args.stop_time, 1e-3, outputs, 0.1)
+        finally:
+            m.close()
+
+    # Held inputs, as libcosim and the container: on the reference table the
+    # extrapolated run's trailing bogie climbs the flange at 21.5 s (docs/vehicle.md).
+    runs["FMPy master (vehicle.ssp, held inputs)"] = master
+    for name, run in runs.items():
+        walls = []
+        for _ in range(args.runs):
+            start = time.perf_counter()
+            own = run()
+            walls.append(own if isinstance(own, float) else time.perf_counter() - start)
+        wall = statistics.median(walls)
+        print(f"{name}: {args.stop_time} s in {wall:.2f} s (median of {args.runs}: "
+              f"{', '.join(f'{w:.2f}' for w in walls)}), real-time factor {args.stop_time / wall:.1f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
