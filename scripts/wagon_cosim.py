@@ -18,7 +18,9 @@ step; both FMUs apply input derivatives within the step.
 
 import math
 import pathlib
+import shutil
 import tempfile
+import weakref
 import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass, field
@@ -71,7 +73,8 @@ class System:
 
 
 def unpack(ssp, directory=None):
-    """The SSP's folder: `ssp` itself when it is one, else its archive extracted."""
+    """The SSP's folder: `ssp` itself when it is one, else its archive extracted into
+    `directory` (by default a temporary folder, removed with the `System` read from it)."""
     ssp = pathlib.Path(ssp)
     if ssp.is_dir():
         return ssp
@@ -95,6 +98,7 @@ def read_system(ssp, directory=None):
     from fmpy import read_model_description
 
     folder = unpack(ssp, directory)
+    temporary = directory is None and folder != pathlib.Path(ssp)
     ssd_path = folder / "SystemStructure.ssd"
     if not ssd_path.is_file():
         raise WiringError(f"{ssp}: no SystemStructure.ssd")
@@ -128,6 +132,10 @@ def read_system(ssp, directory=None):
             if real is not None and real.get("unit") not in (None, _unit(variable)):
                 raise WiringError(f"component '{name}': connector '{cname}' has unit {real.get('unit')}; "
                                   f"{source} has {_unit(variable)}")
+        for binding in element.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+            if binding.get("source"):
+                raise WiringError(f"component '{name}': parameter values from a file "
+                                  f"(source=\"{binding.get('source')}\") are not read; give them inline")
         for parameter in element.findall(".//ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS):
             pname = parameter.get("name")
             variable = variables.get(pname)
@@ -148,6 +156,9 @@ def read_system(ssp, directory=None):
         connection = Connection((c.get("startElement"), c.get("startConnector")),
                                 (c.get("endElement"), c.get("endConnector")))
         where = f"connection {k} ({connection})"
+        if any(child.tag.endswith("Transformation") for child in c):
+            raise WiringError(f"{where}: transformations of connections are not supported; "
+                              "the ports are wired one to one")
         ends = []
         for (element, connector), role in [(connection.start, "output"), (connection.end, "input")]:
             component = components.get(element)
@@ -177,7 +188,10 @@ def read_system(ssp, directory=None):
         for algorithm in experiment.iter():
             if algorithm.tag.endswith("FixedStepAlgorithm"):
                 step = float(algorithm.get("baseStepSize"))
-    return System(pathlib.Path(ssp), folder, components, connections, step, stop)
+    system = System(pathlib.Path(ssp), folder, components, connections, step, stop)
+    if temporary:
+        weakref.finalize(system, shutil.rmtree, folder, True)
+    return system
 
 
 class FmpyMaster:
@@ -196,6 +210,7 @@ class FmpyMaster:
         self.extrapolate = extrapolate
         self.slaves = {}
         self.messages = []
+        self.unzipped = []
 
         def log(env, instance, status, category, message):
             self.messages.append((instance.decode(), status, message.decode(errors="replace")))
@@ -210,6 +225,7 @@ class FmpyMaster:
         for name, component in system.components.items():
             md = component.model_description
             unzipped = extract(str(component.path))
+            self.unzipped.append(unzipped)
             slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
             slave.instantiate(callbacks=self.callbacks)
@@ -229,19 +245,20 @@ class FmpyMaster:
             self.slaves[name] = slave
         # The connections grouped by source and by sink, so that an exchange is one
         # getReal per source FMU and one setReal (and setRealInputDerivatives) per sink.
-        self.sources = {}
-        for k, c in enumerate(system.connections):
-            vr = system.components[c.start[0]].variables[c.start[1]].valueReference
-            self.sources.setdefault(c.start[0], ([], []))
-            self.sources[c.start[0]][0].append(vr)
-            self.sources[c.start[0]][1].append(k)
-        self.sinks = {}
-        for k, c in enumerate(system.connections):
-            vr = system.components[c.end[0]].variables[c.end[1]].valueReference
-            self.sinks.setdefault(c.end[0], ([], []))
-            self.sinks[c.end[0]][0].append(vr)
-            self.sinks[c.end[0]][1].append(k)
+        self.sources = self.grouped("start")
+        self.sinks = self.grouped("end")
         self.previous = None
+
+    def grouped(self, end):
+        """{element: (value references, connection indices)} of the connections' `end`
+        ("start" or "end")."""
+        groups = {}
+        for k, connection in enumerate(self.system.connections):
+            element, name = getattr(connection, end)
+            vrs, indices = groups.setdefault(element, ([], []))
+            vrs.append(self.system.components[element].variables[name].valueReference)
+            indices.append(k)
+        return groups
 
     def vr(self, element, name):
         return self.system.components[element].variables[name].valueReference
@@ -298,10 +315,18 @@ class FmpyMaster:
                             f"{said[-1] if said else 'the FMU logged nothing'}") from None
 
     def close(self):
+        from fmpy.fmi1 import FMICallException
+
         for slave in self.slaves.values():
-            slave.terminate()
+            try:
+                slave.terminate()
+            except FMICallException:
+                pass  # an FMU that failed a step may refuse it; it is freed all the same
             slave.freeInstance()
         self.slaves = {}
+        for folder in self.unzipped:
+            shutil.rmtree(folder, ignore_errors=True)
+        self.unzipped = []
 
 
 def run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values=None):

@@ -118,3 +118,75 @@ fn resource_locations_in_every_spelling() {
     assert!(resource_folder("http://example.invalid/x").is_err());
     assert!(resource_folder("not a uri").is_err());
 }
+
+/// One binary, two FMUs: the car body's GUID instantiates the car body, beside a bogie in
+/// the same process; a state made by one instance is refused by the other, and the bytes
+/// of one model's state are refused by the other model, by name.
+#[test]
+fn the_car_body_and_the_bogie_live_in_one_binary() {
+    use cooperrider_bogie::fmi::description::CAR_BODY;
+    let cb = callbacks();
+    let bogie = instantiate(&cb);
+    let guid = CString::new(CAR_BODY.guid).unwrap();
+    let car_body_vr = |name: &str| CAR_BODY.by_name(name).unwrap().value_reference;
+    // SAFETY: valid arguments, and the calls under test must cope with foreign states.
+    unsafe {
+        let body = fmi2Instantiate(c"body".as_ptr(), 1, guid.as_ptr(), null(), &cb, 0, 0);
+        assert!(!body.is_null(), "the car body needs no resources");
+        assert_eq!(fmi2SetupExperiment(body, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(body), OK);
+        assert_eq!(fmi2ExitInitializationMode(body), OK);
+        let force = [2.0e4];
+        assert_eq!(
+            fmi2SetReal(
+                body,
+                [car_body_vr("leading.F_z")].as_ptr(),
+                1,
+                force.as_ptr()
+            ),
+            OK
+        );
+        assert_eq!(fmi2DoStep(body, 0.0, 0.1, 1), OK);
+        let mut z = [0.0];
+        assert_eq!(
+            fmi2GetReal(
+                body,
+                [car_body_vr("centre_of_mass.z")].as_ptr(),
+                1,
+                z.as_mut_ptr()
+            ),
+            OK
+        );
+        let expected = 2.0e4 / 44_388.0 * 0.1 * 0.1 / 2.0; // F/m h²/2
+        assert!(
+            (z[0] - expected).abs() <= 1e-15 * expected,
+            "{} against {expected}",
+            z[0]
+        );
+        // The bogie's state is not the car body's, as a pointer or as bytes.
+        let mut state: Fmi2FmuState = null_mut();
+        assert_eq!(fmi2GetFMUstate(bogie.c, &mut state), OK);
+        assert_eq!(fmi2SetFMUstate(body, state), ERROR);
+        let mut size = 0usize;
+        assert_eq!(fmi2SerializedFMUstateSize(bogie.c, state, &mut size), OK);
+        let mut bytes = vec![0 as std::ffi::c_char; size];
+        assert_eq!(
+            fmi2SerializeFMUstate(bogie.c, state, bytes.as_mut_ptr(), size),
+            OK
+        );
+        let mut decoded: Fmi2FmuState = null_mut();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(body, bytes.as_ptr(), size, &mut decoded),
+            ERROR
+        );
+        assert!(decoded.is_null());
+        assert_eq!(fmi2FreeFMUstate(bogie.c, &mut state), OK);
+        assert_eq!(
+            phase_of(body),
+            Some(Phase::StepComplete),
+            "refusals change nothing"
+        );
+        fmi2FreeInstance(body);
+        fmi2FreeInstance(bogie.c);
+    }
+}

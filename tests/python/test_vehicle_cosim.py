@@ -104,6 +104,10 @@ BAD_WIRING = [
     ("a connector of the wrong kind", '<ssd:Connector name="leading.F_z" kind="input">',
      '<ssd:Connector name="leading.F_z" kind="output">', "connector 'leading.F_z' is declared output"),
     ("an unknown parameter", 'name="front.y_start"', 'name="front.y_strat"', "parameter 'front.y_strat' is no variable"),
+    ("a transformation the masters would not apply",
+     'endElement="car_body" endConnector="trailing.F_y"/>',
+     'endElement="car_body" endConnector="trailing.F_y"><ssc:LinearTransformation factor="2"/></ssd:Connection>',
+     "transformations of connections are not supported"),
 ]
 
 

@@ -72,7 +72,7 @@ impl Binding {
     }
 
     /// Whether the engine can take a new value between communication steps.
-    pub(super) fn can_be_tuned(self) -> bool {
+    fn can_be_tuned(self) -> bool {
         matches!(self, Binding::ModelParameter(_) | Binding::MaxInternalSteps)
     }
 }
