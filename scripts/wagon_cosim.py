@@ -95,10 +95,22 @@ def _unit(variable):
 
 def read_system(ssp, directory=None):
     """Reads and checks the SSP (an archive or its folder)."""
-    from fmpy import read_model_description
-
     folder = unpack(ssp, directory)
     temporary = directory is None and folder != pathlib.Path(ssp)
+    try:
+        system = _read(ssp, folder)
+    except Exception:
+        if temporary:
+            shutil.rmtree(folder, ignore_errors=True)
+        raise
+    if temporary:
+        weakref.finalize(system, shutil.rmtree, folder, True)
+    return system
+
+
+def _read(ssp, folder):
+    from fmpy import read_model_description
+
     ssd_path = folder / "SystemStructure.ssd"
     if not ssd_path.is_file():
         raise WiringError(f"{ssp}: no SystemStructure.ssd")
@@ -112,6 +124,8 @@ def read_system(ssp, directory=None):
     components = {}
     for element in system.findall("ssd:Elements/ssd:Component", NS):
         name, source = element.get("name"), element.get("source")
+        if not name or not source:
+            raise WiringError(f"{ssd_path}: a component lacks its name or source ({dict(element.attrib)})")
         if name in components:
             raise WiringError(f"component '{name}' is declared twice")
         path = folder / source
@@ -145,7 +159,11 @@ def read_system(ssp, directory=None):
             real = parameter.find("ssv:Real", NS)
             if real is None or variable.type != "Real":
                 raise WiringError(f"component '{name}': parameter '{pname}' needs an ssv:{variable.type} value")
-            value = float(real.get("value"))
+            try:
+                value = float(real.get("value"))
+            except (TypeError, ValueError):
+                raise WiringError(f"component '{name}': parameter '{pname}' has the value "
+                                  f"{real.get('value')!r}, not a number") from None
             if not math.isfinite(value):
                 raise WiringError(f"component '{name}': parameter '{pname}' = {value} is not finite")
             component.parameters[pname] = value
@@ -188,10 +206,7 @@ def read_system(ssp, directory=None):
         for algorithm in experiment.iter():
             if algorithm.tag.endswith("FixedStepAlgorithm"):
                 step = float(algorithm.get("baseStepSize"))
-    system = System(pathlib.Path(ssp), folder, components, connections, step, stop)
-    if temporary:
-        weakref.finalize(system, shutil.rmtree, folder, True)
-    return system
+    return System(pathlib.Path(ssp), folder, components, connections, step, stop)
 
 
 class FmpyMaster:
@@ -201,9 +216,9 @@ class FmpyMaster:
         import ctypes
 
         import fmpy
-        from fmpy import extract
-        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+        from fmpy.fmi1 import FMICallException
+        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                               fmi2CallbackLoggerTYPE)
         from fmpy.logging import addLoggerProxy
 
         self.system = system
@@ -223,31 +238,48 @@ class FmpyMaster:
         self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
         addLoggerProxy(ctypes.byref(self.callbacks))
         for name, component in system.components.items():
-            md = component.model_description
-            unzipped = extract(str(component.path))
-            self.unzipped.append(unzipped)
-            slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
-                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-            slave.instantiate(callbacks=self.callbacks)
-            slave.setupExperiment(startTime=0.0)
-            values = dict(component.parameters)
-            values.update((start_values or {}).get(name, {}))
-            for vname, value in values.items():
-                variable = component.variables.get(vname)
-                if variable is None:
-                    raise WiringError(f"start value for '{name}.{vname}': {component.source} has no such variable")
-                if variable.type == "Boolean":
-                    slave.setBoolean([variable.valueReference], [bool(value)])
-                else:
-                    slave.setReal([variable.valueReference], [float(value)])
-            slave.enterInitializationMode()
-            slave.exitInitializationMode()
-            self.slaves[name] = slave
+            try:
+                self.slaves[name] = self.start(name, component, (start_values or {}).get(name, {}))
+            except (FMICallException, WiringError) as e:
+                said = [m for instance, status, m in self.messages if instance == name and status >= 2]
+                self.close()
+                if isinstance(e, WiringError):
+                    raise
+                raise StepError(f"{name}: initialization failed ({e}): "
+                                f"{said[-1] if said else 'the FMU logged nothing'}") from None
         # The connections grouped by source and by sink, so that an exchange is one
         # getReal per source FMU and one setReal (and setRealInputDerivatives) per sink.
         self.sources = self.grouped("start")
         self.sinks = self.grouped("end")
         self.previous = None
+
+    def start(self, name, component, start_values):
+        """Instantiates and initializes one FMU with the SSP's parameters and
+        `start_values` ({variable: value}) over them."""
+        from fmpy import extract
+        from fmpy.fmi2 import FMU2Slave
+
+        md = component.model_description
+        unzipped = extract(str(component.path))
+        self.unzipped.append(unzipped)
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        slave.instantiate(callbacks=self.callbacks)
+        self.slaves[name] = slave
+        slave.setupExperiment(startTime=0.0)
+        values = dict(component.parameters)
+        values.update(start_values)
+        for vname, value in values.items():
+            variable = component.variables.get(vname)
+            if variable is None:
+                raise WiringError(f"start value for '{name}.{vname}': {component.source} has no such variable")
+            if variable.type == "Boolean":
+                slave.setBoolean([variable.valueReference], [bool(value)])
+            else:
+                slave.setReal([variable.valueReference], [float(value)])
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        return slave
 
     def grouped(self, end):
         """{element: (value references, connection indices)} of the connections' `end`

@@ -305,3 +305,25 @@ def test_what_the_bogies_exert_the_car_body_receives_at_every_port(ssp_path):
         assert worst < 1e-9
     finally:
         master.close()
+
+
+def test_a_bad_start_value_and_a_derailment_are_clear_errors(ssp_path):
+    """The FMPy master names the FMU and passes on what it logged: a start value the FMU
+    refuses, and a wheel that leaves the contact table (12 mm on the trailing bogie's
+    front wheelset at 135 m/s climbs the flange within milliseconds)."""
+    system = cosim.read_system(ssp_path)
+    with pytest.raises(cosim.StepError) as error:
+        cosim.FmpyMaster(system, {"leading": {"V": -1.0}})
+    assert "leading: initialization failed" in str(error.value)
+    assert "V = -1 must be > 0 m/s" in str(error.value)
+    with pytest.raises(cosim.WiringError) as error:
+        cosim.FmpyMaster(system, {"car_body": {"m_k": 1.0}})
+    assert "'car_body.m_k': resources/CarBody.fmu has no such variable" in str(error.value)
+    master = cosim.FmpyMaster(system, {"trailing": {"front.y_start": 0.012}})
+    try:
+        with pytest.raises(cosim.StepError) as error:
+            master.run(1.0, 1e-3, OUTPUTS)
+    finally:
+        master.close()
+    assert str(error.value).startswith("trailing: fmi2DoStep from t = ")
+    assert "front left wheel left the contact table" in str(error.value)
