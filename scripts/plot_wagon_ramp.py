@@ -58,7 +58,12 @@ def main():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from tqdm import tqdm
+
+    # A bar on a terminal (none in a log): the two ramps take most of the minute.
+    bar = tqdm(total=3, desc="plot-wagon-ramp", unit="run", disable=None)
     v_h_wagon, v_h_bogie = linear(args.table)
+    bar.update()
     traces = []
     with tempfile.TemporaryDirectory() as work:
         work = pathlib.Path(work)
@@ -66,9 +71,12 @@ def main():
         wagon = columns(work / "wagon.csv", ["time", "leading.front.y", "trailing.front.y"])
         traces += [("wagon, leading bogie", wagon[:, 0], wagon[:, 1], 25.0),
                    ("wagon, trailing bogie", wagon[:, 0], wagon[:, 2], 25.0)]
+        bar.update()
         run(["simulate"], args.table, 15.0, 45.0, work / "bogie.csv")
         bogie = columns(work / "bogie.csv", ["time", "front.y"])
         traces.append(("single bogie", bogie[:, 0], bogie[:, 1], 15.0))
+        bar.update()
+    bar.close()
     fig, ax = plt.subplots(figsize=(11, 5.5))
     colours = ["tab:blue", "tab:orange", "tab:green"]
     lines = []
