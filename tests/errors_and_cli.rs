@@ -1083,6 +1083,14 @@ fn cli_vehicle_errors_are_one_clear_line() {
         "in a wagon the car body's mass is --car-body-set m_c",
     );
     assert_cli_error(&["vehicle", "linear", "--speed", "NaN"], "--speed NaN m/s");
+    assert_cli_error(
+        &["vehicle", "stability", "--car-body-set", "I_cz=0"],
+        "car-body parameter I_cz = 0",
+    );
+    assert_cli_error(
+        &["vehicle", "stability", "--set", "m_c=40000"],
+        "in a wagon the car body's mass is --car-body-set m_c",
+    );
 }
 
 /// `bogie vehicle linear --json`: v_H of the wagon and of its bogie, the five car-body

@@ -379,6 +379,71 @@ fn on_the_reference_table_both_bogies_hunt_at_135_and_all_decays_at_40() {
     assert!(car_body < 1e-5, "car body at 40 m/s: ±{car_body} m");
 }
 
+/// The wagon's v_C from settled cycles (`vehicle::stability`, the single bogie's search
+/// on the whole wagon): under a car body 1e6 times heavier the leading bogie is the
+/// standalone bogie, and its v_C is the bogie's own (`bogie stability`: in
+/// [58.125, 58.156] m/s) to 0.1 m/s, not to the 0.05 m/s bracket: measured
+/// [58.188, 58.219]. Both searches probe the same speeds down to 58.25 m/s and part at
+/// the probe at 58.1875 m/s, 0.05 m/s from the fold, which the bogie's run counts as
+/// hunting and the wagon's (1e-9 m away, the heavy car body's own motion) as a collapse:
+/// so close to the fold the slow passage past its ghost decides the count, and the
+/// search resolves the fold to about two bracket widths. (The wagon's search also starts
+/// differently: 20 s at 135 m/s to reach the flange cycle, then the sweep from 130 m/s;
+/// started as the bogie's, it gives the same bracket.)
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs ../shared/data/reference (third-party table)"
+)]
+fn under_a_heavy_car_body_the_leading_bogies_v_c_is_the_single_bogies() {
+    use cooperrider_bogie::stability::analysis::StabilitySettings;
+    use cooperrider_bogie::stability::cycles::critical_speed;
+    use cooperrider_bogie::vehicle::stability::wagon_critical_speed;
+    let table = common::reference_table();
+    let s = StabilitySettings::default();
+    let bogie = critical_speed(
+        &Setup::default(),
+        &table,
+        None,
+        s.sweep_start,
+        129.0,
+        s.sweep_step,
+        s.bracket,
+        &s.settle,
+    )
+    .unwrap();
+    let heavy = WagonSetup {
+        car_body: CarBodyParameters::default().with_inertia_scaled(1e6),
+        ..WagonSetup::default()
+    };
+    let wagon = wagon_critical_speed(
+        &heavy,
+        &table,
+        BogiePosition::Leading,
+        s.sweep_start,
+        129.0,
+        s.sweep_step,
+        s.bracket,
+        &s.settle,
+        None,
+    )
+    .unwrap();
+    println!(
+        "v_C: bogie [{}, {}], heavy wagon's leading bogie [{}, {}] m/s",
+        bogie.low, bogie.high, wagon.low, wagon.high
+    );
+    assert!(bogie.low > 57.0 && bogie.high < 59.0, "{bogie:?}");
+    assert!(wagon.high - wagon.low <= s.bracket + 1e-12);
+    assert!(
+        (wagon.low - bogie.low).abs() <= 0.1 && (wagon.high - bogie.high).abs() <= 0.1,
+        "heavy wagon [{}, {}] against the bogie [{}, {}]",
+        wagon.low,
+        wagon.high,
+        bogie.low,
+        bogie.high
+    );
+}
+
 /// On the project's table both bogies hunt at 135 m/s too. At 40 m/s the standalone
 /// bogie keeps a small cycle instead of decaying (±0.25 mm, docs/stability.md); under
 /// the car body the disturbed leading bogie keeps the standalone's cycle to 5 %, and

@@ -301,6 +301,10 @@ enum VehicleCommand {
     /// The wagon's linear analysis: its v_H beside the single bogie's, and the car
     /// body's modes (lower and upper sway, bounce, pitch, yaw) at a speed.
     Linear(VehicleLinearArgs),
+    /// The wagon's v_C from settled cycles, at each bogie: the single bogie's search
+    /// (from the hunting cycle at 135 m/s down in 5 m/s steps, then bisection to
+    /// 0.05 m/s), run on the whole wagon; a line per settling run on standard error.
+    Stability(VehicleStabilityArgs),
     /// Measure whole wagon runs: 25 s at 135 and 40 m/s (single thread).
     Bench(BenchArgs),
 }
@@ -320,6 +324,22 @@ struct VehicleLinearArgs {
     #[arg(long)]
     json: bool,
     /// Threads for the v_H scans [default: all cores].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+}
+
+#[derive(Args)]
+struct VehicleStabilityArgs {
+    #[command(flatten)]
+    table: TableArg,
+    #[command(flatten)]
+    params: ParamsArg,
+    #[command(flatten)]
+    car_body: CarBodyArg,
+    /// Print one JSON object instead of a summary.
+    #[arg(long)]
+    json: bool,
+    /// Threads [default: all cores]; the two bogies' searches run in parallel.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     threads: Option<u16>,
 }
@@ -409,6 +429,7 @@ fn main() -> ExitCode {
         Command::Bifurcation(args) => bifurcation(args),
         Command::Vehicle(VehicleCommand::Simulate(args)) => vehicle_simulate(args),
         Command::Vehicle(VehicleCommand::Linear(args)) => vehicle_linear(args),
+        Command::Vehicle(VehicleCommand::Stability(args)) => vehicle_stability(args),
         Command::Vehicle(VehicleCommand::Bench(args)) => vehicle_bench(args),
     };
     match result {
@@ -554,6 +575,113 @@ fn vehicle_bench(args: BenchArgs) -> Result<(), String> {
     );
     for r in figures {
         println!("{r}");
+    }
+    Ok(())
+}
+
+fn vehicle_stability(args: VehicleStabilityArgs) -> Result<(), String> {
+    use cooperrider_bogie::vehicle::stability::{wagon_critical_speed, Progress};
+    use cooperrider_bogie::vehicle::BogiePosition;
+    let table = load_table(&args.table)?;
+    let (params, car_body) = wagon_parameters(&args.params, &args.car_body)?;
+    let mut settings = StabilitySettings::default();
+    if let Some(n) = args.threads {
+        settings.threads = n.into();
+    }
+    let setup = WagonSetup {
+        params,
+        car_body,
+        speed: SpeedProfile::constant(settings.sweep_start),
+        ..WagonSetup::default()
+    };
+    let start = std::time::Instant::now();
+    let linear = linear_report(
+        &setup.wagon(table.clone()).map_err(|e| e.to_string())?,
+        40.0,
+        &settings,
+    )?;
+    let v_h = linear.wagon_hopf.speed;
+    let lowest_start = (v_h + 2.0).ceil();
+    let progress: Progress = std::sync::Arc::new(|bogie, speed, hunting, amplitude| {
+        eprintln!(
+            "bogie: {bogie} bogie at {speed:.3} m/s: {} (front wheelset amplitude {:.3} mm)",
+            if hunting { "hunts" } else { "no hunting" },
+            amplitude * 1e3
+        );
+    });
+    let search = |position| {
+        wagon_critical_speed(
+            &setup,
+            &table,
+            position,
+            settings.sweep_start,
+            lowest_start,
+            settings.sweep_step,
+            settings.bracket,
+            &settings.settle,
+            Some(progress.clone()),
+        )
+    };
+    let [leading, trailing] = if settings.threads > 1 {
+        std::thread::scope(|scope| {
+            let handles = BogiePosition::BOTH.map(|p| scope.spawn(move || search(p)));
+            handles.map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err("a search thread panicked".to_string()))
+            })
+        })
+    } else {
+        BogiePosition::BOTH.map(search)
+    };
+    let seconds = start.elapsed().as_secs_f64();
+    let results = [leading, trailing];
+    if args.json {
+        let mut json = serde_json::json!({
+            "v_H": v_h,
+            "bogie_v_H": linear.bogie_hopf.speed,
+            "table": table.source_name(),
+            "table_sha256": table.sha256(),
+            "parameters": parameter_values(&setup.params),
+            "seconds": seconds,
+        });
+        for (position, result) in BogiePosition::BOTH.iter().zip(&results) {
+            json[format!("v_C_{position}")] = match result {
+                Ok(r) => serde_json::json!({
+                    "bracket": [r.low, r.high],
+                    "start": r.start,
+                    "derailed_starts": r.derailed_starts,
+                    "runs": r.runs.len(),
+                }),
+                Err(e) => serde_json::json!({ "error": e }),
+            };
+        }
+        println!("{json}");
+    } else {
+        println!(
+            "v_H wagon {:.2} m/s (single bogie {:.2} m/s)",
+            v_h, linear.bogie_hopf.speed
+        );
+        for (position, result) in BogiePosition::BOTH.iter().zip(&results) {
+            match result {
+                Ok(r) => println!(
+                    "v_C at the {position} bogie: in [{:.3}, {:.3}] m/s ({} settling runs from {} m/s{})",
+                    r.low,
+                    r.high,
+                    r.runs.len(),
+                    r.start,
+                    if r.derailed_starts.is_empty() {
+                        String::new()
+                    } else {
+                        format!("; starts left the table at {:?} m/s", r.derailed_starts)
+                    }
+                ),
+                Err(e) => println!("v_C at the {position} bogie: failed: {e}"),
+            }
+        }
+        eprintln!("bogie: wagon stability in {seconds:.1} s");
+    }
+    if results.iter().any(Result::is_err) {
+        return Err("a v_C search failed (above)".into());
     }
     Ok(())
 }

@@ -117,20 +117,20 @@ impl Outcome {
 
 /// A settling run's result.
 #[derive(Debug, Clone)]
-pub struct Settled {
+pub struct Settled<const N: usize = STATES> {
     pub outcome: Outcome,
     /// Where a continuation goes on from, and its time: the end of the run, or for
     /// irregular motion the end of the recent window with the largest amplitude (a state
     /// inside a burst, not in a collapse between two).
-    pub state: [f64; STATES],
+    pub state: [f64; N],
     pub time: f64,
     /// The (constant) speed of the run [m/s].
     pub speed: f64,
 }
 
-impl Settled {
+impl<const N: usize> Settled<N> {
     /// Where the next run of a continuation starts.
-    pub fn as_start(&self) -> Start {
+    pub fn as_start(&self) -> Start<N> {
         Start {
             state: self.state,
             time: self.time,
@@ -141,8 +141,8 @@ impl Settled {
 
 /// A state to continue from, with the time and speed it was reached at.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Start {
-    pub state: [f64; STATES],
+pub struct Start<const N: usize = STATES> {
+    pub state: [f64; N],
     pub time: f64,
     pub speed: f64,
 }
@@ -196,6 +196,113 @@ pub fn measure(samples: &[(f64, [f64; 3])]) -> Cycle {
     }
 }
 
+/// A model the settling runs and the v_C search work on: the bogie, or the wagon
+/// watched at one of its bogies.
+pub trait Settling<const N: usize>: Sized {
+    type Run: SettlingRun<N, Error = Self::Error>;
+    type Error: std::fmt::Display + LeavesTable;
+    /// The same model at a constant `speed`.
+    fn at_speed(&self, speed: f64) -> Self;
+    /// Its (constant) speed [m/s].
+    fn speed(&self) -> f64;
+    /// A run from `from` if given, else from the model's own initial state.
+    fn begin(&self, from: Option<Start<N>>) -> Result<Self::Run, Self::Error>;
+    /// Told of each settling run of a search (for progress lines); nothing by default.
+    fn settled(&self, _speed: f64, _hunting: bool, _amplitude: f64) {}
+}
+
+/// A running settling run.
+pub trait SettlingRun<const N: usize> {
+    type Error;
+    fn time(&self) -> f64;
+    fn state(&self) -> &[f64; N];
+    /// Runs to `t_end`, pushing (t, lateral displacement of the watched front wheelset,
+    /// rear wheelset and frame) every `sample` seconds.
+    fn sample_lateral(
+        &mut self,
+        t_end: f64,
+        sample: f64,
+        out: &mut Vec<(f64, [f64; 3])>,
+    ) -> Result<(), Self::Error>;
+}
+
+/// Whether a failed run failed because a wheel left the contact table (the model's
+/// flange climbing), which the searches treat as a result, not an error.
+pub trait LeavesTable {
+    fn left_table(&self) -> bool;
+}
+
+impl LeavesTable for SimulationError {
+    fn left_table(&self) -> bool {
+        SimulationError::left_table(self)
+    }
+}
+
+/// The single bogie of `setup` on `table`.
+pub struct BogieSettling<'a> {
+    pub setup: Setup,
+    pub table: &'a Arc<ContactTable>,
+}
+
+impl Settling<STATES> for BogieSettling<'_> {
+    type Run = crate::Simulation;
+    type Error = SimulationError;
+
+    fn at_speed(&self, speed: f64) -> Self {
+        Self {
+            setup: at_speed(&self.setup, speed),
+            table: self.table,
+        }
+    }
+
+    fn speed(&self) -> f64 {
+        self.setup.speed.initial
+    }
+
+    fn begin(&self, from: Option<Start>) -> Result<crate::Simulation, SimulationError> {
+        let setup = &self.setup;
+        match from {
+            Some(s) => {
+                // The state is taken over as it is: β̇ is the spin relative to V/r0, so the
+                // wheelsets' spin scales with the new speed, the quasi-static continuation.
+                // (Keeping the absolute spin instead would be a longitudinal creepage of
+                // ΔV/V, a kick that throws the motion off the cycle.)
+                let mut bogie =
+                    crate::Bogie::new(setup.params, self.table.clone(), setup.speed, setup.model)?;
+                bogie
+                    .set_car_body(setup.car_body)
+                    .map_err(SimulationError::Setup)?;
+                crate::Simulation::new(bogie, s.state, s.time, setup.method, setup.integrator)
+            }
+            None => setup.build(self.table.clone()),
+        }
+    }
+}
+
+impl SettlingRun<STATES> for crate::Simulation {
+    type Error = SimulationError;
+
+    fn time(&self) -> f64 {
+        crate::Simulation::time(self)
+    }
+
+    fn state(&self) -> &[f64; STATES] {
+        crate::Simulation::state(self)
+    }
+
+    fn sample_lateral(
+        &mut self,
+        t_end: f64,
+        sample: f64,
+        out: &mut Vec<(f64, [f64; 3])>,
+    ) -> Result<(), SimulationError> {
+        self.run(t_end, sample, |t, x| {
+            out.push((t, [x[LATERAL[0]], x[LATERAL[1]], x[LATERAL[2]]]));
+            Ok(())
+        })
+    }
+}
+
 /// Runs `setup` (from `start` if given, else its own initial state) until it settles.
 pub fn settle(
     setup: &Setup,
@@ -203,36 +310,31 @@ pub fn settle(
     start: Option<Start>,
     options: &SettleOptions,
 ) -> Result<Settled, SimulationError> {
-    let mut simulation = match start {
-        Some(s) => {
-            // The state is taken over as it is: β̇ is the spin relative to V/r0, so the
-            // wheelsets' spin scales with the new speed, the quasi-static continuation.
-            // (Keeping the absolute spin instead would be a longitudinal creepage of
-            // ΔV/V, a kick that throws the motion off the cycle.)
-            let x = s.state;
-            let mut bogie =
-                crate::Bogie::new(setup.params, table.clone(), setup.speed, setup.model)?;
-            bogie
-                .set_car_body(setup.car_body)
-                .map_err(SimulationError::Setup)?;
-            crate::Simulation::new(bogie, x, s.time, setup.method, setup.integrator)?
-        }
-        None => setup.build(table.clone())?,
+    let model = BogieSettling {
+        setup: setup.clone(),
+        table,
     };
+    settle_model(&model, start, options)
+}
+
+/// Runs `model` (from `start` if given, else its own initial state) until it settles.
+pub fn settle_model<const N: usize, M: Settling<N>>(
+    model: &M,
+    start: Option<Start<N>>,
+    options: &SettleOptions,
+) -> Result<Settled<N>, M::Error> {
+    let mut simulation = model.begin(start)?;
     let t0 = simulation.time();
     let mut previous: Option<Cycle> = None;
     let mut previous_change: Option<f64> = None;
     let mut steady_windows = 0;
     // The recent windows: front amplitude and offset, end state and time.
-    let mut recent: std::collections::VecDeque<Window> =
+    let mut recent: std::collections::VecDeque<Window<N>> =
         std::collections::VecDeque::with_capacity(IRREGULAR_WINDOWS + 1);
     loop {
         let from = simulation.time();
         let mut samples = Vec::with_capacity((options.window / options.sample) as usize + 2);
-        simulation.run(from + options.window, options.sample, |t, x| {
-            samples.push((t, [x[LATERAL[0]], x[LATERAL[1]], x[LATERAL[2]]]));
-            Ok(())
-        })?;
+        simulation.sample_lateral(from + options.window, options.sample, &mut samples)?;
         let cycle = measure(&samples);
         let time = simulation.time();
         if recent.len() == IRREGULAR_WINDOWS {
@@ -248,7 +350,7 @@ pub fn settle(
             outcome,
             state: *simulation.state(),
             time,
-            speed: setup.speed.initial,
+            speed: model.speed(),
         };
         if cycle.amplitude[0] < options.decayed {
             return Ok(done(Outcome::Decayed));
@@ -294,10 +396,10 @@ const IRREGULAR_WINDOWS: usize = 10;
 
 /// One window of a settling run, for the irregularity test.
 #[derive(Debug, Clone, Copy)]
-struct Window {
+struct Window<const N: usize = STATES> {
     amplitude: f64,
     offset: f64,
-    state: [f64; STATES],
+    state: [f64; N],
     time: f64,
 }
 
@@ -308,12 +410,15 @@ struct Window {
 /// percent without settling. And the motion does not die out: the later half's largest
 /// amplitude is at least half the earlier half's. The decay past a fold's ghost only
 /// ever falls. Returns that and the window with the largest amplitude.
-fn irregularity(recent: &std::collections::VecDeque<Window>, noise: f64) -> (bool, Window) {
+fn irregularity<const N: usize>(
+    recent: &std::collections::VecDeque<Window<N>>,
+    noise: f64,
+) -> (bool, Window<N>) {
     let Some(&first) = recent.front() else {
         let none = Window {
             amplitude: 0.0,
             offset: 0.0,
-            state: [0.0; STATES],
+            state: [0.0; N],
             time: 0.0,
         };
         return (false, none);
@@ -326,7 +431,7 @@ fn irregularity(recent: &std::collections::VecDeque<Window>, noise: f64) -> (boo
         }
     });
     let threshold = noise * peak.amplitude;
-    let both_ways = |value: fn(&Window) -> f64| {
+    let both_ways = |value: fn(&Window<N>) -> f64| {
         let (mut rose, mut fell) = (false, false);
         for (a, b) in recent.iter().zip(recent.iter().skip(1)) {
             rose |= value(b) - value(a) > threshold;
@@ -335,7 +440,8 @@ fn irregularity(recent: &std::collections::VecDeque<Window>, noise: f64) -> (boo
         rose && fell
     };
     let half = recent.len() / 2;
-    let largest = |w: &mut dyn Iterator<Item = &Window>| w.map(|w| w.amplitude).fold(0.0, f64::max);
+    let largest =
+        |w: &mut dyn Iterator<Item = &Window<N>>| w.map(|w| w.amplitude).fold(0.0, f64::max);
     let sustained =
         largest(&mut recent.iter().skip(half)) >= 0.5 * largest(&mut recent.iter().take(half));
     let irregular = (both_ways(|w| w.amplitude) || both_ways(|w| w.offset)) && sustained;
@@ -351,7 +457,7 @@ fn at_speed(setup: &Setup, speed: f64) -> Setup {
 
 /// The result of the v_C search.
 #[derive(Debug, Clone)]
-pub struct CriticalSpeed {
+pub struct CriticalSpeed<const N: usize = STATES> {
     /// v_C lies in [low, high]: at `high` the cycle persists, at `low` it collapses.
     pub low: f64,
     pub high: f64,
@@ -362,7 +468,7 @@ pub struct CriticalSpeed {
     /// Every settling run: speed, hunting, amplitude of the front wheelset [m].
     pub runs: Vec<(f64, bool, f64)>,
     /// A state on the hunting cycle at `high`, and its time.
-    pub cycle_at_high: Start,
+    pub cycle_at_high: Start<N>,
 }
 
 fn amplitude_of(o: &Outcome) -> f64 {
@@ -391,11 +497,36 @@ pub fn critical_speed(
     tolerance: f64,
     options: &SettleOptions,
 ) -> Result<CriticalSpeed, String> {
-    let err = |e: SimulationError| e.to_string();
+    let model = BogieSettling {
+        setup: setup.clone(),
+        table,
+    };
+    critical_speed_of(
+        &model,
+        from,
+        start_speed,
+        lowest_start,
+        step,
+        tolerance,
+        options,
+    )
+}
+
+/// [`critical_speed`] of any [`Settling`] model.
+pub fn critical_speed_of<const N: usize, M: Settling<N>>(
+    model: &M,
+    from: Option<Start<N>>,
+    start_speed: f64,
+    lowest_start: f64,
+    step: f64,
+    tolerance: f64,
+    options: &SettleOptions,
+) -> Result<CriticalSpeed<N>, String> {
+    let err = |e: M::Error| e.to_string();
     let mut start_speed = start_speed;
     let mut derailed_starts = Vec::new();
     let first = loop {
-        match settle(&at_speed(setup, start_speed), table, from, options) {
+        match settle_model(&model.at_speed(start_speed), from, options) {
             Ok(first) => break first,
             Err(e) if e.left_table() && start_speed - step >= lowest_start => {
                 derailed_starts.push(start_speed);
@@ -417,13 +548,15 @@ pub fn critical_speed(
             "no hunting cycle at the start speed {start_speed} m/s"
         ));
     }
+    model.settled(start_speed, true, amplitude_of(&first.outcome));
     let mut runs = vec![(start_speed, true, amplitude_of(&first.outcome))];
     let (mut high, mut high_state) = (start_speed, first.as_start());
     // One settling run at `v` from the cycle at the bracket's top; a hunting run moves
     // the top (and the cycle state) down to `v`.
-    let mut probe = |v: f64, high: &mut f64, high_state: &mut Start| -> Result<bool, String> {
-        let run = settle(&at_speed(setup, v), table, Some(*high_state), options).map_err(err)?;
+    let mut probe = |v: f64, high: &mut f64, high_state: &mut Start<N>| -> Result<bool, String> {
+        let run = settle_model(&model.at_speed(v), Some(*high_state), options).map_err(err)?;
         let hunting = run.outcome.is_hunting(options);
+        model.settled(v, hunting, amplitude_of(&run.outcome));
         runs.push((v, hunting, amplitude_of(&run.outcome)));
         if hunting {
             *high = v;
@@ -1009,7 +1142,7 @@ mod tests {
             5.0, 5.002, 4.999, 5.001, 5.0, 5.002, 4.999, 5.001, 5.0, 5.001,
         ];
         assert!(!irregularity(&windows(&settled, &centred), noise).0);
-        assert!(!irregularity(&std::collections::VecDeque::new(), noise).0);
+        assert!(!irregularity::<STATES>(&std::collections::VecDeque::new(), noise).0);
     }
 
     #[test]

@@ -7,6 +7,7 @@
 pub mod car_body;
 pub mod modes;
 pub mod simulation;
+pub mod stability;
 pub mod wagon;
 
 pub use car_body::{BogiePosition, CarBodyParameters, CAR_BODY_STATES};
