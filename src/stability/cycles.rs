@@ -1,7 +1,9 @@
 //! Periodic solutions from time simulation: running until the motion settles (a decayed
 //! disturbance or a repeating cycle), measuring the cycle (amplitude, offset, period,
 //! mirror symmetry), and the searches for v_C (the hunting cycle collapses when the
-//! speed is lowered) and v_S (the settled cycle becomes asymmetric).
+//! speed is lowered) and v_S (the settled cycle becomes asymmetric). Settling and the
+//! v_C search run on any [`Settling`] model: the bogie here, the wagon in
+//! `vehicle::stability`.
 
 use std::sync::Arc;
 
