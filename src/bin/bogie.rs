@@ -312,11 +312,7 @@ enum VehicleCommand {
 #[derive(Args)]
 struct VehicleLinearArgs {
     #[command(flatten)]
-    table: TableArg,
-    #[command(flatten)]
-    params: ParamsArg,
-    #[command(flatten)]
-    car_body: CarBodyArg,
+    wagon: WagonArgs,
     /// Speed of the mode analysis [m/s] (below v_H: about the centred running).
     #[arg(long, default_value_t = 40.0)]
     speed: f64,
@@ -331,17 +327,34 @@ struct VehicleLinearArgs {
 #[derive(Args)]
 struct VehicleStabilityArgs {
     #[command(flatten)]
-    table: TableArg,
-    #[command(flatten)]
-    params: ParamsArg,
-    #[command(flatten)]
-    car_body: CarBodyArg,
+    wagon: WagonArgs,
     /// Print one JSON object instead of a summary.
     #[arg(long)]
     json: bool,
     /// Threads [default: all cores]; the two bogies' searches run in parallel.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     threads: Option<u16>,
+}
+
+/// The table and parameters every wagon command takes.
+#[derive(Args)]
+struct WagonArgs {
+    #[command(flatten)]
+    table: TableArg,
+    /// Bogie parameters, the same for both bogies.
+    #[command(flatten)]
+    params: ParamsArg,
+    #[command(flatten)]
+    car_body: CarBodyArg,
+}
+
+impl WagonArgs {
+    /// The table, the bogies' and the car body's parameters (see [`wagon_parameters`]).
+    fn load(&self) -> Result<(Arc<ContactTable>, Parameters, CarBodyParameters), String> {
+        let table = load_table(&self.table)?;
+        let (params, car_body) = wagon_parameters(&self.params, &self.car_body)?;
+        Ok((table, params, car_body))
+    }
 }
 
 #[derive(Args)]
@@ -382,12 +395,7 @@ fn wagon_parameters(
 #[derive(Args)]
 struct VehicleSimulateArgs {
     #[command(flatten)]
-    table: TableArg,
-    /// Bogie parameters, the same for both bogies.
-    #[command(flatten)]
-    params: ParamsArg,
-    #[command(flatten)]
-    car_body: CarBodyArg,
+    wagon: WagonArgs,
     #[command(flatten)]
     method: MethodArg,
     #[command(flatten)]
@@ -516,8 +524,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
 }
 
 fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
-    let table = load_table(&args.table)?;
-    let (params, car_body) = wagon_parameters(&args.params, &args.car_body)?;
+    let (table, params, car_body) = args.wagon.load()?;
     let mut setup = WagonSetup {
         params,
         car_body,
@@ -579,15 +586,20 @@ fn vehicle_bench(args: BenchArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// The analysis' default settings with `--threads`, when given.
+fn stability_settings(threads: Option<u16>) -> StabilitySettings {
+    let mut settings = StabilitySettings::default();
+    if let Some(n) = threads {
+        settings.threads = n.into();
+    }
+    settings
+}
+
 fn vehicle_stability(args: VehicleStabilityArgs) -> Result<(), String> {
     use cooperrider_bogie::vehicle::stability::{wagon_critical_speed, Progress};
     use cooperrider_bogie::vehicle::BogiePosition;
-    let table = load_table(&args.table)?;
-    let (params, car_body) = wagon_parameters(&args.params, &args.car_body)?;
-    let mut settings = StabilitySettings::default();
-    if let Some(n) = args.threads {
-        settings.threads = n.into();
-    }
+    let (table, params, car_body) = args.wagon.load()?;
+    let settings = stability_settings(args.threads);
     let setup = WagonSetup {
         params,
         car_body,
@@ -687,14 +699,15 @@ fn vehicle_stability(args: VehicleStabilityArgs) -> Result<(), String> {
 }
 
 fn vehicle_linear(args: VehicleLinearArgs) -> Result<(), String> {
-    let table = load_table(&args.table)?;
+    // A bad table is reported first, then a bad speed, then bad parameters.
+    let table = load_table(&args.wagon.table)?;
     if !(args.speed.is_finite() && args.speed >= LOWEST_VALID_SPEED) {
         return Err(format!(
             "--speed {} m/s: the modes need a finite speed >= {LOWEST_VALID_SPEED} m/s",
             args.speed
         ));
     }
-    let (params, car_body) = wagon_parameters(&args.params, &args.car_body)?;
+    let (params, car_body) = wagon_parameters(&args.wagon.params, &args.wagon.car_body)?;
     let setup = WagonSetup {
         params,
         car_body,
@@ -702,10 +715,7 @@ fn vehicle_linear(args: VehicleLinearArgs) -> Result<(), String> {
         ..WagonSetup::default()
     };
     let wagon = setup.wagon(table.clone()).map_err(|e| e.to_string())?;
-    let mut settings = StabilitySettings::default();
-    if let Some(n) = args.threads {
-        settings.threads = n.into();
-    }
+    let settings = stability_settings(args.threads);
     let start = std::time::Instant::now();
     let report = linear_report(&wagon, args.speed, &settings)?;
     let seconds = start.elapsed().as_secs_f64();
@@ -871,10 +881,7 @@ fn compare_tables(a: &Path, b: &Path) -> Result<(), String> {
 fn stability(args: StabilityArgs) -> Result<(), String> {
     let params = args.params.parameters()?;
     let table = load_table(&args.table)?;
-    let mut settings = StabilitySettings::default();
-    if let Some(n) = args.threads {
-        settings.threads = usize::from(n);
-    }
+    let settings = stability_settings(args.threads);
     let setup = Setup {
         params,
         method: args.method.method,

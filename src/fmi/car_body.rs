@@ -131,10 +131,6 @@ fn load_mut(loads: &mut [CarBodyLoads; 2], position: BogiePosition, k: usize) ->
     }
 }
 
-fn write_f64s<const N: usize>(w: &mut Writer, values: [f64; N]) {
-    w.f64s(&values);
-}
-
 fn read_params(r: &mut Reader) -> Result<CarBodyParameters, String> {
     let [mass, i_x, i_y, i_z, l, h_c] = r.f64s::<6>()?;
     let params = CarBodyParameters {
@@ -346,10 +342,10 @@ impl FmuModel for CarBodyFmu {
     }
 
     fn write_settings(w: &mut Writer, settings: &CarBodySettings) {
-        write_f64s(w, settings.params.values());
+        w.f64s(&settings.params.values());
         w.f64s(&settings.start);
         for load in &settings.loads {
-            write_f64s(w, load.values());
+            w.f64s(&load.values());
         }
     }
 
@@ -375,7 +371,7 @@ impl FmuModel for CarBodyFmu {
     }
 
     fn save(w: &mut Writer, run: &CarBodyRun) {
-        write_f64s(w, run.params.values());
+        w.f64s(&run.params.values());
         w.f64(run.time);
         w.f64s(&run.x);
     }
