@@ -25,11 +25,11 @@ import zipfile
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
 import wagon_cosim  # noqa: E402
+from reproducible_zip import archive  # noqa: E402
 
 # A fixed GUID: the same sources give the same Wagon.fmu.
 GUID = "{5b0e6c1e-53d4-4c4a-9b59-7c2a3f1e8a11}"
 INTERNAL_STEP = 1e-3
-FIXED_TIME = (1980, 1, 1, 0, 0, 0)
 
 
 def configuration(system):
@@ -101,6 +101,7 @@ def build(ssp, out):
         for connection in settings["connections"]:
             if connection["variableType"] == "Real":
                 connection["variableType"] = "Float64"
+        # By name: the two bogies share one FMU, unpacked once.
         entries = {
             "modelDescription.xml": ((work / "modelDescription.xml").read_bytes(), 0o644),
             "resources/container.json": (json.dumps(settings, indent=4).encode(), 0o644),
@@ -113,19 +114,9 @@ def build(ssp, out):
                 for info in nested.infolist():
                     if not info.is_dir():
                         mode = 0o755 if info.filename.startswith("binaries/") else 0o644
-                        entries[f"resources/{pathlib.Path(component.filename).stem}/{info.filename}"] = (
-                            nested.read(info), mode)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    partial = out.with_suffix(".fmu.partial")
-    with zipfile.ZipFile(partial, "w") as fmu:
-        for name in sorted(entries):
-            data, mode = entries[name]
-            info = zipfile.ZipInfo(name, date_time=FIXED_TIME)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = (0o100000 | mode) << 16
-            info.create_system = 3
-            fmu.writestr(info, data, compresslevel=9)
-    partial.replace(out)
+                        name = f"resources/{pathlib.Path(component.filename).stem}/{info.filename}"
+                        entries[name] = (nested.read(info), mode)
+    archive(out, [(name, data, mode) for name, (data, mode) in entries.items()])
 
 
 def main():

@@ -249,8 +249,8 @@ class FmpyMaster:
                                 f"{said[-1] if said else 'the FMU logged nothing'}") from None
         # The connections grouped by source and by sink, so that an exchange is one
         # getReal per source FMU and one setReal (and setRealInputDerivatives) per sink.
-        self.sources = self.grouped("start")
-        self.sinks = self.grouped("end")
+        self.sources = self.grouped([c.start for c in system.connections])
+        self.sinks = self.grouped([c.end for c in system.connections])
         self.previous = None
 
     def start(self, name, component, start_values):
@@ -281,15 +281,14 @@ class FmpyMaster:
         slave.exitInitializationMode()
         return slave
 
-    def grouped(self, end):
-        """{element: (value references, connection indices)} of the connections' `end`
-        ("start" or "end")."""
+    def grouped(self, variables):
+        """{element: (value references, positions in `variables`)} of the
+        (element, variable name) pairs `variables`, so that each FMU is called once."""
         groups = {}
-        for k, connection in enumerate(self.system.connections):
-            element, name = getattr(connection, end)
-            vrs, indices = groups.setdefault(element, ([], []))
-            vrs.append(self.system.components[element].variables[name].valueReference)
-            indices.append(k)
+        for k, (element, name) in enumerate(variables):
+            vrs, positions = groups.setdefault(element, ([], []))
+            vrs.append(self.vr(element, name))
+            positions.append(k)
         return groups
 
     def vr(self, element, name):
@@ -322,12 +321,17 @@ class FmpyMaster:
         if abs(every * step_size - (output_interval or step_size)) > 1e-9 * step_size:
             raise ValueError(f"output interval {output_interval} s is not a multiple of the step {step_size} s")
         n = round(stop_time / step_size)
-        names = [o.split(".", 1) for o in outputs]
+        # One getReal per FMU and sample: each bogie evaluates all its outputs per call.
+        sampled = self.grouped([o.split(".", 1) for o in outputs])
         rows = []
         bar = tqdm(total=n, unit="step", desc="wagon", disable=None if progress else True)
         for k in range(n + 1):
             if k % every == 0:
-                rows.append([k * step_size] + [self.get(e, [v])[0] for e, v in names])
+                row = np.empty(len(outputs) + 1)
+                row[0] = k * step_size
+                for element, (vrs, columns) in sampled.items():
+                    row[1 + np.array(columns)] = self.slaves[element].getReal(vrs)
+                rows.append(row)
                 bar.update(min(every, n - bar.n))
             if k < n:
                 self.exchange(step_size)

@@ -2,22 +2,13 @@
 the same settings): on the FMU as shipped and, skipped without ../shared/, on the
 reference table."""
 
-import importlib.util
-
 import numpy as np
 
-from conftest import ROOT
-
-
-def load_ramp_test():
-    spec = importlib.util.spec_from_file_location("ramp_test", ROOT / "scripts" / "ramp_test.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from conftest import load_script
 
 
 def check_ramp(fmu, table, compare_decayed=True):
-    ramp = load_ramp_test()
+    ramp = load_script("ramp_test")
     engine_collapse, engine_decayed, v_h = ramp.engine_ramp(table)
     (collapse, decayed), result = ramp.fmu_ramp(fmu, table=table, unstable_above=v_h)
     print(f"v_C_ramp: FMU {collapse:.3f} m/s, engine {engine_collapse:.3f} m/s; "

@@ -4,7 +4,6 @@ only what is missing; a failing sample is recorded and does not stop the study; 
 malformed SPEC is a clear error naming the field."""
 
 import csv
-import importlib.util
 import os
 import pathlib
 import subprocess
@@ -13,17 +12,14 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, load_script
 
 
 @pytest.fixture(scope="module")
 def study(fmu_path):
     # fmu_path has built target/release/bogie; the runner ships dist/'s FMU to workers.
     subprocess.run([str(ROOT / "scripts" / "build-fmu")], check=True, capture_output=True)
-    spec = importlib.util.spec_from_file_location("study", ROOT / "scripts" / "study.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("study")
 
 
 @pytest.fixture(scope="module")

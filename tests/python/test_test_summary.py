@@ -1,9 +1,7 @@
 """scripts/test's closing lines: the counts come from cargo's and pytest's own reports,
 and a test ignored or skipped for want of ../shared/ is counted as not run."""
 
-import importlib.util
-
-from conftest import ROOT
+from conftest import load_script
 
 CARGO_LOG = """\
 running 3 tests
@@ -28,15 +26,8 @@ JUNIT = """<?xml version="1.0" encoding="utf-8"?>
 """
 
 
-def load():
-    spec = importlib.util.spec_from_file_location("test_summary", ROOT / "scripts" / "test_summary.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_counts_come_from_both_reports_and_name_what_needs_shared(tmp_path, capsys, monkeypatch):
-    summary = load()
+    summary = load_script("test_summary")
     assert summary.rust_counts(CARGO_LOG) == (2, 1, 2, 1)
     junit = tmp_path / "report.xml"
     junit.write_text(JUNIT)
@@ -53,7 +44,7 @@ def test_counts_come_from_both_reports_and_name_what_needs_shared(tmp_path, caps
 
 
 def test_a_missing_pytest_report_is_a_failure_not_a_pass(tmp_path, capsys, monkeypatch):
-    summary = load()
+    summary = load_script("test_summary")
     log = tmp_path / "cargo.log"
     log.write_text(CARGO_LOG)
     monkeypatch.setattr("sys.argv", ["test_summary.py", str(log), str(tmp_path / "none.xml")])

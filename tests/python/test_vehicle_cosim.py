@@ -4,20 +4,12 @@ and it converges to the engine's monolithic wagon (`bogie vehicle simulate`) as 
 communication step shrinks."""
 
 import csv
-import importlib.util
 import subprocess
 
 import numpy as np
 import pytest
 
-from conftest import REFERENCE_TABLE, ROOT, STEP_SEQUENCE_BAR
-
-
-def load_script(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from conftest import REFERENCE_TABLE, ROOT, STEP_SEQUENCE_BAR, load_script
 
 
 cosim = load_script("wagon_cosim")
