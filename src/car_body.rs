@@ -84,6 +84,21 @@ impl CarBodyInput {
         }
     }
 
+    /// `at_origin` at `origin`, changing at `rates` (a master's input derivatives over
+    /// one communication step). Without rates the origin is left at 0, so that a held
+    /// input equals the same input set again and does not restart the integrator.
+    pub fn linear(at_origin: CarBodyMotion, rates: [f64; 8], origin: f64) -> Self {
+        Self {
+            at_origin,
+            rates,
+            origin: if rates.iter().all(|r| *r == 0.0) {
+                0.0
+            } else {
+                origin
+            },
+        }
+    }
+
     /// The motion at `t`. A component without a rate is returned as it is, so that the
     /// fixed car body's zeros enter the suspension as exact zeros.
     #[inline]

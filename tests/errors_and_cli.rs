@@ -1091,6 +1091,31 @@ fn cli_vehicle_errors_are_one_clear_line() {
         &["vehicle", "stability", "--set", "m_c=40000"],
         "in a wagon the car body's mass is --car-body-set m_c",
     );
+    // The co-simulation's communication step and grid.
+    for step in [
+        "--cosim-step=0",
+        "--cosim-step=-1e-3",
+        "--cosim-step=NaN",
+        "--cosim-step=inf",
+    ] {
+        assert_cli_error(&with(&[step]), "--cosim-step: communication step");
+    }
+    assert_cli_error(
+        &["vehicle", "stability", "--cosim-step", "0"],
+        "--cosim-step: communication step 0 s must be positive and finite",
+    );
+    assert_cli_error(
+        &with(&["--cosim-step", "1e-3", "--output-interval", "1.5e-3"]),
+        "output interval 0.0015 s is not a multiple of the communication step 0.001 s",
+    );
+    assert_cli_error(
+        &with(&["--cosim-step", "3e-3"]),
+        "t = 0.01 s is not a communication point",
+    );
+    assert_cli_error(
+        &with(&["--held-inputs"]),
+        "required arguments were not provided",
+    );
 }
 
 /// `bogie vehicle linear --json`: v_H of the wagon and of its bogie, the five car-body

@@ -420,6 +420,7 @@ fn under_a_heavy_car_body_the_leading_bogies_v_c_is_the_single_bogies() {
         &heavy,
         &table,
         BogiePosition::Leading,
+        None,
         s.sweep_start,
         129.0,
         s.sweep_step,

@@ -19,6 +19,7 @@ use cooperrider_bogie::stability::analysis::{
     analyse, linear_analysis, linear_json, parameter_values, StabilitySettings,
 };
 use cooperrider_bogie::state::Body;
+use cooperrider_bogie::vehicle::cosimulation::{CoSimulation, Coupling};
 use cooperrider_bogie::vehicle::modes::linear_report;
 use cooperrider_bogie::vehicle::simulation::{wagon_quantities, wagon_quantity_names};
 use cooperrider_bogie::vehicle::{CarBodyParameters, WagonDisturbance, WagonRunError, WagonSetup};
@@ -304,6 +305,8 @@ enum VehicleCommand {
     /// The wagon's v_C from settled cycles, at each bogie: the single bogie's search
     /// (from the hunting cycle at 135 m/s down in 5 m/s steps, then bisection to
     /// 0.05 m/s), run on the whole wagon; a line per settling run on standard error.
+    /// With --cosim-step the sweep runs on the co-simulated wagon, from the end of the
+    /// same (chaotic) approach at 135 m/s as the monolithic search.
     Stability(VehicleStabilityArgs),
     /// Measure whole wagon runs: 25 s at 135 and 40 m/s (single thread).
     Bench(BenchArgs),
@@ -334,6 +337,8 @@ struct VehicleStabilityArgs {
     /// Threads [default: all cores]; the two bogies' searches run in parallel.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     threads: Option<u16>,
+    #[command(flatten)]
+    coupling: CouplingArg,
 }
 
 /// The table and parameters every wagon command takes.
@@ -405,6 +410,39 @@ struct VehicleSimulateArgs {
     /// default leading.front.y=1e-3.
     #[arg(long, value_name = "BOGIE.BODY.COORD=VALUE", value_parser = WagonDisturbance::parse)]
     disturb: Vec<WagonDisturbance>,
+    #[command(flatten)]
+    coupling: CouplingArg,
+}
+
+/// How the wagon is solved: as one system, or as a co-simulation of its parts.
+#[derive(Args)]
+struct CouplingArg {
+    /// Co-simulate the wagon at this communication step [s] instead of integrating it
+    /// as one system: the Jacobi master of scripts/wagon_cosim.py over the same bogie
+    /// and car-body steps as the FMUs, inputs extrapolated linearly from their last two
+    /// values.
+    #[arg(long, value_name = "SECONDS")]
+    cosim_step: Option<f64>,
+    /// With --cosim-step: hold the inputs over each communication step (as libcosim)
+    /// instead of extrapolating them.
+    #[arg(long, requires = "cosim_step")]
+    held_inputs: bool,
+}
+
+impl CouplingArg {
+    fn coupling(&self) -> Result<Option<Coupling>, String> {
+        let Some(step) = self.cosim_step else {
+            return Ok(None);
+        };
+        let coupling = Coupling {
+            step,
+            extrapolate: !self.held_inputs,
+        };
+        coupling
+            .validate()
+            .map_err(|e| format!("--cosim-step: {e}"))?;
+        Ok(Some(coupling))
+    }
 }
 
 #[derive(Args)]
@@ -525,6 +563,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
 
 fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
     let (table, params, car_body) = args.wagon.load()?;
+    let coupling = args.coupling.coupling()?;
     let mut setup = WagonSetup {
         params,
         car_body,
@@ -537,11 +576,14 @@ fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
         setup.disturbances = args.disturb.clone();
     }
     setup.model.contact_forces = !args.run.no_contact;
-    let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     let speed = setup.speed.at(setup.start_time);
     if speed < LOWEST_VALID_SPEED {
         eprintln!("bogie: warning: {}", low_speed_warning(speed));
     }
+    if let Some(coupling) = coupling {
+        return cosimulate(&setup, table, coupling, &args.run);
+    }
+    let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     let wagon = simulation.wagon().clone();
     let mut csv = CsvWriter::create(&args.run.out, &wagon_quantity_names())?;
     let result = simulation.run(args.run.t_end, args.run.output_interval, |t, x| {
@@ -552,6 +594,31 @@ fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
     print_statistics(simulation.time(), setup.method, &simulation.statistics());
     let midway = matches!(result, Err(WagonRunError::Integration { .. }));
     run_outcome(result, midway, &args.run.out)
+}
+
+/// `bogie vehicle simulate --cosim-step`: the rows at every output interval (a
+/// multiple of the communication step), reported from the parts' states as the
+/// monolithic run's are.
+fn cosimulate(
+    setup: &WagonSetup,
+    table: Arc<ContactTable>,
+    coupling: Coupling,
+    run: &RunArgs,
+) -> Result<(), String> {
+    let wagon = setup.wagon(table.clone()).map_err(|e| e.to_string())?;
+    let mut cosimulation = CoSimulation::new(setup, table, coupling).map_err(|e| e.to_string())?;
+    let mut csv = CsvWriter::create(&run.out, &wagon_quantity_names())?;
+    let result = cosimulation.run(run.t_end, run.output_interval, |t, x| {
+        let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
+        csv.row(t, &values)
+    });
+    csv.finish()?;
+    eprintln!(
+        "bogie: co-simulated to t = {} s ({coupling})",
+        cosimulation.time()
+    );
+    let midway = matches!(result, Err(WagonRunError::CoSimulation { .. }));
+    run_outcome(result, midway, &run.out)
 }
 
 /// A run's result for the command line: a failure `midway` (the integration stopped)
@@ -599,6 +666,7 @@ fn vehicle_stability(args: VehicleStabilityArgs) -> Result<(), String> {
     use cooperrider_bogie::vehicle::stability::{wagon_critical_speed, Progress};
     use cooperrider_bogie::vehicle::BogiePosition;
     let (table, params, car_body) = args.wagon.load()?;
+    let coupling = args.coupling.coupling()?;
     let settings = stability_settings(args.threads);
     let setup = WagonSetup {
         params,
@@ -626,6 +694,7 @@ fn vehicle_stability(args: VehicleStabilityArgs) -> Result<(), String> {
             &setup,
             &table,
             position,
+            coupling,
             settings.sweep_start,
             lowest_start,
             settings.sweep_step,
@@ -654,6 +723,10 @@ fn vehicle_stability(args: VehicleStabilityArgs) -> Result<(), String> {
             "table": table.source_name(),
             "table_sha256": table.sha256(),
             "parameters": parameter_values(&setup.params),
+            "co_simulation": coupling.map(|c| serde_json::json!({
+                "communication_step": c.step,
+                "extrapolated_inputs": c.extrapolate,
+            })),
             "seconds": seconds,
         });
         for (position, result) in BogiePosition::BOTH.iter().zip(&results) {
@@ -673,6 +746,9 @@ fn vehicle_stability(args: VehicleStabilityArgs) -> Result<(), String> {
             "v_H wagon {:.2} m/s (single bogie {:.2} m/s)",
             v_h, linear.bogie_hopf.speed
         );
+        if let Some(c) = coupling {
+            println!("v_C of the co-simulated wagon: {c}");
+        }
         for (position, result) in BogiePosition::BOTH.iter().zip(&results) {
             match result {
                 Ok(r) => println!(

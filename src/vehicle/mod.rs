@@ -5,6 +5,7 @@
 //! through its car-body port; the bogie knows nothing of the wagon.
 
 pub mod car_body;
+pub mod cosimulation;
 pub mod modes;
 pub mod simulation;
 pub mod stability;

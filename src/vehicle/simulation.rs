@@ -12,7 +12,9 @@ use crate::integrator::{
 use crate::model::{Bogie, ModelOptions};
 use crate::params::Parameters;
 use crate::report::{quantity_names, Snapshot, QUANTITY_COUNT};
-use crate::simulation::{initial_state, integrate_on_grid, Disturbance, GridError};
+use crate::simulation::{
+    initial_state, integrate_on_grid, Disturbance, GridError, SimulationError,
+};
 use crate::speed::SpeedProfile;
 use crate::state::{Body, Coordinate, STATES};
 use crate::table::ContactTable;
@@ -83,6 +85,12 @@ pub enum WagonRunError {
     },
     #[error("output failed at t = {time} s: {message}")]
     Output { time: f64, message: String },
+    /// A bogie of the co-simulation could not be set up or failed its step.
+    #[error("co-simulation, {bogie} bogie: {error}")]
+    CoSimulation {
+        bogie: BogiePosition,
+        error: Box<SimulationError>,
+    },
 }
 
 /// Everything that defines a wagon run apart from the contact table. Both bogies have

@@ -17,11 +17,15 @@ use crate::table::ContactTable;
 use crate::SpeedProfile;
 
 use super::car_body::BogiePosition;
+use super::cosimulation::{CoSimulation, Coupling};
 use super::simulation::{WagonRunError, WagonSetup, WagonSimulation};
 use super::wagon::{bogie_offset, WagonError, WAGON_STATES};
 
 impl LeavesTable for WagonRunError {
     fn left_table(&self) -> bool {
+        if let WagonRunError::CoSimulation { error, .. } = self {
+            return error.left_table();
+        }
         matches!(
             self,
             WagonRunError::Integration {
@@ -42,19 +46,27 @@ impl LeavesTable for WagonRunError {
 /// front wheelset's amplitude [m].
 pub type Progress = Arc<dyn Fn(BogiePosition, f64, bool, f64) + Send + Sync>;
 
-/// The wagon of `setup` on `table`, watched at the bogie `watched`.
+/// The wagon of `setup` on `table`, watched at the bogie `watched`: integrated as one
+/// system, or co-simulated with `coupling`.
 #[derive(Clone)]
 pub struct WagonSettling {
     pub setup: WagonSetup,
     pub table: Arc<ContactTable>,
     pub watched: BogiePosition,
+    pub coupling: Option<Coupling>,
     pub progress: Option<Progress>,
 }
 
 /// A wagon run and the bogie it is watched at.
 pub struct WatchedWagon {
-    pub simulation: WagonSimulation,
-    lateral: [usize; 3],
+    pub run: WagonRun,
+    watched: BogiePosition,
+}
+
+/// The wagon integrated as one system, or co-simulated.
+pub enum WagonRun {
+    Monolithic(Box<WagonSimulation>),
+    CoSimulated(Box<CoSimulation>),
 }
 
 impl Settling<WAGON_STATES> for WagonSettling {
@@ -84,22 +96,26 @@ impl Settling<WAGON_STATES> for WagonSettling {
     }
 
     fn begin(&self, from: Option<Start<WAGON_STATES>>) -> Result<WatchedWagon, WagonRunError> {
-        let simulation = match from {
-            Some(s) => WagonSimulation::new(
-                self.setup.wagon(self.table.clone())?,
+        let (setup, table) = (&self.setup, self.table.clone());
+        let run = match (self.coupling, from) {
+            (None, Some(s)) => WagonRun::Monolithic(Box::new(WagonSimulation::new(
+                setup.wagon(table)?,
                 s.state,
                 s.time,
-                self.setup.method,
-                self.setup.integrator,
-            )?,
-            None => self.setup.build(self.table.clone())?,
+                setup.method,
+                setup.integrator,
+            )?)),
+            (None, None) => WagonRun::Monolithic(Box::new(setup.build(table)?)),
+            (Some(coupling), Some(s)) => WagonRun::CoSimulated(Box::new(CoSimulation::from_state(
+                setup, table, coupling, &s.state, s.time,
+            )?)),
+            (Some(coupling), None) => {
+                WagonRun::CoSimulated(Box::new(CoSimulation::new(setup, table, coupling)?))
+            }
         };
-        let offset = bogie_offset(self.watched);
-        let lateral = [Body::Front, Body::Rear, Body::Frame]
-            .map(|b| offset + position_index(b, Coordinate::Lateral));
         Ok(WatchedWagon {
-            simulation,
-            lateral,
+            run,
+            watched: self.watched,
         })
     }
 }
@@ -108,11 +124,17 @@ impl SettlingRun<WAGON_STATES> for WatchedWagon {
     type Error = WagonRunError;
 
     fn time(&self) -> f64 {
-        self.simulation.time()
+        match &self.run {
+            WagonRun::Monolithic(s) => s.time(),
+            WagonRun::CoSimulated(c) => c.time(),
+        }
     }
 
     fn state(&self) -> &[f64; WAGON_STATES] {
-        self.simulation.state()
+        match &self.run {
+            WagonRun::Monolithic(s) => s.state(),
+            WagonRun::CoSimulated(c) => c.state(),
+        }
     }
 
     fn sample_lateral(
@@ -121,11 +143,20 @@ impl SettlingRun<WAGON_STATES> for WatchedWagon {
         sample: f64,
         out: &mut Vec<(f64, [f64; 3])>,
     ) -> Result<(), WagonRunError> {
-        let lateral = self.lateral;
-        self.simulation.run(t_end, sample, |t, x| {
-            out.push((t, lateral.map(|k| x[k])));
-            Ok(())
-        })
+        let lateral =
+            [Body::Front, Body::Rear, Body::Frame].map(|b| position_index(b, Coordinate::Lateral));
+        match &mut self.run {
+            WagonRun::Monolithic(s) => {
+                let offset = bogie_offset(self.watched);
+                s.run(t_end, sample, |t, x| {
+                    out.push((t, lateral.map(|k| x[offset + k])));
+                    Ok(())
+                })
+            }
+            WagonRun::CoSimulated(c) => c.watch(t_end, self.watched, sample, |t, x| {
+                out.push((t, lateral.map(|k| x[k])));
+            }),
+        }
     }
 }
 
@@ -138,13 +169,15 @@ pub const APPROACH_TIME: f64 = 20.0;
 
 /// The wagon's v_C watched at `watched`: the single bogie's search with its settings
 /// (down by `step` from the cycle reached by [`APPROACH_TIME`] at `start_speed`, starts
-/// that leave the table given up down to `lowest_start`, bisection to `tolerance`);
-/// `progress` is told of every run.
+/// that leave the table given up down to `lowest_start`, bisection to `tolerance`), on
+/// the wagon integrated as one system or, with `coupling`, co-simulated from the end
+/// of the same approach of the wagon as one system; `progress` is told of every run.
 #[allow(clippy::too_many_arguments)]
 pub fn wagon_critical_speed(
     setup: &WagonSetup,
     table: &Arc<ContactTable>,
     watched: BogiePosition,
+    coupling: Option<Coupling>,
     start_speed: f64,
     lowest_start: f64,
     step: f64,
@@ -156,6 +189,7 @@ pub fn wagon_critical_speed(
         setup: setup.clone(),
         table: table.clone(),
         watched,
+        coupling,
         progress,
     };
     let approach = SettleOptions {
@@ -163,7 +197,15 @@ pub fn wagon_critical_speed(
         ..*options
     };
     let fail = |e: String| format!("the wagon's v_C at the {watched} bogie: {e}");
-    let reached = settle_model(&model.at_speed(start_speed), None, &approach)
+    // The approach is always the monolithic wagon's: its flange hunting is chaotic, so
+    // that no two integrations of it end in the same state, and the coexisting cycles of
+    // the two bogies that the sweep then follows depend on that state. Started alike, a
+    // co-simulation's search differs from the monolithic one by the coupling alone.
+    let monolithic = WagonSettling {
+        coupling: None,
+        ..model.clone()
+    };
+    let reached = settle_model(&monolithic.at_speed(start_speed), None, &approach)
         .map_err(|e| fail(format!("the approach at {start_speed} m/s: {e}")))?;
     critical_speed_of(
         &model,

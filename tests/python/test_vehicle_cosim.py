@@ -33,7 +33,8 @@ def reference_ssp_path(reference_fmu_path):
 
 
 def monolithic(bogie_cli, tmp_path, t_end, interval, tolerance=1e-6, table=None, extra=()):
-    """The engine's wagon: the columns of MONOLITHIC every `interval` up to `t_end`."""
+    """The engine's wagon (`extra` options of `bogie vehicle simulate`, e.g. its own
+    co-simulation): the columns of MONOLITHIC every `interval` up to `t_end`."""
     out = tmp_path / "monolithic.csv"
     command = [str(bogie_cli), "vehicle", "simulate", "--t-end", str(t_end), "--rtol", str(tolerance),
                "--atol", str(tolerance), "--output-interval", str(interval), "--out", str(out), *extra]
@@ -133,6 +134,23 @@ def test_libcosim_and_the_fmpy_master_run_the_ssp_alike(ssp_path):
     assert difference < STEP_SEQUENCE_BAR
     # Both bogies hunt; the trailing one only through the car body (it starts undisturbed).
     assert np.abs(held[:, 1:7]).max(axis=0).min() > 2e-3
+
+
+@pytest.mark.parametrize("extrapolate", [True, False], ids=["extrapolated", "held"])
+def test_the_engines_cosimulation_is_the_fmpy_master_over_the_fmus(ssp_path, bogie_cli, tmp_path,
+                                                                    extrapolate):
+    """`bogie vehicle simulate --cosim-step` (the engine's Jacobi master, on which
+    `bogie vehicle stability --cosim-step` finds the co-simulated wagon's v_C) is the FMPy
+    master over the three FMUs bit for bit: 2 s at 135 m/s on the project's table, 1 ms,
+    every body's lateral displacement and the car body's. (The master labels its rows
+    k·h, the FMUs' clocks add h step by step: the times agree to rounding.)"""
+    rows = fmpy_run(ssp_path, 2.0, 1e-3, 0.01, extrapolate)
+    extra = ("--cosim-step", "1e-3") + (() if extrapolate else ("--held-inputs",))
+    engine = monolithic(bogie_cli, tmp_path, 2.0, 0.01, extra=extra)
+    assert rows.shape == engine.shape == (201, len(OUTPUTS) + 1)
+    assert np.abs(rows[:, 0] - engine[:, 0]).max() < 1e-12
+    np.testing.assert_array_equal(rows[:, 1:], engine[:, 1:])
+    assert np.abs(rows[:, 1:7]).max() > 2e-3  # hunting, not a trivial agreement
 
 
 def deviations(ssp, bogie_cli, tmp_path, t_end, table=None, contact=True):

@@ -285,15 +285,7 @@ impl Settings {
     /// The car body's motion for a step starting at `origin` with input derivatives
     /// `rates`; as for the speed, without derivatives the origin is left at 0.
     pub fn car_body_input(&self, rates: [f64; 8], origin: f64) -> CarBodyInput {
-        CarBodyInput {
-            at_origin: self.car_body,
-            rates,
-            origin: if rates.iter().all(|r| *r == 0.0) {
-                0.0
-            } else {
-                origin
-            },
-        }
+        CarBodyInput::linear(self.car_body, rates, origin)
     }
 
     /// The engine set-up these settings describe. `tolerance` (from

@@ -1,0 +1,186 @@
+//! The wagon co-simulated inside the engine (`vehicle::cosimulation`, the FMUs' Jacobi
+//! master): it converges to the monolithic wagon at the coupling's order, continues
+//! from a saved state, refuses what it cannot do, and gives the wagon's v_C as the
+//! monolithic wagon does. (That it equals the FMPy master over the FMUs bit for bit is
+//! tests/python/test_vehicle_cosim.py's.)
+
+mod common;
+
+use common::project_table;
+use cooperrider_bogie::integrator::IntegratorOptions;
+use cooperrider_bogie::state::{position_index, Body, Coordinate};
+use cooperrider_bogie::vehicle::cosimulation::{CoSimulation, Coupling};
+use cooperrider_bogie::vehicle::wagon::bogie_offset;
+use cooperrider_bogie::vehicle::{BogiePosition, WagonSetup, WAGON_STATES};
+use cooperrider_bogie::ModelOptions;
+
+#[test]
+fn without_contact_forces_the_coupling_converges_to_the_wagon_at_second_order() {
+    // No wheel/rail forces: the wagon is linear and smooth, so the co-simulation's
+    // deviation from the monolithic wagon (both at 1e-11) shows the coupling's alone.
+    let table = project_table();
+    let setup = WagonSetup {
+        model: ModelOptions {
+            contact_forces: false,
+            ..Default::default()
+        },
+        integrator: IntegratorOptions {
+            rtol: 1e-11,
+            atol: 1e-11,
+            ..Default::default()
+        },
+        ..WagonSetup::default()
+    };
+    // Every body's lateral displacement, every 20 ms over 2 s.
+    let lateral: Vec<usize> = BogiePosition::BOTH
+        .iter()
+        .flat_map(|&p| Body::ALL.map(|b| bogie_offset(p) + position_index(b, Coordinate::Lateral)))
+        .collect();
+    let (t_end, interval) = (2.0, 0.02);
+    let sampled = |x: &[f64; WAGON_STATES]| lateral.iter().map(|&k| x[k]).collect::<Vec<_>>();
+    let mut reference = Vec::new();
+    setup
+        .build(table.clone())
+        .expect("the wagon")
+        .run(t_end, interval, |_, x| {
+            reference.push(sampled(x));
+            Ok(())
+        })
+        .expect("the monolithic run");
+    let deviation = |step: f64, extrapolate: bool| {
+        let mut run = CoSimulation::new(&setup, table.clone(), Coupling { step, extrapolate })
+            .expect("the co-simulation");
+        let mut largest = 0.0f64;
+        let mut row = 0;
+        run.run(t_end, interval, |_, x| {
+            for (a, b) in sampled(x).iter().zip(&reference[row]) {
+                largest = largest.max((a - b).abs());
+            }
+            row += 1;
+            Ok(())
+        })
+        .expect("the co-simulated run");
+        assert_eq!(row, reference.len());
+        largest
+    };
+    let extrapolated = [deviation(2e-3, true), deviation(1e-3, true)];
+    let held = [deviation(2e-3, false), deviation(1e-3, false)];
+    let order = |e: [f64; 2]| (e[0] / e[1]).log2();
+    println!("deviation at 2 and 1 ms: extrapolated {extrapolated:?}, held {held:?}");
+    assert!(
+        (order(extrapolated) - 2.0).abs() < 0.2,
+        "extrapolated: {extrapolated:?}, order {}",
+        order(extrapolated)
+    );
+    assert!(extrapolated[1] < 2e-6, "{extrapolated:?}");
+    // Held inputs converge too, first order only in the limit (at these steps the
+    // FMUs' held co-simulation shows orders 0.3-1.4, tests/python/test_vehicle_cosim.py).
+    assert!(held[1] < held[0], "held: {held:?}");
+    assert!(extrapolated[1] < held[1]);
+}
+
+#[test]
+fn a_restart_from_the_state_continues_the_run() {
+    let table = project_table();
+    let setup = WagonSetup::default();
+    let coupling = Coupling::DEFAULT;
+    let mut whole = CoSimulation::new(&setup, table.clone(), coupling).expect("wagon");
+    whole.advance_to(0.1).expect("run");
+    let mut restarted =
+        CoSimulation::from_state(&setup, table.clone(), coupling, whole.state(), whole.time())
+            .expect("restart");
+    assert_eq!(restarted.state(), whole.state());
+    whole.advance_to(0.3).expect("run");
+    restarted.advance_to(0.3).expect("run");
+    // The restart's first step holds its inputs where the run extrapolates them: the
+    // two differ by about one held step's error, far below the 1 mm motion.
+    let lateral = position_index(Body::Front, Coordinate::Lateral);
+    let difference = (whole.state()[lateral] - restarted.state()[lateral]).abs();
+    println!("restarted against whole: {difference:e} m");
+    assert!(difference > 0.0 && difference < 1e-6, "{difference}");
+}
+
+#[test]
+fn times_off_the_communication_grid_and_bad_steps_are_refused() {
+    let table = project_table();
+    let setup = WagonSetup::default();
+    let mut run = CoSimulation::new(&setup, table.clone(), Coupling::DEFAULT).expect("wagon");
+    let error = run.advance_to(0.0105).expect_err("between two points");
+    assert!(
+        error.to_string().contains("not a communication point"),
+        "{error}"
+    );
+    let error = run
+        .run(0.01, 1.5e-3, |_, _| Ok(()))
+        .expect_err("not a multiple");
+    assert!(error.to_string().contains("not a multiple"), "{error}");
+    for step in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        let coupling = Coupling {
+            step,
+            extrapolate: true,
+        };
+        let error = CoSimulation::new(&setup, table.clone(), coupling).expect_err("bad step");
+        assert!(error.to_string().contains("communication step"), "{error}");
+    }
+}
+
+/// Issue 9: at a communication step of 1 ms the co-simulated wagon has the monolithic
+/// wagon's v_C to 0.1 m/s at both bogies (measured: at the leading bogie [64.062,
+/// 64.102] against [64.102, 64.141], the neighbouring bracket; at the trailing one the
+/// same, [56.750, 56.781]). Both searches start
+/// from the end of the same approach, 20 s of the wagon at 135 m/s: that flange hunting
+/// is chaotic (the co-simulation's own approach ends 0.33 m/s away in some velocity), and
+/// the two bogies' cycles coexist in more than one pattern, so started from its own
+/// approach the co-simulation's trailing bogie follows a cycle that collapses with the
+/// leading bogie's, at 64.0 m/s (docs/vehicle.md).
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs ../shared/data/reference (third-party table)"
+)]
+fn at_1_ms_the_cosimulated_wagon_has_the_monolithic_wagons_v_c() {
+    use cooperrider_bogie::stability::analysis::StabilitySettings;
+    use cooperrider_bogie::vehicle::stability::wagon_critical_speed;
+    let table = common::reference_table();
+    let s = StabilitySettings::default();
+    let setup = WagonSetup::default();
+    let search = |position, coupling| {
+        wagon_critical_speed(
+            &setup,
+            &table,
+            position,
+            coupling,
+            s.sweep_start,
+            129.0,
+            s.sweep_step,
+            s.bracket,
+            &s.settle,
+            None,
+        )
+    };
+    let [monolithic, cosimulated] = std::thread::scope(|scope| {
+        [None, Some(Coupling::DEFAULT)].map(|coupling| {
+            BogiePosition::BOTH
+                .map(|position| scope.spawn(move || search(position, coupling)))
+                .map(|handle| handle.join().expect("a search thread").expect("a v_C"))
+        })
+    });
+    for (k, position) in BogiePosition::BOTH.iter().enumerate() {
+        let (m, c) = (&monolithic[k], &cosimulated[k]);
+        println!(
+            "{position} bogie: v_C in [{}, {}] monolithic, [{}, {}] co-simulated",
+            m.low, m.high, c.low, c.high
+        );
+        assert!(m.high - m.low <= s.bracket + 1e-12 && c.high - c.low <= s.bracket + 1e-12);
+        assert!(
+            (m.low - c.low).abs() <= 0.1 && (m.high - c.high).abs() <= 0.1,
+            "{position} bogie: monolithic [{}, {}], co-simulated [{}, {}]",
+            m.low,
+            m.high,
+            c.low,
+            c.high
+        );
+    }
+    // The wagon's two bogies differ: the trailing one hunts alone below the leading's v_C.
+    assert!(monolithic[1].high < monolithic[0].low - 1.0);
+}
