@@ -103,6 +103,11 @@ impl CarBodyInput {
     /// fixed car body's zeros enter the suspension as exact zeros.
     #[inline]
     pub fn at(&self, t: f64) -> CarBodyMotion {
+        // The usual case, held or fixed: one vector compare instead of eight branches on
+        // the right-hand side's path.
+        if self.rates == [0.0; 8] {
+            return self.at_origin;
+        }
         let mut m = self.at_origin;
         for (value, rate) in m.0.iter_mut().zip(self.rates) {
             if rate != 0.0 {
