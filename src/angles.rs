@@ -31,13 +31,32 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         return (x, 1.0);
     }
     if x.abs() < SMALL_ANGLE {
-        let x2 = x * x;
-        let sin = x + x * x2 * (S3 + x2 * (S5 + x2 * (S7 + x2 * (S9 + x2 * S11))));
-        let cos = 1.0 + x2 * (C2 + x2 * (C4 + x2 * (C6 + x2 * (C8 + x2 * (C10 + x2 * C12)))));
-        (sin, cos)
+        small_angle(x)
     } else {
         x.sin_cos()
     }
+}
+
+/// The series for |x| < [`SMALL_ANGLE`].
+#[inline(always)]
+fn small_angle(x: f64) -> (f64, f64) {
+    let x2 = x * x;
+    let sin = x + x * x2 * (S3 + x2 * (S5 + x2 * (S7 + x2 * (S9 + x2 * S11))));
+    let cos = 1.0 + x2 * (C2 + x2 * (C4 + x2 * (C6 + x2 * (C8 + x2 * (C10 + x2 * C12)))));
+    (sin, cos)
+}
+
+/// The series in every lane, whatever the angle (meaningful below [`SMALL_ANGLE`] and
+/// away from −0): a loop without branches that the compiler vectorises. [`sin_cos`]
+/// per lane is this where it serves.
+#[inline(always)]
+pub fn series<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    let mut sin = [0.0; N];
+    let mut cos = [0.0; N];
+    for k in 0..N {
+        (sin[k], cos[k]) = small_angle(x[k]);
+    }
+    (sin, cos)
 }
 
 #[cfg(test)]

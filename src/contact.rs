@@ -1,46 +1,49 @@
 //! One wheel's contact with its rail: table geometry, kinematics, normal force and creep
-//! force put together. The formulas live in `normal_force` and `creep_force`.
+//! force put together. The formulas live in `normal_force` and `creep_force`. Written
+//! once over [`Real`]: `f64` evaluates one wheel, [`Wheels`] the bogie's four side by
+//! side (the right-hand side's path).
 
 use crate::creep_force::{creep_force, creepages, Creepages};
+use crate::lanes::{Real, Wheels};
 use crate::normal_force::normal_force;
 use crate::table::WheelGeometry;
 
 /// Positions and velocities of one wheelset, as the contact formulas use them.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct WheelsetMotion {
-    pub y: f64,
-    pub y_dot: f64,
-    pub z: f64,
-    pub z_dot: f64,
-    pub psi: f64,
-    pub psi_dot: f64,
-    pub phi: f64,
-    pub phi_dot: f64,
+pub struct WheelsetMotion<T = f64> {
+    pub y: T,
+    pub y_dot: T,
+    pub z: T,
+    pub z_dot: T,
+    pub psi: T,
+    pub psi_dot: T,
+    pub phi: T,
+    pub phi_dot: T,
     /// Spin perturbation β̇ [rad/s].
-    pub beta_dot: f64,
+    pub beta_dot: T,
 }
 
 /// The trigonometric values every contact formula needs, computed once per wheel.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactAngles {
-    pub sin_delta: f64,
-    pub cos_delta: f64,
-    pub sin_phi_delta: f64,
-    pub cos_phi_delta: f64,
+pub struct ContactAngles<T = f64> {
+    pub sin_delta: T,
+    pub cos_delta: T,
+    pub sin_phi_delta: T,
+    pub cos_phi_delta: T,
 }
 
-impl ContactAngles {
+impl<T: Real> ContactAngles<T> {
     #[inline]
-    pub fn new(delta: f64, phi: f64) -> Self {
-        let (sin_phi, cos_phi) = crate::angles::sin_cos(phi);
+    pub fn new(delta: T, phi: T) -> Self {
+        let (sin_phi, cos_phi) = phi.sin_cos();
         Self::with_roll(delta, sin_phi, cos_phi)
     }
 
     /// From the roll angle's sine and cosine, computed once per wheelset: sin(φ+δ) and
     /// cos(φ+δ) by the addition theorem.
-    #[inline]
-    pub fn with_roll(delta: f64, sin_phi: f64, cos_phi: f64) -> Self {
-        let (sin_delta, cos_delta) = crate::angles::sin_cos(delta);
+    #[inline(always)]
+    pub fn with_roll(delta: T, sin_phi: T, cos_phi: T) -> Self {
+        let (sin_delta, cos_delta) = delta.sin_cos();
         Self {
             sin_delta,
             cos_delta,
@@ -52,23 +55,23 @@ impl ContactAngles {
 
 /// Everything known about one wheel's contact at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct WheelContact {
-    pub geometry: WheelGeometry,
-    pub creepages: Creepages,
+pub struct WheelContact<T = f64> {
+    pub geometry: WheelGeometry<T>,
+    pub creepages: Creepages<T>,
     /// Penetration qpen [m].
-    pub penetration: f64,
+    pub penetration: T,
     /// Normal force magnitude N [N].
-    pub normal_magnitude: f64,
+    pub normal_magnitude: T,
     /// Normal force, track system [N].
-    pub normal: [f64; 3],
+    pub normal: [T; 3],
     /// Creep force, track system [N].
-    pub creep: [f64; 3],
+    pub creep: [T; 3],
 }
 
-impl WheelContact {
+impl<T: Real> WheelContact<T> {
     /// T = F + N, the total wheel/rail force on the wheel in the track system.
-    #[inline]
-    pub fn total(&self) -> [f64; 3] {
+    #[inline(always)]
+    pub fn total(&self) -> [T; 3] {
         [
             self.normal[0] + self.creep[0],
             self.normal[1] + self.creep[1],
@@ -86,16 +89,16 @@ pub struct ContactConstants {
     pub friction: f64,
 }
 
-/// Evaluates the contact of one wheel with the given table geometry at speed `speed`;
-/// `roll` is (sin φ, cos φ) of the wheelset.
+/// Evaluates the contact of one wheel (or of the four wheels) with the given table
+/// geometry at speed `speed`; `roll` is (sin φ, cos φ) of the wheelset.
 #[inline(always)]
-pub fn evaluate_wheel(
-    geometry: WheelGeometry,
-    motion: &WheelsetMotion,
-    roll: (f64, f64),
+pub fn evaluate_wheel<T: Real>(
+    geometry: WheelGeometry<T>,
+    motion: &WheelsetMotion<T>,
+    roll: (T, T),
     speed: f64,
     constants: &ContactConstants,
-) -> WheelContact {
+) -> WheelContact<T> {
     let angles = ContactAngles::with_roll(geometry.delta, roll.0, roll.1);
     let normal = normal_force(
         &geometry,
@@ -128,5 +131,169 @@ pub fn evaluate_wheel(
         normal_magnitude: normal.magnitude,
         normal: normal.track,
         creep: force.track,
+    }
+}
+
+/// The four wheels' geometries (front left, front right, rear left, rear right), one
+/// lane each.
+#[inline(always)]
+pub fn gather_geometry(wheels: &[WheelGeometry; 4]) -> WheelGeometry<Wheels> {
+    let lanes = |field: fn(&WheelGeometry) -> f64| Wheels(wheels.each_ref().map(field));
+    WheelGeometry {
+        n0: lanes(|g| g.n0),
+        delta: lanes(|g| g.delta),
+        a0: lanes(|g| g.a0),
+        b0: lanes(|g| g.b0),
+        rwy: lanes(|g| g.rwy),
+        rwz: lanes(|g| g.rwz),
+        c11: lanes(|g| g.c11),
+        c22: lanes(|g| g.c22),
+        c23: lanes(|g| g.c23),
+        rrz: lanes(|g| g.rrz),
+        qpen0: lanes(|g| g.qpen0),
+        rry: lanes(|g| g.rry),
+    }
+}
+
+/// The two wheelsets' motions, each in both of its wheels' lanes.
+#[inline(always)]
+pub fn gather_motion(front: &WheelsetMotion, rear: &WheelsetMotion) -> WheelsetMotion<Wheels> {
+    let lanes = |field: fn(&WheelsetMotion) -> f64| Wheels::per_wheelset(field(front), field(rear));
+    WheelsetMotion {
+        y: lanes(|m| m.y),
+        y_dot: lanes(|m| m.y_dot),
+        z: lanes(|m| m.z),
+        z_dot: lanes(|m| m.z_dot),
+        psi: lanes(|m| m.psi),
+        psi_dot: lanes(|m| m.psi_dot),
+        phi: lanes(|m| m.phi),
+        phi_dot: lanes(|m| m.phi_dot),
+        beta_dot: lanes(|m| m.beta_dot),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::table::{ContactTable, Side};
+
+    /// A deterministic sequence in [0, 1).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn between(&mut self, low: f64, high: f64) -> f64 {
+            low + (high - low) * self.next()
+        }
+    }
+
+    /// The four wheels evaluated in lanes are the four evaluated one by one, bit for bit:
+    /// on the tread and at the flange (δ beyond the small-angle series), loaded, lifted
+    /// (no contact: no forces) and separating (N clipped to 0), at every speed.
+    #[test]
+    fn four_lanes_are_four_wheels_bit_for_bit() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources/rsgeo.dat");
+        let table = ContactTable::from_file(&path).expect("the project's table");
+        let constants = ContactConstants {
+            nominal_radius: 0.425,
+            material_damping: 1.5e5,
+            shear_modulus: 8.0e10,
+            friction: 0.15,
+        };
+        let mut r = Lcg(7);
+        let (mut flange, mut lifted, mut loaded) = (0, 0, 0);
+        for _ in 0..20_000 {
+            let motion = |r: &mut Lcg| WheelsetMotion {
+                y: r.between(-9e-3, 9e-3),
+                y_dot: r.between(-0.2, 0.2),
+                z: 0.0,
+                z_dot: r.between(-0.05, 0.05),
+                psi: r.between(-5e-3, 5e-3),
+                psi_dot: r.between(-0.1, 0.1),
+                phi: r.between(-5e-3, 5e-3) * f64::from(u8::from(r.next() > 0.05)),
+                phi_dot: r.between(-0.1, 0.1),
+                beta_dot: r.between(-1.0, 1.0),
+            };
+            let mut motions = [motion(&mut r), motion(&mut r)];
+            let mut geometry = [WheelGeometry::default(); 4];
+            for (w, m) in motions.iter_mut().enumerate() {
+                for (s, side) in Side::BOTH.into_iter().enumerate() {
+                    geometry[2 * w + s] = table.wheel(side, m.y).expect("inside the table");
+                }
+                // The height that puts the left wheel at a penetration between
+                // −qpen0 (lifted) and 3 qpen0.
+                let g = &geometry[2 * w];
+                let k = r.between(-1.0, 3.0);
+                m.z = g.rrz - constants.nominal_radius - g.rwz - k * g.qpen0 / g.delta.cos();
+            }
+            let speed = r.between(5.0, 150.0);
+            let lanes = evaluate_wheel(
+                gather_geometry(&geometry),
+                &gather_motion(&motions[0], &motions[1]),
+                gather_motion(&motions[0], &motions[1]).phi.sin_cos(),
+                speed,
+                &constants,
+            );
+            for lane in 0..4 {
+                let m = &motions[lane / 2];
+                let one = evaluate_wheel(
+                    geometry[lane],
+                    m,
+                    crate::angles::sin_cos(m.phi),
+                    speed,
+                    &constants,
+                );
+                let bits = |x: f64| x.to_bits();
+                let picked = |c: &WheelContact<Wheels>| {
+                    let l = |v: Wheels| v.0[lane];
+                    [
+                        l(c.penetration),
+                        l(c.normal_magnitude),
+                        l(c.creepages.longitudinal),
+                        l(c.creepages.lateral),
+                        l(c.creepages.spin),
+                    ]
+                    .into_iter()
+                    .chain(c.normal.map(l))
+                    .chain(c.creep.map(l))
+                    .collect::<Vec<_>>()
+                };
+                let scalar: Vec<f64> = [
+                    one.penetration,
+                    one.normal_magnitude,
+                    one.creepages.longitudinal,
+                    one.creepages.lateral,
+                    one.creepages.spin,
+                ]
+                .into_iter()
+                .chain(one.normal)
+                .chain(one.creep)
+                .collect();
+                let lane_values = picked(&lanes);
+                assert_eq!(
+                    lane_values.iter().map(|&x| bits(x)).collect::<Vec<_>>(),
+                    scalar.iter().map(|&x| bits(x)).collect::<Vec<_>>(),
+                    "lane {lane}: {lane_values:?} against {scalar:?}"
+                );
+                if one.geometry.delta.abs() >= crate::angles::SMALL_ANGLE {
+                    flange += 1;
+                }
+                if one.normal_magnitude == 0.0 {
+                    lifted += 1;
+                } else {
+                    loaded += 1;
+                }
+            }
+        }
+        // Every case was met many times.
+        assert!(
+            flange > 1000 && lifted > 1000 && loaded > 1000,
+            "{flange} {lifted} {loaded}"
+        );
     }
 }

@@ -1,42 +1,46 @@
 //! Creep force of one wheel: Kalker's linear theory saturated by Shen–Hedrick–Elkins
-//! (spec `bogie-model.md`, "Creep force, one wheel"), exactly as specified.
+//! (spec `bogie-model.md`, "Creep force, one wheel"), exactly as specified; in `f64`
+//! for one wheel or in [`crate::lanes::Wheels`] for the four at once.
 
 use crate::contact::{ContactAngles, WheelsetMotion};
+use crate::lanes::Real;
 use crate::table::WheelGeometry;
 
 /// Creepages of one wheel (dimensionless; spin in 1/m).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Creepages {
-    pub longitudinal: f64,
-    pub lateral: f64,
-    pub spin: f64,
+pub struct Creepages<T = f64> {
+    pub longitudinal: T,
+    pub lateral: T,
+    pub spin: T,
 }
 
 /// The creep force of one wheel.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct CreepForce {
+pub struct CreepForce<T = f64> {
     /// Saturated force in the contact plane, (Fx, Fy) [N].
-    pub contact: [f64; 2],
+    pub contact: [T; 2],
     /// F in the track system [N].
-    pub track: [f64; 3],
+    pub track: [T; 3],
 }
 
 /// ξx, ξy, ξsp of the spec for speed `speed` (> 0) and nominal spin ω = V/r0.
 #[inline(always)]
-pub fn creepages(
-    geometry: &WheelGeometry,
-    motion: &WheelsetMotion,
-    angles: &ContactAngles,
+pub fn creepages<T: Real>(
+    geometry: &WheelGeometry<T>,
+    motion: &WheelsetMotion<T>,
+    angles: &ContactAngles<T>,
     speed: f64,
     nominal_spin: f64,
-) -> Creepages {
+) -> Creepages<T> {
     let g = geometry;
     let m = motion;
-    let spin = nominal_spin + m.beta_dot;
-    let inv_speed = 1.0 / speed;
+    let spin = T::splat(nominal_spin) + m.beta_dot;
+    let inv_speed = T::splat(1.0 / speed);
     Creepages {
-        longitudinal: 1.0 + (m.psi * m.y_dot + g.rwz * spin - g.rwy * m.psi_dot) * inv_speed,
-        lateral: (m.y_dot - m.psi * speed + m.phi * m.z_dot - m.phi_dot * g.rwz) * inv_speed
+        longitudinal: T::splat(1.0)
+            + (m.psi * m.y_dot + g.rwz * spin - g.rwy * m.psi_dot) * inv_speed,
+        lateral: (m.y_dot - m.psi * T::splat(speed) + m.phi * m.z_dot - m.phi_dot * g.rwz)
+            * inv_speed
             / angles.cos_delta,
         spin: (-angles.sin_delta * spin + angles.cos_delta * m.psi_dot) * inv_speed,
     }
@@ -45,50 +49,50 @@ pub fn creepages(
 /// Shen–Hedrick–Elkins reduction ε = |F| / |F̃| for u = |F̃| / (μN):
 /// |F| = μN (u − u²/3 + u³/27) for u < 3, μN otherwise. Written as a factor of F̃ so
 /// that F̃ = 0 (u = 0, ε = 1) needs no 0/0.
-#[inline]
-pub fn shen_hedrick_elkins_factor(u: f64) -> f64 {
+#[inline(always)]
+pub fn shen_hedrick_elkins_factor<T: Real>(u: T) -> T {
     // Multiplications by 1/3 and 1/27: on the hot path divisions cost several times more.
     const THIRD: f64 = 1.0 / 3.0;
     const TWENTY_SEVENTH: f64 = 1.0 / 27.0;
-    if u < 3.0 {
-        1.0 - u * THIRD + u * u * TWENTY_SEVENTH
-    } else {
-        1.0 / u
-    }
+    let polynomial = T::splat(1.0) - u * T::splat(THIRD) + u * u * T::splat(TWENTY_SEVENTH);
+    T::select(u.lt(T::splat(3.0)), polynomial, T::splat(1.0) / u)
 }
 
 /// The spec's creep force. `normal` is the wheel's normal force magnitude N and
 /// `penetration` its qpen; with N = 0 there is no contact and no creep force.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn creep_force(
-    geometry: &WheelGeometry,
-    creep: &Creepages,
-    angles: &ContactAngles,
-    psi: f64,
-    normal: f64,
-    penetration: f64,
+pub fn creep_force<T: Real>(
+    geometry: &WheelGeometry<T>,
+    creep: &Creepages<T>,
+    angles: &ContactAngles<T>,
+    psi: T,
+    normal: T,
+    penetration: T,
     shear_modulus: f64,
     friction: f64,
-) -> CreepForce {
-    if !(normal > 0.0 && penetration > 0.0) {
-        return CreepForce::default();
-    }
+) -> CreepForce<T> {
+    let zero = T::splat(0.0);
+    let in_contact = T::and(normal.gt(zero), penetration.gt(zero));
     let g = geometry;
     // Contact ellipse area scaling ab = a0 b0 (qpen / qpen0).
     let ab = g.a0 * g.b0 * (penetration / g.qpen0);
-    let fx_linear = -shear_modulus * ab * g.c11 * creep.longitudinal;
-    let fy_linear = -shear_modulus * ab * (g.c22 * creep.lateral + ab.sqrt() * g.c23 * creep.spin);
-    let limit = friction * normal;
+    let stiffness = T::splat(-shear_modulus) * ab;
+    let fx_linear = stiffness * g.c11 * creep.longitudinal;
+    let fy_linear = stiffness * (g.c22 * creep.lateral + ab.sqrt() * g.c23 * creep.spin);
+    let limit = T::splat(friction) * normal;
     // sqrt rather than hypot: forces are far from overflow, and hypot is slow.
     let u = (fx_linear * fx_linear + fy_linear * fy_linear).sqrt() / limit;
     let eps = shen_hedrick_elkins_factor(u);
     let fx = eps * fx_linear;
     let fy = eps * fy_linear;
     let (s, c) = (angles.sin_phi_delta, angles.cos_phi_delta);
+    let track = [fx - psi * c * fy, psi * fx + c * fy, s * fy];
+    // Out of contact every component is +0 (what was computed there is not used).
+    let in_contact_or_zero = |value: T| T::select(in_contact, value, zero);
     CreepForce {
-        contact: [fx, fy],
-        track: [fx - psi * c * fy, psi * fx + c * fy, s * fy],
+        contact: [fx, fy].map(in_contact_or_zero),
+        track: track.map(in_contact_or_zero),
     }
 }
 

@@ -18,6 +18,7 @@ pub mod equilibrium;
 pub mod fmi;
 pub mod generator;
 pub mod integrator;
+pub mod lanes;
 pub mod model;
 pub mod normal_force;
 pub mod params;

@@ -4,12 +4,15 @@
 use std::sync::Arc;
 
 use crate::car_body::{CarBodyInput, CarBodyLoads, CarBodyMotion};
-use crate::contact::{evaluate_wheel, ContactConstants, WheelContact, WheelsetMotion};
+use crate::contact::{
+    evaluate_wheel, gather_geometry, gather_motion, ContactConstants, WheelContact, WheelsetMotion,
+};
+use crate::lanes::{Real, WHEELS};
 use crate::params::{ParameterError, Parameters};
 use crate::speed::SpeedProfile;
 use crate::state::{Body, STATES};
 use crate::suspension::{car_body_loads, suspension_forces, SuspensionForces};
-use crate::table::{rounded_metres, ContactTable, OutOfTable, Side};
+use crate::table::{rounded_metres, ContactTable, OutOfTable, Side, WheelGeometry};
 
 /// Why the right-hand side cannot be evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -127,16 +130,30 @@ struct WheelsetLoads {
 }
 
 impl WheelsetLoads {
+    /// One wheel's (or, in lanes, each wheel's) terms of the sums, in the fields' order:
+    /// T_y, T_z, Rwy (F_x + ψ T_y), Rwy (T_z − φ T_y) − Rwz (−ψ F_x + T_y + φ T_z),
+    /// Rwz (F_x + ψ T_y).
     #[inline(always)]
-    fn add(&mut self, c: &WheelContact, psi: f64, phi: f64) {
+    fn terms<T: Real>(c: &WheelContact<T>, psi: T, phi: T) -> [T; 5] {
         let t = c.total();
         let g = &c.geometry;
         let fx = c.creep[0];
-        self.lateral += t[1];
-        self.vertical += t[2];
-        self.yaw += g.rwy * (fx + psi * t[1]);
-        self.roll += g.rwy * (t[2] - phi * t[1]) - g.rwz * (-psi * fx + t[1] + phi * t[2]);
-        self.spin += g.rwz * (fx + psi * t[1]);
+        [
+            t[1],
+            t[2],
+            g.rwy * (fx + psi * t[1]),
+            g.rwy * (t[2] - phi * t[1]) - g.rwz * (-psi * fx + t[1] + phi * t[2]),
+            g.rwz * (fx + psi * t[1]),
+        ]
+    }
+
+    #[inline(always)]
+    fn add(&mut self, [lateral, vertical, yaw, roll, spin]: [f64; 5]) {
+        self.lateral += lateral;
+        self.vertical += vertical;
+        self.yaw += yaw;
+        self.roll += roll;
+        self.spin += spin;
     }
 }
 
@@ -232,6 +249,24 @@ impl Bogie {
         self.static_load
     }
 
+    /// The table geometry of one wheel of `wheelset` displaced by `wheelset_y`.
+    #[inline(always)]
+    fn wheel_geometry(
+        &self,
+        wheelset: Body,
+        side: Side,
+        wheelset_y: f64,
+    ) -> Result<WheelGeometry, ModelError> {
+        self.table
+            .wheel(side, wheelset_y)
+            .map_err(|out| ModelError::LeftTable {
+                wheelset,
+                side,
+                wheelset_y,
+                out,
+            })
+    }
+
     /// The contact of one wheel of `wheelset` in motion `motion`; `roll` is (sin φ, cos φ).
     #[inline(always)]
     fn wheel_contact(
@@ -242,15 +277,7 @@ impl Bogie {
         roll: (f64, f64),
         speed: f64,
     ) -> Result<WheelContact, ModelError> {
-        let geometry = self
-            .table
-            .wheel(side, motion.y)
-            .map_err(|out| ModelError::LeftTable {
-                wheelset,
-                side,
-                wheelset_y: motion.y,
-                out,
-            })?;
+        let geometry = self.wheel_geometry(wheelset, side, motion.y)?;
         Ok(evaluate_wheel(
             geometry,
             motion,
@@ -258,6 +285,40 @@ impl Bogie {
             speed,
             &self.constants,
         ))
+    }
+
+    /// The wheel/rail terms of both wheelsets' equations: the four wheels' contacts
+    /// evaluated side by side ([`crate::lanes::Wheels`]: front left, front right, rear left, rear
+    /// right), then summed per wheelset left before right, as one wheel at a time would.
+    #[inline(always)]
+    fn wheel_loads(
+        &self,
+        motions: &[WheelsetMotion; 2],
+        speed: f64,
+    ) -> Result<[WheelsetLoads; 2], ModelError> {
+        let mut geometry = [WheelGeometry::default(); WHEELS];
+        for (w, wheelset) in Body::WHEELSETS.into_iter().enumerate() {
+            for (s, side) in Side::BOTH.into_iter().enumerate() {
+                geometry[2 * w + s] = self.wheel_geometry(wheelset, side, motions[w].y)?;
+            }
+        }
+        let motion = gather_motion(&motions[0], &motions[1]);
+        let roll = motion.phi.sin_cos();
+        let c = evaluate_wheel(
+            gather_geometry(&geometry),
+            &motion,
+            roll,
+            speed,
+            &self.constants,
+        );
+        let terms = WheelsetLoads::terms(&c, motion.psi, motion.phi);
+        let mut loads = [WheelsetLoads::default(); 2];
+        for (w, wheelset_loads) in loads.iter_mut().enumerate() {
+            for lane in [2 * w, 2 * w + 1] {
+                wheelset_loads.add(terms.map(|t| t.0[lane]));
+            }
+        }
+        Ok(loads)
     }
 
     /// Contacts of both wheels of `wheelset` at state `x` and speed `speed` (left,
@@ -326,20 +387,17 @@ impl Bogie {
         for i in (0..24).step_by(2) {
             dx[i] = x[i + 1];
         }
-        for (wheelset, springs) in [
+        let motions = Body::WHEELSETS.map(|wheelset| wheelset_motion(wheelset, x));
+        let loads = if self.options.contact_forces {
+            self.wheel_loads(&motions, speed)?
+        } else {
+            [WheelsetLoads::default(); 2]
+        };
+        for (loads, (wheelset, springs)) in loads.iter().zip([
             (Body::Front, [1, 2, 3, 4, 13]),
             (Body::Rear, [5, 6, 7, 8, 14]),
-        ] {
-            let motion = wheelset_motion(wheelset, x);
-            let mut loads = WheelsetLoads::default();
-            if self.options.contact_forces {
-                let roll = crate::angles::sin_cos(motion.phi);
-                for side in Side::BOTH {
-                    let contact = self.wheel_contact(wheelset, side, &motion, roll, speed)?;
-                    loads.add(&contact, motion.psi, motion.phi);
-                }
-            }
-            self.wheelset_accelerations(wheelset, &s, springs, &loads, dx);
+        ]) {
+            self.wheelset_accelerations(wheelset, &s, springs, loads, dx);
         }
         self.frame_accelerations(&s, dx);
         if self.options.fixed.iter().any(|&f| f) {

@@ -1,50 +1,51 @@
 //! Hertzian normal force of one wheel (spec `bogie-model.md`, "Normal force, one wheel"),
-//! exactly as specified.
+//! exactly as specified; in `f64` for one wheel or in [`crate::lanes::Wheels`] for the
+//! four at once.
 
 use crate::contact::{ContactAngles, WheelsetMotion};
+use crate::lanes::Real;
 use crate::table::WheelGeometry;
 
 /// The normal contact of one wheel.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct NormalForce {
+pub struct NormalForce<T = f64> {
     /// Penetration (Hertz approach) qpen [m]; ≤ 0 means no contact.
-    pub penetration: f64,
+    pub penetration: T,
     /// Penetration velocity vpen [m/s].
-    pub penetration_velocity: f64,
+    pub penetration_velocity: T,
     /// Magnitude N ≥ 0 [N].
-    pub magnitude: f64,
+    pub magnitude: T,
     /// N in the track system [N].
-    pub track: [f64; 3],
+    pub track: [T; 3],
 }
 
 /// Evaluates the spec's normal force. `r0` is the nominal rolling radius (the
 /// equilibrium reference z_eq = r0, y_eq = 0), `material_damping` the spec's Dm.
 #[inline(always)]
-pub fn normal_force(
-    geometry: &WheelGeometry,
-    motion: &WheelsetMotion,
-    angles: &ContactAngles,
+pub fn normal_force<T: Real>(
+    geometry: &WheelGeometry<T>,
+    motion: &WheelsetMotion<T>,
+    angles: &ContactAngles<T>,
     r0: f64,
     material_damping: f64,
-) -> NormalForce {
-    const Y_EQ: f64 = 0.0;
-    let z_eq = r0;
+) -> NormalForce<T> {
+    let y_eq = T::splat(0.0);
+    let z_eq = T::splat(r0);
     let g = geometry;
     let m = motion;
     let (sin_d, cos_d) = (angles.sin_delta, angles.cos_delta);
     // R_C = (y, r0 + z): wheelset centre in the track system.
     let r_cy = m.y;
-    let r_cz = r0 + m.z;
+    let r_cz = T::splat(r0) + m.z;
     let qpen = -(g.rry - r_cy + m.phi * (g.rrz - z_eq) - g.rwy) * sin_d
-        + (g.rrz - r_cz - m.phi * (g.rry - Y_EQ) - g.rwz) * cos_d;
+        + (g.rrz - r_cz - m.phi * (g.rry - y_eq) - g.rwz) * cos_d;
     let vpen = (m.y_dot - m.phi_dot * (g.rrz - z_eq)) * sin_d
-        - (m.z_dot + m.phi_dot * (g.rry - Y_EQ)) * cos_d;
-    let magnitude = if qpen > 0.0 {
-        let ratio = qpen / g.qpen0;
-        (g.n0 * ratio * ratio.sqrt() + material_damping * vpen).max(0.0)
-    } else {
-        0.0
-    };
+        - (m.z_dot + m.phi_dot * (g.rry - y_eq)) * cos_d;
+    // N = max(N0 (qpen/qpen0)^1.5 + Dm vpen, 0) in contact (qpen > 0), else 0.
+    let zero = T::splat(0.0);
+    let ratio = qpen / g.qpen0;
+    let loaded = (g.n0 * ratio * ratio.sqrt() + T::splat(material_damping) * vpen).max(zero);
+    let magnitude = T::select(qpen.gt(zero), loaded, zero);
     let (s, c) = (angles.sin_phi_delta, angles.cos_phi_delta);
     NormalForce {
         penetration: qpen,

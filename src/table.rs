@@ -145,25 +145,26 @@ impl TableRow {
 }
 
 /// The geometry of one wheel's contact with the spec's sign rules applied: what the
-/// force elements consume.
+/// force elements consume. `T` is `f64` for one wheel, [`crate::lanes::Wheels`] for
+/// the four side by side.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct WheelGeometry {
-    pub n0: f64,
+pub struct WheelGeometry<T = f64> {
+    pub n0: T,
     /// δ = s·δ_table [rad].
-    pub delta: f64,
-    pub a0: f64,
-    pub b0: f64,
+    pub delta: T,
+    pub a0: T,
+    pub b0: T,
     /// Rwy = s·Rwy_table [m].
-    pub rwy: f64,
+    pub rwy: T,
     /// Rwz = −r_table (negative) [m].
-    pub rwz: f64,
-    pub c11: f64,
-    pub c22: f64,
-    pub c23: f64,
-    pub rrz: f64,
-    pub qpen0: f64,
+    pub rwz: T,
+    pub c11: T,
+    pub c22: T,
+    pub c23: T,
+    pub rrz: T,
+    pub qpen0: T,
     /// Rry = s·Rry_table [m].
-    pub rry: f64,
+    pub rry: T,
 }
 
 /// A validated contact table on an equidistant grid.
