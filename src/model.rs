@@ -82,6 +82,8 @@ pub struct Bogie {
     constants: ContactConstants,
     static_load: f64,
     inverse_inertia: InverseInertia,
+    /// The CPU has AVX: the right-hand side runs in code compiled for it.
+    avx: bool,
 }
 
 /// Reciprocal masses and inertias: the right-hand side multiplies instead of dividing.
@@ -175,6 +177,7 @@ impl Bogie {
             constants: contact_constants(&params),
             static_load: params.wheelset_static_load(),
             inverse_inertia: InverseInertia::of(&params),
+            avx: has_avx(),
         };
         bogie.set_speed(speed)?;
         Ok(bogie)
@@ -372,9 +375,45 @@ impl Bogie {
     }
 
     /// The right-hand side with the car body at `car_body`; returns the suspension
-    /// forces it used.
+    /// forces it used. Where the CPU has AVX, the same code compiled for it: the four
+    /// wheels' lanes fill one 256-bit register instead of two. AVX without FMA leaves
+    /// every operation as it is, so both give the same bits (tested).
     #[inline(always)]
     fn accelerations(
+        &self,
+        time: f64,
+        x: &[f64; STATES],
+        car_body: &CarBodyMotion,
+        dx: &mut [f64; STATES],
+    ) -> Result<SuspensionForces, ModelError> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is set only where the CPU has AVX.
+            return unsafe { self.accelerations_avx(time, x, car_body, dx) };
+        }
+        self.accelerations_portable(time, x, car_body, dx)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn accelerations_avx(
+        &self,
+        time: f64,
+        x: &[f64; STATES],
+        car_body: &CarBodyMotion,
+        dx: &mut [f64; STATES],
+    ) -> Result<SuspensionForces, ModelError> {
+        self.accelerations_portable(time, x, car_body, dx)
+    }
+
+    /// Switches the AVX build of the right-hand side off or on (on only where the CPU
+    /// has AVX), for comparing the two.
+    pub fn use_avx(&mut self, on: bool) {
+        self.avx = on && has_avx();
+    }
+
+    #[inline(always)]
+    fn accelerations_portable(
         &self,
         time: f64,
         x: &[f64; STATES],
@@ -452,6 +491,18 @@ impl Bogie {
     }
 }
 
+/// Whether the CPU has AVX (std caches the answer).
+fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 fn contact_constants(p: &Parameters) -> ContactConstants {
     ContactConstants {
         nominal_radius: p.r0,
@@ -475,5 +526,63 @@ pub fn wheelset_motion(wheelset: Body, x: &[f64; STATES]) -> WheelsetMotion {
         phi: x[base + 6],
         phi_dot: x[base + 7],
         beta_dot: wheelset.spin_index().map_or(0.0, |i| x[i]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrator::{IntegratorOptions, Method};
+    use crate::simulation::{initial_state, Disturbance, Simulation};
+
+    /// The AVX build of the right-hand side is the portable one bit for bit: 3 s of the
+    /// published run on the project's table (flange hunting: the contact angle beyond
+    /// the small-angle series, wheels lifting), every state every millisecond.
+    #[test]
+    #[cfg_attr(
+        not(target_arch = "x86_64"),
+        ignore = "the AVX build exists on x86-64 only"
+    )]
+    fn the_avx_right_hand_side_is_the_portable_one_bit_for_bit() {
+        assert!(
+            has_avx(),
+            "this CPU has no AVX, so the AVX build cannot be compared"
+        );
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources/rsgeo.dat");
+        let table = Arc::new(ContactTable::from_file(&path).expect("the project's table"));
+        let run = |avx: bool| {
+            let mut bogie = Bogie::new(
+                Parameters::default(),
+                table.clone(),
+                SpeedProfile::constant(135.0),
+                ModelOptions::default(),
+            )
+            .expect("the model");
+            bogie.use_avx(avx);
+            assert_eq!(bogie.avx, avx);
+            let x0 = initial_state(&bogie, &[Disturbance::DEFAULT]).expect("start");
+            let mut simulation = Simulation::new(
+                bogie,
+                x0,
+                0.0,
+                Method::default(),
+                IntegratorOptions::default(),
+            )
+            .expect("the run");
+            let mut states = Vec::new();
+            simulation
+                .run(3.0, 1e-3, |_, x| {
+                    states.push(x.map(f64::to_bits));
+                    Ok(())
+                })
+                .expect("3 s");
+            (states, simulation.statistics().rhs_evaluations)
+        };
+        let (avx, evaluations) = run(true);
+        let (portable, _) = run(false);
+        assert!(evaluations > 100_000, "{evaluations}: not the flange hunting");
+        assert_eq!(avx.len(), portable.len());
+        let first = avx.iter().zip(&portable).position(|(a, b)| a != b);
+        assert_eq!(first, None, "the runs part at sample {first:?}");
     }
 }
