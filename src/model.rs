@@ -580,7 +580,10 @@ mod tests {
         };
         let (avx, evaluations) = run(true);
         let (portable, _) = run(false);
-        assert!(evaluations > 100_000, "{evaluations}: not the flange hunting");
+        assert!(
+            evaluations > 100_000,
+            "{evaluations}: not the flange hunting"
+        );
         assert_eq!(avx.len(), portable.len());
         let first = avx.iter().zip(&portable).position(|(a, b)| a != b);
         assert_eq!(first, None, "the runs part at sample {first:?}");

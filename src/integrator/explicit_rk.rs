@@ -11,8 +11,9 @@ use std::fmt;
 use std::marker::PhantomData;
 
 use super::{
-    check_start, check_step, dense_position, evaluate, smallest_step, Failure, IntegrationError,
-    Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem, Statistics,
+    check_start, check_step, dense_position, evaluate, evaluate_into, smallest_step, Failure,
+    IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem,
+    Statistics,
 };
 
 /// A seven-stage explicit 5(4) pair whose last stage is f at the new solution (FSAL).
@@ -272,8 +273,7 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
         } else {
             &self.y_new
         };
-        self.k[stage] = evaluate(system, time, y, &mut self.stats)?;
-        Ok(())
+        evaluate_into(system, time, y, &mut self.k[stage], &mut self.stats)
     }
 }
 

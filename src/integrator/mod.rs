@@ -116,15 +116,29 @@ fn evaluate<const N: usize, S: OdeSystem<N>>(
     y: &[f64; N],
     stats: &mut Statistics,
 ) -> Result<[f64; N], Failure<S::Error>> {
-    stats.rhs_evaluations += 1;
     let mut out = [0.0; N];
+    evaluate_into(system, time, y, &mut out, stats)?;
+    Ok(out)
+}
+
+/// [`evaluate`] into `out` (partly written on a failure): a stage's slope lands
+/// where it is kept, without two copies of the state per evaluation.
+#[inline]
+fn evaluate_into<const N: usize, S: OdeSystem<N>>(
+    system: &S,
+    time: f64,
+    y: &[f64; N],
+    out: &mut [f64; N],
+    stats: &mut Statistics,
+) -> Result<(), Failure<S::Error>> {
+    stats.rhs_evaluations += 1;
     system
-        .rhs(time, y, &mut out)
+        .rhs(time, y, out)
         .map_err(|error| Failure::System { time, error })?;
     if let Some(component) = out.iter().position(|v| !v.is_finite()) {
         return Err(Failure::NonFinite { time, component });
     }
-    Ok(out)
+    Ok(())
 }
 
 /// The checks of [`Integrator::start`]: usable options, a finite start.
