@@ -4,6 +4,8 @@
 //! [`SMALL_ANGLE`] their Taylor series, truncated far below rounding, take a tenth of
 //! that; larger angles (δ in flange contact) go to libm.
 
+use crate::lanes::Real;
+
 /// |x| below which the series are used [rad]. The first term left out, x¹³/13! for the
 /// sine and x¹⁴/14! for the cosine, is below 3e-22 there: under a thousandth of an ulp
 /// of the result. What remains is the rounding of nine operations, within 2 ulp of
@@ -37,25 +39,15 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
-/// The series for |x| < [`SMALL_ANGLE`].
+/// The series for |x| < [`SMALL_ANGLE`], in one value or in every lane of several
+/// (where it is meaningful only below [`SMALL_ANGLE`] and away from −0).
 #[inline(always)]
-fn small_angle(x: f64) -> (f64, f64) {
+pub fn small_angle<T: Real>(x: T) -> (T, T) {
+    let c = T::splat;
     let x2 = x * x;
-    let sin = x + x * x2 * (S3 + x2 * (S5 + x2 * (S7 + x2 * (S9 + x2 * S11))));
-    let cos = 1.0 + x2 * (C2 + x2 * (C4 + x2 * (C6 + x2 * (C8 + x2 * (C10 + x2 * C12)))));
-    (sin, cos)
-}
-
-/// The series in every lane, whatever the angle (meaningful below [`SMALL_ANGLE`] and
-/// away from −0): a loop without branches that the compiler vectorises. [`sin_cos`]
-/// per lane is this where it serves.
-#[inline(always)]
-pub fn series<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
-    let mut sin = [0.0; N];
-    let mut cos = [0.0; N];
-    for k in 0..N {
-        (sin[k], cos[k]) = small_angle(x[k]);
-    }
+    let sin = x + x * x2 * (c(S3) + x2 * (c(S5) + x2 * (c(S7) + x2 * (c(S9) + x2 * c(S11)))));
+    let cos = c(1.0)
+        + x2 * (c(C2) + x2 * (c(C4) + x2 * (c(C6) + x2 * (c(C8) + x2 * (c(C10) + x2 * c(C12))))));
     (sin, cos)
 }
 

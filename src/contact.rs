@@ -1,10 +1,10 @@
 //! One wheel's contact with its rail: table geometry, kinematics, normal force and creep
 //! force put together. The formulas live in `normal_force` and `creep_force`. Written
-//! once over [`Real`]: `f64` evaluates one wheel, [`Wheels`] the bogie's four side by
+//! once over [`Real`]: `f64` evaluates one wheel, [`Lanes`] the bogie's four side by
 //! side (the right-hand side's path).
 
 use crate::creep_force::{creep_force, creepages, Creepages};
-use crate::lanes::{Real, Wheels};
+use crate::lanes::{Lanes, Real};
 use crate::normal_force::normal_force;
 use crate::table::WheelGeometry;
 
@@ -137,8 +137,8 @@ pub fn evaluate_wheel<T: Real>(
 /// The four wheels' geometries (front left, front right, rear left, rear right), one
 /// lane each.
 #[inline(always)]
-pub fn gather_geometry(wheels: &[WheelGeometry; 4]) -> WheelGeometry<Wheels> {
-    let lanes = |field: fn(&WheelGeometry) -> f64| Wheels(wheels.each_ref().map(field));
+pub fn gather_geometry<L: Lanes>(wheels: &[WheelGeometry; 4]) -> WheelGeometry<L> {
+    let lanes = |field: fn(&WheelGeometry) -> f64| L::from_array(wheels.each_ref().map(field));
     WheelGeometry {
         n0: lanes(|g| g.n0),
         delta: lanes(|g| g.delta),
@@ -157,8 +157,8 @@ pub fn gather_geometry(wheels: &[WheelGeometry; 4]) -> WheelGeometry<Wheels> {
 
 /// The two wheelsets' motions, each in both of its wheels' lanes.
 #[inline(always)]
-pub fn gather_motion(front: &WheelsetMotion, rear: &WheelsetMotion) -> WheelsetMotion<Wheels> {
-    let lanes = |field: fn(&WheelsetMotion) -> f64| Wheels::per_wheelset(field(front), field(rear));
+pub fn gather_motion<L: Lanes>(front: &WheelsetMotion, rear: &WheelsetMotion) -> WheelsetMotion<L> {
+    let lanes = |field: fn(&WheelsetMotion) -> f64| L::per_wheelset(field(front), field(rear));
     WheelsetMotion {
         y: lanes(|m| m.y),
         y_dot: lanes(|m| m.y_dot),
@@ -197,6 +197,27 @@ mod tests {
     /// (no contact: no forces) and separating (N clipped to 0), at every speed.
     #[test]
     fn four_lanes_are_four_wheels_bit_for_bit() {
+        check_lanes::<crate::lanes::Wheels>();
+    }
+
+    /// The same for the AVX register lanes of the right-hand side's AVX build.
+    #[test]
+    #[cfg_attr(
+        not(target_arch = "x86_64"),
+        ignore = "the AVX build exists on x86-64 only"
+    )]
+    fn four_avx_lanes_are_four_wheels_bit_for_bit() {
+        #[cfg(target_arch = "x86_64")]
+        {
+            assert!(
+                std::arch::is_x86_feature_detected!("avx"),
+                "this CPU has no AVX, so the AVX lanes cannot be compared"
+            );
+            check_lanes::<crate::lanes::avx::WheelsAvx>();
+        }
+    }
+
+    fn check_lanes<L: Lanes>() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources/rsgeo.dat");
         let table = ContactTable::from_file(&path).expect("the project's table");
         let constants = ContactConstants {
@@ -232,10 +253,11 @@ mod tests {
                 m.z = g.rrz - constants.nominal_radius - g.rwz - k * g.qpen0 / g.delta.cos();
             }
             let speed = r.between(5.0, 150.0);
+            let motion = gather_motion::<L>(&motions[0], &motions[1]);
             let lanes = evaluate_wheel(
-                gather_geometry(&geometry),
-                &gather_motion(&motions[0], &motions[1]),
-                gather_motion(&motions[0], &motions[1]).phi.sin_cos(),
+                gather_geometry::<L>(&geometry),
+                &motion,
+                motion.phi.sin_cos(),
                 speed,
                 &constants,
             );
@@ -249,8 +271,8 @@ mod tests {
                     &constants,
                 );
                 let bits = |x: f64| x.to_bits();
-                let picked = |c: &WheelContact<Wheels>| {
-                    let l = |v: Wheels| v.0[lane];
+                let picked = |c: &WheelContact<L>| {
+                    let l = |v: L| v.to_array()[lane];
                     [
                         l(c.penetration),
                         l(c.normal_magnitude),

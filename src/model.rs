@@ -7,7 +7,7 @@ use crate::car_body::{CarBodyInput, CarBodyLoads, CarBodyMotion};
 use crate::contact::{
     evaluate_wheel, gather_geometry, gather_motion, ContactConstants, WheelContact, WheelsetMotion,
 };
-use crate::lanes::{Real, WHEELS};
+use crate::lanes::{Lanes, Real, WHEELS};
 use crate::params::{ParameterError, Parameters};
 use crate::speed::SpeedProfile;
 use crate::state::{Body, STATES};
@@ -294,7 +294,7 @@ impl Bogie {
     /// evaluated side by side ([`crate::lanes::Wheels`]: front left, front right, rear left, rear
     /// right), then summed per wheelset left before right, as one wheel at a time would.
     #[inline(always)]
-    fn wheel_loads(
+    fn wheel_loads<L: Lanes>(
         &self,
         motions: &[WheelsetMotion; 2],
         speed: f64,
@@ -305,20 +305,20 @@ impl Bogie {
                 geometry[2 * w + s] = self.wheel_geometry(wheelset, side, motions[w].y)?;
             }
         }
-        let motion = gather_motion(&motions[0], &motions[1]);
+        let motion = gather_motion::<L>(&motions[0], &motions[1]);
         let roll = motion.phi.sin_cos();
         let c = evaluate_wheel(
-            gather_geometry(&geometry),
+            gather_geometry::<L>(&geometry),
             &motion,
             roll,
             speed,
             &self.constants,
         );
-        let terms = WheelsetLoads::terms(&c, motion.psi, motion.phi);
+        let terms = WheelsetLoads::terms(&c, motion.psi, motion.phi).map(L::to_array);
         let mut loads = [WheelsetLoads::default(); 2];
         for (w, wheelset_loads) in loads.iter_mut().enumerate() {
             for lane in [2 * w, 2 * w + 1] {
-                wheelset_loads.add(terms.map(|t| t.0[lane]));
+                wheelset_loads.add(terms.map(|t| t[lane]));
             }
         }
         Ok(loads)
@@ -375,9 +375,9 @@ impl Bogie {
     }
 
     /// The right-hand side with the car body at `car_body`; returns the suspension
-    /// forces it used. Where the CPU has AVX, the same code compiled for it: the four
-    /// wheels' lanes fill one 256-bit register instead of two. AVX without FMA leaves
-    /// every operation as it is, so both give the same bits (tested).
+    /// forces it used. Where the CPU has AVX, the same code compiled for it, with the four
+    /// wheels' lanes in one AVX register (`lanes::avx`). AVX without FMA leaves every
+    /// operation as it is, so both give the same bits (tested).
     #[inline(always)]
     fn accelerations(
         &self,
@@ -391,7 +391,7 @@ impl Bogie {
             // SAFETY: `avx` is set only where the CPU has AVX.
             return unsafe { self.accelerations_avx(time, x, car_body, dx) };
         }
-        self.accelerations_portable(time, x, car_body, dx)
+        self.accelerations_in::<crate::lanes::Wheels>(time, x, car_body, dx)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -403,7 +403,7 @@ impl Bogie {
         car_body: &CarBodyMotion,
         dx: &mut [f64; STATES],
     ) -> Result<SuspensionForces, ModelError> {
-        self.accelerations_portable(time, x, car_body, dx)
+        self.accelerations_in::<crate::lanes::avx::WheelsAvx>(time, x, car_body, dx)
     }
 
     /// Switches the AVX build of the right-hand side off or on (on only where the CPU
@@ -412,8 +412,9 @@ impl Bogie {
         self.avx = on && has_avx();
     }
 
+    /// The right-hand side with the four wheels in lanes `L`.
     #[inline(always)]
-    fn accelerations_portable(
+    fn accelerations_in<L: Lanes>(
         &self,
         time: f64,
         x: &[f64; STATES],
@@ -428,7 +429,7 @@ impl Bogie {
         }
         let motions = Body::WHEELSETS.map(|wheelset| wheelset_motion(wheelset, x));
         let loads = if self.options.contact_forces {
-            self.wheel_loads(&motions, speed)?
+            self.wheel_loads::<L>(&motions, speed)?
         } else {
             [WheelsetLoads::default(); 2]
         };

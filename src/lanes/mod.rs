@@ -1,7 +1,7 @@
 //! The arithmetic the contact formulas are written in: [`Real`], implemented by `f64`
-//! (one wheel) and by [`Wheels`] (the bogie's four wheels side by side, one lane each),
-//! so that the right-hand side evaluates the four contacts as one loop the compiler
-//! vectorises. Every lane does the operations one wheel would, in the same order, so the
+//! (one wheel) and by [`Lanes`], the bogie's four wheels side by side, one lane each:
+//! [`Wheels`], arrays the compiler vectorises, and on x86-64 [`avx::WheelsAvx`], one AVX
+//! register, for the right-hand side's AVX build. Every lane does the operations one wheel would, in the same order, so the
 //! four-lane results are the one-wheel results bit for bit (tested).
 //!
 //! The formulas' conditions (contact or none, the creep saturation) become selects:
@@ -11,6 +11,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
+
+#[cfg(target_arch = "x86_64")]
+pub mod avx;
 
 /// The scalar operations of the contact formulas.
 pub trait Real:
@@ -112,12 +115,6 @@ impl Wheels {
         }
         Wheels(out)
     }
-
-    /// The wheelsets' values, each in both of its wheels' lanes.
-    #[inline(always)]
-    pub fn per_wheelset(front: f64, rear: f64) -> Self {
-        Wheels([front, front, rear, rear])
-    }
 }
 
 macro_rules! lanewise {
@@ -199,23 +196,55 @@ impl Real for Wheels {
         Wheels(out)
     }
 
-    /// The series of [`crate::angles`] in every lane at once, then libm (and the sign
-    /// of zero) in the lanes the series does not serve: each lane as `sin_cos` gives it.
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        let (mut sin, mut cos) = crate::angles::series(self.0);
-        let outside = |x: f64| !(x.abs() < crate::angles::SMALL_ANGLE) | (x == 0.0);
-        // One test of all lanes (on the tread every angle is small and non-zero), then
-        // the lanes that need it one by one.
-        if self.0.iter().fold(false, |any, &x| any | outside(x)) {
-            for k in 0..WHEELS {
-                if outside(self.0[k]) {
-                    (sin[k], cos[k]) = crate::angles::sin_cos(self.0[k]);
-                }
-            }
-        }
-        (Wheels(sin), Wheels(cos))
+        lane_sin_cos(self)
     }
+}
+
+impl Lanes for Wheels {
+    #[inline(always)]
+    fn from_array(values: [f64; WHEELS]) -> Self {
+        Wheels(values)
+    }
+
+    #[inline(always)]
+    fn to_array(self) -> [f64; WHEELS] {
+        self.0
+    }
+}
+
+/// Four lanes that are filled from and read into arrays: the wheels.
+pub trait Lanes: Real {
+    fn from_array(values: [f64; WHEELS]) -> Self;
+    fn to_array(self) -> [f64; WHEELS];
+
+    /// The wheelsets' values, each in both of its wheels' lanes.
+    #[inline(always)]
+    fn per_wheelset(front: f64, rear: f64) -> Self {
+        Self::from_array([front, front, rear, rear])
+    }
+}
+
+/// The series of [`crate::angles`] in every lane at once, then libm (and the sign of
+/// zero) in the lanes the series does not serve: each lane as `sin_cos` gives it.
+#[inline(always)]
+fn lane_sin_cos<L: Lanes>(x: L) -> (L, L) {
+    let (sin, cos) = crate::angles::small_angle(x);
+    let angles = x.to_array();
+    let outside = |x: f64| !(x.abs() < crate::angles::SMALL_ANGLE) | (x == 0.0);
+    // One test of all lanes (on the tread every angle is small and non-zero), then the
+    // lanes that need it one by one.
+    if !angles.iter().fold(false, |any, &x| any | outside(x)) {
+        return (sin, cos);
+    }
+    let (mut sin, mut cos) = (sin.to_array(), cos.to_array());
+    for k in 0..WHEELS {
+        if outside(angles[k]) {
+            (sin[k], cos[k]) = crate::angles::sin_cos(angles[k]);
+        }
+    }
+    (L::from_array(sin), L::from_array(cos))
 }
 
 #[cfg(test)]
