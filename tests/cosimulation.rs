@@ -127,42 +127,28 @@ fn times_off_the_communication_grid_and_bad_steps_are_refused() {
 /// Issue 9: at a communication step of 1 ms the co-simulated wagon has the monolithic
 /// wagon's v_C to 0.1 m/s at both bogies (measured: at the leading bogie [64.062,
 /// 64.102] against [64.102, 64.141], the neighbouring bracket; at the trailing one the
-/// same, [56.750, 56.781]). Both searches start
-/// from the end of the same approach, 20 s of the wagon at 135 m/s: that flange hunting
-/// is chaotic (the co-simulation's own approach ends 0.33 m/s away in some velocity), and
-/// the two bogies' cycles coexist in more than one pattern, so started from its own
-/// approach the co-simulation's trailing bogie follows a cycle that collapses with the
-/// leading bogie's, at 64.0 m/s (docs/vehicle.md).
+/// same, [56.750, 56.781]). Both searches start from the end of the same approach, 20 s
+/// of the wagon at 135 m/s: that flange hunting is chaotic (the co-simulation's own
+/// approach ends 0.33 m/s away in some velocity), and the two bogies' cycles coexist in
+/// more than one pattern, so started from its own approach the co-simulation's trailing
+/// bogie follows a cycle that collapses with the leading bogie's, at 64.0 m/s
+/// (docs/vehicle.md).
 #[test]
 #[cfg_attr(
     not(reference_data),
     ignore = "needs ../shared/data/reference (third-party table)"
 )]
 fn at_1_ms_the_cosimulated_wagon_has_the_monolithic_wagons_v_c() {
-    use cooperrider_bogie::stability::analysis::StabilitySettings;
-    use cooperrider_bogie::vehicle::stability::wagon_critical_speed;
-    let table = common::reference_table();
-    let s = StabilitySettings::default();
+    let bracket = cooperrider_bogie::stability::analysis::StabilitySettings::default().bracket;
     let setup = WagonSetup::default();
-    let search = |position, coupling| {
-        wagon_critical_speed(
-            &setup,
-            &table,
-            position,
-            coupling,
-            s.sweep_start,
-            129.0,
-            s.sweep_step,
-            s.bracket,
-            &s.settle,
-            None,
-        )
-    };
     let [monolithic, cosimulated] = std::thread::scope(|scope| {
         [None, Some(Coupling::DEFAULT)].map(|coupling| {
             BogiePosition::BOTH
-                .map(|position| scope.spawn(move || search(position, coupling)))
-                .map(|handle| handle.join().expect("a search thread").expect("a v_C"))
+                .map(|position| {
+                    let setup = &setup;
+                    scope.spawn(move || common::reference_wagon_v_c(setup, position, coupling))
+                })
+                .map(|handle| handle.join().expect("a search thread"))
         })
     });
     for (k, position) in BogiePosition::BOTH.iter().enumerate() {
@@ -171,7 +157,7 @@ fn at_1_ms_the_cosimulated_wagon_has_the_monolithic_wagons_v_c() {
             "{position} bogie: v_C in [{}, {}] monolithic, [{}, {}] co-simulated",
             m.low, m.high, c.low, c.high
         );
-        assert!(m.high - m.low <= s.bracket + 1e-12 && c.high - c.low <= s.bracket + 1e-12);
+        assert!(m.high - m.low <= bracket + 1e-12 && c.high - c.low <= bracket + 1e-12);
         assert!(
             (m.low - c.low).abs() <= 0.1 && (m.high - c.high).abs() <= 0.1,
             "{position} bogie: monolithic [{}, {}], co-simulated [{}, {}]",

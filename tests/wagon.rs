@@ -398,7 +398,6 @@ fn on_the_reference_table_both_bogies_hunt_at_135_and_all_decays_at_40() {
 fn under_a_heavy_car_body_the_leading_bogies_v_c_is_the_single_bogies() {
     use cooperrider_bogie::stability::analysis::StabilitySettings;
     use cooperrider_bogie::stability::cycles::critical_speed;
-    use cooperrider_bogie::vehicle::stability::wagon_critical_speed;
     let table = common::reference_table();
     let s = StabilitySettings::default();
     let bogie = critical_speed(
@@ -416,19 +415,7 @@ fn under_a_heavy_car_body_the_leading_bogies_v_c_is_the_single_bogies() {
         car_body: CarBodyParameters::default().with_inertia_scaled(1e6),
         ..WagonSetup::default()
     };
-    let wagon = wagon_critical_speed(
-        &heavy,
-        &table,
-        BogiePosition::Leading,
-        None,
-        s.sweep_start,
-        129.0,
-        s.sweep_step,
-        s.bracket,
-        &s.settle,
-        None,
-    )
-    .unwrap();
+    let wagon = common::reference_wagon_v_c(&heavy, BogiePosition::Leading, None);
     println!(
         "v_C: bogie [{}, {}], heavy wagon's leading bogie [{}, {}] m/s",
         bogie.low, bogie.high, wagon.low, wagon.high

@@ -133,3 +133,28 @@ pub fn run(
         .expect("simulation");
     out
 }
+
+/// The wagon's v_C at the bogie `watched` on the reference table with the command line's
+/// settings (`bogie vehicle stability`: lowest start ⌈v_H + 2⌉ = 129 m/s there),
+/// integrated as one system or co-simulated with `coupling`.
+pub fn reference_wagon_v_c(
+    setup: &cooperrider_bogie::vehicle::WagonSetup,
+    watched: cooperrider_bogie::vehicle::BogiePosition,
+    coupling: Option<cooperrider_bogie::vehicle::cosimulation::Coupling>,
+) -> cooperrider_bogie::stability::cycles::CriticalSpeed<{ cooperrider_bogie::vehicle::WAGON_STATES }>
+{
+    let s = cooperrider_bogie::stability::analysis::StabilitySettings::default();
+    cooperrider_bogie::vehicle::stability::wagon_critical_speed(
+        setup,
+        &reference_table(),
+        watched,
+        coupling,
+        s.sweep_start,
+        129.0,
+        s.sweep_step,
+        s.bracket,
+        &s.settle,
+        None,
+    )
+    .expect("the wagon's v_C")
+}
