@@ -617,7 +617,10 @@ fn cosimulate(
         "bogie: co-simulated to t = {} s ({coupling})",
         cosimulation.time()
     );
-    let midway = matches!(result, Err(WagonRunError::CoSimulation { .. }));
+    let midway = matches!(
+        result,
+        Err(WagonRunError::CoSimulation { .. } | WagonRunError::CarBody { .. })
+    );
     run_outcome(result, midway, &run.out)
 }
 

@@ -307,11 +307,13 @@ impl CoSimulation {
             target - now,
         );
         if let Some(k) = x.iter().position(|v| !v.is_finite()) {
-            return Err(WagonRunError::Setup(format!(
-                "co-simulation at t = {now} s: the car body's {} would become {} under the \
-                 loads {:?}",
-                CAR_BODY_STATE_NAMES[k], x[k], self.car_body_loads
-            )));
+            return Err(WagonRunError::CarBody {
+                time: now,
+                message: format!(
+                    "the car body's {} would become {} under the loads {:?}",
+                    CAR_BODY_STATE_NAMES[k], x[k], self.car_body_loads
+                ),
+            });
         }
         self.car_body_state = x;
         self.steps += 1;

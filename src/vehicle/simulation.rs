@@ -91,6 +91,9 @@ pub enum WagonRunError {
         bogie: BogiePosition,
         error: Box<SimulationError>,
     },
+    /// The co-simulation's car body left the finite numbers in a step from `time`.
+    #[error("co-simulation at t = {time} s: {message}")]
+    CarBody { time: f64, message: String },
 }
 
 /// Everything that defines a wagon run apart from the contact table. Both bogies have
