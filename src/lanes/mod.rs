@@ -1,8 +1,9 @@
 //! The arithmetic the contact formulas are written in: [`Real`], implemented by `f64`
 //! (one wheel) and by [`Lanes`], the bogie's four wheels side by side, one lane each:
-//! [`Wheels`], arrays the compiler vectorises, and on x86-64 [`avx::WheelsAvx`], one AVX
-//! register, for the right-hand side's AVX build. Every lane does the operations one wheel would, in the same order, so the
-//! four-lane results are the one-wheel results bit for bit (tested).
+//! [`Wheels`], arrays the compiler vectorises, and on x86-64 `avx::WheelsAvx`, one AVX
+//! register, for the right-hand side's AVX build. Every lane does the operations one
+//! wheel would, in the same order, so the four-lane results are the one-wheel results
+//! bit for bit (tested).
 //!
 //! The formulas' conditions (contact or none, the creep saturation) become selects:
 //! both sides are computed, one is taken, lane by lane.
