@@ -64,6 +64,29 @@ fn stage_input<const N: usize, const S: usize>(
     }
 }
 
+/// The largest of values that are ≥ 0 or NaN, NaN ignored as `f64::max` ignores it, and 0
+/// for none. Four running maxima let the compiler keep them in vector registers; any
+/// grouping of a maximum gives the same value, so this is the one-by-one maximum exactly.
+#[inline(always)]
+fn largest<const N: usize>(values: &[f64; N]) -> f64 {
+    let bigger = |a: f64, b: f64| if b > a { b } else { a };
+    let mut running = [0.0f64; 4];
+    let chunks = values.chunks_exact(4);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for lane in 0..4 {
+            running[lane] = bigger(running[lane], chunk[lane]);
+        }
+    }
+    for &v in rest {
+        running[0] = bigger(running[0], v);
+    }
+    bigger(
+        bigger(running[0], running[1]),
+        bigger(running[2], running[3]),
+    )
+}
+
 // PI controller (Hairer's DOPRI5 defaults): β = 0.04, exponent 1/5 − 0.75 β, for the
 // error estimate of order 4 that both pairs have.
 const BETA: f64 = 0.04;
@@ -101,6 +124,8 @@ pub struct ExplicitRk<const N: usize, P: EmbeddedPair> {
     k: [[f64; N]; 7],
     y_stage: [f64; N],
     y_new: [f64; N],
+    /// Whether the steps run in the AVX build of their arithmetic (where the CPU has it).
+    pub(super) avx: bool,
     pair: PhantomData<P>,
 }
 
@@ -195,6 +220,7 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
             k: [[0.0; N]; 7],
             y_stage: [0.0; N],
             y_new: [0.0; N],
+            avx: super::has_avx(),
             pair: PhantomData,
         }
     }
@@ -222,8 +248,15 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
         super::error_scale(&self.options, old, new)
     }
 
+    /// Switches the AVX build of the steps off or on (on only where the CPU has AVX),
+    /// for comparing the two.
+    pub fn use_avx(&mut self, on: bool) {
+        self.avx = on && super::has_avx();
+    }
+
     /// Runs the seven stages for step `h` from (t, y); the result lands in `y_new` and
     /// `k[6]` = f(t + h, y_new). Returns the error norm, or the failure.
+    #[inline(always)]
     fn attempt<S: OdeSystem<N>>(&mut self, system: &S, h: f64) -> Result<f64, Failure<S::Error>> {
         let t = self.t;
         let c = P::C;
@@ -240,23 +273,30 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
         self.stage(system, t + c[4] * h, 5, true)?;
         stage_input(&mut self.y_new, &self.y, h, P::B, &self.k);
         self.stage(system, t + h, 6, false)?;
-        let mut err = 0.0f64;
+        // All the ratios first, then their maximum, and the search for a non-finite one
+        // only once something is wrong: one loop that returned early kept the compiler
+        // from vectorising it, and made it a fifth of the integrator's instructions.
+        let mut ratios = [0.0f64; N];
+        let mut finite = true;
         for i in 0..N {
             let mut sum = 0.0;
             for j in 0..7 {
                 sum += P::E[j] * self.k[j][i];
             }
             let e = h * sum;
-            let ratio = (e / self.scale(self.y[i], self.y_new[i])).abs();
-            if !ratio.is_finite() || !self.y_new[i].is_finite() {
-                return Err(Failure::NonFinite {
-                    time: t + h,
-                    component: i,
-                });
-            }
-            err = err.max(ratio);
+            ratios[i] = (e / self.scale(self.y[i], self.y_new[i])).abs();
+            finite &= ratios[i].is_finite() & self.y_new[i].is_finite();
         }
-        Ok(err)
+        if !finite {
+            let component = (0..N)
+                .position(|i| !ratios[i].is_finite() || !self.y_new[i].is_finite())
+                .unwrap_or(0);
+            return Err(Failure::NonFinite {
+                time: t + h,
+                component,
+            });
+        }
+        Ok(largest(&ratios))
     }
 
     /// k[stage] = f(time, y_stage or y_new).
@@ -275,37 +315,18 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
         };
         evaluate_into(system, time, y, &mut self.k[stage], &mut self.stats)
     }
-}
-
-impl<const N: usize, P: EmbeddedPair> Integrator<N> for ExplicitRk<N, P> {
-    fn start<S: OdeSystem<N>>(
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn step_avx<S: OdeSystem<N>>(
         &mut self,
         system: &S,
-        t0: f64,
-        y0: &[f64; N],
+        t_limit: f64,
     ) -> Result<(), IntegrationError<S::Error>> {
-        check_start(&self.options, t0, y0)?;
-        self.t = t0;
-        self.y = *y0;
-        self.t_previous = t0;
-        self.h_previous = 0.0;
-        self.previous_error = 1e-4;
-        self.last_rejected = false;
-        self.stats = Statistics::default();
-        self.f = evaluate(system, t0, y0, &mut self.stats).map_err(|f| f.into_error(t0, 0.0))?;
-        self.h = match self.options.initial_step {
-            Some(h) => h.min(self.options.max_step),
-            None => {
-                super::initial_step(system, t0, y0, &self.f, &self.options, 0.2, &mut self.stats)
-                    .map_err(|error| IntegrationError::System { time: t0, error })?
-            }
-        };
-        self.dense = [*y0, [0.0; N], [0.0; N], [0.0; N], [0.0; N]];
-        self.started = true;
-        Ok(())
+        self.step_in(system, t_limit)
     }
 
-    fn step<S: OdeSystem<N>>(
+    #[inline(always)]
+    fn step_in<S: OdeSystem<N>>(
         &mut self,
         system: &S,
         t_limit: f64,
@@ -363,7 +384,52 @@ impl<const N: usize, P: EmbeddedPair> Integrator<N> for ExplicitRk<N, P> {
             }
         }
     }
+}
 
+impl<const N: usize, P: EmbeddedPair> Integrator<N> for ExplicitRk<N, P> {
+    fn start<S: OdeSystem<N>>(
+        &mut self,
+        system: &S,
+        t0: f64,
+        y0: &[f64; N],
+    ) -> Result<(), IntegrationError<S::Error>> {
+        check_start(&self.options, t0, y0)?;
+        self.t = t0;
+        self.y = *y0;
+        self.t_previous = t0;
+        self.h_previous = 0.0;
+        self.previous_error = 1e-4;
+        self.last_rejected = false;
+        self.stats = Statistics::default();
+        self.f = evaluate(system, t0, y0, &mut self.stats).map_err(|f| f.into_error(t0, 0.0))?;
+        self.h = match self.options.initial_step {
+            Some(h) => h.min(self.options.max_step),
+            None => {
+                super::initial_step(system, t0, y0, &self.f, &self.options, 0.2, &mut self.stats)
+                    .map_err(|error| IntegrationError::System { time: t0, error })?
+            }
+        };
+        self.dense = [*y0, [0.0; N], [0.0; N], [0.0; N], [0.0; N]];
+        self.started = true;
+        Ok(())
+    }
+
+    /// Where the CPU has AVX, the step runs in the same code compiled for it: the stage
+    /// sums, the error norm and the dense output over four components at a time instead
+    /// of two. AVX without FMA leaves every operation as it is, so both give the same bits
+    /// (tested).
+    fn step<S: OdeSystem<N>>(
+        &mut self,
+        system: &S,
+        t_limit: f64,
+    ) -> Result<(), IntegrationError<S::Error>> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is set only where the CPU has AVX.
+            return unsafe { self.step_avx(system, t_limit) };
+        }
+        self.step_in(system, t_limit)
+    }
     fn time(&self) -> f64 {
         self.t
     }

@@ -135,10 +135,20 @@ fn evaluate_into<const N: usize, S: OdeSystem<N>>(
     system
         .rhs(time, y, out)
         .map_err(|error| Failure::System { time, error })?;
-    if let Some(component) = out.iter().position(|v| !v.is_finite()) {
+    if !all_finite(out) {
+        let component = out.iter().position(|v| !v.is_finite()).unwrap_or(0);
         return Err(Failure::NonFinite { time, component });
     }
     Ok(())
+}
+
+/// Whether every value is finite. Written as one pass without an early exit, so that it
+/// compiles to vector compares: the search for the first non-finite component (which
+/// stops early) costs as much as a quarter of an evaluation of the bogie's right-hand
+/// side, and it only has to run once something is wrong.
+#[inline(always)]
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(true, |all, v| all & v.is_finite())
 }
 
 /// The checks of [`Integrator::start`]: usable options, a finite start.
@@ -180,6 +190,18 @@ fn check_step<E>(started: bool, t: f64, t_limit: f64) -> Result<(), IntegrationE
 }
 
 /// The smallest step f64 resolves at t (16 ulp of t).
+/// Whether the CPU has AVX (std caches the answer).
+fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 #[inline]
 fn smallest_step(t: f64) -> f64 {
     16.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE)

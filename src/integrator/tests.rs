@@ -415,3 +415,108 @@ fn method_names_round_trip() {
     assert_eq!(Method::from_name("ode45"), None);
     assert_eq!(Method::default(), Method::Dopri5);
 }
+
+/// A wagon-sized system: 31 Van der Pol oscillators (μ = 4) in a chain with springs
+/// between neighbours and a stiff stop each, 62 states, so the step mixes slow stretches
+/// and impacts and is often rejected. From `nan_after` on, component 37 of the slope is
+/// NaN.
+struct VanDerPolChain {
+    nan_after: f64,
+}
+
+const CHAIN: usize = 62;
+
+impl OdeSystem<CHAIN> for VanDerPolChain {
+    type Error = String;
+    fn rhs(&self, t: f64, y: &[f64; CHAIN], d: &mut [f64; CHAIN]) -> Result<(), String> {
+        let n = CHAIN / 2;
+        for i in 0..n {
+            let x = y[2 * i];
+            let v = y[2 * i + 1];
+            let left = if i > 0 { y[2 * (i - 1)] } else { 0.0 };
+            let right = if i + 1 < n { y[2 * (i + 1)] } else { 0.0 };
+            d[2 * i] = v;
+            // A stiff one-sided stop at x = 1.5, like a flange: impacts reject steps.
+            let stop = 5000.0 * (x - 1.5).max(0.0);
+            d[2 * i + 1] = 4.0 * (1.0 - x * x) * v - x + 0.3 * (left - 2.0 * x + right) - stop;
+        }
+        if t >= self.nan_after {
+            d[37] = f64::NAN;
+        }
+        Ok(())
+    }
+}
+
+/// The steps' AVX build is the portable one bit for bit: every accepted step's state, a
+/// dense-output point inside it and the step counts, for both explicit pairs; and a NaN
+/// is found at the same component by both. The step's vector loops (stage sums, error
+/// norm, dense output) run four components at a time with AVX and two without; a
+/// reordered sum, a fused multiply-add or a maximum that treats NaN otherwise would part
+/// the runs within a few steps.
+#[test]
+#[cfg_attr(
+    not(target_arch = "x86_64"),
+    ignore = "the AVX build exists on x86-64 only"
+)]
+fn the_avx_steps_are_the_portable_ones_bit_for_bit() {
+    assert!(
+        has_avx(),
+        "this CPU has no AVX, so the AVX build cannot be compared"
+    );
+    let mut y0 = [0.0; CHAIN];
+    for (i, y) in y0.iter_mut().enumerate() {
+        *y = 0.5 + 0.1 * (i as f64).sin();
+    }
+    fn run<P: EmbeddedPair>(
+        avx: bool,
+        y0: &[f64; CHAIN],
+        nan_after: f64,
+    ) -> (
+        Vec<[u64; CHAIN]>,
+        Statistics,
+        Option<IntegrationError<String>>,
+    ) {
+        let system = VanDerPolChain { nan_after };
+        let mut rk = ExplicitRk::<CHAIN, P>::new(tolerance(1e-8));
+        rk.use_avx(avx);
+        assert_eq!(rk.avx, avx);
+        rk.start(&system, 0.0, y0).unwrap();
+        let mut samples = Vec::new();
+        let mut out = [0.0; CHAIN];
+        while rk.time() < 20.0 {
+            if let Err(e) = rk.step(&system, 20.0) {
+                return (samples, rk.statistics(), Some(e));
+            }
+            let (from, to) = rk.last_step_interval();
+            assert!(rk.dense_output(0.5 * (from + to), &mut out));
+            samples.push(rk.state().map(f64::to_bits));
+            samples.push(out.map(f64::to_bits));
+        }
+        (samples, rk.statistics(), None)
+    }
+    fn compare<P: EmbeddedPair>(y0: &[f64; CHAIN]) {
+        let (avx, avx_stats, none) = run::<P>(true, y0, f64::INFINITY);
+        let (portable, portable_stats, _) = run::<P>(false, y0, f64::INFINITY);
+        let method = P::METHOD;
+        assert!(none.is_none(), "{method}: {none:?}");
+        assert!(
+            avx_stats.accepted_steps > 2_000 && avx_stats.rejected_steps > 100,
+            "{method}: {avx_stats:?} is not a run with many rejected steps"
+        );
+        assert_eq!(avx_stats, portable_stats, "{method}");
+        let first = avx.iter().zip(&portable).position(|(a, b)| a != b);
+        assert_eq!(first, None, "{method}: the runs part at sample {first:?}");
+        for avx in [true, false] {
+            let (_, _, error) = run::<P>(avx, y0, 3.0);
+            match error {
+                Some(IntegrationError::NonFiniteState { time, component }) => {
+                    assert_eq!(component, 37, "{method}, AVX {avx}");
+                    assert!((time - 3.0).abs() < 1e-9, "{method}, AVX {avx}: at {time}");
+                }
+                other => panic!("{method}, AVX {avx}: expected NonFiniteState, got {other:?}"),
+            }
+        }
+    }
+    compare::<DormandPrince>(&y0);
+    compare::<Tsitouras>(&y0);
+}
