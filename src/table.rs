@@ -179,6 +179,11 @@ pub struct ContactTable {
     /// interpolation reads one contiguous segment, and each column is one multiply-add
     /// (bit for bit the same as q_i + f (q_{i+1} − q_i)).
     segments: Vec<[[f64; QUANTITIES]; 2]>,
+    /// The last row's grid index as f64, and the last segment's index: kept with the
+    /// segments so that a lookup converts no `usize` (which costs several instructions
+    /// each way on x86-64 below AVX-512).
+    last_x: f64,
+    last_segment: i64,
     notices: Vec<String>,
     /// SHA-256 of the text the table was read from, lowercase hex: traces every
     /// result to the exact file.
@@ -322,6 +327,8 @@ impl ContactTable {
             inv_step: 1.0 / step,
             rows,
             segments: Vec::new(),
+            last_x: 0.0,
+            last_segment: 0,
             notices: Vec::new(),
             sha256: sha256_hex(text.as_bytes()),
         };
@@ -345,6 +352,9 @@ impl ContactTable {
                 [w[0], slope]
             })
             .collect();
+        // At least two rows (checked when read and after the Rry reconstruction).
+        self.last_x = (self.rows.len() - 1) as f64;
+        self.last_segment = self.segments.len() as i64 - 1;
     }
 
     /// The file or name the table came from.
@@ -417,7 +427,7 @@ impl ContactTable {
     /// equidistant grid. Outside the range (or NaN) it is an error, never a clamp.
     #[inline(always)]
     pub fn interpolate(&self, y: f64) -> Result<TableRow, OutOfTable> {
-        let last = (self.rows.len() - 1) as f64;
+        let last = self.last_x;
         let x = (y - self.y_min) * self.inv_step;
         if !(x >= -END_ROUNDING && x <= last + END_ROUNDING) {
             return Err(OutOfTable {
@@ -427,9 +437,10 @@ impl ContactTable {
             });
         }
         let x = x.clamp(0.0, last); // only the END_ROUNDING sliver is affected
-        let i = (x as usize).min(self.segments.len() - 1);
+        // x is in [0, last] here, so the whole part is exact in i64 as in usize.
+        let i = (x as i64).min(self.last_segment);
         let f = x - i as f64;
-        let [value, slope] = &self.segments[i];
+        let [value, slope] = &self.segments[i as usize];
         let mut q = [0.0; QUANTITIES];
         for k in 0..QUANTITIES {
             q[k] = value[k] + f * slope[k];
