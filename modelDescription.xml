@@ -39,7 +39,7 @@
     <Category name="logStatusWarning" description="calls that returned fmi2Warning"/>
     <Category name="logStatusDiscard" description="calls that returned fmi2Discard (a wheel left the contact table)"/>
     <Category name="logStatusError" description="calls that returned fmi2Error (bad arguments, illegal call sequence, failed initialization)"/>
-    <Category name="logAll" description="every call"/>
+    <Category name="logAll" description="every call (off until fmi2SetDebugLogging asks for it, by name or for all categories)"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="25" stepSize="0.01"/>
   <ModelVariables>

@@ -31,7 +31,7 @@
     <Category name="logStatusWarning" description="calls that returned fmi2Warning"/>
     <Category name="logStatusDiscard" description="calls that returned fmi2Discard (a step whose motion would not be finite)"/>
     <Category name="logStatusError" description="calls that returned fmi2Error (bad arguments, illegal call sequence)"/>
-    <Category name="logAll" description="every call"/>
+    <Category name="logAll" description="every call (off until fmi2SetDebugLogging asks for it, by name or for all categories)"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="25" stepSize="0.001"/>
   <ModelVariables>

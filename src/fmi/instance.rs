@@ -66,10 +66,24 @@ pub struct Log {
 }
 
 impl Log {
-    fn new(categories: &'static [&'static str]) -> Self {
+    /// The categories at fmi2Instantiate: with `logging_on` all but logAll, the trace of
+    /// every call, which stays off until fmi2SetDebugLogging asks for it (by name, or with
+    /// no names, which means every category). A master that instantiates with logging on
+    /// (libcosim does) would otherwise have the FMU format a line per fmi2DoStep for it to
+    /// drop: 8 % of the FMU's instructions under libcosim. Without `logging_on`, the
+    /// Warning/Discard/Error messages still, so that a failure is never silent.
+    fn new(categories: &'static [&'static str], logging_on: bool) -> Self {
+        let enabled = categories
+            .iter()
+            .map(|c| match *c {
+                WARNING | DISCARD | ERROR => true,
+                ALL_MESSAGES => false,
+                _ => logging_on,
+            })
+            .collect();
         Self {
             categories,
-            enabled: vec![true; categories.len()],
+            enabled,
             records: Vec::new(),
         }
     }
@@ -344,9 +358,8 @@ impl<M: FmuModel> Instance<M> {
             core: Core::new(start_settings.clone()),
             start_settings,
             cache: M::Cache::default(),
-            log: Log::new(description.log_categories),
+            log: Log::new(description.log_categories, logging_on),
         };
-        instance.set_debug_logging(logging_on, &[]);
         Ok(instance)
     }
 

@@ -483,6 +483,22 @@ def test_logging_honours_set_debug_logging(model):
     loud.close()
 
 
+def test_logging_on_leaves_the_trace_of_every_call_off_until_asked(model):
+    # loggingOn at fmi2Instantiate switches on every category but logAll: a master that
+    # always instantiates with logging on (libcosim) gets no line per fmi2DoStep.
+    loud = Slave(model, logging=True).start()
+    loud.fmu.doStep(0.0, 0.01)
+    categories = {c for _, c, _ in loud.messages}
+    assert "logEvents" in categories, categories
+    assert "logAll" not in categories, "the call trace is on without being asked for"
+    # No names means every category (FMI 2.0, fmi2SetDebugLogging), the trace included.
+    loud.fmu.setDebugLogging(True, [])
+    loud.fmu.doStep(0.01, 0.01)
+    assert any(c == "logAll" and "fmi2DoStep(currentCommunicationPoint = 0.01" in m
+               for _, c, m in loud.messages)
+    loud.close()
+
+
 def sha256(path):
     import hashlib
     return hashlib.sha256(pathlib.Path(path).read_bytes()).hexdigest()
