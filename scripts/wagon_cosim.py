@@ -367,13 +367,24 @@ class FmpyMaster:
 
 def run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values=None):
     """Runs the SSP with libcosim's fixed-step algorithm; samples `outputs` every
-    `output_interval`. Returns the rows and the wall time of the simulation."""
+    `output_interval`, a multiple of `step_size`. Returns the rows and the wall time of
+    the simulation.
+
+    The outputs are read from a time-series observer of just those variables. A
+    last-value observer would have libcosim get every variable of every FMU at every
+    step: at 1 ms that took a third of the wagon's time (docs/vehicle.md)."""
     import time
 
+    from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
 
+    steps_per_sample = round(output_interval / step_size)
+    if steps_per_sample < 1 or not math.isclose(steps_per_sample * step_size, output_interval,
+                                                rel_tol=1e-9):
+        raise ValueError(f"output interval {output_interval} s is not a multiple of the "
+                         f"communication step {step_size} s")
     log_output_level(CosimLogLevel.WARNING)
     read_system(ssp)  # libcosim's own errors do not name the variable: check first
     # libcosim counts time in integer nanoseconds.
@@ -392,17 +403,39 @@ def run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_valu
                 execution.boolean_initial_value(index[element], refs[element][vname], value)
             else:
                 execution.real_initial_value(index[element], refs[element][vname], float(value))
-    observer = CosimObserver.create_last_value()
-    execution.add_observer(observer)
     names = [o.split(".", 1) for o in outputs]
+    for element, vname in names:
+        if element not in refs or vname not in refs[element]:
+            raise WiringError(f"libcosim: the system has no output {element}.{vname}")
+    # Room for the samples of one interval and the initial one.
+    observer = CosimObserver.create_time_series(buffer_size=steps_per_sample + 4)
+    execution.add_observer(observer)
+    for element, vname in names:
+        observer.start_time_series(index[element], refs[element][vname], CosimVariableType.REAL)
+
+    def sample(k):
+        step = k * steps_per_sample
+        row = [k * output_interval]
+        for element, vname in names:
+            # Two samples asked for, one used: libcosimpy drops a sample numbered 0 from
+            # its count as if it were missing, and keeps it when a later one follows.
+            times, steps, values = observer.time_series_real_samples(
+                index[element], refs[element][vname], from_step=step, sample_count=2)
+            if step not in steps:
+                raise RuntimeError(f"libcosim: no sample of {element}.{vname} at step {step} "
+                                   f"(t = {k * output_interval} s): got steps {list(steps)}")
+            row.append(values[list(steps).index(step)])
+        return row
+
     rows = []
     n = round(stop_time / output_interval)
     start = time.perf_counter()
-    for k in range(n + 1):
-        if k > 0 and not execution.simulate_until(target_time=round(k * output_interval * 1e9)):
+    for k in range(1, n + 1):
+        if not execution.simulate_until(target_time=round(k * output_interval * 1e9)):
             raise RuntimeError(f"libcosim failed before t = {k * output_interval} s")
-        row = [k * output_interval]
-        for element, vname in names:
-            row += observer.last_real_values(index[element], [refs[element][vname]])
-        rows.append(row)
+        if k == 1:
+            # The initial values are observed when the execution initializes, that is
+            # at its first step.
+            rows.append(sample(0))
+        rows.append(sample(k))
     return np.array(rows), time.perf_counter() - start

@@ -128,8 +128,9 @@ def test_libcosim_and_the_fmpy_master_run_the_ssp_alike(ssp_path):
     held = fmpy_run(ssp_path, 2.0, 1e-3, 0.01, extrapolate=False)
     lc, _ = cosim.run_libcosim(ssp_path, 1e-3, 2.0, OUTPUTS, 0.01)
     assert np.all(lc[1:, 1:] != 0.0)
-    # libcosim's observer has no values before the first step: compare from 0.01 s on.
-    difference = np.abs(lc[1:, 1:] - held[1:, 1:]).max()
+    # The initial row is the FMUs' initial outputs, as the FMPy master's.
+    assert np.array_equal(lc[0], held[0])
+    difference = np.abs(lc[:, 1:] - held[:, 1:]).max()
     print(f"libcosim vs FMPy master, 2 s: {difference:.3e} m")
     assert difference < STEP_SEQUENCE_BAR
     # Both bogies hunt; the trailing one only through the car body (it starts undisturbed).
