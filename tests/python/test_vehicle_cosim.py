@@ -120,6 +120,12 @@ def test_bad_wiring_is_a_clear_error(ssp_path, tmp_path, what, before, after, me
     assert message in str(error.value)
 
 
+def test_libcosim_refuses_an_output_interval_off_its_steps(ssp_path):
+    # Its samples are those of communication points: 1.5 ms has none at 1 ms steps.
+    with pytest.raises(ValueError, match="output interval 0.0015 s is not a multiple"):
+        cosim.run_libcosim(ssp_path, 1e-3, 0.01, OUTPUTS, 0.0015)
+
+
 def test_libcosim_and_the_fmpy_master_run_the_ssp_alike(ssp_path):
     """Both masters hold the inputs over the step (libcosim gives no input derivatives),
     1 ms, 2 s at 135 m/s on the project's table. libcosim's communication points are
