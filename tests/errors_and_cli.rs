@@ -1104,6 +1104,43 @@ fn cli_vehicle_errors_are_one_clear_line() {
         &["vehicle", "stability", "--cosim-step", "0"],
         "--cosim-step: communication step 0 s must be positive and finite",
     );
+    // A negative number as a user types it, after a space and in exponent form (which
+    // clap's negative-number rule does not know), reaches the checks of every command
+    // instead of reading as unknown short options.
+    let out = scratch("negative.csv");
+    let out = out.to_str().unwrap();
+    for (args, fragment) in [
+        (
+            &["vehicle", "stability", "--cosim-step", "-1e-3"][..],
+            "--cosim-step: communication step -0.001 s must be positive",
+        ),
+        (
+            &["vehicle", "simulate", "--cosim-step", "-1e-3", "--out", out][..],
+            "--cosim-step: communication step -0.001 s must be positive",
+        ),
+        (
+            &["vehicle", "linear", "--speed", "-1e-3"][..],
+            "--speed -0.001 m/s",
+        ),
+        (
+            &["vehicle", "bench", "--tol", "-1e-3"][..],
+            "rtol = -0.001 must be finite and > 0",
+        ),
+        (
+            &["bench", "--tol", "-1e-3"][..],
+            "rtol = -0.001 must be finite and > 0",
+        ),
+        (
+            &["simulate", "--speed", "-1e2", "--out", out][..],
+            "parameter V = -100 is invalid",
+        ),
+        (
+            &["bifurcation", "--speeds", "-1e1:20:1", "--out", out][..],
+            "--speeds '-1e1:20:1': need 0 < FROM < TO",
+        ),
+    ] {
+        assert_cli_error(args, fragment);
+    }
     assert_cli_error(
         &with(&["--cosim-step", "1e-3", "--output-interval", "1.5e-3"]),
         "output interval 0.0015 s is not a multiple of the communication step 0.001 s",

@@ -41,16 +41,19 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Simulate the bogie and write every reported quantity to a CSV file.
-    #[command(allow_negative_numbers = true)]
+    #[command(allow_hyphen_values = true)]
     Simulate(SimulateArgs),
     /// Measure the right-hand side and whole runs (single thread).
+    #[command(allow_hyphen_values = true)]
     Bench(BenchArgs),
     /// Contact tables: generate one from profiles, compare two.
     #[command(subcommand)]
     Table(TableCommand),
     /// The characteristic speeds v_C < v_H < v_S (and the ramp estimate of v_C).
+    #[command(allow_hyphen_values = true)]
     Stability(StabilityArgs),
     /// Settled amplitude against speed on an up- and a down-sweep.
+    #[command(allow_hyphen_values = true)]
     Bifurcation(BifurcationArgs),
     /// The whole wagon: a car body on two bogies.
     #[command(subcommand)]
@@ -123,7 +126,7 @@ struct BifurcationArgs {
 #[derive(Subcommand)]
 enum TableCommand {
     /// Generate an RSGEO contact table from a wheel and a rail profile.
-    #[command(allow_negative_numbers = true)]
+    #[command(allow_hyphen_values = true)]
     Generate(GenerateArgs),
     /// Per-column deviations of table B from table A and their contact jumps.
     Compare { a: PathBuf, b: PathBuf },
@@ -297,18 +300,21 @@ struct SimulateArgs {
 enum VehicleCommand {
     /// Simulate the whole wagon (car body and two bogies, 62 states, one system) and
     /// write every reported quantity to a CSV file.
-    #[command(allow_negative_numbers = true)]
+    #[command(allow_hyphen_values = true)]
     Simulate(VehicleSimulateArgs),
     /// The wagon's linear analysis: its v_H beside the single bogie's, and the car
     /// body's modes (lower and upper sway, bounce, pitch, yaw) at a speed.
+    #[command(allow_hyphen_values = true)]
     Linear(VehicleLinearArgs),
     /// The wagon's v_C from settled cycles, at each bogie: the single bogie's search
     /// (from the hunting cycle at 135 m/s down in 5 m/s steps, then bisection to
     /// 0.05 m/s), run on the whole wagon; a line per settling run on standard error.
     /// With --cosim-step the sweep runs on the co-simulated wagon, from the end of the
     /// same (chaotic) approach at 135 m/s as the monolithic search.
+    #[command(allow_hyphen_values = true)]
     Stability(VehicleStabilityArgs),
     /// Measure whole wagon runs: 25 s at 135 and 40 m/s (single thread).
+    #[command(allow_hyphen_values = true)]
     Bench(BenchArgs),
 }
 

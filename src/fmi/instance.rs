@@ -352,7 +352,7 @@ impl<M: FmuModel> Instance<M> {
             Some(loc) if !loc.is_empty() => resource_folder(loc),
             _ => Err("no fmuResourceLocation was given".to_string()),
         };
-        let mut instance = Instance {
+        let instance = Instance {
             resources,
             bindings,
             core: Core::new(start_settings.clone()),
