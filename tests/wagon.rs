@@ -396,16 +396,18 @@ fn on_the_reference_table_both_bogies_hunt_at_135_and_all_decays_at_40() {
     ignore = "needs ../shared/data/reference (third-party table)"
 )]
 fn under_a_heavy_car_body_the_leading_bogies_v_c_is_the_single_bogies() {
-    use cooperrider_bogie::stability::analysis::StabilitySettings;
-    use cooperrider_bogie::stability::cycles::critical_speed;
+    use cooperrider_bogie::stability::analysis::{linear_analysis, StabilitySettings};
+    use cooperrider_bogie::stability::cycles::{critical_speed, lowest_sweep_start};
     let table = common::reference_table();
     let s = StabilitySettings::default();
+    // The lowest start as `bogie stability` sets it.
+    let (hopf, _) = linear_analysis(&Setup::default(), &table, &s).unwrap();
     let bogie = critical_speed(
         &Setup::default(),
         &table,
         None,
         s.sweep_start,
-        129.0,
+        lowest_sweep_start(hopf.speed),
         s.sweep_step,
         s.bracket,
         &s.settle,

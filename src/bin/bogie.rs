@@ -690,7 +690,7 @@ fn vehicle_stability(args: VehicleStabilityArgs) -> Result<(), String> {
         &settings,
     )?;
     let v_h = linear.wagon_hopf.speed;
-    let lowest_start = (v_h + 2.0).ceil();
+    let lowest_start = cooperrider_bogie::stability::cycles::lowest_sweep_start(v_h);
     let progress: Progress = std::sync::Arc::new(|bogie, speed, hunting, amplitude| {
         eprintln!(
             "bogie: {bogie} bogie at {speed:.3} m/s: {} (front wheelset amplitude {:.3} mm)",

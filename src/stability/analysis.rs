@@ -211,7 +211,7 @@ pub fn analyse(
             )
         })
     };
-    let lowest_start = (hopf.speed + 2.0).ceil();
+    let lowest_start = super::cycles::lowest_sweep_start(hopf.speed);
     let critical_part = || critical_from(s.sweep_start, lowest_start);
     let ramp_part = || ramp_from(s.ramp_speed, lowest_start);
     let growth_part = || -> Result<(f64, f64), String> {

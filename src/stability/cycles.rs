@@ -12,7 +12,9 @@ use crate::speed::SpeedProfile;
 use crate::state::{position_index, Body, Coordinate, STATES};
 use crate::table::ContactTable;
 
-const LATERAL: [usize; 3] = [
+/// The indices, in a bogie's state, of the lateral displacements a cycle is watched by:
+/// front wheelset, rear wheelset, frame.
+pub const LATERAL: [usize; 3] = [
     position_index(Body::Front, Coordinate::Lateral),
     position_index(Body::Rear, Coordinate::Lateral),
     position_index(Body::Frame, Coordinate::Lateral),
@@ -478,6 +480,13 @@ fn amplitude_of(o: &Outcome) -> f64 {
         Outcome::Decayed => 0.0,
         Outcome::Settled(c) | Outcome::Unsettled { last: c, .. } => c.amplitude[0],
     }
+}
+
+/// The lowest speed a sweep may start from when the motion at the start speed leaves the
+/// contact table: the start disturbance grows into the hunting cycle only above v_H, so
+/// the start stays 2 m/s above it, rounded up to whole m/s.
+pub fn lowest_sweep_start(v_h: f64) -> f64 {
+    (v_h + 2.0).ceil()
 }
 
 /// v_C: from the hunting cycle at `start_speed`, lower the speed by `step`, each run

@@ -10,9 +10,8 @@ use crate::integrator::IntegrationError;
 use crate::model::ModelError;
 use crate::stability::cycles::{
     critical_speed_of, settle_model, CriticalSpeed, LeavesTable, SettleOptions, Settling,
-    SettlingRun, Start,
+    SettlingRun, Start, LATERAL,
 };
-use crate::state::{position_index, Body, Coordinate};
 use crate::table::ContactTable;
 use crate::SpeedProfile;
 
@@ -143,18 +142,16 @@ impl SettlingRun<WAGON_STATES> for WatchedWagon {
         sample: f64,
         out: &mut Vec<(f64, [f64; 3])>,
     ) -> Result<(), WagonRunError> {
-        let lateral =
-            [Body::Front, Body::Rear, Body::Frame].map(|b| position_index(b, Coordinate::Lateral));
         match &mut self.run {
             WagonRun::Monolithic(s) => {
                 let offset = bogie_offset(self.watched);
                 s.run(t_end, sample, |t, x| {
-                    out.push((t, lateral.map(|k| x[offset + k])));
+                    out.push((t, LATERAL.map(|k| x[offset + k])));
                     Ok(())
                 })
             }
             WagonRun::CoSimulated(c) => c.watch(t_end, self.watched, sample, |t, x| {
-                out.push((t, lateral.map(|k| x[k])));
+                out.push((t, LATERAL.map(|k| x[k])));
             }),
         }
     }

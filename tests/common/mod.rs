@@ -135,7 +135,7 @@ pub fn run(
 }
 
 /// The wagon's v_C at the bogie `watched` on the reference table with the command line's
-/// settings (`bogie vehicle stability`: lowest start ⌈v_H + 2⌉ = 129 m/s there),
+/// settings (`bogie vehicle stability`, the lowest start from the wagon's v_H),
 /// integrated as one system or co-simulated with `coupling`.
 pub fn reference_wagon_v_c(
     setup: &cooperrider_bogie::vehicle::WagonSetup,
@@ -144,13 +144,19 @@ pub fn reference_wagon_v_c(
 ) -> cooperrider_bogie::stability::cycles::CriticalSpeed<{ cooperrider_bogie::vehicle::WAGON_STATES }>
 {
     let s = cooperrider_bogie::stability::analysis::StabilitySettings::default();
+    let table = reference_table();
+    let wagon = setup.wagon(table.clone()).expect("the wagon");
+    let v_h = cooperrider_bogie::vehicle::modes::linear_report(&wagon, 40.0, &s)
+        .expect("the wagon's v_H")
+        .wagon_hopf
+        .speed;
     cooperrider_bogie::vehicle::stability::wagon_critical_speed(
         setup,
-        &reference_table(),
+        &table,
         watched,
         coupling,
         s.sweep_start,
-        129.0,
+        cooperrider_bogie::stability::cycles::lowest_sweep_start(v_h),
         s.sweep_step,
         s.bracket,
         &s.settle,
