@@ -8,7 +8,6 @@ usage: scripts/bench_vehicle.py [--ssp dist/vehicle.ssp] [--wagon dist/Wagon.fmu
                                 [--stop-time 25] [--runs 3]"""
 
 import argparse
-import os
 import pathlib
 import statistics
 import sys
@@ -30,27 +29,16 @@ def main():
 
     outputs = ["leading.front.y"]
 
-    def libcosim():
+    def libcosim(one_core=False):
         # Its simulation alone: loading the SSP (unpacking the FMUs) takes about 0.1 s
         # more per run.
-        return wagon_cosim.run_libcosim(args.ssp, 1e-3, args.stop_time, outputs, 0.1)[1]
-
-    def libcosim_on_one_cpu():
-        # libcosim steps each FMU on a worker thread, as many as the machine has cores,
-        # and libcosimpy has no setting for their number. Each hand-off to a thread on
-        # another core and back costs more than a bogie's 1 ms step on a virtual machine
-        # (BENCHMARKS.md): pinned to one core, the threads hand over without waking
-        # another. The threads are created with the execution, after the pinning.
-        allowed = os.sched_getaffinity(0)
-        os.sched_setaffinity(0, {min(allowed)})
-        try:
-            return libcosim()
-        finally:
-            os.sched_setaffinity(0, allowed)
+        return wagon_cosim.run_libcosim(args.ssp, 1e-3, args.stop_time, outputs, 0.1,
+                                        one_core=one_core)[1]
 
     runs = {
         "libcosim (vehicle.ssp)": libcosim,
-        "libcosim (vehicle.ssp), pinned to one core": libcosim_on_one_cpu,
+        # Its worker threads on one core (wagon_cosim.on_one_core).
+        "libcosim (vehicle.ssp), on one core": lambda: libcosim(one_core=True),
         "FMPy container (Wagon.fmu)": lambda: simulate_fmu(str(args.wagon), stop_time=args.stop_time,
                                                            step_size=1e-3, output_interval=0.1),
     }

@@ -62,6 +62,9 @@ def main():
     p.add_argument("--output-interval", type=float, default=0.002, help="CSV rows and plotted samples [s], default 0.002")
     p.add_argument("--hold-inputs", action="store_true",
                    help="FMPy master: hold the inputs over each step instead of extrapolating them")
+    p.add_argument("--one-core", action="store_true",
+                   help="libcosim: run its worker threads on one core (on a virtual machine "
+                        "four times faster at 1 ms; BENCHMARKS.md)")
     p.add_argument("--out", type=pathlib.Path, default=ROOT / "out" / "vehicle.csv")
     p.add_argument("--plot", type=pathlib.Path, default=ROOT / "out" / "vehicle.png")
     args = p.parse_args()
@@ -83,8 +86,8 @@ def main():
                 master.close()
         else:
             rows, _ = wagon_cosim.run_libcosim(args.ssp, args.step, args.stop_time, names,
-                                               args.output_interval, start)
-    except (wagon_cosim.WiringError, wagon_cosim.StepError, ValueError) as e:
+                                               args.output_interval, start, one_core=args.one_core)
+    except (wagon_cosim.WiringError, wagon_cosim.StepError, ValueError, OSError) as e:
         raise SystemExit(f"simulate-vehicle: error: {e}")
     wall = time.perf_counter() - started
     args.out.parent.mkdir(parents=True, exist_ok=True)

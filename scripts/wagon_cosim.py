@@ -16,7 +16,9 @@ step; both FMUs apply input derivatives within the step.
 `run_libcosim` runs the same SSP with libcosim's fixed-step algorithm (inputs held).
 """
 
+import contextlib
 import math
+import os
 import pathlib
 import shutil
 import tempfile
@@ -365,14 +367,41 @@ class FmpyMaster:
         self.unzipped = []
 
 
-def run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values=None):
+@contextlib.contextmanager
+def on_one_core():
+    """This thread, and the threads it starts meanwhile, on one of the cores it may use.
+
+    libcosim steps each FMU on a worker thread, as many threads as the machine has
+    cores, and libcosimpy has no setting for their number. On a virtual machine a
+    hand-off of a slave's step to another core and back can cost more than the step
+    (BENCHMARKS.md: four times the wall time here at 1 ms); on one core the threads
+    hand over without waking another. libcosim creates its threads with the execution,
+    so that must happen inside."""
+    if not hasattr(os, "sched_setaffinity"):
+        raise OSError("running on one core needs sched_setaffinity (Linux)")
+    allowed = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {min(allowed)})
+    try:
+        yield
+    finally:
+        os.sched_setaffinity(0, allowed)
+
+
+def run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values=None,
+                 one_core=False):
     """Runs the SSP with libcosim's fixed-step algorithm; samples `outputs` every
     `output_interval`, a multiple of `step_size`. Returns the rows and the wall time of
-    the simulation.
+    the simulation. `one_core` runs libcosim's worker threads on one core
+    (`on_one_core`).
 
     The outputs are read from a time-series observer of just those variables. A
     last-value observer would have libcosim get every variable of every FMU at every
     step: at 1 ms that took a third of the wagon's time (docs/vehicle.md)."""
+    with on_one_core() if one_core else contextlib.nullcontext():
+        return _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values)
+
+
+def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values):
     import time
 
     from libcosimpy.CosimEnums import CosimVariableType

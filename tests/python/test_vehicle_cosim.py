@@ -120,6 +120,18 @@ def test_bad_wiring_is_a_clear_error(ssp_path, tmp_path, what, before, after, me
     assert message in str(error.value)
 
 
+def test_libcosim_on_one_core_runs_alike_and_gives_the_cores_back(ssp_path):
+    import os
+    before = os.sched_getaffinity(0)
+    with cosim.on_one_core():
+        assert len(os.sched_getaffinity(0)) == 1
+    assert os.sched_getaffinity(0) == before
+    free, _ = cosim.run_libcosim(ssp_path, 1e-3, 0.2, OUTPUTS, 0.01)
+    pinned, _ = cosim.run_libcosim(ssp_path, 1e-3, 0.2, OUTPUTS, 0.01, one_core=True)
+    assert os.sched_getaffinity(0) == before
+    assert np.array_equal(free, pinned)
+
+
 def test_libcosim_refuses_an_output_interval_off_its_steps(ssp_path):
     # Its samples are those of communication points: 1.5 ms has none at 1 ms steps.
     with pytest.raises(ValueError, match="output interval 0.0015 s is not a multiple"):
