@@ -177,7 +177,7 @@ impl Bogie {
             constants: contact_constants(&params),
             static_load: params.wheelset_static_load(),
             inverse_inertia: InverseInertia::of(&params),
-            avx: has_avx(),
+            avx: crate::lanes::has_avx(),
         };
         bogie.set_speed(speed)?;
         Ok(bogie)
@@ -409,7 +409,7 @@ impl Bogie {
     /// Switches the AVX build of the right-hand side off or on (on only where the CPU
     /// has AVX), for comparing the two.
     pub fn use_avx(&mut self, on: bool) {
-        self.avx = on && has_avx();
+        self.avx = on && crate::lanes::has_avx();
     }
 
     /// The right-hand side with the four wheels in lanes `L`.
@@ -492,18 +492,6 @@ impl Bogie {
     }
 }
 
-/// Whether the CPU has AVX (std caches the answer).
-fn has_avx() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
 fn contact_constants(p: &Parameters) -> ContactConstants {
     ContactConstants {
         nominal_radius: p.r0,
@@ -546,7 +534,7 @@ mod tests {
     )]
     fn the_avx_right_hand_side_is_the_portable_one_bit_for_bit() {
         assert!(
-            has_avx(),
+            crate::lanes::has_avx(),
             "this CPU has no AVX, so the AVX build cannot be compared"
         );
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources/rsgeo.dat");

@@ -220,7 +220,7 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
             k: [[0.0; N]; 7],
             y_stage: [0.0; N],
             y_new: [0.0; N],
-            avx: super::has_avx(),
+            avx: crate::lanes::has_avx(),
             pair: PhantomData,
         }
     }
@@ -251,7 +251,7 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
     /// Switches the AVX build of the steps off or on (on only where the CPU has AVX),
     /// for comparing the two.
     pub fn use_avx(&mut self, on: bool) {
-        self.avx = on && super::has_avx();
+        self.avx = on && crate::lanes::has_avx();
     }
 
     /// Runs the seven stages for step `h` from (t, y); the result lands in `y_new` and

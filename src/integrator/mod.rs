@@ -190,18 +190,6 @@ fn check_step<E>(started: bool, t: f64, t_limit: f64) -> Result<(), IntegrationE
 }
 
 /// The smallest step f64 resolves at t (16 ulp of t).
-/// Whether the CPU has AVX (std caches the answer).
-fn has_avx() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
 #[inline]
 fn smallest_step(t: f64) -> f64 {
     16.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE)

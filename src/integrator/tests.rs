@@ -460,7 +460,7 @@ impl OdeSystem<CHAIN> for VanDerPolChain {
 )]
 fn the_avx_steps_are_the_portable_ones_bit_for_bit() {
     assert!(
-        has_avx(),
+        crate::lanes::has_avx(),
         "this CPU has no AVX, so the AVX build cannot be compared"
     );
     let mut y0 = [0.0; CHAIN];

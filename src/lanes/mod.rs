@@ -16,6 +16,19 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 #[cfg(target_arch = "x86_64")]
 pub mod avx;
 
+/// Whether the CPU has AVX (std caches the answer): the right-hand side and the
+/// integrator's steps each have a build for it, chosen at run time.
+pub fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// The scalar operations of the contact formulas.
 pub trait Real:
     Copy
