@@ -71,7 +71,7 @@ impl Log {
     /// no names, which means every category). A master that instantiates with logging on
     /// (libcosim does) would otherwise have the FMU format a line per fmi2DoStep for it to
     /// drop: 8 % of the FMU's instructions under libcosim. Without `logging_on`, the
-    /// Warning/Discard/Error messages still, so that a failure is never silent.
+    /// Warning/Discard/Error messages are still on, so that a failure is never silent.
     fn new(categories: &'static [&'static str], logging_on: bool) -> Self {
         let enabled = categories
             .iter()

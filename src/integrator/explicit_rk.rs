@@ -315,6 +315,7 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
         };
         evaluate_into(system, time, y, &mut self.k[stage], &mut self.stats)
     }
+
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     fn step_avx<S: OdeSystem<N>>(
@@ -430,6 +431,7 @@ impl<const N: usize, P: EmbeddedPair> Integrator<N> for ExplicitRk<N, P> {
         }
         self.step_in(system, t_limit)
     }
+
     fn time(&self) -> f64 {
         self.t
     }
