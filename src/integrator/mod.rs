@@ -142,13 +142,28 @@ fn evaluate_into<const N: usize, S: OdeSystem<N>>(
     Ok(())
 }
 
-/// Whether every value is finite. Written as one pass without an early exit, so that it
-/// compiles to vector compares: the search for the first non-finite component (which
-/// stops early) costs as much as a quarter of an evaluation of the bogie's right-hand
-/// side, and it only has to run once something is wrong.
+/// Whether every value is finite. v − v is +0 for a finite v and NaN for an infinite or
+/// NaN one, so four running sums of it are 0 exactly when all are finite; they compile to
+/// vector subtractions and additions (the order in which zeros are added does not
+/// matter). The search for the first non-finite component, which stops early, had cost
+/// a quarter of a bogie's right-hand side per evaluation, and a fold of comparisons still
+/// a sixth; the search now runs only once something is wrong.
 #[inline(always)]
+// v − v is the test itself (eq_op), and the lanes index two arrays (needless_range_loop).
+#[allow(clippy::needless_range_loop, clippy::eq_op)]
 fn all_finite(values: &[f64]) -> bool {
-    values.iter().fold(true, |all, v| all & v.is_finite())
+    let mut sums = [0.0f64; 4];
+    let chunks = values.chunks_exact(4);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for lane in 0..4 {
+            sums[lane] += chunk[lane] - chunk[lane];
+        }
+    }
+    for &v in rest {
+        sums[0] += v - v;
+    }
+    (sums[0] + sums[1]) + (sums[2] + sums[3]) == 0.0
 }
 
 /// The checks of [`Integrator::start`]: usable options, a finite start.

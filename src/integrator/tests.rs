@@ -520,3 +520,23 @@ fn the_avx_steps_are_the_portable_ones_bit_for_bit() {
     compare::<DormandPrince>(&y0);
     compare::<Tsitouras>(&y0);
 }
+
+/// The finiteness check after each evaluation is the plain one for every length and
+/// position, the remainder after the groups of four included, and for the largest
+/// finite values (whose difference with themselves is still 0).
+#[test]
+fn all_finite_finds_every_non_finite_value() {
+    for len in 0..=9 {
+        let finite: Vec<f64> = (0..len)
+            .map(|i| f64::MAX * if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        assert!(all_finite(&finite), "{finite:?}");
+        for at in 0..len {
+            for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                let mut values = finite.clone();
+                values[at] = bad;
+                assert!(!all_finite(&values), "{values:?}");
+            }
+        }
+    }
+}

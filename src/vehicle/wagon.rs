@@ -70,24 +70,20 @@ impl Wagon {
         x: &[f64; WAGON_STATES],
         dx: &mut [f64; WAGON_STATES],
     ) -> Result<(), WagonError> {
-        let body = car_body_state(x);
+        let (bogie_x, body) = parts(x);
+        let (bogie_dx, body_dx) = parts_mut(dx);
         let mut loads = [CarBodyLoads::default(); 2];
-        let mut bogie_dx = [0.0; STATES];
-        for position in BogiePosition::BOTH {
-            let offset = bogie_offset(position);
-            let motion = motion_at(&self.car_body, &body, position);
+        for ((position, x), dx) in BogiePosition::BOTH.into_iter().zip(bogie_x).zip(bogie_dx) {
+            let motion = motion_at(&self.car_body, body, position);
             loads[position.index()] = self
                 .bogie(position)
-                .coupled_derivatives(time, &bogie_state(x, position), &motion, &mut bogie_dx)
+                .coupled_derivatives(time, x, &motion, dx)
                 .map_err(|error| WagonError {
                     bogie: position,
                     error,
                 })?;
-            dx[offset..offset + STATES].copy_from_slice(&bogie_dx);
         }
-        let mut body_dx = [0.0; CAR_BODY_STATES];
-        car_body_derivatives(&self.car_body, &body, &loads, &mut body_dx);
-        dx[CAR_BODY_OFFSET..].copy_from_slice(&body_dx);
+        car_body_derivatives(&self.car_body, body, &loads, body_dx);
         Ok(())
     }
 
@@ -100,6 +96,26 @@ impl Wagon {
                 .car_body_loads_at(&bogie_state(x, position), &motion)
         })
     }
+}
+
+const LAYOUT: &str = "the wagon's states are its two bogies' and then its car body's";
+
+/// The wagon's states in place, without a copy: the two bogies' in the order of
+/// [`BogiePosition::BOTH`], and the car body's.
+fn parts(x: &[f64; WAGON_STATES]) -> ([&[f64; STATES]; 2], &[f64; CAR_BODY_STATES]) {
+    // The lengths are constants, so these splits cannot fail.
+    let (leading, rest) = x.split_first_chunk::<STATES>().expect(LAYOUT);
+    let (trailing, body) = rest.split_first_chunk::<STATES>().expect(LAYOUT);
+    ([leading, trailing], body.try_into().expect(LAYOUT))
+}
+
+/// [`parts`] for writing.
+fn parts_mut(
+    x: &mut [f64; WAGON_STATES],
+) -> ([&mut [f64; STATES]; 2], &mut [f64; CAR_BODY_STATES]) {
+    let (leading, rest) = x.split_first_chunk_mut::<STATES>().expect(LAYOUT);
+    let (trailing, body) = rest.split_first_chunk_mut::<STATES>().expect(LAYOUT);
+    ([leading, trailing], body.try_into().expect(LAYOUT))
 }
 
 /// The 26 states of one bogie within the wagon's.
