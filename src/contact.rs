@@ -134,27 +134,6 @@ pub fn evaluate_wheel<T: Real>(
     }
 }
 
-/// The four wheels' geometries (front left, front right, rear left, rear right), one
-/// lane each.
-#[inline(always)]
-pub fn gather_geometry<L: Lanes>(wheels: &[WheelGeometry; 4]) -> WheelGeometry<L> {
-    let lanes = |field: fn(&WheelGeometry) -> f64| L::from_array(wheels.each_ref().map(field));
-    WheelGeometry {
-        n0: lanes(|g| g.n0),
-        delta: lanes(|g| g.delta),
-        a0: lanes(|g| g.a0),
-        b0: lanes(|g| g.b0),
-        rwy: lanes(|g| g.rwy),
-        rwz: lanes(|g| g.rwz),
-        c11: lanes(|g| g.c11),
-        c22: lanes(|g| g.c22),
-        c23: lanes(|g| g.c23),
-        rrz: lanes(|g| g.rrz),
-        qpen0: lanes(|g| g.qpen0),
-        rry: lanes(|g| g.rry),
-    }
-}
-
 /// The two wheelsets' motions, each in both of its wheels' lanes.
 #[inline(always)]
 pub fn gather_motion<L: Lanes>(front: &WheelsetMotion, rear: &WheelsetMotion) -> WheelsetMotion<L> {
@@ -255,7 +234,10 @@ mod tests {
             let speed = r.between(5.0, 150.0);
             let motion = gather_motion::<L>(&motions[0], &motions[1]);
             let lanes = evaluate_wheel(
-                gather_geometry::<L>(&geometry),
+                // The right-hand side's lookup, straight into the lanes.
+                table
+                    .wheels::<L>(motions[0].y, motions[1].y)
+                    .expect("inside the table"),
                 &motion,
                 motion.phi.sin_cos(),
                 speed,

@@ -5,9 +5,9 @@ use std::sync::Arc;
 
 use crate::car_body::{CarBodyInput, CarBodyLoads, CarBodyMotion};
 use crate::contact::{
-    evaluate_wheel, gather_geometry, gather_motion, ContactConstants, WheelContact, WheelsetMotion,
+    evaluate_wheel, gather_motion, ContactConstants, WheelContact, WheelsetMotion,
 };
-use crate::lanes::{Lanes, Real, WHEELS};
+use crate::lanes::{Lanes, Real};
 use crate::params::{ParameterError, Parameters};
 use crate::speed::SpeedProfile;
 use crate::state::{Body, STATES};
@@ -299,21 +299,21 @@ impl Bogie {
         motions: &[WheelsetMotion; 2],
         speed: f64,
     ) -> Result<[WheelsetLoads; 2], ModelError> {
-        let mut geometry = [WheelGeometry::default(); WHEELS];
-        for (w, wheelset) in Body::WHEELSETS.into_iter().enumerate() {
-            for (s, side) in Side::BOTH.into_iter().enumerate() {
-                geometry[2 * w + s] = self.wheel_geometry(wheelset, side, motions[w].y)?;
-            }
-        }
+        let geometry =
+            self.table
+                .wheels::<L>(motions[0].y, motions[1].y)
+                .map_err(|(lane, out)| {
+                    let w = lane / 2;
+                    ModelError::LeftTable {
+                        wheelset: Body::WHEELSETS[w],
+                        side: Side::BOTH[lane % 2],
+                        wheelset_y: motions[w].y,
+                        out,
+                    }
+                })?;
         let motion = gather_motion::<L>(&motions[0], &motions[1]);
         let roll = motion.phi.sin_cos();
-        let c = evaluate_wheel(
-            gather_geometry::<L>(&geometry),
-            &motion,
-            roll,
-            speed,
-            &self.constants,
-        );
+        let c = evaluate_wheel(geometry, &motion, roll, speed, &self.constants);
         let terms = WheelsetLoads::terms(&c, motion.psi, motion.phi).map(L::to_array);
         let mut loads = [WheelsetLoads::default(); 2];
         for (w, wheelset_loads) in loads.iter_mut().enumerate() {

@@ -5,6 +5,8 @@
 use std::fmt;
 use std::path::Path;
 
+use crate::lanes::{Lanes, Real, WHEELS};
+
 /// Number of columns of an RSGEO row (y plus twelve quantities).
 pub const COLUMNS: usize = 13;
 /// Number of quantities a row stores besides y.
@@ -165,6 +167,26 @@ pub struct WheelGeometry<T = f64> {
     pub qpen0: T,
     /// Rry = s·Rry_table [m].
     pub rry: T,
+}
+
+/// The spec's sign rules on the quantities read at s·y for the wheel on side s (+1 left,
+/// −1 right): δ, Rwy and Rry take the sign, Rwz = −r.
+#[inline(always)]
+fn signed<T: Real>(q: [T; QUANTITIES], s: T) -> WheelGeometry<T> {
+    WheelGeometry {
+        n0: q[N0],
+        delta: s * q[DELTA],
+        a0: q[A0],
+        b0: q[B0],
+        rwy: s * q[RWY],
+        rwz: -q[R],
+        c11: q[C11],
+        c22: q[C22],
+        c23: q[C23],
+        rrz: q[RRZ],
+        qpen0: q[QPEN0],
+        rry: s * q[RRY],
+    }
 }
 
 /// A validated contact table on an equidistant grid.
@@ -427,6 +449,12 @@ impl ContactTable {
     /// equidistant grid. Outside the range (or NaN) it is an error, never a clamp.
     #[inline(always)]
     pub fn interpolate(&self, y: f64) -> Result<TableRow, OutOfTable> {
+        self.quantities(y).map(|q| TableRow::from_quantities(&q))
+    }
+
+    /// The interpolated columns 2–13 of the left wheel at displacement `y`.
+    #[inline(always)]
+    fn quantities(&self, y: f64) -> Result<[f64; QUANTITIES], OutOfTable> {
         let last = self.last_x;
         let x = (y - self.y_min) * self.inv_step;
         if !(x >= -END_ROUNDING && x <= last + END_ROUNDING) {
@@ -445,7 +473,7 @@ impl ContactTable {
         for k in 0..QUANTITIES {
             q[k] = value[k] + f * slope[k];
         }
-        Ok(TableRow::from_quantities(&q))
+        Ok(q)
     }
 
     /// The contact geometry of the wheel on `side` of a wheelset displaced by
@@ -453,21 +481,32 @@ impl ContactTable {
     #[inline(always)]
     pub fn wheel(&self, side: Side, wheelset_y: f64) -> Result<WheelGeometry, OutOfTable> {
         let s = side.sign();
-        let row = self.interpolate(s * wheelset_y)?;
-        Ok(WheelGeometry {
-            n0: row.n0,
-            delta: s * row.delta,
-            a0: row.a0,
-            b0: row.b0,
-            rwy: s * row.rwy,
-            rwz: -row.r,
-            c11: row.c11,
-            c22: row.c22,
-            c23: row.c23,
-            rrz: row.rrz,
-            qpen0: row.qpen0,
-            rry: s * row.rry,
-        })
+        Ok(signed(self.quantities(s * wheelset_y)?, s))
+    }
+
+    /// [`ContactTable::wheel`] for the four wheels of a bogie at once, one lane each
+    /// (front left, front right, rear left, rear right), from the front and rear
+    /// wheelsets' displacements: each row read and interpolated as `wheel` reads it, and
+    /// put in its lane directly. The first wheel off the table, in that order, is the
+    /// error, with its lane.
+    #[inline(always)]
+    pub fn wheels<L: Lanes>(
+        &self,
+        front_y: f64,
+        rear_y: f64,
+    ) -> Result<WheelGeometry<L>, (usize, OutOfTable)> {
+        let signs = [Side::Left, Side::Right, Side::Left, Side::Right].map(Side::sign);
+        let wheelset_y = [front_y, front_y, rear_y, rear_y];
+        let mut rows = [[0.0; QUANTITIES]; WHEELS];
+        for lane in 0..WHEELS {
+            rows[lane] = self
+                .quantities(signs[lane] * wheelset_y[lane])
+                .map_err(|out| (lane, out))?;
+        }
+        let columns = std::array::from_fn(|k| {
+            L::from_array([rows[0][k], rows[1][k], rows[2][k], rows[3][k]])
+        });
+        Ok(signed(columns, L::from_array(signs)))
     }
 
     /// Reconstructs an all-zero Rry column from the rigid quasi-static wheelset
@@ -670,6 +709,34 @@ mod tests {
             assert_eq!(err.y_min, -0.002);
             assert!((err.y_max - 0.002).abs() < 1e-15);
         }
+    }
+
+    /// The four-wheel lookup of the right-hand side fails as the wheels looked up one by
+    /// one would: at the first wheel off the table, named by its lane, with the
+    /// displacement it was read at. (Inside the table its lanes are `wheel`'s bit for bit:
+    /// the contact module's lane test.)
+    #[test]
+    fn four_wheels_off_the_table_name_the_first_lane() {
+        let t = parse(&synthetic(5, false)).unwrap();
+        let inside = 0.5 * t.y_max();
+        let beyond = 2.0 * t.y_max().max(-t.y_min());
+        // Lanes: front left, front right, rear left, rear right; a wheelset beyond the
+        // range puts both its wheels off the table, the first of them is named.
+        for (front, rear, lane) in [
+            (beyond, inside, 0),
+            (inside, beyond, 2),
+            (-beyond, beyond, 0),
+        ] {
+            match t.wheels::<crate::lanes::Wheels>(front, rear) {
+                Err((first, out)) => {
+                    assert_eq!(first, lane, "front {front}, rear {rear}");
+                    let y = [front, -front, rear, -rear][lane];
+                    assert_eq!(out.lookup_y, y);
+                }
+                Ok(_) => panic!("front {front}, rear {rear}: found"),
+            }
+        }
+        assert!(t.wheels::<crate::lanes::Wheels>(inside, -inside).is_ok());
     }
 
     #[test]
