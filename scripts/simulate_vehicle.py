@@ -63,8 +63,8 @@ def main():
     p.add_argument("--hold-inputs", action="store_true",
                    help="FMPy master: hold the inputs over each step instead of extrapolating them")
     p.add_argument("--one-core", action="store_true",
-                   help="libcosim: run its worker threads on one core (on a virtual machine "
-                        "four times faster at 1 ms; BENCHMARKS.md)")
+                   help="libcosim: run its worker threads on one core (on this project's "
+                        "virtual machine 1.5 to 4 times faster at 1 ms; BENCHMARKS.md)")
     p.add_argument("--out", type=pathlib.Path, default=ROOT / "out" / "vehicle.csv")
     p.add_argument("--plot", type=pathlib.Path, default=ROOT / "out" / "vehicle.png")
     args = p.parse_args()

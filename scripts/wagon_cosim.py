@@ -414,6 +414,10 @@ def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_val
                                                 rel_tol=1e-9):
         raise ValueError(f"output interval {output_interval} s is not a multiple of the "
                          f"communication step {step_size} s")
+    n = round(stop_time / output_interval)
+    if n < 1:
+        raise ValueError(f"stop time {stop_time} s is shorter than the output interval "
+                         f"{output_interval} s")
     log_output_level(CosimLogLevel.WARNING)
     read_system(ssp)  # libcosim's own errors do not name the variable: check first
     # libcosim counts time in integer nanoseconds.
@@ -457,7 +461,6 @@ def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_val
         return row
 
     rows = []
-    n = round(stop_time / output_interval)
     start = time.perf_counter()
     for k in range(1, n + 1):
         if not execution.simulate_until(target_time=round(k * output_interval * 1e9)):
