@@ -189,7 +189,7 @@ mod tests {
         #[cfg(target_arch = "x86_64")]
         {
             assert!(
-                std::arch::is_x86_feature_detected!("avx"),
+                crate::lanes::has_avx(),
                 "this CPU has no AVX, so the AVX lanes cannot be compared"
             );
             check_lanes::<crate::lanes::avx::WheelsAvx>();

@@ -57,6 +57,12 @@ pub const ERROR: &str = "logStatusError";
 pub const ALL_MESSAGES: &str = "logAll";
 pub const CATEGORIES: [&str; 5] = [EVENTS, WARNING, DISCARD, ERROR, ALL_MESSAGES];
 
+/// The categories whose messages are reported even with logging off (until switched off
+/// by name), so that a failure is never silent.
+fn reported_without_logging(category: &str) -> bool {
+    matches!(category, WARNING | DISCARD | ERROR)
+}
+
 /// The messages of one instance, filtered by the categories switched on.
 #[derive(Debug)]
 pub struct Log {
@@ -75,11 +81,7 @@ impl Log {
     fn new(categories: &'static [&'static str], logging_on: bool) -> Self {
         let enabled = categories
             .iter()
-            .map(|c| match *c {
-                WARNING | DISCARD | ERROR => true,
-                ALL_MESSAGES => false,
-                _ => logging_on,
-            })
+            .map(|c| reported_without_logging(c) || (logging_on && *c != ALL_MESSAGES))
             .collect();
         Self {
             categories,
@@ -627,7 +629,7 @@ impl<M: FmuModel> Slave for Instance<M> {
         let known = self.log.categories;
         if categories.is_empty() {
             for (flag, c) in self.log.enabled.iter_mut().zip(known) {
-                *flag = on || matches!(*c, WARNING | DISCARD | ERROR);
+                *flag = on || reported_without_logging(c);
             }
             return Status::Ok;
         }

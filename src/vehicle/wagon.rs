@@ -73,11 +73,11 @@ impl Wagon {
         let (bogie_x, body) = parts(x);
         let (bogie_dx, body_dx) = parts_mut(dx);
         let mut loads = [CarBodyLoads::default(); 2];
-        for ((position, x), dx) in BogiePosition::BOTH.into_iter().zip(bogie_x).zip(bogie_dx) {
+        for (position, dx) in BogiePosition::BOTH.into_iter().zip(bogie_dx) {
             let motion = motion_at(&self.car_body, body, position);
             loads[position.index()] = self
                 .bogie(position)
-                .coupled_derivatives(time, x, &motion, dx)
+                .coupled_derivatives(time, bogie_x[position.index()], &motion, dx)
                 .map_err(|error| WagonError {
                     bogie: position,
                     error,
@@ -89,19 +89,19 @@ impl Wagon {
 
     /// What each bogie's secondary suspension exerts on the car body at state x.
     pub fn car_body_loads(&self, x: &[f64; WAGON_STATES]) -> [CarBodyLoads; 2] {
-        let body = car_body_state(x);
+        let (bogie_x, body) = parts(x);
         BogiePosition::BOTH.map(|position| {
-            let motion = motion_at(&self.car_body, &body, position);
+            let motion = motion_at(&self.car_body, body, position);
             self.bogie(position)
-                .car_body_loads_at(&bogie_state(x, position), &motion)
+                .car_body_loads_at(bogie_x[position.index()], &motion)
         })
     }
 }
 
 const LAYOUT: &str = "the wagon's states are its two bogies' and then its car body's";
 
-/// The wagon's states in place, without a copy: the two bogies' in the order of
-/// [`BogiePosition::BOTH`], and the car body's.
+/// The wagon's states in place, without a copy: the two bogies' (by
+/// [`BogiePosition::index`]) and the car body's.
 fn parts(x: &[f64; WAGON_STATES]) -> ([&[f64; STATES]; 2], &[f64; CAR_BODY_STATES]) {
     // The lengths are constants, so these splits cannot fail.
     let (leading, rest) = x.split_first_chunk::<STATES>().expect(LAYOUT);
@@ -121,16 +121,11 @@ fn parts_mut(
 /// The 26 states of one bogie within the wagon's.
 #[inline]
 pub fn bogie_state(x: &[f64; WAGON_STATES], position: BogiePosition) -> [f64; STATES] {
-    let offset = bogie_offset(position);
-    let mut out = [0.0; STATES];
-    out.copy_from_slice(&x[offset..offset + STATES]);
-    out
+    *parts(x).0[position.index()]
 }
 
 /// The car body's 10 states within the wagon's.
 #[inline]
 pub fn car_body_state(x: &[f64; WAGON_STATES]) -> [f64; CAR_BODY_STATES] {
-    let mut out = [0.0; CAR_BODY_STATES];
-    out.copy_from_slice(&x[CAR_BODY_OFFSET..]);
-    out
+    *parts(x).1
 }
