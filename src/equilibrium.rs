@@ -30,15 +30,7 @@ pub fn vertical_force_balance(bogie: &Bogie, z: f64) -> Result<f64, ModelError> 
     };
     let mut normal_z = 0.0;
     for side in Side::BOTH {
-        let geometry = bogie
-            .table()
-            .wheel(side, 0.0)
-            .map_err(|out| ModelError::LeftTable {
-                wheelset: Body::Front,
-                side,
-                wheelset_y: 0.0,
-                out,
-            })?;
+        let geometry = bogie.wheel_geometry(Body::Front, side, 0.0)?;
         let angles = ContactAngles::new(geometry.delta, 0.0);
         normal_z += normal_force(&geometry, &motion, &angles, p.r0, p.d_m).track[2];
     }
@@ -48,16 +40,8 @@ pub fn vertical_force_balance(bogie: &Bogie, z: f64) -> Result<f64, ModelError> 
 /// The equilibrium height z0 of both wheelsets, by bracketing and bisection to the
 /// resolution of f64 (the balance is strictly decreasing in z).
 pub fn static_wheelset_height(bogie: &Bogie) -> Result<f64, EquilibriumError> {
-    let table = bogie.table();
     let p = bogie.params();
-    let centre = table
-        .wheel(Side::Left, 0.0)
-        .map_err(|out| ModelError::LeftTable {
-            wheelset: Body::Front,
-            side: Side::Left,
-            wheelset_y: 0.0,
-            out,
-        })?;
+    let centre = bogie.wheel_geometry(Body::Front, Side::Left, 0.0)?;
     // Height at which the wheel just touches (qpen = 0 at y = 0, φ = 0): above it there
     // is no normal force and the balance is −2 k3 z − F_wfc.
     let touch = centre.rrz - p.r0 - centre.rwz - (centre.rry - centre.rwy) * centre.delta.tan();

@@ -35,6 +35,21 @@ pub enum ModelError {
     Speed { time: f64, speed: f64 },
 }
 
+/// The error of a lookup off the table for one wheel of `wheelset` displaced by
+/// `wheelset_y`.
+fn left_table(
+    wheelset: Body,
+    side: Side,
+    wheelset_y: f64,
+) -> impl FnOnce(OutOfTable) -> ModelError {
+    move |out| ModelError::LeftTable {
+        wheelset,
+        side,
+        wheelset_y,
+        out,
+    }
+}
+
 /// Switches for the spec's component checks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ModelOptions {
@@ -254,7 +269,7 @@ impl Bogie {
 
     /// The table geometry of one wheel of `wheelset` displaced by `wheelset_y`.
     #[inline(always)]
-    fn wheel_geometry(
+    pub(crate) fn wheel_geometry(
         &self,
         wheelset: Body,
         side: Side,
@@ -262,12 +277,7 @@ impl Bogie {
     ) -> Result<WheelGeometry, ModelError> {
         self.table
             .wheel(side, wheelset_y)
-            .map_err(|out| ModelError::LeftTable {
-                wheelset,
-                side,
-                wheelset_y,
-                out,
-            })
+            .map_err(left_table(wheelset, side, wheelset_y))
     }
 
     /// The contact of one wheel of `wheelset` in motion `motion`; `roll` is (sin φ, cos φ).
@@ -304,12 +314,7 @@ impl Bogie {
                 .wheels::<L>(motions[0].y, motions[1].y)
                 .map_err(|(lane, out)| {
                     let w = lane / 2;
-                    ModelError::LeftTable {
-                        wheelset: Body::WHEELSETS[w],
-                        side: Side::BOTH[lane % 2],
-                        wheelset_y: motions[w].y,
-                        out,
-                    }
+                    left_table(Body::WHEELSETS[w], Side::BOTH[lane % 2], motions[w].y)(out)
                 })?;
         let motion = gather_motion::<L>(&motions[0], &motions[1]);
         let roll = motion.phi.sin_cos();

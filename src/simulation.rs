@@ -216,15 +216,32 @@ impl Default for Setup {
 impl Setup {
     /// Builds the model and its initial state and starts the integrator.
     pub fn build(&self, table: Arc<ContactTable>) -> Result<Simulation, SimulationError> {
-        let mut bogie = Bogie::new(self.params, table, self.speed, self.model)?;
-        bogie
-            .set_car_body(self.car_body)
-            .map_err(SimulationError::Setup)?;
+        let bogie = self.bogie(table)?;
         let mut x0 = initial_state(&bogie, &self.disturbances)?;
         if self.initial_state == InitialState::QuasiStatic {
             x0 = quasi_static_state(&bogie, &x0)?;
         }
         Simulation::new(bogie, x0, self.start_time, self.method, self.integrator)
+    }
+
+    /// Builds the model and starts the integrator from state `x` at time `t0` (the
+    /// disturbances, initial-state rule and start time of the set-up are not used).
+    pub fn build_from(
+        &self,
+        table: Arc<ContactTable>,
+        x: [f64; STATES],
+        t0: f64,
+    ) -> Result<Simulation, SimulationError> {
+        Simulation::new(self.bogie(table)?, x, t0, self.method, self.integrator)
+    }
+
+    /// The model of this set-up: parameters, speed, options and car-body motion.
+    fn bogie(&self, table: Arc<ContactTable>) -> Result<Bogie, SimulationError> {
+        let mut bogie = Bogie::new(self.params, table, self.speed, self.model)?;
+        bogie
+            .set_car_body(self.car_body)
+            .map_err(SimulationError::Setup)?;
+        Ok(bogie)
     }
 }
 

@@ -271,12 +271,7 @@ impl Settling<STATES> for BogieSettling<'_> {
                 // wheelsets' spin scales with the new speed, the quasi-static continuation.
                 // (Keeping the absolute spin instead would be a longitudinal creepage of
                 // ΔV/V, a kick that throws the motion off the cycle.)
-                let mut bogie =
-                    crate::Bogie::new(setup.params, self.table.clone(), setup.speed, setup.model)?;
-                bogie
-                    .set_car_body(setup.car_body)
-                    .map_err(SimulationError::Setup)?;
-                crate::Simulation::new(bogie, s.state, s.time, setup.method, setup.integrator)
+                setup.build_from(self.table.clone(), s.state, s.time)
             }
             None => setup.build(self.table.clone()),
         }

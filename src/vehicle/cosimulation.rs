@@ -20,7 +20,6 @@ use crate::car_body::{CarBodyInput, CarBodyLoads, CarBodyMotion};
 use crate::simulation::{Setup, Simulation, SimulationError};
 use crate::state::STATES;
 use crate::table::ContactTable;
-use crate::Bogie;
 
 use super::car_body::{
     advance, motion_at, BogiePosition, CarBodyParameters, CAR_BODY_STATES, CAR_BODY_STATE_NAMES,
@@ -160,24 +159,12 @@ impl CoSimulation {
             .map_err(|e| WagonRunError::Setup(e.to_string()))?;
         let x_car_body = car_body_state(x);
         let [leading, trailing] = BogiePosition::BOTH.map(|position| {
-            let build = || {
-                let mut bogie = Bogie::new(setup.params, table.clone(), setup.speed, setup.model)?;
-                bogie
-                    .set_car_body(CarBodyInput::constant(motion_at(
-                        &setup.car_body,
-                        &x_car_body,
-                        position,
-                    )))
-                    .map_err(SimulationError::Setup)?;
-                Simulation::new(
-                    bogie,
-                    bogie_state(x, position),
-                    t0,
-                    setup.method,
-                    setup.integrator,
-                )
-            };
-            build().map_err(|error| bogie_error(position, error))
+            Setup {
+                car_body: CarBodyInput::constant(motion_at(&setup.car_body, &x_car_body, position)),
+                ..Self::bogie_setup(setup, position)
+            }
+            .build_from(table.clone(), bogie_state(x, position), t0)
+            .map_err(|error| bogie_error(position, error))
         });
         Self::assemble([leading?, trailing?], setup, x_car_body, coupling)
     }
