@@ -62,9 +62,10 @@ def main():
     p.add_argument("--output-interval", type=float, default=0.002, help="CSV rows and plotted samples [s], default 0.002")
     p.add_argument("--hold-inputs", action="store_true",
                    help="FMPy master: hold the inputs over each step instead of extrapolating them")
-    p.add_argument("--one-core", action="store_true",
-                   help="libcosim: run its worker threads on one core (on this project's "
-                        "virtual machine 1.5 to 4 times faster at 1 ms; BENCHMARKS.md)")
+    p.add_argument("--one-core", nargs="?", type=int, const=True, default=False, metavar="CORE",
+                   help="libcosim: run its worker threads on one core, CORE or the one this "
+                        "process runs on (on this project's virtual machine 1.5 to 4 times "
+                        "faster at 1 ms; BENCHMARKS.md)")
     p.add_argument("--out", type=pathlib.Path, default=ROOT / "out" / "vehicle.csv")
     p.add_argument("--plot", type=pathlib.Path, default=ROOT / "out" / "vehicle.png")
     args = p.parse_args()

@@ -367,9 +367,20 @@ class FmpyMaster:
         self.unzipped = []
 
 
+def current_core():
+    """The core this thread is running on now (Linux: field 39 of its /proc stat)."""
+    with open("/proc/thread-self/stat") as f:
+        stat = f.read()
+    # The command name in parentheses may hold spaces; the fields after it start at 3.
+    return int(stat.rsplit(")", 1)[1].split()[39 - 3])
+
+
 @contextlib.contextmanager
-def on_one_core():
-    """This thread, and the threads it starts meanwhile, on one of the cores it may use.
+def on_one_core(core=None):
+    """This thread, and the threads it starts meanwhile, on one of the cores it may use:
+    `core`, or by default the one it is running on now. Runs side by side in several
+    processes each stay on their own core that way (the lowest core for all of them
+    would put every run on one); to be sure, give each run its own `core`.
 
     libcosim steps each FMU on a worker thread, as many threads as the machine has
     cores, and libcosimpy has no setting for their number. On a virtual machine a
@@ -380,7 +391,11 @@ def on_one_core():
     if not hasattr(os, "sched_setaffinity"):
         raise OSError("running on one core needs sched_setaffinity (Linux)")
     allowed = os.sched_getaffinity(0)
-    os.sched_setaffinity(0, {min(allowed)})
+    if core is None:
+        core = current_core()
+    elif core not in allowed:
+        raise ValueError(f"core {core} is not one this process may run on: {sorted(allowed)}")
+    os.sched_setaffinity(0, {core})
     try:
         yield
     finally:
@@ -392,12 +407,20 @@ def run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_valu
     """Runs the SSP with libcosim's fixed-step algorithm; samples `outputs` every
     `output_interval`, a multiple of `step_size`. Returns the rows and the wall time of
     the simulation. `one_core` runs libcosim's worker threads on one core
-    (`on_one_core`).
+    (`on_one_core`): True, the core the caller runs on; a number, that core.
 
     The outputs are read from a time-series observer of just those variables. A
     last-value observer would have libcosim get every variable of every FMU at every
     step: at 1 ms that took a third of the wagon's time (docs/vehicle.md)."""
-    with on_one_core() if one_core else contextlib.nullcontext():
+    if one_core is False or one_core is None:
+        pinned = contextlib.nullcontext()
+    elif one_core is True:
+        pinned = on_one_core()
+    elif isinstance(one_core, int):
+        pinned = on_one_core(one_core)
+    else:
+        raise ValueError(f"one_core {one_core!r} is neither True, False nor a core number")
+    with pinned:
         return _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values)
 
 

@@ -130,6 +130,32 @@ def test_libcosim_on_one_core_runs_alike_and_gives_the_cores_back(ssp_path):
     pinned, _ = cosim.run_libcosim(ssp_path, 1e-3, 0.2, OUTPUTS, 0.01, one_core=True)
     assert os.sched_getaffinity(0) == before
     assert np.array_equal(free, pinned)
+    last = max(before)
+    on_last, _ = cosim.run_libcosim(ssp_path, 1e-3, 0.2, OUTPUTS, 0.01, one_core=last)
+    assert np.array_equal(free, on_last)
+    assert os.sched_getaffinity(0) == before
+
+
+def test_one_core_is_the_named_one_or_the_current_one_never_always_the_lowest():
+    # Runs side by side in several processes must not all land on the lowest core.
+    import os
+    allowed = os.sched_getaffinity(0)
+    for core in sorted(allowed):
+        with cosim.on_one_core(core):
+            assert os.sched_getaffinity(0) == {core}
+            assert cosim.current_core() == core
+            # By default: the core the thread is on, here the one just chosen.
+            with cosim.on_one_core():
+                assert os.sched_getaffinity(0) == {core}
+            assert os.sched_getaffinity(0) == {core}
+    assert os.sched_getaffinity(0) == allowed
+    outside = max(allowed) + 1
+    with pytest.raises(ValueError, match=f"core {outside} is not one this process may run on"):
+        with cosim.on_one_core(outside):
+            pass
+    assert os.sched_getaffinity(0) == allowed
+    with pytest.raises(ValueError, match="one_core 'yes' is neither"):
+        cosim.run_libcosim("unused.ssp", 1e-3, 0.2, OUTPUTS, 0.01, one_core="yes")
 
 
 def test_libcosim_refuses_an_output_interval_off_its_steps(ssp_path):
