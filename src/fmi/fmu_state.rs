@@ -7,7 +7,7 @@
 //! time, the input derivatives, the terminated flag, the last successful time, and the
 //! run if there is one, each model writing its own settings and run.
 
-use super::instance::{Core, Phase};
+use super::instance::{Core, Phase, RunSlot};
 use super::model::FmuModel;
 
 fn fnv1a(bytes: &[u8]) -> u64 {
@@ -148,7 +148,7 @@ pub fn serialize<M: FmuModel>(core: &Core<M>) -> Vec<u8> {
     p.bool(core.terminated);
     p.f64(core.last_successful_time);
     p.bool(core.run.is_some());
-    if let Some(run) = &core.run {
+    if let Some(run) = core.run.get() {
         M::save(&mut p, run);
     }
     let description = M::DESCRIPTION;
@@ -237,7 +237,7 @@ pub fn deserialize<M: FmuModel>(bytes: &[u8]) -> Result<(Core<M>, Option<M::Save
         start_time,
         stop_time,
         rates,
-        run: None,
+        run: RunSlot::empty(),
         terminated,
         last_successful_time,
     };

@@ -142,9 +142,69 @@ pub struct Core<M: FmuModel> {
     pub(super) stop_time: Option<f64>,
     /// Derivatives of the inputs for the next communication step.
     pub(super) rates: M::Rates,
-    pub(super) run: Option<M::Run>,
+    pub(super) run: RunSlot<M>,
     pub(super) terminated: bool,
     pub(super) last_successful_time: f64,
+}
+
+/// The run, once built, and its Real outputs once asked for. The outputs are a function
+/// of the run alone ([`FmuModel::outputs`]), so they are computed once per state of the
+/// run: a master that reads its outputs in several fmi2GetReal calls per step (one per
+/// variable, say) pays for one evaluation, not one per call. Every change of the run
+/// goes through [`RunSlot::get_mut`] or [`RunSlot::set`], which forget the outputs.
+pub struct RunSlot<M: FmuModel> {
+    run: Option<M::Run>,
+    outputs: Option<M::Outputs>,
+}
+
+impl<M: FmuModel> Clone for RunSlot<M> {
+    fn clone(&self) -> Self {
+        Self {
+            run: self.run.clone(),
+            outputs: self.outputs.clone(),
+        }
+    }
+}
+
+impl<M: FmuModel> RunSlot<M> {
+    pub(super) const fn empty() -> Self {
+        Self {
+            run: None,
+            outputs: None,
+        }
+    }
+
+    pub(super) fn get(&self) -> Option<&M::Run> {
+        self.run.as_ref()
+    }
+
+    /// The run for changing it; its outputs are forgotten.
+    pub(super) fn get_mut(&mut self) -> Option<&mut M::Run> {
+        self.outputs = None;
+        self.run.as_mut()
+    }
+
+    pub(super) fn set(&mut self, run: Option<M::Run>) {
+        self.outputs = None;
+        self.run = run;
+    }
+
+    pub(super) fn is_some(&self) -> bool {
+        self.run.is_some()
+    }
+
+    /// The outputs of the run (computed now if not since its last change); `None`
+    /// without a run. A failure is not kept: the next call tries again.
+    fn outputs(&mut self) -> Option<Result<&M::Outputs, String>> {
+        let run = self.run.as_ref()?;
+        if self.outputs.is_none() {
+            match M::outputs(run) {
+                Ok(outputs) => self.outputs = Some(outputs),
+                Err(e) => return Some(Err(e)),
+            }
+        }
+        self.outputs.as_ref().map(Ok)
+    }
 }
 
 impl<M: FmuModel> Clone for Core<M> {
@@ -170,14 +230,14 @@ impl<M: FmuModel> Core<M> {
             start_time: 0.0,
             stop_time: None,
             rates: M::Rates::default(),
-            run: None,
+            run: RunSlot::empty(),
             terminated: false,
             last_successful_time: 0.0,
         }
     }
 
     fn time(&self) -> f64 {
-        self.run.as_ref().map_or(self.start_time, M::time)
+        self.run.get().map_or(self.start_time, M::time)
     }
 
     pub fn settings(&self) -> &M::Settings {
@@ -396,7 +456,7 @@ impl<M: FmuModel> Instance<M> {
             log: &mut self.log,
         };
         let run = M::build(services, &self.core.settings, self.core.start_time)?;
-        self.core.run = Some(run);
+        self.core.run.set(Some(run));
         self.core.last_successful_time = self.core.start_time;
         Ok(())
     }
@@ -504,14 +564,14 @@ impl<M: FmuModel> Instance<M> {
                 // Before the first step a change rebuilds the initial state.
                 Phase::Instantiated | Phase::InitializationMode => {
                     if M::rebuilds(binding) {
-                        self.core.run = None
+                        self.core.run.set(None)
                     }
                 }
                 // During the run: an input applies from the next step on; a tuned
                 // parameter from now on.
                 _ => {
                     if variable.causality == Causality::Parameter {
-                        if let Some(run) = self.core.run.as_mut() {
+                        if let Some(run) = self.core.run.get_mut() {
                             if let Err(e) = M::tune(run, &self.core.settings) {
                                 self.core.phase = Phase::Error;
                                 return self.error(format!("{call}: {}: {e}", variable.name));
@@ -550,18 +610,13 @@ impl<M: FmuModel> Instance<M> {
     /// The Real outputs at the current state, building the initial state if needed.
     fn outputs(&mut self, call: &str) -> Result<M::Outputs, Status> {
         self.prepare_for_outputs(call)?;
-        let Some(run) = self.core.run.as_ref() else {
-            return Err(self.error(format!(
-                "{call}: no simulation state exists (initialization failed)"
-            )));
+        let time = self.core.time();
+        let failure = match self.core.run.outputs() {
+            Some(Ok(outputs)) => return Ok(outputs.clone()),
+            Some(Err(e)) => format!("{call}: outputs at t = {time} s: {e}"),
+            None => format!("{call}: no simulation state exists (initialization failed)"),
         };
-        match M::outputs(run) {
-            Ok(outputs) => Ok(outputs),
-            Err(e) => {
-                let time = M::time(run);
-                Err(self.error(format!("{call}: outputs at t = {time} s: {e}")))
-            }
-        }
+        Err(self.error(failure))
     }
 
     /// The value of a parameter or input.
@@ -703,7 +758,7 @@ impl<M: FmuModel> Slave for Instance<M> {
             return self.error(format!("fmi2ExitInitializationMode: {message}"));
         }
         self.core.phase = Phase::StepComplete;
-        let warnings = match &self.core.run {
+        let warnings = match self.core.run.get() {
             Some(run) => M::start_warnings(run, &self.core.settings),
             None => Vec::new(),
         };
@@ -848,7 +903,7 @@ impl<M: FmuModel> Slave for Instance<M> {
                 Ok(found) => found,
                 Err(s) => return s,
             };
-            let Some(count) = M::integer_output(self.core.run.as_ref(), binding) else {
+            let Some(count) = M::integer_output(self.core.run.get(), binding) else {
                 match self.setting(CALL, variable, binding) {
                     Ok(Value::Integer(v)) => {
                         out[i] = v;
@@ -940,7 +995,7 @@ impl<M: FmuModel> Slave for Instance<M> {
             }
         }
         let rates = std::mem::take(&mut self.core.rates);
-        let Some(run) = self.core.run.as_mut() else {
+        let Some(run) = self.core.run.get_mut() else {
             return self.error(format!("{CALL}: no simulation state exists"));
         };
         let outcome = M::step(run, &self.core.settings, &rates, now, target);
@@ -1037,7 +1092,7 @@ impl<M: FmuModel> Slave for Instance<M> {
                 log: &mut self.log,
             };
             match M::restore(services, &core.settings, saved) {
-                Ok(run) => core.run = Some(run),
+                Ok(run) => core.run.set(Some(run)),
                 Err(e) => return Err(self.error(format!("{CALL}: {e}"))),
             }
         }

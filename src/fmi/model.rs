@@ -64,7 +64,7 @@ pub trait FmuModel: 'static {
     /// input ([`FmuModel::input_slot`]).
     type Rates: Clone + Debug + Default + PartialEq + AsRef<[f64]> + AsMut<[f64]>;
     /// Every Real output at the current time, indexed by [`FmuModel::real_output`].
-    type Outputs: AsRef<[f64]>;
+    type Outputs: Clone + AsRef<[f64]>;
     /// What a serialized `Run` decodes to before [`FmuModel::restore`] rebuilds it.
     type Saved;
     /// Instance data outside the FMU state (e.g. a loaded contact table).

@@ -222,6 +222,56 @@ def test_fmu_state_replays_bit_identically_and_serializes(model):
     other.close()
 
 
+def test_outputs_read_one_at_a_time_follow_every_change_of_the_run(model):
+    # The FMU computes its Real outputs once per state of the run and keeps them for
+    # every read until the run changes. Read one variable per call, they must be what one
+    # call for all gives, and follow each change: a rebuilt initial state, a step, a
+    # tuned parameter, an FMU state set, one deserialized.
+    s = Slave(model)
+    f = s.fmu
+    vrs = [v.valueReference for v in s.md.modelVariables if v.causality == "output" and v.type == "Real"]
+
+    def one_at_a_time():
+        return [f.getReal([vr])[0] for vr in vrs]
+
+    def checked():
+        values = one_at_a_time()
+        assert values == f.getReal(vrs)
+        return values
+
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()
+    initial = checked()
+    f.setReal([s.vr["front.y_start"]], [2e-3])
+    disturbed = checked()
+    assert disturbed != initial
+    assert disturbed[vrs.index(s.vr["front.y"])] == 2e-3
+    f.exitInitializationMode()
+    assert checked() == disturbed
+    f.doStep(0.0, 0.5)
+    stepped = checked()
+    assert stepped != disturbed
+    state = f.getFMUstate()
+    f.doStep(0.5, 0.5)
+    later = checked()
+    f.setFMUstate(state)
+    assert checked() == stepped
+    f.setReal([s.vr["mu"]], [0.2])
+    tuned = checked()
+    # The creep forces saturate at mu N: a new mu changes them at once; the state is the same.
+    creep = vrs.index(s.vr["front.left.F_y"])
+    assert tuned[creep] != stepped[creep]
+    assert tuned[vrs.index(s.vr["front.y"])] == stepped[vrs.index(s.vr["front.y"])]
+    restored = f.deSerializeFMUstate(f.serializeFMUstate(state))
+    f.setFMUstate(restored)
+    assert checked() == stepped
+    f.doStep(0.5, 0.5)
+    assert checked() == later
+    f.freeFMUstate(restored)
+    f.freeFMUstate(state)
+    s.close()
+
+
 def test_damaged_serialized_states_are_rejected(model):
     s = Slave(model).start()
     s.fmu.doStep(0.0, 0.1)
