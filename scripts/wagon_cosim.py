@@ -18,6 +18,7 @@ step; both FMUs apply input derivatives within the step.
 
 import contextlib
 import math
+import numbers
 import os
 import pathlib
 import shutil
@@ -416,8 +417,8 @@ def run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_valu
         pinned = contextlib.nullcontext()
     elif one_core is True:
         pinned = on_one_core()
-    elif isinstance(one_core, int):
-        pinned = on_one_core(one_core)
+    elif isinstance(one_core, numbers.Integral):
+        pinned = on_one_core(int(one_core))
     else:
         raise ValueError(f"one_core {one_core!r} is neither True, False nor a core number")
     with pinned:
