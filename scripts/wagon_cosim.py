@@ -320,9 +320,7 @@ class FmpyMaster:
         `progress`: a bar on a terminal (tqdm; none when stderr is not one)."""
         from tqdm import tqdm
 
-        every = max(1, round((output_interval or step_size) / step_size))
-        if abs(every * step_size - (output_interval or step_size)) > 1e-9 * step_size:
-            raise ValueError(f"output interval {output_interval} s is not a multiple of the step {step_size} s")
+        every = steps_per_output(output_interval or step_size, step_size)
         n = round(stop_time / step_size)
         # One getReal per FMU and sample: each bogie evaluates all its outputs per call.
         sampled = self.grouped([o.split(".", 1) for o in outputs])
@@ -366,6 +364,17 @@ class FmpyMaster:
         for folder in self.unzipped:
             shutil.rmtree(folder, ignore_errors=True)
         self.unzipped = []
+
+
+def steps_per_output(output_interval, step_size):
+    """How many communication steps one output interval spans; both masters sample at
+    communication points only, so an interval that is not a whole multiple of the step
+    is refused by name."""
+    every = round(output_interval / step_size)
+    if every < 1 or abs(every * step_size - output_interval) > 1e-9 * step_size:
+        raise ValueError(f"output interval {output_interval} s is not a multiple of the "
+                         f"communication step {step_size} s")
+    return every
 
 
 def current_core():
@@ -433,11 +442,7 @@ def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_val
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
 
-    steps_per_sample = round(output_interval / step_size)
-    if steps_per_sample < 1 or not math.isclose(steps_per_sample * step_size, output_interval,
-                                                rel_tol=1e-9):
-        raise ValueError(f"output interval {output_interval} s is not a multiple of the "
-                         f"communication step {step_size} s")
+    steps_per_sample = steps_per_output(output_interval, step_size)
     n = round(stop_time / output_interval)
     if n < 1:
         raise ValueError(f"stop time {stop_time} s is shorter than the output interval "

@@ -162,6 +162,10 @@ def test_libcosim_refuses_an_output_interval_off_its_steps(ssp_path):
     # Its samples are those of communication points: 1.5 ms has none at 1 ms steps.
     with pytest.raises(ValueError, match="output interval 0.0015 s is not a multiple"):
         cosim.run_libcosim(ssp_path, 1e-3, 0.01, OUTPUTS, 0.0015)
+    # The FMPy master by the same rule, in the same words.
+    with pytest.raises(ValueError, match="output interval 0.0015 s is not a multiple of the "
+                                         "communication step 0.001 s"):
+        fmpy_run(ssp_path, 0.01, 1e-3, 0.0015, extrapolate=False)
     # Nor a run shorter than one sample (which would have no rows past the initial one).
     with pytest.raises(ValueError, match="stop time 0.001 s is shorter than the output interval"):
         cosim.run_libcosim(ssp_path, 1e-3, 0.001, OUTPUTS, 0.01)
