@@ -464,8 +464,9 @@ impl ContactTable {
                 y_max: self.y_max(),
             });
         }
-        let x = x.clamp(0.0, last); // only the END_ROUNDING sliver is affected
-                                    // x is in [0, last] here, so the whole part is exact in i64 as in usize.
+        // Only the END_ROUNDING sliver is affected. x is in [0, last] after it, so the
+        // whole part is exact in i64 as in usize.
+        let x = x.clamp(0.0, last);
         let i = (x as i64).min(self.last_segment);
         let f = x - i as f64;
         let [value, slope] = &self.segments[i as usize];
