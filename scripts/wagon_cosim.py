@@ -14,6 +14,10 @@ values (fmi2SetRealInputDerivatives), so that the inputs are linear, not held, o
 step; both FMUs apply input derivatives within the step.
 
 `run_libcosim` runs the same SSP with libcosim's fixed-step algorithm (inputs held).
+
+Both masters take every start value and sampled output by the type its FMU declares.
+FMI numbers value references per type (the bogie's Integer max_internal_steps and its
+Real r0 are both 3), so a value of another type is refused by name, never converted.
 """
 
 import contextlib
@@ -240,9 +244,10 @@ class FmpyMaster:
         self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
         self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
         addLoggerProxy(ctypes.byref(self.callbacks))
+        starts = start_values_of(system, start_values)
         for name, component in system.components.items():
             try:
-                self.slaves[name] = self.start(name, component, (start_values or {}).get(name, {}))
+                self.slaves[name] = self.start(name, component, starts.get(name, []))
             except (FMICallException, WiringError) as e:
                 said = [m for instance, status, m in self.messages if instance == name and status >= 2]
                 self.close()
@@ -258,7 +263,7 @@ class FmpyMaster:
 
     def start(self, name, component, start_values):
         """Instantiates and initializes one FMU with the SSP's parameters and
-        `start_values` ({variable: value}) over them."""
+        `start_values` ([(type, value reference, value)], `start_values_of`) over them."""
         from fmpy import extract
         from fmpy.fmi2 import FMU2Slave
 
@@ -270,16 +275,13 @@ class FmpyMaster:
         slave.instantiate(callbacks=self.callbacks)
         self.slaves[name] = slave
         slave.setupExperiment(startTime=0.0)
-        values = dict(component.parameters)
-        values.update(start_values)
-        for vname, value in values.items():
-            variable = component.variables.get(vname)
-            if variable is None:
-                raise WiringError(f"start value for '{name}.{vname}': {component.source} has no such variable")
-            if variable.type == "Boolean":
-                slave.setBoolean([variable.valueReference], [bool(value)])
-            else:
-                slave.setReal([variable.valueReference], [float(value)])
+        parameters = [start_value(name, component, vname, value)
+                      for vname, value in component.parameters.items()]
+        setters = {"Real": slave.setReal, "Integer": slave.setInteger,
+                   "Boolean": slave.setBoolean, "String": slave.setString}
+        # The start values after the SSP's parameters: the later value is the one kept.
+        for kind, vr, value in parameters + start_values:
+            setters[kind]([vr], [value])
         slave.enterInitializationMode()
         slave.exitInitializationMode()
         return slave
@@ -298,7 +300,8 @@ class FmpyMaster:
         return self.system.components[element].variables[name].valueReference
 
     def get(self, element, names):
-        return self.slaves[element].getReal([self.vr(element, n) for n in names])
+        return self.slaves[element].getReal([real_output(self.system, f"{element}.{n}")[1]
+                                             for n in names])
 
     def exchange(self, h):
         """Every connection's value from its source's output to its sink's input; with
@@ -323,6 +326,8 @@ class FmpyMaster:
         every = steps_per_output(output_interval or step_size, step_size)
         n = round(stop_time / step_size)
         # One getReal per FMU and sample: each bogie evaluates all its outputs per call.
+        for name in outputs:
+            real_output(self.system, name)
         sampled = self.grouped([o.split(".", 1) for o in outputs])
         rows = []
         bar = tqdm(total=n, unit="step", desc="wagon", disable=None if progress else True)
@@ -375,6 +380,62 @@ def steps_per_output(output_interval, step_size):
         raise ValueError(f"output interval {output_interval} s is not a multiple of the "
                          f"communication step {step_size} s")
     return every
+
+
+def real_output(system, name):
+    """The component and value reference of `name` ("element.variable"), checked: the
+    masters sample Real variables only, so any other type is refused by name (read as
+    a Real, its value reference would be another variable's)."""
+    element, _, vname = name.partition(".")
+    component = system.components.get(element)
+    if component is None:
+        raise WiringError(f"output '{name}': no component '{element}' "
+                          f"(components: {', '.join(system.components)})")
+    variable = component.variables.get(vname)
+    if variable is None:
+        raise WiringError(f"output '{name}': {component.source} has no variable '{vname}'")
+    if variable.type != "Real":
+        raise WiringError(f"output '{name}' is {variable.type}; the masters sample Real "
+                          "variables only")
+    return element, variable.valueReference
+
+
+def start_value(element, component, vname, value):
+    """(type, value reference, value) of a start value for `element.vname`, checked
+    against the variable's declared type: a value of another kind is refused by name,
+    never converted (bool("false") is True, and a Real written to an Integer's value
+    reference lands on another variable)."""
+    variable = component.variables.get(vname)
+    if variable is None:
+        raise WiringError(f"start value for '{element}.{vname}': {component.source} has no "
+                          "such variable")
+    kind = variable.type
+    is_bool = isinstance(value, (bool, np.bool_))
+    accepted = {
+        "Real": isinstance(value, numbers.Real) and not is_bool,
+        "Integer": isinstance(value, numbers.Integral) and not is_bool,
+        "Boolean": is_bool,
+        "String": isinstance(value, str),
+    }.get(kind, False)
+    if not accepted:
+        raise WiringError(f"start value for '{element}.{vname}': {value!r} is no {kind}")
+    converted = {"Real": float, "Integer": int, "Boolean": bool, "String": str}[kind](value)
+    return kind, variable.valueReference, converted
+
+
+def start_values_of(system, start_values):
+    """`start_values` ({element: {variable: value}}) as {element: [(type, value
+    reference, value)]}, every one checked (`start_value`) and an element the system
+    does not have refused by name, before any FMU is instantiated."""
+    checked = {}
+    for element, values in (start_values or {}).items():
+        component = system.components.get(element)
+        if component is None:
+            raise WiringError(f"start values for '{element}': no such component "
+                              f"(components: {', '.join(system.components)})")
+        checked[element] = [start_value(element, component, vname, value)
+                            for vname, value in values.items()]
+    return checked
 
 
 def current_core():
@@ -448,43 +509,37 @@ def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_val
         raise ValueError(f"stop time {stop_time} s is shorter than the output interval "
                          f"{output_interval} s")
     log_output_level(CosimLogLevel.WARNING)
-    read_system(ssp)  # libcosim's own errors do not name the variable: check first
+    # libcosim's own errors do not name the variable: check first.
+    system = read_system(ssp)
+    sampled = [(name, *real_output(system, name)) for name in outputs]
+    starts = start_values_of(system, start_values)
     # libcosim counts time in integer nanoseconds.
     execution = CosimExecution.from_ssp_file(str(ssp), step_size=round(step_size * 1e9))
     if execution is None:
         raise WiringError(f"libcosim could not load {ssp}")
-    index = {}
-    refs = {}
-    for info in execution.slave_infos():
-        name = info.name.decode()
-        index[name] = info.index
-        refs[name] = {v.name.decode(): v.reference for v in execution.slave_variables(info.index)}
-    for element, values in (start_values or {}).items():
-        for vname, value in values.items():
-            if isinstance(value, bool):
-                execution.boolean_initial_value(index[element], refs[element][vname], value)
-            else:
-                execution.real_initial_value(index[element], refs[element][vname], float(value))
-    names = [o.split(".", 1) for o in outputs]
-    for element, vname in names:
-        if element not in refs or vname not in refs[element]:
-            raise WiringError(f"libcosim: the system has no output {element}.{vname}")
+    # libcosim's variable references are the FMUs' value references.
+    index = {info.name.decode(): info.index for info in execution.slave_infos()}
+    setters = {"Real": execution.real_initial_value, "Integer": execution.integer_initial_value,
+               "Boolean": execution.boolean_initial_value, "String": execution.string_initial_value}
+    for element, values in starts.items():
+        for kind, vr, value in values:
+            setters[kind](index[element], vr, value)
     # Room for the samples of one interval and the initial one.
     observer = CosimObserver.create_time_series(buffer_size=steps_per_sample + 4)
     execution.add_observer(observer)
-    for element, vname in names:
-        observer.start_time_series(index[element], refs[element][vname], CosimVariableType.REAL)
+    for _, element, vr in sampled:
+        observer.start_time_series(index[element], vr, CosimVariableType.REAL)
 
     def sample(k):
         step = k * steps_per_sample
         row = [k * output_interval]
-        for element, vname in names:
+        for name, element, vr in sampled:
             # Two samples asked for, one used: libcosimpy drops a sample numbered 0 from
             # its count as if it were missing, and keeps it when a later one follows.
             times, steps, values = observer.time_series_real_samples(
-                index[element], refs[element][vname], from_step=step, sample_count=2)
+                index[element], vr, from_step=step, sample_count=2)
             if step not in steps:
-                raise RuntimeError(f"libcosim: no sample of {element}.{vname} at step {step} "
+                raise RuntimeError(f"libcosim: no sample of {name} at step {step} "
                                    f"(t = {k * output_interval} s): got steps {list(steps)}")
             row.append(values[list(steps).index(step)])
         return row

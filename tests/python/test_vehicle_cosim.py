@@ -389,3 +389,51 @@ def test_a_bad_start_value_and_a_derailment_are_clear_errors(ssp_path):
         master.close()
     assert str(error.value).startswith("trailing: fmi2DoStep from t = ")
     assert "front left wheel left the contact table" in str(error.value)
+
+
+def test_outputs_and_start_values_are_taken_by_their_declared_type_in_both_masters(ssp_path):
+    """Value references are numbered per type: the bogie's Integer max_internal_steps and
+    its Real r0 are both 3, its Integer rhs_evaluations and its Real b both 2. So a value
+    written or read as the wrong type is another variable's, and each master takes every
+    start value and output by the type the FMU declares, or refuses it by name."""
+    system = cosim.read_system(ssp_path)
+    # An Integer reaches its own variable: a budget of one internal step cannot cover
+    # 1 ms (read as a Real it would have set r0, the rolling radius, to 1 m).
+    budget = {"leading": {"max_internal_steps": 1}}
+    master = cosim.FmpyMaster(system, budget)
+    try:
+        with pytest.raises(cosim.StepError, match="raise max_internal_steps \\(now 1\\)"):
+            master.run(0.01, 1e-3, OUTPUTS, 0.01)
+    finally:
+        master.close()
+    with pytest.raises(RuntimeError, match="libcosim failed before t = 0.01 s"):
+        cosim.run_libcosim(ssp_path, 1e-3, 0.01, OUTPUTS, 0.01, start_values=budget)
+    # A String reaches its own variable too: the FMU itself refuses an unknown method.
+    with pytest.raises(cosim.StepError, match="integration_method = 'no such method' is not one of"):
+        cosim.FmpyMaster(system, {"leading": {"integration_method": "no such method"}})
+    refused = [
+        ({"leading": {"max_internal_steps": 2.5}}, "'leading.max_internal_steps': 2.5 is no Integer"),
+        ({"leading": {"fix_frame": "false"}}, "'leading.fix_frame': 'false' is no Boolean"),
+        ({"leading": {"V": True}}, "'leading.V': True is no Real"),
+        ({"leading": {"integration_method": 5}}, "'leading.integration_method': 5 is no String"),
+        ({"lead": {"V": 100.0}}, "start values for 'lead': no such component"),
+    ]
+    for start_values, message in refused:
+        with pytest.raises(cosim.WiringError, match=message):
+            cosim.FmpyMaster(system, start_values)
+        with pytest.raises(cosim.WiringError, match=message):
+            cosim.run_libcosim(ssp_path, 1e-3, 0.01, OUTPUTS, 0.01, start_values=start_values)
+    for output, message in [
+        ("leading.rhs_evaluations", "output 'leading.rhs_evaluations' is Integer; the masters sample Real"),
+        ("leading.no_such", "output 'leading.no_such': resources/CooperriderBogie.fmu has no variable"),
+        ("nobody.y", "output 'nobody.y': no component 'nobody'"),
+    ]:
+        with pytest.raises(cosim.WiringError, match=message):
+            cosim.run_libcosim(ssp_path, 1e-3, 0.01, [output], 0.01)
+        master = cosim.FmpyMaster(system)
+        try:
+            with pytest.raises(cosim.WiringError, match=message):
+                master.run(0.01, 1e-3, [output], 0.01)
+        finally:
+            master.close()
+
