@@ -2,20 +2,52 @@
 through libcosim (dist/vehicle.ssp), FMPy's container (dist/Wagon.fmu under FMPy's
 simulate_fmu) and the FMPy master of scripts/wagon_cosim.py; wall time, median of
 --runs runs, and the real-time factor. The monolithic wagon's figures: `bogie vehicle
-bench`.
+bench`. It first names the contact table the FMUs ship (`scripts/build-fmu --table
+FILE`): the project's own table and the reference table give figures up to five
+times apart (BENCHMARKS.md).
 
 usage: scripts/bench_vehicle.py [--ssp dist/vehicle.ssp] [--wagon dist/Wagon.fmu]
                                 [--stop-time 25] [--runs 3]"""
 
 import argparse
+import hashlib
+import io
 import pathlib
 import statistics
 import sys
 import time
+import zipfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
 import wagon_cosim  # noqa: E402
+
+
+REFERENCE_TABLE = ROOT.parent / "shared" / "data" / "reference" / "RSGEO_DTU_S1002_UIC60_1in40.dat"
+
+
+def shipped_table(archive):
+    """SHA-256 of the contact table the bogie FMU in `archive` ships (an FMU, an SSP of
+    FMUs or FMPy's container of them), or None if it has none."""
+    with zipfile.ZipFile(archive) as z:
+        for member in z.namelist():
+            if member.endswith("resources/rsgeo.dat"):
+                return hashlib.sha256(z.read(member)).hexdigest()
+        for member in z.namelist():
+            if member.endswith(".fmu"):
+                found = shipped_table(io.BytesIO(z.read(member)))
+                if found:
+                    return found
+    return None
+
+
+def table_name(sha256):
+    """The table of that SHA-256 in words."""
+    for name, path in [("the project's own table", ROOT / "resources" / "rsgeo.dat"),
+                       ("the reference table", REFERENCE_TABLE)]:
+        if path.is_file() and hashlib.sha256(path.read_bytes()).hexdigest() == sha256:
+            return f"{name} ({path.name})"
+    return "no table" if sha256 is None else f"another table (SHA-256 {sha256[:16]}…)"
 
 
 def main():
@@ -26,6 +58,14 @@ def main():
     p.add_argument("--runs", type=int, default=3)
     args = p.parse_args()
     from fmpy import simulate_fmu
+
+    # The figures depend on the table the FMUs ship (scripts/build-fmu --table FILE).
+    tables = {path: shipped_table(path) for path in (args.ssp, args.wagon)}
+    for path, sha in tables.items():
+        print(f"{path.name}: {table_name(sha)}", flush=True)
+    if len(set(tables.values())) > 1:
+        print("warning: the SSP and the container ship different tables; their figures do not "
+              "compare (rebuild both: scripts/build-fmu, then scripts/build-wagon-fmu)", flush=True)
 
     outputs = ["leading.front.y"]
 

@@ -4,12 +4,14 @@ and it converges to the engine's monolithic wagon (`bogie vehicle simulate`) as 
 communication step shrinks."""
 
 import csv
+import hashlib
 import subprocess
+import zipfile
 
 import numpy as np
 import pytest
 
-from conftest import REFERENCE_TABLE, ROOT, STEP_SEQUENCE_BAR, load_script
+from conftest import PROJECT_TABLE, REFERENCE_TABLE, ROOT, STEP_SEQUENCE_BAR, load_script
 
 
 cosim = load_script("wagon_cosim")
@@ -437,3 +439,20 @@ def test_outputs_and_start_values_are_taken_by_their_declared_type_in_both_maste
         finally:
             master.close()
 
+
+def test_the_benchmark_names_the_table_the_fmus_ship(ssp_path, fmu_path, car_body_path, tmp_path):
+    """scripts/bench_vehicle.py first says which table it measures on, found inside the
+    FMU, inside the SSP's FMU, or inside a container's resources, by its SHA-256."""
+    bench = load_script("bench_vehicle")
+    project = hashlib.sha256(PROJECT_TABLE.read_bytes()).hexdigest()
+    assert bench.shipped_table(fmu_path) == project
+    assert bench.shipped_table(ssp_path) == project
+    assert bench.table_name(project) == "the project's own table (rsgeo.dat)"
+    assert bench.shipped_table(car_body_path) is None
+    assert bench.table_name(None) == "no table"
+    other = tmp_path / "other.fmu"
+    with zipfile.ZipFile(other, "w") as z:
+        z.writestr("resources/inner/resources/rsgeo.dat", b"not the project's table")
+    sha = hashlib.sha256(b"not the project's table").hexdigest()
+    assert bench.shipped_table(other) == sha
+    assert bench.table_name(sha) == f"another table (SHA-256 {sha[:16]}…)"
