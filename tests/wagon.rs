@@ -695,3 +695,38 @@ mod linear {
         }
     }
 }
+
+/// Under the car body both bogies stay as far from derailment as the single bogie
+/// (tests/behaviour.rs) over the first 15 s at 135 m/s on the reference table, the
+/// small cycle and the jump to hunting: every wheel keeps more than a quarter of its
+/// static load, |Y/Q| stays below 0.3 and the contact below 10°. What follows is
+/// chaotic; from about 20 s the trailing bogie runs up its flange flanks and derails by
+/// Nadal's criterion (docs/vehicle.md), and no test asserts that part.
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs ../shared/data/reference (third-party table)"
+)]
+fn on_the_reference_table_both_bogies_stay_far_from_derailment_for_15_s_at_135() {
+    use cooperrider_bogie::report::Snapshot;
+    use cooperrider_bogie::vehicle::wagon::bogie_state;
+    let mut run = WagonSetup::default()
+        .build(common::reference_table())
+        .unwrap();
+    let wagon = run.wagon().clone();
+    let mut extremes = [common::WheelExtremes::default(); 2];
+    run.run(15.0, 1e-3, |t, x| {
+        for (e, position) in extremes.iter_mut().zip(BogiePosition::BOTH) {
+            let snapshot = Snapshot::evaluate(wagon.bogie(position), t, &bogie_state(x, position))
+                .map_err(|error| error.to_string())?;
+            e.include(&snapshot);
+        }
+        Ok(())
+    })
+    .unwrap();
+    let p = Parameters::default();
+    let static_load = (p.m_c + 2.0 * p.m_f + 4.0 * p.m_w) * p.g / 8.0;
+    for (e, position) in extremes.iter().zip(BogiePosition::BOTH) {
+        e.assert_far_from_derailment(static_load, &format!("{position} bogie"));
+    }
+}

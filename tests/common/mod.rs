@@ -164,3 +164,54 @@ pub fn reference_wagon_v_c(
     )
     .expect("the wagon's v_C")
 }
+
+/// The wheels' worst over a run's reports, against derailment: the smallest normal
+/// force N_z, the largest |Y/Q| and the largest |contact angle| of any wheel.
+#[derive(Debug, Clone, Copy)]
+pub struct WheelExtremes {
+    pub least_normal_force: f64,
+    pub largest_y_over_q: f64,
+    pub largest_contact_angle: f64,
+}
+
+impl Default for WheelExtremes {
+    fn default() -> Self {
+        Self {
+            least_normal_force: f64::INFINITY,
+            largest_y_over_q: 0.0,
+            largest_contact_angle: 0.0,
+        }
+    }
+}
+
+impl WheelExtremes {
+    pub fn include(&mut self, snapshot: &Snapshot) {
+        for wheel in snapshot.wheels.iter().flatten() {
+            self.least_normal_force = self.least_normal_force.min(wheel.normal[2]);
+            self.largest_y_over_q = self.largest_y_over_q.max(wheel.derailment_quotient.abs());
+            self.largest_contact_angle = self.largest_contact_angle.max(wheel.delta.abs());
+        }
+    }
+
+    /// Far from derailment: every wheel keeps more than a quarter of its static load
+    /// `static_load`, |Y/Q| stays below 0.3 and the contact below 10°, on the tread and
+    /// the flange root and never on the flank (70°, where Nadal's limit is 1.84 at the
+    /// model's μ = 0.15).
+    pub fn assert_far_from_derailment(&self, static_load: f64, what: &str) {
+        assert!(
+            self.least_normal_force > 0.25 * static_load,
+            "{what}: a wheel's N_z fell to {} N of a static {static_load} N",
+            self.least_normal_force
+        );
+        assert!(
+            self.largest_y_over_q < 0.3,
+            "{what}: |Y/Q| reached {}",
+            self.largest_y_over_q
+        );
+        assert!(
+            self.largest_contact_angle < 10f64.to_radians(),
+            "{what}: the contact angle reached {}°",
+            self.largest_contact_angle.to_degrees()
+        );
+    }
+}
