@@ -10,10 +10,10 @@
 use std::fmt;
 use std::marker::PhantomData;
 
+use super::course::Course;
 use super::{
-    check_start, check_step, dense_position, evaluate, evaluate_into, smallest_step, Failure,
-    IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem,
-    Statistics,
+    check_step, evaluate_into, smallest_step, Failure, IntegrationError, Integrator,
+    IntegratorOptions, IntegratorSnapshot, Method, OdeSystem, Statistics,
 };
 
 /// A seven-stage explicit 5(4) pair whose last stage is f at the new solution (FSAL).
@@ -98,28 +98,17 @@ const MAX_DECREASE: f64 = 5.0;
 const MAX_INCREASE: f64 = 10.0;
 /// Step reduction after a failed evaluation (the system said no, or non-finite values).
 const FAILURE_REDUCTION: f64 = 0.25;
+/// The PI controller's memory at the start, as in Hairer's DOPRI5 (facold = 1e-4).
+const INITIAL_ERROR: f64 = 1e-4;
 
 /// An explicit pair's integrator with all its state: solution, FSAL derivative,
 /// step-size controller and dense-output coefficients. `Clone` copies everything needed
 /// to replay a run bit-identically.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExplicitRk<const N: usize, P: EmbeddedPair> {
-    options: IntegratorOptions,
-    t: f64,
-    y: [f64; N],
-    /// f(t, y) (first stage of the next step, FSAL).
-    f: [f64; N],
-    /// Proposed next step size.
-    h: f64,
-    /// Error of the last accepted step (PI controller memory), ≥ 1e-4.
-    previous_error: f64,
-    last_rejected: bool,
-    started: bool,
-    t_previous: f64,
-    h_previous: f64,
-    /// Continuous-extension coefficients of the last accepted step.
-    dense: [[f64; N]; 5],
-    stats: Statistics,
+    /// The run; `f` is the first stage of the next step (FSAL), `previous_error` the PI
+    /// controller's memory, ≥ 1e-4.
+    course: Course<N>,
     // Stage storage kept here so a step does not put seven arrays on the stack.
     k: [[f64; N]; 7],
     y_stage: [f64; N],
@@ -137,22 +126,7 @@ pub type Tsit5<const N: usize> = ExplicitRk<N, super::Tsitouras>;
 impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
     /// The integrator's complete state.
     pub fn snapshot(&self) -> IntegratorSnapshot<N> {
-        IntegratorSnapshot {
-            method: P::METHOD,
-            options: self.options,
-            t: self.t,
-            y: self.y,
-            f: self.f,
-            h: self.h,
-            previous_error: self.previous_error,
-            last_rejected: self.last_rejected,
-            started: self.started,
-            t_previous: self.t_previous,
-            h_previous: self.h_previous,
-            dense: self.dense,
-            stats: self.stats,
-            jacobian: None,
-        }
+        self.course.snapshot(P::METHOD, None)
     }
 
     /// An integrator that continues exactly where the snapshot's left off; the
@@ -166,18 +140,7 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
             ));
         }
         Ok(Self {
-            options: s.options,
-            t: s.t,
-            y: s.y,
-            f: s.f,
-            h: s.h,
-            previous_error: s.previous_error,
-            last_rejected: s.last_rejected,
-            started: s.started,
-            t_previous: s.t_previous,
-            h_previous: s.h_previous,
-            dense: s.dense,
-            stats: s.stats,
+            course: Course::from_snapshot(s),
             ..Self::new(s.options)
         })
     }
@@ -188,35 +151,13 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
         &mut self,
         system: &S,
     ) -> Result<(), IntegrationError<S::Error>> {
-        if !self.started {
-            return Err(IntegrationError::InvalidOptions(
-                "refresh before start".to_string(),
-            ));
-        }
-        self.f = evaluate(system, self.t, &self.y, &mut self.stats)
-            .map_err(|f| f.into_error(self.t, 0.0))?;
-        // The old continuous extension belongs to the old system.
-        self.t_previous = self.t;
-        self.h_previous = 0.0;
-        self.dense[0] = self.y;
-        Ok(())
+        self.course.refresh(system)
     }
 
     /// A new integrator; call [`Integrator::start`] before stepping.
     pub fn new(options: IntegratorOptions) -> Self {
         Self {
-            options,
-            t: 0.0,
-            y: [0.0; N],
-            f: [0.0; N],
-            h: 0.0,
-            previous_error: 1e-4,
-            last_rejected: false,
-            started: false,
-            t_previous: 0.0,
-            h_previous: 0.0,
-            dense: [[0.0; N]; 5],
-            stats: Statistics::default(),
+            course: Course::new(options, INITIAL_ERROR),
             k: [[0.0; N]; 7],
             y_stage: [0.0; N],
             y_new: [0.0; N],
@@ -226,26 +167,26 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
     }
 
     pub fn options(&self) -> &IntegratorOptions {
-        &self.options
+        &self.course.options
     }
 
     /// The step size the controller proposes for the next step.
     pub fn proposed_step(&self) -> f64 {
-        self.h
+        self.course.h
     }
 
     /// Changes tolerances or limits mid-run; the controller state is kept.
     pub fn set_options(&mut self, options: IntegratorOptions) -> Result<(), String> {
         options.validate()?;
-        self.options = options;
-        self.h = self.h.min(options.max_step);
+        self.course.options = options;
+        self.course.h = self.course.h.min(options.max_step);
         Ok(())
     }
 
     /// Error weight of component i: max(atol, rtol·max(|y_old|, |y_new|)) (ode45).
     #[inline]
     fn scale(&self, old: f64, new: f64) -> f64 {
-        super::error_scale(&self.options, old, new)
+        super::error_scale(&self.course.options, old, new)
     }
 
     /// Switches the AVX build of the steps off or on (on only where the CPU has AVX),
@@ -258,20 +199,20 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
     /// `k[6]` = f(t + h, y_new). Returns the error norm, or the failure.
     #[inline(always)]
     fn attempt<S: OdeSystem<N>>(&mut self, system: &S, h: f64) -> Result<f64, Failure<S::Error>> {
-        let t = self.t;
+        let t = self.course.t;
         let c = P::C;
-        self.k[0] = self.f;
-        stage_input(&mut self.y_stage, &self.y, h, P::A2, &self.k);
+        self.k[0] = self.course.f;
+        stage_input(&mut self.y_stage, &self.course.y, h, P::A2, &self.k);
         self.stage(system, t + c[0] * h, 1, true)?;
-        stage_input(&mut self.y_stage, &self.y, h, P::A3, &self.k);
+        stage_input(&mut self.y_stage, &self.course.y, h, P::A3, &self.k);
         self.stage(system, t + c[1] * h, 2, true)?;
-        stage_input(&mut self.y_stage, &self.y, h, P::A4, &self.k);
+        stage_input(&mut self.y_stage, &self.course.y, h, P::A4, &self.k);
         self.stage(system, t + c[2] * h, 3, true)?;
-        stage_input(&mut self.y_stage, &self.y, h, P::A5, &self.k);
+        stage_input(&mut self.y_stage, &self.course.y, h, P::A5, &self.k);
         self.stage(system, t + c[3] * h, 4, true)?;
-        stage_input(&mut self.y_stage, &self.y, h, P::A6, &self.k);
+        stage_input(&mut self.y_stage, &self.course.y, h, P::A6, &self.k);
         self.stage(system, t + c[4] * h, 5, true)?;
-        stage_input(&mut self.y_new, &self.y, h, P::B, &self.k);
+        stage_input(&mut self.y_new, &self.course.y, h, P::B, &self.k);
         self.stage(system, t + h, 6, false)?;
         // All the ratios first, then their maximum, and the search for a non-finite one
         // only once something is wrong: one loop that returned early kept the compiler
@@ -284,7 +225,7 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
                 sum += P::E[j] * self.k[j][i];
             }
             let e = h * sum;
-            ratios[i] = (e / self.scale(self.y[i], self.y_new[i])).abs();
+            ratios[i] = (e / self.scale(self.course.y[i], self.y_new[i])).abs();
             finite &= ratios[i].is_finite() & self.y_new[i].is_finite();
         }
         if !finite {
@@ -313,7 +254,7 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
         } else {
             &self.y_new
         };
-        evaluate_into(system, time, y, &mut self.k[stage], &mut self.stats)
+        evaluate_into(system, time, y, &mut self.k[stage], &mut self.course.stats)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -332,54 +273,60 @@ impl<const N: usize, P: EmbeddedPair> ExplicitRk<N, P> {
         system: &S,
         t_limit: f64,
     ) -> Result<(), IntegrationError<S::Error>> {
-        check_step(self.started, self.t, t_limit)?;
+        check_step(self.course.started, self.course.t, t_limit)?;
         let mut failure = Failure::None;
         loop {
-            let mut h = self.h.min(self.options.max_step);
-            let remaining = t_limit - self.t;
+            let mut h = self.course.h.min(self.course.options.max_step);
+            let remaining = t_limit - self.course.t;
             // Land on the limit rather than leave a sliver of under 1 % of a step.
-            let last = self.t + 1.01 * h >= t_limit;
+            let last = self.course.t + 1.01 * h >= t_limit;
             if last {
                 h = remaining;
             }
-            if h < smallest_step(self.t) {
-                return Err(failure.into_error(self.t, h));
+            if h < smallest_step(self.course.t) {
+                return Err(failure.into_error(self.course.t, h));
             }
             match self.attempt(system, h) {
                 Err(f) => {
                     // The step ran into a state the system cannot evaluate (or NaN):
                     // retry shorter; only if that fails down to the smallest step is
                     // it an error, reported with its cause.
-                    self.stats.rejected_steps += 1;
-                    self.h = h * FAILURE_REDUCTION;
-                    self.last_rejected = true;
+                    self.course.stats.rejected_steps += 1;
+                    self.course.h = h * FAILURE_REDUCTION;
+                    self.course.last_rejected = true;
                     failure = f;
                 }
                 Ok(err) if err <= 1.0 => {
                     let fac11 = err.powf(EXPONENT);
-                    let mut factor = fac11 / self.previous_error.powf(BETA);
+                    let mut factor = fac11 / self.course.previous_error.powf(BETA);
                     factor = (1.0 / MAX_INCREASE).max(MAX_DECREASE.min(factor / SAFETY));
                     let mut h_new = h / factor;
-                    if self.last_rejected {
+                    if self.course.last_rejected {
                         h_new = h_new.min(h);
                     }
-                    self.previous_error = err.max(1e-4);
-                    P::build_dense(&mut self.dense, &self.y, &self.y_new, &self.k, h);
-                    self.t_previous = self.t;
-                    self.h_previous = h;
-                    self.t = if last { t_limit } else { self.t + h };
-                    self.y = self.y_new;
-                    self.f = self.k[6];
-                    self.h = h_new.min(self.options.max_step);
-                    self.last_rejected = false;
-                    self.stats.accepted_steps += 1;
+                    self.course.previous_error = err.max(1e-4);
+                    P::build_dense(
+                        &mut self.course.dense,
+                        &self.course.y,
+                        &self.y_new,
+                        &self.k,
+                        h,
+                    );
+                    self.course.t_previous = self.course.t;
+                    self.course.h_previous = h;
+                    self.course.t = if last { t_limit } else { self.course.t + h };
+                    self.course.y = self.y_new;
+                    self.course.f = self.k[6];
+                    self.course.h = h_new.min(self.course.options.max_step);
+                    self.course.last_rejected = false;
+                    self.course.stats.accepted_steps += 1;
                     return Ok(());
                 }
                 Ok(err) => {
                     let fac11 = err.powf(EXPONENT);
-                    self.h = h / MAX_DECREASE.min(fac11 / SAFETY);
-                    self.last_rejected = true;
-                    self.stats.rejected_steps += 1;
+                    self.course.h = h / MAX_DECREASE.min(fac11 / SAFETY);
+                    self.course.last_rejected = true;
+                    self.course.stats.rejected_steps += 1;
                     failure = Failure::None;
                 }
             }
@@ -394,25 +341,8 @@ impl<const N: usize, P: EmbeddedPair> Integrator<N> for ExplicitRk<N, P> {
         t0: f64,
         y0: &[f64; N],
     ) -> Result<(), IntegrationError<S::Error>> {
-        check_start(&self.options, t0, y0)?;
-        self.t = t0;
-        self.y = *y0;
-        self.t_previous = t0;
-        self.h_previous = 0.0;
-        self.previous_error = 1e-4;
-        self.last_rejected = false;
-        self.stats = Statistics::default();
-        self.f = evaluate(system, t0, y0, &mut self.stats).map_err(|f| f.into_error(t0, 0.0))?;
-        self.h = match self.options.initial_step {
-            Some(h) => h.min(self.options.max_step),
-            None => {
-                super::initial_step(system, t0, y0, &self.f, &self.options, 0.2, &mut self.stats)
-                    .map_err(|error| IntegrationError::System { time: t0, error })?
-            }
-        };
-        self.dense = [*y0, [0.0; N], [0.0; N], [0.0; N], [0.0; N]];
-        self.started = true;
-        Ok(())
+        // The starting step for an error estimate of order 4: exponent 1/5.
+        self.course.start(system, t0, y0, INITIAL_ERROR, 0.2)
     }
 
     /// Where the CPU has AVX, the step runs in the same code compiled for it: the stage
@@ -433,27 +363,22 @@ impl<const N: usize, P: EmbeddedPair> Integrator<N> for ExplicitRk<N, P> {
     }
 
     fn time(&self) -> f64 {
-        self.t
+        self.course.t
     }
 
     fn state(&self) -> &[f64; N] {
-        &self.y
+        &self.course.y
     }
 
     fn last_step_interval(&self) -> (f64, f64) {
-        (self.t_previous, self.t)
+        (self.course.t_previous, self.course.t)
     }
 
     fn dense_output(&self, t: f64, out: &mut [f64; N]) -> bool {
-        match dense_position(t, self.t_previous, self.h_previous, self.t) {
-            None => return false,
-            Some(None) => *out = self.y,
-            Some(Some(theta)) => P::dense_at(&self.dense, theta, out),
-        }
-        true
+        self.course.dense_output(t, out, P::dense_at)
     }
 
     fn statistics(&self) -> Statistics {
-        self.stats
+        self.course.stats
     }
 }

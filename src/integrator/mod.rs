@@ -6,7 +6,11 @@
 //! - [`Tsit5`], the explicit Tsitouras 5(4) pair;
 //! - [`Ros34pw2`], the linearly implicit Rosenbrock–W method ROS34PW2 with a
 //!   finite-difference Jacobian reused across steps, for the stiff contact modes.
+//!
+//! What the methods share of a run (solution, controller memory, continuous extension,
+//! counts: an FMU state's contents) is one `Course`, written once.
 
+mod course;
 mod dormand_prince;
 mod explicit_rk;
 mod rosenbrock;

@@ -19,12 +19,13 @@
 
 use nalgebra::{Const, DimMin, SMatrix, SVector};
 
+use super::course::Course;
 use super::dormand_prince::hermite_rows;
 use super::explicit_rk::EmbeddedPair;
 use super::{
-    check_start, check_step, dense_position, error_scale, evaluate, initial_step, smallest_step,
-    DormandPrince, Failure, IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot,
-    JacobianSnapshot, Method, OdeSystem, Statistics,
+    check_step, error_scale, evaluate, smallest_step, DormandPrince, Failure, IntegrationError,
+    Integrator, IntegratorOptions, IntegratorSnapshot, JacobianSnapshot, Method, OdeSystem,
+    Statistics,
 };
 
 const GAMMA: f64 = 4.3586652150845900e-01;
@@ -76,24 +77,15 @@ const EXPONENT: f64 = 1.0 / 3.0;
 const MAX_DECREASE: f64 = 5.0;
 const MAX_INCREASE: f64 = 6.0;
 const FAILURE_REDUCTION: f64 = 0.25;
+/// The controller's memory at the start: no previous error.
+const INITIAL_ERROR: f64 = 1.0;
 
 /// The ROS34PW2 integrator with all its state, its Jacobian included.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Ros34pw2<const N: usize> {
-    options: IntegratorOptions,
-    t: f64,
-    y: [f64; N],
-    /// f(t, y): the first stage's evaluation.
-    f: [f64; N],
-    h: f64,
-    previous_error: f64,
-    last_rejected: bool,
-    started: bool,
-    t_previous: f64,
-    h_previous: f64,
-    /// Hermite coefficients of the last step in DOPRI5's layout (the last row 0).
-    dense: [[f64; N]; 5],
-    stats: Statistics,
+    /// The run; `f` is the first stage's evaluation, `dense` the last step's Hermite
+    /// coefficients in DOPRI5's layout (the last row 0).
+    course: Course<N>,
     jacobian: SMatrix<f64, N, N>,
     time_derivative: [f64; N],
     jacobian_valid: bool,
@@ -109,18 +101,7 @@ where
 {
     pub fn new(options: IntegratorOptions) -> Self {
         Self {
-            options,
-            t: 0.0,
-            y: [0.0; N],
-            f: [0.0; N],
-            h: 0.0,
-            previous_error: 1.0,
-            last_rejected: false,
-            started: false,
-            t_previous: 0.0,
-            h_previous: 0.0,
-            dense: [[0.0; N]; 5],
-            stats: Statistics::default(),
+            course: Course::new(options, INITIAL_ERROR),
             jacobian: SMatrix::zeros(),
             time_derivative: [0.0; N],
             jacobian_valid: false,
@@ -132,27 +113,15 @@ where
     }
 
     pub fn snapshot(&self) -> IntegratorSnapshot<N> {
-        IntegratorSnapshot {
-            method: Method::Ros34pw2,
-            options: self.options,
-            t: self.t,
-            y: self.y,
-            f: self.f,
-            h: self.h,
-            previous_error: self.previous_error,
-            last_rejected: self.last_rejected,
-            started: self.started,
-            t_previous: self.t_previous,
-            h_previous: self.h_previous,
-            dense: self.dense,
-            stats: self.stats,
-            jacobian: Some(JacobianSnapshot {
+        self.course.snapshot(
+            Method::Ros34pw2,
+            Some(JacobianSnapshot {
                 valid: self.jacobian_valid,
                 age: self.jacobian_age,
                 matrix: self.jacobian.transpose().as_slice().to_vec(),
                 time_derivative: self.time_derivative.to_vec(),
             }),
-        }
+        )
     }
 
     pub fn from_snapshot(s: &IntegratorSnapshot<N>) -> Result<Self, String> {
@@ -176,18 +145,7 @@ where
         let mut time_derivative = [0.0; N];
         time_derivative.copy_from_slice(&jacobian.time_derivative);
         Ok(Self {
-            options: s.options,
-            t: s.t,
-            y: s.y,
-            f: s.f,
-            h: s.h,
-            previous_error: s.previous_error,
-            last_rejected: s.last_rejected,
-            started: s.started,
-            t_previous: s.t_previous,
-            h_previous: s.h_previous,
-            dense: s.dense,
-            stats: s.stats,
+            course: Course::from_snapshot(s),
             jacobian: SMatrix::from_row_slice(&jacobian.matrix),
             time_derivative,
             jacobian_valid: jacobian.valid,
@@ -197,7 +155,7 @@ where
     }
 
     pub fn options(&self) -> &IntegratorOptions {
-        &self.options
+        &self.course.options
     }
 
     /// Re-evaluates f(t, y) after the system changed at the current time; the old
@@ -206,17 +164,8 @@ where
         &mut self,
         system: &S,
     ) -> Result<(), IntegrationError<S::Error>> {
-        if !self.started {
-            return Err(IntegrationError::InvalidOptions(
-                "refresh before start".to_string(),
-            ));
-        }
-        self.f = evaluate(system, self.t, &self.y, &mut self.stats)
-            .map_err(|f| f.into_error(self.t, 0.0))?;
+        self.course.refresh(system)?;
         self.jacobian_valid = false;
-        self.t_previous = self.t;
-        self.h_previous = 0.0;
-        self.dense[0] = self.y;
         Ok(())
     }
 
@@ -226,34 +175,34 @@ where
     fn evaluate_jacobian<S: OdeSystem<N>>(&mut self, system: &S) -> Result<(), Failure<S::Error>> {
         let mut column = [0.0; N];
         for j in 0..N {
-            let delta = (f64::EPSILON * self.y[j].abs().max(1e-5)).sqrt();
-            let mut shifted = self.y;
-            shifted[j] = self.y[j] + delta;
-            self.stats.rhs_evaluations += 1;
-            let mut step = shifted[j] - self.y[j];
-            if system.rhs(self.t, &shifted, &mut column).is_err() {
-                shifted[j] = self.y[j] - delta;
-                step = shifted[j] - self.y[j];
-                self.stats.rhs_evaluations += 1;
+            let delta = (f64::EPSILON * self.course.y[j].abs().max(1e-5)).sqrt();
+            let mut shifted = self.course.y;
+            shifted[j] = self.course.y[j] + delta;
+            self.course.stats.rhs_evaluations += 1;
+            let mut step = shifted[j] - self.course.y[j];
+            if system.rhs(self.course.t, &shifted, &mut column).is_err() {
+                shifted[j] = self.course.y[j] - delta;
+                step = shifted[j] - self.course.y[j];
+                self.course.stats.rhs_evaluations += 1;
                 system
-                    .rhs(self.t, &shifted, &mut column)
+                    .rhs(self.course.t, &shifted, &mut column)
                     .map_err(|error| Failure::System {
-                        time: self.t,
+                        time: self.course.t,
                         error,
                     })?;
             }
             for i in 0..N {
-                self.jacobian[(i, j)] = (column[i] - self.f[i]) / step;
+                self.jacobian[(i, j)] = (column[i] - self.course.f[i]) / step;
             }
         }
-        let dt = (f64::EPSILON * self.t.abs().max(1e-5)).sqrt();
-        let later = self.t + dt;
-        self.stats.rhs_evaluations += 1;
+        let dt = (f64::EPSILON * self.course.t.abs().max(1e-5)).sqrt();
+        let later = self.course.t + dt;
+        self.course.stats.rhs_evaluations += 1;
         system
-            .rhs(later, &self.y, &mut column)
+            .rhs(later, &self.course.y, &mut column)
             .map_err(|error| Failure::System { time: later, error })?;
         for i in 0..N {
-            self.time_derivative[i] = (column[i] - self.f[i]) / (later - self.t);
+            self.time_derivative[i] = (column[i] - self.course.f[i]) / (later - self.course.t);
         }
         if let Some(component) = self
             .jacobian
@@ -262,11 +211,11 @@ where
             .position(|v| !v.is_finite())
         {
             return Err(Failure::NonFinite {
-                time: self.t,
+                time: self.course.t,
                 component: component % N,
             });
         }
-        self.stats.jacobian_evaluations += 1;
+        self.course.stats.jacobian_evaluations += 1;
         self.jacobian_valid = true;
         self.jacobian_age = 0;
         Ok(())
@@ -275,7 +224,7 @@ where
     /// The four stages for step h; the result lands in `y_new` and `f_new`. Returns the
     /// error norm (infinite if I − γhJ is singular).
     fn attempt<S: OdeSystem<N>>(&mut self, system: &S, h: f64) -> Result<f64, Failure<S::Error>> {
-        let t = self.t;
+        let t = self.course.t;
         let w = SMatrix::<f64, N, N>::identity() - self.jacobian * (GAMMA * h);
         let lu = w.lu();
         if !lu.is_invertible() {
@@ -287,7 +236,7 @@ where
         let mut u = [0.0; N];
         // Stage 1 at (t, y): f is known.
         for i in 0..N {
-            rhs[i] = h * self.f[i] + h2 * D[0] * self.time_derivative[i];
+            rhs[i] = h * self.course.f[i] + h2 * D[0] * self.time_derivative[i];
         }
         self.solve(&lu, &mut rhs, 0);
         let stages: [(f64, [f64; 3], [f64; 3]); 3] = [
@@ -304,11 +253,11 @@ where
                     sum += a[j] * self.k[j][i];
                     gsum += g[j] * self.k[j][i];
                 }
-                u[i] = self.y[i] + sum;
+                u[i] = self.course.y[i] + sum;
                 coupling[i] = gsum;
             }
             let time = t + c * h;
-            let fu = evaluate(system, time, &u, &mut self.stats)?;
+            let fu = evaluate(system, time, &u, &mut self.course.stats)?;
             let jk = self.jacobian * coupling;
             for i in 0..N {
                 rhs[i] = h * fu[i] + h * jk[i] + h2 * D[stage] * self.time_derivative[i];
@@ -323,8 +272,9 @@ where
                 sum += B[j] * self.k[j][i];
                 error += (B[j] - B_EMBEDDED[j]) * self.k[j][i];
             }
-            self.y_new[i] = self.y[i] + sum;
-            let ratio = (error / error_scale(&self.options, self.y[i], self.y_new[i])).abs();
+            self.y_new[i] = self.course.y[i] + sum;
+            let ratio =
+                (error / error_scale(&self.course.options, self.course.y[i], self.y_new[i])).abs();
             if !ratio.is_finite() || !self.y_new[i].is_finite() {
                 return Err(Failure::NonFinite {
                     time: t + h,
@@ -333,7 +283,7 @@ where
             }
             err = err.max(ratio);
         }
-        self.f_new = evaluate(system, t + h, &self.y_new, &mut self.stats)?;
+        self.f_new = evaluate(system, t + h, &self.y_new, &mut self.course.stats)?;
         Ok(err)
     }
 
@@ -352,14 +302,14 @@ where
 
     fn build_dense_output(&mut self, h: f64) {
         hermite_rows(
-            &mut self.dense,
-            &self.y,
+            &mut self.course.dense,
+            &self.course.y,
             &self.y_new,
-            &self.f,
+            &self.course.f,
             &self.f_new,
             h,
         );
-        self.dense[4] = [0.0; N];
+        self.course.dense[4] = [0.0; N];
     }
 }
 
@@ -373,32 +323,8 @@ where
         t0: f64,
         y0: &[f64; N],
     ) -> Result<(), IntegrationError<S::Error>> {
-        check_start(&self.options, t0, y0)?;
-        self.t = t0;
-        self.y = *y0;
-        self.t_previous = t0;
-        self.h_previous = 0.0;
-        self.previous_error = 1.0;
-        self.last_rejected = false;
         self.jacobian_valid = false;
-        self.stats = Statistics::default();
-        self.f = evaluate(system, t0, y0, &mut self.stats).map_err(|f| f.into_error(t0, 0.0))?;
-        self.h = match self.options.initial_step {
-            Some(h) => h.min(self.options.max_step),
-            None => initial_step(
-                system,
-                t0,
-                y0,
-                &self.f,
-                &self.options,
-                EXPONENT,
-                &mut self.stats,
-            )
-            .map_err(|error| IntegrationError::System { time: t0, error })?,
-        };
-        self.dense = [*y0, [0.0; N], [0.0; N], [0.0; N], [0.0; N]];
-        self.started = true;
-        Ok(())
+        self.course.start(system, t0, y0, INITIAL_ERROR, EXPONENT)
     }
 
     fn step<S: OdeSystem<N>>(
@@ -406,53 +332,53 @@ where
         system: &S,
         t_limit: f64,
     ) -> Result<(), IntegrationError<S::Error>> {
-        check_step(self.started, self.t, t_limit)?;
+        check_step(self.course.started, self.course.t, t_limit)?;
         let mut failure = Failure::None;
         loop {
-            let mut h = self.h.min(self.options.max_step);
-            let last = self.t + 1.01 * h >= t_limit;
+            let mut h = self.course.h.min(self.course.options.max_step);
+            let last = self.course.t + 1.01 * h >= t_limit;
             if last {
-                h = t_limit - self.t;
+                h = t_limit - self.course.t;
             }
-            if h < smallest_step(self.t) {
-                return Err(failure.into_error(self.t, h));
+            if h < smallest_step(self.course.t) {
+                return Err(failure.into_error(self.course.t, h));
             }
             if !self.jacobian_valid || self.jacobian_age >= JACOBIAN_MAX_AGE {
                 if let Err(f) = self.evaluate_jacobian(system) {
-                    return Err(f.into_error(self.t, h));
+                    return Err(f.into_error(self.course.t, h));
                 }
             }
             match self.attempt(system, h) {
                 Err(f) => {
-                    self.stats.rejected_steps += 1;
-                    self.h = h * FAILURE_REDUCTION;
-                    self.last_rejected = true;
+                    self.course.stats.rejected_steps += 1;
+                    self.course.h = h * FAILURE_REDUCTION;
+                    self.course.last_rejected = true;
                     failure = f;
                 }
                 Ok(err) if err <= 1.0 => {
                     let mut factor = SAFETY * err.max(1e-10).powf(-EXPONENT);
                     factor = factor.clamp(1.0 / MAX_DECREASE, MAX_INCREASE);
-                    if self.last_rejected {
+                    if self.course.last_rejected {
                         factor = factor.min(1.0);
                     }
-                    self.previous_error = err;
+                    self.course.previous_error = err;
                     self.build_dense_output(h);
-                    self.t_previous = self.t;
-                    self.h_previous = h;
-                    self.t = if last { t_limit } else { self.t + h };
-                    self.y = self.y_new;
-                    self.f = self.f_new;
-                    self.h = (h * factor).min(self.options.max_step);
-                    self.last_rejected = false;
+                    self.course.t_previous = self.course.t;
+                    self.course.h_previous = h;
+                    self.course.t = if last { t_limit } else { self.course.t + h };
+                    self.course.y = self.y_new;
+                    self.course.f = self.f_new;
+                    self.course.h = (h * factor).min(self.course.options.max_step);
+                    self.course.last_rejected = false;
                     self.jacobian_age += 1;
-                    self.stats.accepted_steps += 1;
+                    self.course.stats.accepted_steps += 1;
                     return Ok(());
                 }
                 Ok(err) => {
                     let factor = (SAFETY * err.powf(-EXPONENT)).max(1.0 / MAX_DECREASE);
-                    self.h = h * factor;
-                    self.last_rejected = true;
-                    self.stats.rejected_steps += 1;
+                    self.course.h = h * factor;
+                    self.course.last_rejected = true;
+                    self.course.stats.rejected_steps += 1;
                     failure = Failure::None;
                 }
             }
@@ -460,28 +386,23 @@ where
     }
 
     fn time(&self) -> f64 {
-        self.t
+        self.course.t
     }
 
     fn state(&self) -> &[f64; N] {
-        &self.y
+        &self.course.y
     }
 
     fn last_step_interval(&self) -> (f64, f64) {
-        (self.t_previous, self.t)
+        (self.course.t_previous, self.course.t)
     }
 
     fn dense_output(&self, t: f64, out: &mut [f64; N]) -> bool {
-        match dense_position(t, self.t_previous, self.h_previous, self.t) {
-            None => return false,
-            Some(None) => *out = self.y,
-            // DOPRI5's form with its last row 0 is the cubic Hermite interpolant.
-            Some(Some(theta)) => DormandPrince::dense_at(&self.dense, theta, out),
-        }
-        true
+        // DOPRI5's form with its last row 0 is the cubic Hermite interpolant.
+        self.course.dense_output(t, out, DormandPrince::dense_at)
     }
 
     fn statistics(&self) -> Statistics {
-        self.stats
+        self.course.stats
     }
 }
