@@ -60,20 +60,7 @@ mod tests {
     use super::*;
 
     fn geometry() -> WheelGeometry {
-        WheelGeometry {
-            n0: 66_661.236_634,
-            delta: 0.014_223_235,
-            a0: 5.951_85e-3,
-            b0: 6.652_56e-3,
-            rwy: 0.756_300_641_8,
-            rwz: -0.424_882_9,
-            c11: 4.124_565_272_8,
-            c22: 3.563_104_846_3,
-            c23: 1.370_321_886_9,
-            rrz: -5.905_589_1e-5,
-            qpen0: 7.010_77e-5,
-            rry: 0.756_300_641_8,
-        }
+        WheelGeometry::project_centre_row()
     }
 
     #[test]
@@ -98,7 +85,7 @@ mod tests {
         let vpen = (0.01 - 0.003 * (g.rrz - 0.425)) * sd - (-0.002 + 0.003 * g.rry) * cd;
         assert!((n.penetration - qpen).abs() < 1e-18);
         assert!((n.penetration_velocity - vpen).abs() < 1e-15);
-        let expect = 66_661.236_634 * (qpen / 7.010_77e-5f64).powf(1.5) + 1.5e5 * vpen;
+        let expect = g.n0 * (qpen / g.qpen0).powf(1.5) + 1.5e5 * vpen;
         assert!(
             (n.magnitude - expect).abs() < 1e-8 * expect,
             "{} vs {expect}",

@@ -189,6 +189,30 @@ fn signed<T: Real>(q: [T; QUANTITIES], s: T) -> WheelGeometry<T> {
     }
 }
 
+#[cfg(test)]
+impl WheelGeometry {
+    /// The left wheel at y = 0 of the project's own table (`resources/rsgeo.dat`, to 11
+    /// digits): a plausible contact for the force elements' hand-computed checks. At
+    /// y = 0 the contact points on wheel and rail lie at the same lateral position, so
+    /// its Rry equals its Rwy.
+    pub(crate) fn project_centre_row() -> Self {
+        Self {
+            n0: 66_602.297_25,
+            delta: 0.024_356_420_35,
+            a0: 4.660_049_704_5e-3,
+            b0: 9.929_173_212_4e-3,
+            rwy: 0.753_226_176_75,
+            rwz: -0.424_907_000_76,
+            c11: 3.673_073_025_9,
+            c22: 2.979_791_698_7,
+            c23: 0.906_517_156_99,
+            rrz: -8.898_086_002_5e-5,
+            qpen0: 6.259_335_307_3e-5,
+            rry: 0.753_226_176_75,
+        }
+    }
+}
+
 /// A validated contact table on an equidistant grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactTable {
