@@ -80,7 +80,7 @@ fn check_static_equilibrium(table: Arc<ContactTable>) -> f64 {
     );
     // Each wheel carries about half of F_wfc = 1/8 of the wagon weight.
     let snap = Snapshot::evaluate(&bogie, 0.0, &x).unwrap();
-    let eighth = (p.m_c + 2.0 * p.m_f + 4.0 * p.m_w) * p.g / 8.0;
+    let eighth = common::eighth_of_the_wagon_weight(&p);
     for side in Side::BOTH {
         let nz = snap.wheel(Body::Front, side).normal[2];
         assert!((nz / eighth - 1.0).abs() < 0.02, "{side:?} N_z = {nz}");
@@ -480,7 +480,7 @@ fn check_force_signs_and_magnitudes(table: Arc<ContactTable>, disturbance: f64) 
     setup.disturbances[0].value = disturbance;
     let r = run(&setup, &table, 3.0, 1e-3, true);
     let p = Parameters::default();
-    let eighth = (p.m_c + 2.0 * p.m_f + 4.0 * p.m_w) * p.g / 8.0;
+    let eighth = common::eighth_of_the_wagon_weight(&p);
     let series = |side: Side, f: &dyn Fn(&cooperrider_bogie::report::WheelReport) -> f64| {
         r.snapshots
             .iter()
@@ -707,5 +707,5 @@ fn hunting_at_135_keeps_every_wheel_loaded_and_off_the_flange_flank() {
         extremes.include(snapshot);
     }
     let p = Parameters::default();
-    extremes.assert_far_from_derailment((p.m_c + 2.0 * p.m_f + 4.0 * p.m_w) * p.g / 8.0, "bogie");
+    extremes.assert_far_from_derailment(common::eighth_of_the_wagon_weight(&p), "bogie");
 }

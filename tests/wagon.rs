@@ -725,7 +725,7 @@ fn on_the_reference_table_both_bogies_stay_far_from_derailment_for_15_s_at_135()
     })
     .unwrap();
     let p = Parameters::default();
-    let static_load = (p.m_c + 2.0 * p.m_f + 4.0 * p.m_w) * p.g / 8.0;
+    let static_load = common::eighth_of_the_wagon_weight(&p);
     for (e, position) in extremes.iter().zip(BogiePosition::BOTH) {
         e.assert_far_from_derailment(static_load, &format!("{position} bogie"));
     }

@@ -8,7 +8,7 @@ use std::sync::{Arc, OnceLock};
 
 use cooperrider_bogie::report::Snapshot;
 use cooperrider_bogie::state::STATES;
-use cooperrider_bogie::{ContactTable, Setup};
+use cooperrider_bogie::{ContactTable, Parameters, Setup};
 
 /// A plausible synthetic table text (values near the reference table's centre row,
 /// varying linearly, ±10 mm): for tests that must never depend on third-party data.
@@ -163,6 +163,12 @@ pub fn reference_wagon_v_c(
         None,
     )
     .expect("the wagon's v_C")
+}
+
+/// A wheel's static load by the spec: N_z ≈ 1/8 of the total wagon weight
+/// (car body, two frames, four wheelsets).
+pub fn eighth_of_the_wagon_weight(p: &Parameters) -> f64 {
+    (p.m_c + 2.0 * p.m_f + 4.0 * p.m_w) * p.g / 8.0
 }
 
 /// The wheels' worst over a run's reports, against derailment: the smallest normal
