@@ -456,6 +456,24 @@ impl Simulation {
     }
 }
 
+/// The most points a grid t0 + k·interval may have: up to 2^53 every index k is exact
+/// in f64. Beyond it `k as u64` would saturate and the last point's index overflow, so
+/// a run would stop at its first sample and label it t_end.
+pub const MAX_GRID_POINTS: f64 = 9_007_199_254_740_992.0;
+
+/// The error naming `points` (of a grid of `what` = `interval` over `span` seconds) if
+/// they are more than [`MAX_GRID_POINTS`]; a NaN is left to the caller's own checks.
+pub fn check_point_count(points: f64, what: &str, interval: f64, span: f64) -> Result<(), String> {
+    if !(points > MAX_GRID_POINTS) {
+        Ok(())
+    } else {
+        Err(format!(
+            "{what} {interval:e} s over {span} s makes {points:.3e} points, more than the \
+             2^53 = {MAX_GRID_POINTS:.3e} a run can count exactly"
+        ))
+    }
+}
+
 /// Why [`integrate_on_grid`] stopped short.
 #[derive(Debug, Clone, PartialEq)]
 pub enum GridError<E> {
@@ -495,7 +513,10 @@ where
             "output interval {interval} s must be finite and > 0"
         )));
     }
-    let count = ((t_end - t0) / interval * (1.0 + 1e-12)).floor() as u64;
+    let samples = ((t_end - t0) / interval * (1.0 + 1e-12)).floor();
+    check_point_count(samples, "output interval", interval, t_end - t0)
+        .map_err(GridError::Setup)?;
+    let count = samples as u64;
     let output_time = |k: u64| {
         if k > count {
             t_end
@@ -535,6 +556,19 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_grid_may_have_as_many_points_as_f64_counts_exactly() {
+        assert!(check_point_count(MAX_GRID_POINTS, "output interval", 1e-3, 1.0).is_ok());
+        assert_eq!(MAX_GRID_POINTS, 2f64.powi(53));
+        // The next f64 above 2^53 is 2^53 + 2: the first count f64 cannot hold.
+        let error = check_point_count(MAX_GRID_POINTS + 2.0, "output interval", 1e-3, 1.0)
+            .expect_err("more than 2^53 points");
+        assert!(error.contains("9.007e15 points"), "{error}");
+        assert!(check_point_count(f64::INFINITY, "output interval", 1e-3, 1.0).is_err());
+        // A NaN is for the caller's own checks, which name its cause.
+        assert!(check_point_count(f64::NAN, "output interval", 1e-3, 1.0).is_ok());
+    }
 
     #[test]
     fn parses_disturbances() {

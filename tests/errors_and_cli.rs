@@ -330,6 +330,22 @@ fn cli_errors_are_one_clear_line() {
         ],
         "output interval 0 s",
     );
+    // More output points than f64 numbers exactly: the index used to saturate, and the
+    // run wrote its initial state as the one row, labelled t_end, and exited 0.
+    assert_cli_error(
+        &[
+            "simulate",
+            "--table",
+            table,
+            "--t-end",
+            "0.01",
+            "--output-interval",
+            "1e-300",
+            "--out",
+            out,
+        ],
+        "output interval 1e-300 s over 0.01 s makes 1.000e298 points, more than the 2^53",
+    );
     assert_cli_error(
         &[
             "simulate",
@@ -1100,6 +1116,15 @@ fn cli_vehicle_errors_are_one_clear_line() {
     ] {
         assert_cli_error(&with(&[step]), "--cosim-step: communication step");
     }
+    assert_cli_error(
+        &with(&["--output-interval", "1e-300"]),
+        "output interval 1e-300 s over 0.01 s makes 1.000e298 points, more than the 2^53",
+    );
+    // So many communication steps would saturate their count: a run without end.
+    assert_cli_error(
+        &with(&["--cosim-step", "1e-300", "--output-interval", "1e-300"]),
+        "co-simulation: communication step 1e-300 s over 0.01 s makes 1.000e298 points",
+    );
     assert_cli_error(
         &["vehicle", "stability", "--cosim-step", "0"],
         "--cosim-step: communication step 0 s must be positive and finite",

@@ -17,7 +17,7 @@
 use std::sync::Arc;
 
 use crate::car_body::{CarBodyInput, CarBodyLoads, CarBodyMotion};
-use crate::simulation::{Setup, Simulation, SimulationError};
+use crate::simulation::{check_point_count, Setup, Simulation, SimulationError};
 use crate::state::STATES;
 use crate::table::ContactTable;
 
@@ -313,6 +313,8 @@ impl CoSimulation {
     fn communication_index(&self, t: f64) -> Result<u64, WagonRunError> {
         let h = self.coupling.step;
         let k = ((t - self.origin) / h).round();
+        check_point_count(k, "communication step", h, t - self.origin)
+            .map_err(|e| WagonRunError::Setup(format!("co-simulation: {e}")))?;
         let point = self.origin + k * h;
         if k >= 0.0 && (t - point).abs() <= 1e-9 * h {
             Ok(k as u64)
