@@ -64,7 +64,7 @@ def main():
                    help="FMPy master: hold the inputs over each step instead of extrapolating them")
     p.add_argument("--one-core", nargs="?", type=int, const=True, default=False, metavar="CORE",
                    help="libcosim: run its worker threads on one core, CORE or the one this "
-                        "process runs on (on this project's virtual machine 1.5 to 4 times "
+                        "process runs on (on this project's virtual machine 1.5 to 6 times "
                         "faster at 1 ms; BENCHMARKS.md)")
     p.add_argument("--out", type=pathlib.Path, default=ROOT / "out" / "vehicle.csv")
     p.add_argument("--plot", type=pathlib.Path, default=ROOT / "out" / "vehicle.png")

@@ -324,7 +324,7 @@ class FmpyMaster:
         from tqdm import tqdm
 
         every = steps_per_output(output_interval or step_size, step_size)
-        n = round(stop_time / step_size)
+        n = whole_multiple(stop_time, step_size, "stop time", "communication step")
         # One getReal per FMU and sample: each bogie evaluates all its outputs per call.
         for name in outputs:
             real_output(self.system, name)
@@ -332,7 +332,8 @@ class FmpyMaster:
         rows = []
         bar = tqdm(total=n, unit="step", desc="wagon", disable=None if progress else True)
         for k in range(n + 1):
-            if k % every == 0:
+            # The stop time closes the series where the interval does not land on it.
+            if k % every == 0 or k == n:
                 row = np.empty(len(outputs) + 1)
                 row[0] = k * step_size
                 for element, (vrs, columns) in sampled.items():
@@ -371,15 +372,43 @@ class FmpyMaster:
         self.unzipped = []
 
 
+# Up to 2^53 every count is exact in a float; beyond, k·h no longer numbers every
+# communication point (and the engine's masters refuse such a grid too).
+MAX_POINTS = 2 ** 53
+
+
+def whole_multiple(span, unit, what, unit_name):
+    """How many `unit`s (seconds) make `span`: the masters stop and sample at
+    communication points only, so a span that is not a whole number of them (which
+    would end or sample elsewhere than asked) is refused by name, and so is one of more
+    than 2^53 of them."""
+    for name, value in ((unit_name, unit), (what, span)):
+        if not (value > 0 and math.isfinite(value)):
+            raise ValueError(f"{name} {value} s must be finite and > 0")
+    ratio = span / unit
+    if not ratio <= MAX_POINTS:
+        raise ValueError(f"{what} {span} s makes {ratio:.3e} {unit_name}s of {unit} s, more "
+                         f"than the 2^53 = {MAX_POINTS:.3e} a run can count exactly")
+    n = round(ratio)
+    if n < 1 or abs(n * unit - span) > 1e-9 * unit:
+        raise ValueError(f"{what} {span} s is not a multiple of the {unit_name} {unit} s")
+    return n
+
+
 def steps_per_output(output_interval, step_size):
-    """How many communication steps one output interval spans; both masters sample at
-    communication points only, so an interval that is not a whole multiple of the step
-    is refused by name."""
-    every = round(output_interval / step_size)
-    if every < 1 or abs(every * step_size - output_interval) > 1e-9 * step_size:
-        raise ValueError(f"output interval {output_interval} s is not a multiple of the "
-                         f"communication step {step_size} s")
-    return every
+    """How many communication steps one output interval spans (`whole_multiple`)."""
+    return whole_multiple(output_interval, step_size, "output interval", "communication step")
+
+
+def nanoseconds(seconds, what):
+    """`seconds` in libcosim's unit of time, integer nanoseconds; a time with a part of
+    a nanosecond is refused by name rather than rounded."""
+    exact = seconds * 1e9
+    ns = round(exact)
+    if ns < 1 or abs(ns - exact) > max(1e-6, 1e-12 * ns):
+        raise ValueError(f"{what} {seconds} s is not a whole number of nanoseconds, the unit "
+                         f"libcosim counts time in")
+    return ns
 
 
 def real_output(system, name):
@@ -504,17 +533,26 @@ def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_val
     from libcosimpy.CosimObserver import CosimObserver
 
     steps_per_sample = steps_per_output(output_interval, step_size)
-    n = round(stop_time / output_interval)
-    if n < 1:
+    last_step = whole_multiple(stop_time, step_size, "stop time", "communication step")
+    if stop_time < output_interval:
         raise ValueError(f"stop time {stop_time} s is shorter than the output interval "
                          f"{output_interval} s")
+    step_ns = nanoseconds(step_size, "communication step")
+
+    def sampled_steps():
+        """The communication steps sampled after the first; the stop time closes the
+        series where the interval does not land on it."""
+        yield from range(steps_per_sample, last_step + 1, steps_per_sample)
+        if last_step % steps_per_sample:
+            yield last_step
+
     log_output_level(CosimLogLevel.WARNING)
     # libcosim's own errors do not name the variable: check first.
     system = read_system(ssp)
     sampled = [(name, *real_output(system, name)) for name in outputs]
     starts = start_values_of(system, start_values)
     # libcosim counts time in integer nanoseconds.
-    execution = CosimExecution.from_ssp_file(str(ssp), step_size=round(step_size * 1e9))
+    execution = CosimExecution.from_ssp_file(str(ssp), step_size=step_ns)
     if execution is None:
         raise WiringError(f"libcosim could not load {ssp}")
     # libcosim's variable references are the FMUs' value references.
@@ -530,9 +568,8 @@ def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_val
     for _, element, vr in sampled:
         observer.start_time_series(index[element], vr, CosimVariableType.REAL)
 
-    def sample(k):
-        step = k * steps_per_sample
-        row = [k * output_interval]
+    def sample(step):
+        row = [step * step_size]
         for name, element, vr in sampled:
             # Two samples asked for, one used: libcosimpy drops a sample numbered 0 from
             # its count as if it were missing, and keeps it when a later one follows.
@@ -540,18 +577,18 @@ def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_val
                 index[element], vr, from_step=step, sample_count=2)
             if step not in steps:
                 raise RuntimeError(f"libcosim: no sample of {name} at step {step} "
-                                   f"(t = {k * output_interval} s): got steps {list(steps)}")
+                                   f"(t = {step * step_size} s): got steps {list(steps)}")
             row.append(values[list(steps).index(step)])
         return row
 
     rows = []
     start = time.perf_counter()
-    for k in range(1, n + 1):
-        if not execution.simulate_until(target_time=round(k * output_interval * 1e9)):
-            raise RuntimeError(f"libcosim failed before t = {k * output_interval} s")
-        if k == 1:
+    for step in sampled_steps():
+        if not execution.simulate_until(target_time=step * step_ns):
+            raise RuntimeError(f"libcosim failed before t = {step * step_size} s")
+        if not rows:
             # The initial values are observed when the execution initializes, that is
             # at its first step.
             rows.append(sample(0))
-        rows.append(sample(k))
+        rows.append(sample(step))
     return np.array(rows), time.perf_counter() - start

@@ -173,6 +173,41 @@ def test_libcosim_refuses_an_output_interval_off_its_steps(ssp_path):
         cosim.run_libcosim(ssp_path, 1e-3, 0.001, OUTPUTS, 0.01)
 
 
+def test_both_masters_end_where_asked_or_say_why_not(ssp_path):
+    # A stop time between communication points: the FMPy master used to end at the
+    # nearest one (0.010 s for 0.0105 s), libcosim at the nearest output interval.
+    off_grid = "stop time 0.0105 s is not a multiple of the communication step 0.001 s"
+    with pytest.raises(ValueError, match=off_grid):
+        fmpy_run(ssp_path, 0.0105, 1e-3, 2e-3, extrapolate=False)
+    with pytest.raises(ValueError, match=off_grid):
+        cosim.run_libcosim(ssp_path, 1e-3, 0.0105, OUTPUTS, 2e-3)
+    # More communication steps than a float counts: a run without end before.
+    too_many = "stop time 0.01 s makes 1.000e[+]298 communication steps of 1e-300 s, more than the 2"
+    with pytest.raises(ValueError, match=too_many):
+        fmpy_run(ssp_path, 0.01, 1e-300, 1e-300, extrapolate=False)
+    with pytest.raises(ValueError, match=too_many):
+        cosim.run_libcosim(ssp_path, 1e-300, 0.01, OUTPUTS, 1e-300)
+    for bad in (0.0, -1e-3, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match=f"communication step {bad} s must be finite and > 0"):
+            fmpy_run(ssp_path, 0.01, bad, None, extrapolate=False)
+    # libcosim counts time in whole nanoseconds: a quarter of one was rounded to 0 and
+    # failed in libcosimpy's own assertion.
+    with pytest.raises(ValueError, match="communication step 2.5e-10 s is not a whole number of "
+                                         "nanoseconds"):
+        cosim.run_libcosim(ssp_path, 2.5e-10, 1e-9, OUTPUTS, 1e-9)
+
+
+def test_the_stop_time_closes_both_masters_series(ssp_path):
+    # 5 ms sampled every 2 ms: the rows at 0, 2 and 4 ms, and the last at 5 ms.
+    held = fmpy_run(ssp_path, 5e-3, 1e-3, 2e-3, extrapolate=False)
+    lc, _ = cosim.run_libcosim(ssp_path, 1e-3, 5e-3, OUTPUTS, 2e-3)
+    for rows in (held, lc):
+        np.testing.assert_allclose(rows[:, 0], [0.0, 2e-3, 4e-3, 5e-3], rtol=0, atol=1e-15)
+    # A state of its own at 5 ms, not the 4 ms one again, and the same in both masters.
+    assert np.all(held[-1, 1:] != held[-2, 1:])
+    assert np.abs(lc[:, 1:] - held[:, 1:]).max() < STEP_SEQUENCE_BAR
+
+
 def test_libcosim_and_the_fmpy_master_run_the_ssp_alike(ssp_path):
     """Both masters hold the inputs over the step (libcosim gives no input derivatives),
     1 ms, 2 s at 135 m/s on the project's table. libcosim's communication points are
