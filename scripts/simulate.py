@@ -12,6 +12,7 @@ import sys
 
 import numpy as np
 from fmpy import read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
 from fmpy.util import write_csv
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -71,20 +72,27 @@ def main():
     start = dict(parse_start(s, variables) for s in args.start)
     if args.speed is not None:
         start["V"] = args.speed
-    messages = []
+    # What the FMU said with a status of discard or worse: the reason a call failed.
+    failures = []
 
     def logger(component, instance, status, category, message):
-        messages.append(message.decode(errors="replace"))
-        print(f"[{category.decode()}] {message.decode(errors='replace')}", file=sys.stderr)
+        text = message.decode(errors="replace")
+        if status >= 2:
+            failures.append(text)
+        print(f"[{category.decode()}] {text}", file=sys.stderr)
 
-    result = simulate_fmu(
-        str(args.fmu),
-        stop_time=args.stop_time,
-        output_interval=args.plot_interval,
-        start_values=start,
-        logger=logger,
-        debug_logging=False,
-    )
+    try:
+        result = simulate_fmu(
+            str(args.fmu),
+            stop_time=args.stop_time,
+            output_interval=args.plot_interval,
+            start_values=start,
+            logger=logger,
+            debug_logging=False,
+        )
+    except FMICallException as e:
+        # The FMU's own message says what and which value; FMPy's says only which call.
+        raise SystemExit(f"simulate: error: {failures[-1] if failures else e}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     rows = result[::every]
     if rows["time"][-1] != result["time"][-1]:
@@ -123,6 +131,11 @@ def main():
     print(f"simulate: integrator: {int(result['accepted_steps'][-1])} accepted, "
           f"{int(result['rejected_steps'][-1])} rejected steps, "
           f"{int(result['rhs_evaluations'][-1])} evaluations")
+    # FMPy ends a run quietly where a step is discarded (a wheel left the contact table):
+    # the files hold the motion up to there, and the exit status says it fell short.
+    if t[-1] < args.stop_time - 1e-9 * args.stop_time:
+        raise SystemExit(f"simulate: error: the run ended at t = {t[-1]:g} s, before the stop time "
+                         f"{args.stop_time:g} s: {failures[-1] if failures else 'the FMU logged nothing'}")
 
 
 if __name__ == "__main__":

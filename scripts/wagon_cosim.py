@@ -585,7 +585,12 @@ def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_val
     start = time.perf_counter()
     for step in sampled_steps():
         if not execution.simulate_until(target_time=step * step_ns):
-            raise RuntimeError(f"libcosim failed before t = {step * step_size} s")
+            # libcosim names the FMU that refused its step, not why (for that, the FMU's
+            # own message, run the FMPy master).
+            from libcosimpy._internal import get_last_error_message
+            reached = execution.status().current_time * 1e-9
+            raise StepError(f"libcosim stopped at t = {reached:.6g} s, before {step * step_size:.6g} s: "
+                            f"{get_last_error_message()}")
         if not rows:
             # The initial values are observed when the execution initializes, that is
             # at its first step.

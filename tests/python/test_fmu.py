@@ -690,6 +690,27 @@ def test_main_command_plots_at_1_ms_and_writes_the_csv_at_10_ms(fmu_path, tmp_pa
     assert bad.returncode != 0 and "is not a multiple of --plot-interval" in bad.stderr, bad.stderr
 
 
+def test_main_command_names_what_the_fmu_refused_and_a_run_that_falls_short(fmu_path, tmp_path):
+    out, plot = tmp_path / "run.csv", tmp_path / "run.png"
+    command = [sys.executable, str(ROOT / "scripts" / "simulate.py"), "--fmu", str(fmu_path),
+               "--out", str(out), "--plot", str(plot)]
+    # A value the FMU refuses: its own message, not FMPy's traceback.
+    bad = subprocess.run(command + ["--speed", "-100"], capture_output=True, text=True)
+    assert bad.returncode == 1, bad.stderr
+    assert "simulate: error: fmi2SetReal: V = -100 must be > 0 m/s" in bad.stderr, bad.stderr
+    assert "Traceback" not in bad.stderr, bad.stderr
+    # A wheel leaving the table: FMPy ends the run quietly, which exited 0 before. The
+    # files keep the motion up to there; the status and the last line say it fell short.
+    short = subprocess.run(command + ["--start", "front.y_start=0.012", "--stop-time", "2"],
+                           capture_output=True, text=True)
+    assert short.returncode == 1, short.stderr
+    assert "simulate: error: the run ended at t = 0.00309633 s, before the stop time 2 s" in short.stderr, \
+        short.stderr
+    assert "front left wheel left the contact table" in short.stderr.splitlines()[-1], short.stderr
+    rows = read_engine_csv(out)
+    assert 0.003 < rows["time"][-1] < 0.0032
+
+
 def test_max_step_bounds_the_internal_steps(model):
     s = Slave(model).start(real={"max_step": 1e-4, "V": 40.0, "front.y_start": 1e-4})
     s.fmu.doStep(0.0, 0.05)

@@ -197,6 +197,19 @@ def test_both_masters_end_where_asked_or_say_why_not(ssp_path):
         cosim.run_libcosim(ssp_path, 2.5e-10, 1e-9, OUTPUTS, 1e-9)
 
 
+def test_a_refused_step_is_a_step_error_in_both_masters(ssp_path):
+    # The leading front wheelset 12 mm out: it leaves the table at 3.1 ms. libcosim used
+    # to raise a bare RuntimeError ("failed before t = 0.01 s") that simulate-vehicle
+    # did not catch; now both masters say which FMU and when.
+    start = {"leading": {"front.y_start": 0.012}}
+    with pytest.raises(cosim.StepError, match=r"libcosim stopped at t = 0.003 s, before 0.01 s: "
+                                              r".*leading: Step not complete"):
+        cosim.run_libcosim(ssp_path, 1e-3, 0.05, OUTPUTS, 0.01, start_values=start)
+    with pytest.raises(cosim.StepError, match="leading: fmi2DoStep from t = 0.003 s failed .*"
+                                              "front left wheel left the contact table"):
+        fmpy_run(ssp_path, 0.05, 1e-3, 0.01, extrapolate=True, start_values=start)
+
+
 def test_the_stop_time_closes_both_masters_series(ssp_path):
     # 5 ms sampled every 2 ms: the rows at 0, 2 and 4 ms, and the last at 5 ms.
     held = fmpy_run(ssp_path, 5e-3, 1e-3, 2e-3, extrapolate=False)
