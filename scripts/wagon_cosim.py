@@ -586,7 +586,8 @@ def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_val
     for step in sampled_steps():
         if not execution.simulate_until(target_time=step * step_ns):
             # libcosim names the FMU that refused its step, not why (for that, the FMU's
-            # own message, run the FMPy master).
+            # own message, run the FMPy master). libcosimpy reads its last error message
+            # with this function of its own and exports none.
             from libcosimpy._internal import get_last_error_message
             reached = execution.status().current_time * 1e-9
             raise StepError(f"libcosim stopped at t = {reached:.6g} s, before {step * step_size:.6g} s: "
