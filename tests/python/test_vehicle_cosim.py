@@ -456,7 +456,8 @@ def test_outputs_and_start_values_are_taken_by_their_declared_type_in_both_maste
             master.run(0.01, 1e-3, OUTPUTS, 0.01)
     finally:
         master.close()
-    with pytest.raises(RuntimeError, match="libcosim failed before t = 0.01 s"):
+    with pytest.raises(cosim.StepError, match="libcosim stopped at t = 0 s, before 0.01 s: "
+                                              "Simulation error: leading: Step not complete"):
         cosim.run_libcosim(ssp_path, 1e-3, 0.01, OUTPUTS, 0.01, start_values=budget)
     # A String reaches its own variable too: the FMU itself refuses an unknown method.
     with pytest.raises(cosim.StepError, match="integration_method = 'no such method' is not one of"):
