@@ -10,6 +10,7 @@ usage: scripts/bench_vehicle.py [--ssp dist/vehicle.ssp] [--wagon dist/Wagon.fmu
                                 [--stop-time 25] [--runs 3]"""
 
 import argparse
+import functools
 import hashlib
 import io
 import pathlib
@@ -41,12 +42,19 @@ def shipped_table(archive):
     return None
 
 
+@functools.cache
+def known_tables():
+    """The tables the bench can name, by SHA-256, each file hashed once."""
+    return {hashlib.sha256(path.read_bytes()).hexdigest(): f"{name} ({path.name})"
+            for name, path in [("the project's own table", ROOT / "resources" / "rsgeo.dat"),
+                               ("the reference table", REFERENCE_TABLE)]
+            if path.is_file()}
+
+
 def table_name(sha256):
     """The table of that SHA-256 in words."""
-    for name, path in [("the project's own table", ROOT / "resources" / "rsgeo.dat"),
-                       ("the reference table", REFERENCE_TABLE)]:
-        if path.is_file() and hashlib.sha256(path.read_bytes()).hexdigest() == sha256:
-            return f"{name} ({path.name})"
+    if sha256 in known_tables():
+        return known_tables()[sha256]
     return "no table" if sha256 is None else f"another table (SHA-256 {sha256[:16]}…)"
 
 
