@@ -23,6 +23,7 @@ pub mod model;
 pub mod normal_force;
 pub mod params;
 pub mod profiles;
+pub mod progress;
 pub mod report;
 pub mod simulation;
 pub mod speed;

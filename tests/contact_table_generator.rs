@@ -3,12 +3,15 @@
 //! tests are reported as ignored when the data is absent, see `build.rs`), and the
 //! shipped table.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use cooperrider_bogie::generator::geometry::{TrackLayout, WheelOnRail};
 use cooperrider_bogie::generator::hertz::approach_of;
 use cooperrider_bogie::generator::{generate, TableSettings};
 use cooperrider_bogie::profiles::{Profile, Uic60Head, S1002};
+use cooperrider_bogie::progress::Silent;
 use cooperrider_bogie::ContactTable;
 
 /// A third-party file from ../shared/data/reference/ (only for the tests marked to be
@@ -283,6 +286,7 @@ fn hertz_consistency_of_our_table() {
             y_step: 0.1,
             ..TableSettings::default()
         },
+        &Silent,
     )
     .unwrap();
     for r in &table.rows {
@@ -329,7 +333,7 @@ fn nominal_table_has_its_flange_jump_near_6_3_mm() {
         y_step: 0.05,
         ..TableSettings::default()
     };
-    let t = generate(&S1002, &Uic60Head, &settings).unwrap();
+    let t = generate(&S1002, &Uic60Head, &settings, &Silent).unwrap();
     let flange = t
         .jumps
         .iter()
@@ -342,10 +346,23 @@ fn nominal_table_has_its_flange_jump_near_6_3_mm() {
 }
 
 #[test]
+fn generation_reports_each_row_once_after_announcing_them() {
+    let tally = common::Tally::default();
+    let settings = TableSettings {
+        y_step: 0.5,
+        ..TableSettings::default()
+    };
+    let t = generate(&S1002, &Uic60Head, &settings, &tally).unwrap();
+    // ±17 mm in 0.5 mm steps, on the generator's threads.
+    assert_eq!(t.rows.len(), 69);
+    tally.assert_complete(69);
+}
+
+#[test]
 fn shipped_table_is_exactly_what_the_generator_makes() {
     let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("resources/rsgeo.dat");
     let text = std::fs::read_to_string(&shipped).expect("resources/rsgeo.dat is committed");
-    let generated = generate(&S1002, &Uic60Head, &TableSettings::default()).unwrap();
+    let generated = generate(&S1002, &Uic60Head, &TableSettings::default(), &Silent).unwrap();
     assert!(
         generated.to_rsgeo() == text,
         "resources/rsgeo.dat differs from `bogie table generate` with the defaults: regenerate it"
@@ -401,7 +418,7 @@ fn point_profiles_read_from_the_benchmark_files_reproduce_the_definitions() {
         },
         ..TableSettings::default()
     };
-    let from_points = generate(&wheel, &rail, &settings).unwrap();
+    let from_points = generate(&wheel, &rail, &settings, &Silent).unwrap();
     let flange = from_points
         .jumps
         .iter()

@@ -6,6 +6,7 @@ mod common;
 use std::sync::Arc;
 
 use common::{project_table, reference_table};
+use cooperrider_bogie::progress::Silent;
 use cooperrider_bogie::stability::analysis::StabilityReport;
 use cooperrider_bogie::stability::analysis::{
     analyse, bifurcation, on_the_ramps_branch, StabilitySettings, BRANCH_GAP,
@@ -223,6 +224,25 @@ fn characteristic_speeds_of_the_project_table() {
 }
 
 #[test]
+fn the_diagram_reports_each_point_of_both_sweeps() {
+    let tally = common::Tally::default();
+    let short = SettleOptions {
+        max_time: 4.0,
+        ..SettleOptions::default()
+    };
+    let points = bifurcation(
+        &Setup::default(),
+        &project_table(),
+        &[40.0, 60.0, 80.0],
+        &short,
+        &tally,
+    )
+    .unwrap();
+    assert_eq!(points.len(), 6);
+    tally.assert_complete(6);
+}
+
+#[test]
 #[cfg_attr(
     not(reference_data),
     ignore = "needs the reference table in ../shared/data/reference/ (third-party data, absent)"
@@ -237,6 +257,7 @@ fn down_sweep_keeps_hunting_below_v_h_where_the_up_sweep_is_centred() {
         &table,
         &speeds,
         &SettleOptions::default(),
+        &Silent,
     )
     .unwrap();
     for v in [70.0, 100.0, 120.0] {

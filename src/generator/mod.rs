@@ -12,6 +12,7 @@ use std::fmt::Write as _;
 
 use crate::params::Parameters;
 use crate::profiles::Profile;
+use crate::progress::Progress;
 use geometry::{RigidPosition, TrackLayout, WheelOnRail};
 
 /// Everything a table is generated from besides the profiles.
@@ -182,16 +183,19 @@ fn row(p: &RigidPosition, settings: &TableSettings) -> Result<Row, String> {
     })
 }
 
-/// Generates the table for `wheel` on `rail` (in parallel over the available cores).
+/// Generates the table for `wheel` on `rail` (in parallel over the available cores),
+/// telling `progress` of its rows.
 pub fn generate(
     wheel: &dyn Profile,
     rail: &dyn Profile,
     settings: &TableSettings,
+    progress: &dyn Progress,
 ) -> Result<GeneratedTable, String> {
     settings.validate()?;
     let geometry = WheelOnRail::new(wheel, rail, settings.layout)?;
     let half = (settings.y_max / settings.y_step).round() as i64;
     let ys: Vec<f64> = (-half..=half).map(|k| k as f64 * settings.y_step).collect();
+    progress.begin(ys.len() as u64);
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(8);
@@ -207,7 +211,9 @@ pub fn generate(
                             let p = geometry
                                 .rigid_position(y)
                                 .map_err(|e| format!("y = {y} mm: {e}"))?;
-                            row(&p, settings).map_err(|e| format!("y = {y} mm: {e}"))
+                            let row = row(&p, settings).map_err(|e| format!("y = {y} mm: {e}"));
+                            progress.advance(1);
+                            row
                         })
                         .collect()
                 })

@@ -7,6 +7,7 @@ use std::time::Instant;
 use crate::integrator::{IntegratorOptions, Method};
 use crate::model::Bogie;
 use crate::params::{Parameters, PARAMETERS};
+use crate::progress::Progress;
 use crate::simulation::Setup;
 use crate::speed::SpeedProfile;
 use crate::table::ContactTable;
@@ -417,13 +418,16 @@ pub const UP_SWEEP_NUDGE: f64 = 1e-5;
 
 /// Settled amplitudes at `speeds` (ascending) on an up-sweep from the disturbed centred
 /// running and a down-sweep from the hunting cycle at the top speed, each run starting
-/// from the previous end state; the two sweeps run in parallel.
+/// from the previous end state; the two sweeps run in parallel. `progress` is told of
+/// each point.
 pub fn bifurcation(
     setup: &Setup,
     table: &Arc<ContactTable>,
     speeds: &[f64],
     options: &SettleOptions,
+    progress: &dyn Progress,
 ) -> Result<Vec<DiagramPoint>, String> {
+    progress.begin(2 * speeds.len() as u64);
     let sweep = |order: Vec<f64>, up: bool| -> Result<Vec<DiagramPoint>, String> {
         let mut state = None;
         let mut out = Vec::new();
@@ -444,6 +448,7 @@ pub fn bifurcation(
                         offset: [f64::NAN; 3],
                         derailed: true,
                     });
+                    progress.advance(1);
                     state = None;
                     continue;
                 }
@@ -460,6 +465,7 @@ pub fn bifurcation(
                 offset,
                 derailed: false,
             });
+            progress.advance(1);
             let mut next = run.state;
             if up {
                 // The up-sweep continues the stable state; a decayed state is centred to

@@ -221,3 +221,53 @@ impl WheelExtremes {
         );
     }
 }
+
+/// A [`Progress`](cooperrider_bogie::progress::Progress) that records what a job told
+/// it: the length it announced (once, before any unit) and the units done.
+#[derive(Default)]
+pub struct Tally {
+    pub length: std::sync::Mutex<Option<u64>>,
+    pub done: std::sync::atomic::AtomicU64,
+    /// A unit was reported before the length, or the length twice.
+    pub out_of_order: std::sync::atomic::AtomicBool,
+}
+
+impl cooperrider_bogie::progress::Progress for Tally {
+    fn begin(&self, units: u64) {
+        use std::sync::atomic::Ordering;
+        let mut length = self.length.lock().unwrap();
+        if length.is_some() || self.done.load(Ordering::SeqCst) > 0 {
+            self.out_of_order.store(true, Ordering::SeqCst);
+        }
+        *length = Some(units);
+    }
+
+    fn advance(&self, units: u64) {
+        use std::sync::atomic::Ordering;
+        if self.length.lock().unwrap().is_none() {
+            self.out_of_order.store(true, Ordering::SeqCst);
+        }
+        self.done.fetch_add(units, Ordering::SeqCst);
+    }
+}
+
+impl Tally {
+    /// Asserts that the job announced `units` and reported exactly that many, in order.
+    pub fn assert_complete(&self, units: u64) {
+        use std::sync::atomic::Ordering;
+        assert_eq!(
+            *self.length.lock().unwrap(),
+            Some(units),
+            "announced length"
+        );
+        assert_eq!(
+            self.done.load(Ordering::SeqCst),
+            units,
+            "units reported done"
+        );
+        assert!(
+            !self.out_of_order.load(Ordering::SeqCst),
+            "a unit came before the length, or the length twice"
+        );
+    }
+}

@@ -1,5 +1,7 @@
 //! `bogie`: the command line of the Cooperrider bogie engine.
 
+mod progress;
+
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -7,6 +9,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use clap::{Args, Parser, Subcommand};
+use progress::Bar;
 
 use cooperrider_bogie::bench;
 use cooperrider_bogie::generator::{self, geometry::TrackLayout, TableSettings};
@@ -16,7 +19,7 @@ use cooperrider_bogie::report::{quantity_names, Snapshot};
 use cooperrider_bogie::simulation::{low_speed_warning, start_warnings, InitialState};
 use cooperrider_bogie::speed::LOWEST_VALID_SPEED;
 use cooperrider_bogie::stability::analysis::{
-    analyse, linear_analysis, linear_json, parameter_values, StabilitySettings,
+    analyse, linear_analysis, linear_json, parameter_values, StabilityReport, StabilitySettings,
 };
 use cooperrider_bogie::state::Body;
 use cooperrider_bogie::vehicle::cosimulation::{CoSimulation, Coupling};
@@ -557,10 +560,14 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     }
     let bogie = simulation.bogie().clone();
     let mut csv = CsvWriter::create(&args.run.out, &quantity_names())?;
-    let result = simulation.run(args.run.t_end, args.run.output_interval, |t, x| {
+    let t_end = args.run.t_end;
+    let bar = Bar::simulated_time(t_end);
+    let result = simulation.run(t_end, args.run.output_interval, |t, x| {
+        bar.simulated_to(t, t_end);
         let snapshot = Snapshot::evaluate(&bogie, t, x).map_err(|e| e.to_string())?;
         csv.row(t, &snapshot.values())
     });
+    drop(bar);
     csv.finish()?;
     print_statistics(simulation.time(), setup.method, &simulation.statistics());
     let midway = matches!(result, Err(SimulationError::Integration { .. }));
@@ -592,10 +599,14 @@ fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
     let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     let wagon = simulation.wagon().clone();
     let mut csv = CsvWriter::create(&args.run.out, &wagon_quantity_names())?;
-    let result = simulation.run(args.run.t_end, args.run.output_interval, |t, x| {
+    let t_end = args.run.t_end;
+    let bar = Bar::simulated_time(t_end);
+    let result = simulation.run(t_end, args.run.output_interval, |t, x| {
+        bar.simulated_to(t, t_end);
         let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
         csv.row(t, &values)
     });
+    drop(bar);
     csv.finish()?;
     print_statistics(simulation.time(), setup.method, &simulation.statistics());
     let midway = matches!(result, Err(WagonRunError::Integration { .. }));
@@ -614,10 +625,13 @@ fn cosimulate(
     let wagon = setup.wagon(table.clone()).map_err(|e| e.to_string())?;
     let mut cosimulation = CoSimulation::new(setup, table, coupling).map_err(|e| e.to_string())?;
     let mut csv = CsvWriter::create(&run.out, &wagon_quantity_names())?;
+    let bar = Bar::simulated_time(run.t_end);
     let result = cosimulation.run(run.t_end, run.output_interval, |t, x| {
+        bar.simulated_to(t, run.t_end);
         let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
         csv.row(t, &values)
     });
+    drop(bar);
     csv.finish()?;
     eprintln!(
         "bogie: co-simulated to t = {} s ({coupling})",
@@ -691,12 +705,14 @@ fn vehicle_stability(args: VehicleStabilityArgs) -> Result<(), String> {
     )?;
     let v_h = linear.wagon_hopf.speed;
     let lowest_start = cooperrider_bogie::stability::cycles::lowest_sweep_start(v_h);
-    let progress: Progress = std::sync::Arc::new(|bogie, speed, hunting, amplitude| {
-        eprintln!(
+    let bar = Arc::new(Bar::spinner("the wagon's v_C at each bogie"));
+    let lines = bar.clone();
+    let progress: Progress = Arc::new(move |bogie, speed, hunting, amplitude| {
+        lines.println(&format!(
             "bogie: {bogie} bogie at {speed:.3} m/s: {} (front wheelset amplitude {:.3} mm)",
             if hunting { "hunts" } else { "no hunting" },
             amplitude * 1e3
-        );
+        ));
     });
     let search = |position| {
         wagon_critical_speed(
@@ -723,6 +739,7 @@ fn vehicle_stability(args: VehicleStabilityArgs) -> Result<(), String> {
     } else {
         BogiePosition::BOTH.map(search)
     };
+    bar.clear();
     let seconds = start.elapsed().as_secs_f64();
     let results = [leading, trailing];
     if args.json {
@@ -939,7 +956,12 @@ fn generate_table(args: GenerateArgs) -> Result<(), String> {
         settings.normal_force = n;
     }
     let start = std::time::Instant::now();
-    let table = generator::generate(wheel.as_ref(), rail.as_ref(), &settings)?;
+    let table = generator::generate(
+        wheel.as_ref(),
+        rail.as_ref(),
+        &settings,
+        &Bar::counting("generating the table", "rows"),
+    )?;
     let elapsed = start.elapsed().as_secs_f64();
     std::fs::write(&args.out, table.to_rsgeo())
         .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
@@ -961,6 +983,16 @@ fn compare_tables(a: &Path, b: &Path) -> Result<(), String> {
     let comparison = generator::compare::compare(&load(a)?, &load(b)?)?;
     print!("{comparison}");
     Ok(())
+}
+
+/// The stability analysis, with a spinner on a terminal (it takes seconds to minutes).
+fn analyse_showing_progress(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    settings: &StabilitySettings,
+) -> Result<StabilityReport, String> {
+    let _bar = Bar::spinner("the characteristic speeds: v_H, then v_C, the ramp and v_S");
+    analyse(setup, table, settings)
 }
 
 fn stability(args: StabilityArgs) -> Result<(), String> {
@@ -990,7 +1022,7 @@ fn stability(args: StabilityArgs) -> Result<(), String> {
         }
         return Ok(());
     }
-    let report = analyse(&setup, &table, &settings)?;
+    let report = analyse_showing_progress(&setup, &table, &settings)?;
     if args.json {
         println!("{}", report.to_json(&table, &settings, &params));
     } else {
@@ -1087,6 +1119,7 @@ fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
         &table,
         &speeds,
         &settings.settle,
+        &Bar::counting("up- and down-sweep", "speeds"),
     )?;
     let mut out = String::from("speed,sweep,derailed,front_amplitude,rear_amplitude,frame_amplitude,front_offset,rear_offset,frame_offset\n");
     for p in &points {
@@ -1124,7 +1157,7 @@ fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
         println!("{json}");
     }
     if let Some(plot) = &args.plot {
-        let report = analyse(&setup, &table, &settings)?;
+        let report = analyse_showing_progress(&setup, &table, &settings)?;
         let middle = |r: Result<(f64, f64), &String>, name: &str| {
             r.map(|(low, high)| 0.5 * (low + high))
                 .map_err(|e| format!("the plot marks {name}, which failed: {e}"))

@@ -1,0 +1,127 @@
+//! The command line's progress bars: drawn when standard error is a terminal (here a
+//! pseudo-terminal), absent when it is a pipe or a log file.
+
+use std::io::Read;
+use std::os::fd::{FromRawFd, OwnedFd};
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("progress_bars");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Runs `bogie args` with its standard error on a new pseudo-terminal: whether it
+/// succeeded and everything it wrote there.
+fn bogie_on_a_terminal(args: &[&str]) -> (bool, String) {
+    let (mut master, mut slave) = (-1, -1);
+    // SAFETY: openpty writes the two descriptors it opens; the name, termios and window
+    // size pointers may be null.
+    let opened = unsafe {
+        libc::openpty(
+            &mut master,
+            &mut slave,
+            std::ptr::null_mut(),
+            std::ptr::null(),
+            std::ptr::null(),
+        )
+    };
+    assert_eq!(opened, 0, "openpty: {}", std::io::Error::last_os_error());
+    // SAFETY: both descriptors were just opened by openpty and are owned here alone.
+    let (master, slave) = unsafe { (OwnedFd::from_raw_fd(master), OwnedFd::from_raw_fd(slave)) };
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bogie"))
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::from(slave))
+        .spawn()
+        .expect("bogie runs");
+    // The terminal's output is read while the command runs (a full buffer would stop
+    // it), until the terminal closes with the command's end (EIO on Linux).
+    let reader = std::thread::spawn(move || {
+        let mut terminal = std::fs::File::from(master);
+        let mut text = Vec::new();
+        let mut buffer = [0u8; 4096];
+        while let Ok(n) = terminal.read(&mut buffer) {
+            if n == 0 {
+                break;
+            }
+            text.extend_from_slice(&buffer[..n]);
+        }
+        text
+    });
+    let status = child.wait().expect("bogie ends");
+    let text = reader.join().expect("the terminal reader ends");
+    (
+        status.success(),
+        String::from_utf8_lossy(&text).into_owned(),
+    )
+}
+
+fn bogie_piped(args: &[&str]) -> (bool, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_bogie"))
+        .args(args)
+        .output()
+        .expect("bogie runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn generate_args(out: &std::path::Path) -> Vec<String> {
+    [
+        "table", "generate", "--y-max", "8", "--y-step", "0.1", "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out.to_string_lossy().into_owned()])
+    .collect()
+}
+
+#[test]
+fn table_generation_shows_its_rows_on_a_terminal_and_nothing_in_a_log() {
+    let (on_terminal, in_log) = (scratch("terminal.dat"), scratch("log.dat"));
+    let args = generate_args(&on_terminal);
+    let (ok, terminal) = bogie_on_a_terminal(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(ok, "{terminal}");
+    // The bar counts the 161 rows of ±8 mm in 0.1 mm steps, and is drawn over itself.
+    assert!(terminal.contains("generating the table ["), "{terminal:?}");
+    assert!(terminal.contains("/161 rows"), "{terminal:?}");
+    assert!(
+        terminal.contains('\r') || terminal.contains('\x1b'),
+        "{terminal:?}"
+    );
+    // The summary line follows the cleared bar.
+    assert!(terminal.contains("bogie: wrote"), "{terminal:?}");
+
+    let args = generate_args(&in_log);
+    let (ok, log) = bogie_piped(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(ok, "{log}");
+    assert!(!log.contains("generating the table"), "{log}");
+    assert!(!log.contains('\r') && !log.contains('\x1b'), "{log:?}");
+    assert!(log.contains("bogie: wrote"), "{log}");
+    // The bar changes nothing in what is written.
+    assert_eq!(
+        std::fs::read(&on_terminal).unwrap(),
+        std::fs::read(&in_log).unwrap()
+    );
+}
+
+#[test]
+fn a_simulation_shows_the_simulated_time_on_a_terminal_and_nothing_in_a_log() {
+    let out = scratch("run.csv");
+    let args = ["simulate", "--t-end", "2", "--out", out.to_str().unwrap()];
+    let (ok, terminal) = bogie_on_a_terminal(&args);
+    assert!(ok, "{terminal}");
+    assert!(terminal.contains("% of 2 s"), "{terminal:?}");
+    assert!(terminal.contains("bogie: t = 2 s"), "{terminal:?}");
+
+    let (ok, log) = bogie_piped(&args);
+    assert!(ok, "{log}");
+    assert!(
+        !log.contains("% of 2 s") && !log.contains('\x1b') && !log.contains('\r'),
+        "{log:?}"
+    );
+    assert!(log.contains("bogie: t = 2 s"), "{log}");
+}
