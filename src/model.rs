@@ -33,20 +33,37 @@ pub enum ModelError {
     /// The speed profile gave a speed the creepages cannot be computed with.
     #[error("speed V = {speed} m/s at t = {time} s is not positive and finite")]
     Speed { time: f64, speed: f64 },
+    /// A wheelset's lateral displacement is NaN or infinite: the motion overflowed (an
+    /// extreme parameter or input), which is no derailment and must not pass for one.
+    #[error(
+        "{} wheelset's lateral displacement is {wheelset_y} m: the motion is no longer finite (an \
+         overflow in the equations of motion; look for an extreme parameter or input)",
+        wheelset.name()
+    )]
+    NotFinite { wheelset: Body, wheelset_y: f64 },
 }
 
 /// The error of a lookup off the table for one wheel of `wheelset` displaced by
-/// `wheelset_y`.
+/// `wheelset_y`: a wheel leaving the table, or a displacement that is no number.
 fn left_table(
     wheelset: Body,
     side: Side,
     wheelset_y: f64,
 ) -> impl FnOnce(OutOfTable) -> ModelError {
-    move |out| ModelError::LeftTable {
-        wheelset,
-        side,
-        wheelset_y,
-        out,
+    move |out| {
+        if wheelset_y.is_finite() {
+            ModelError::LeftTable {
+                wheelset,
+                side,
+                wheelset_y,
+                out,
+            }
+        } else {
+            ModelError::NotFinite {
+                wheelset,
+                wheelset_y,
+            }
+        }
     }
 }
 

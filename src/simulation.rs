@@ -145,7 +145,10 @@ pub enum SimulationError {
     Setup(String),
     /// Integration failed; the simulation holds the last accepted state at
     /// `last_accepted_time`.
-    #[error("integration failed: {error}; last accepted state at t = {last_accepted_time} s")]
+    #[error(
+        "integration failed: {}; last accepted state at t = {last_accepted_time} s",
+        named(error)
+    )]
     Integration {
         error: IntegrationError<ModelError>,
         last_accepted_time: f64,
@@ -162,6 +165,20 @@ pub enum SimulationError {
     /// The output callback refused a row (e.g. a write error).
     #[error("output failed at t = {time} s: {message}")]
     Output { time: f64, message: String },
+}
+
+/// The integrator's error with a non-finite state component named as the CSV and the
+/// FMU name it (the integrator itself knows only its index).
+fn named(error: &IntegrationError<ModelError>) -> String {
+    match error {
+        IntegrationError::NonFiniteState { time, component } => format!(
+            "state {} (component {component}) or its derivative became non-finite at t = {time} s",
+            crate::state::state_names()
+                .get(*component)
+                .map_or("?", String::as_str)
+        ),
+        other => other.to_string(),
+    }
 }
 
 impl SimulationError {

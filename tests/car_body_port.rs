@@ -121,3 +121,36 @@ fn the_frame_follows_a_moving_car_body() {
     let err = simulation.set_car_body(bad).unwrap_err().to_string();
     assert!(err.contains("car_body.z_dot"), "{err}");
 }
+
+/// A car-body input so large (1e308 m) that the secondary suspension's force overflows:
+/// the input is refused at once with an error naming the state whose derivative is no
+/// number, and the run keeps its (finite) start.
+#[test]
+fn an_overflowing_input_names_the_state_it_breaks() {
+    use cooperrider_bogie::integrator::IntegrationError;
+    use cooperrider_bogie::SimulationError;
+    let mut simulation = Setup::default().build(project_table()).unwrap();
+    let absurd = CarBodyInput::constant(CarBodyMotion([1e308, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+    let err = simulation.set_car_body(absurd).unwrap_err();
+    // The lateral spring A9 = 2 k4 (h2 q12 − q9 + y_c) on the frame: its lateral
+    // acceleration, the derivative of frame.y_dot.
+    let frame_y_dot = velocity_index(Body::Frame, Coordinate::Lateral);
+    assert!(
+        matches!(
+            &err,
+            SimulationError::Integration {
+                error: IntegrationError::NonFiniteState { component, time: 0.0 },
+                last_accepted_time: 0.0,
+            } if *component == frame_y_dot
+        ),
+        "{err:?}"
+    );
+    let message = err.to_string();
+    assert!(
+        message.contains(&format!(
+            "state frame.y_dot (component {frame_y_dot}) or its derivative became non-finite at t = 0 s"
+        )),
+        "{message}"
+    );
+    assert!(simulation.state().iter().all(|v| v.is_finite()));
+}

@@ -13,7 +13,8 @@ use cooperrider_bogie::state::{position_index, velocity_index, Body, Coordinate,
 use cooperrider_bogie::table::sha256_hex;
 use cooperrider_bogie::table::Side;
 use cooperrider_bogie::{
-    ContactTable, Disturbance, ModelError, Parameters, Setup, SimulationError, SpeedProfile,
+    Bogie, ContactTable, Disturbance, ModelError, ModelOptions, Parameters, Setup, SimulationError,
+    SpeedProfile,
 };
 
 fn scratch(name: &str) -> PathBuf {
@@ -127,6 +128,49 @@ fn starting_outside_the_table_is_an_error_naming_the_wheel() {
     );
     assert!(text.contains("-0.018"), "{text}");
     assert!(text.contains("[-0.017, 0.017"), "{text}");
+}
+
+/// A wheelset displacement that is no number (an overflow upstream, e.g. of a
+/// car-body parameter) is said to be one, not taken for a wheel leaving the table: the
+/// v_C searches and the FMU count a derailment as a result.
+#[test]
+fn a_displacement_that_is_no_number_is_no_derailment() {
+    let bogie = Bogie::new(
+        Parameters::default(),
+        project_table(),
+        SpeedProfile::constant(135.0),
+        ModelOptions::default(),
+    )
+    .unwrap();
+    for (body, value) in [(Body::Front, f64::NAN), (Body::Rear, f64::INFINITY)] {
+        let mut x = [0.0; STATES];
+        x[position_index(body, Coordinate::Lateral)] = value;
+        let error = bogie.derivatives(0.0, &x, &mut [0.0; STATES]).unwrap_err();
+        // (NaN is not equal to itself: the value is compared by its bits.)
+        let ModelError::NotFinite {
+            wheelset,
+            wheelset_y,
+        } = error
+        else {
+            panic!("{body:?} at {value}: {error:?}");
+        };
+        assert_eq!((wheelset, wheelset_y.to_bits()), (body, value.to_bits()));
+        let text = error.to_string();
+        assert!(
+            text.starts_with(&format!(
+                "{} wheelset's lateral displacement is {value} m",
+                body.name()
+            )) && text.contains("no longer finite")
+                && !text.contains("left the contact table"),
+            "{text}"
+        );
+    }
+    // From the command line: half a bogie distance of 1e300 m overflows the wagon's
+    // linearisation.
+    assert_cli_error(
+        &["vehicle", "linear", "--car-body-set", "l=1e300"],
+        "leading bogie: front wheelset's lateral displacement is NaN m: the motion is no longer finite",
+    );
 }
 
 #[test]

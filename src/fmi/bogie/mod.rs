@@ -226,6 +226,17 @@ impl FmuModel for BogieFmu {
             (
                 SimulationError::Integration {
                     error:
+                        IntegrationError::System {
+                            time,
+                            error: error @ ModelError::NotFinite { .. },
+                        },
+                    ..
+                },
+                _,
+            ) => (format!("at t = {time} s: {error}"), true),
+            (
+                SimulationError::Integration {
+                    error:
                         IntegrationError::System { .. } | IntegrationError::StepSizeUnderflow { .. },
                     ..
                 }
