@@ -9,7 +9,6 @@ times apart (BENCHMARKS.md).
 usage: scripts/bench_vehicle.py [--ssp dist/vehicle.ssp] [--wagon dist/Wagon.fmu]
                                 [--stop-time 25] [--runs 3]"""
 
-import argparse
 import functools
 import hashlib
 import io
@@ -21,6 +20,7 @@ import zipfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
+import cli_args  # noqa: E402
 import wagon_cosim  # noqa: E402
 
 
@@ -59,7 +59,7 @@ def table_name(sha256):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = cli_args.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--ssp", type=pathlib.Path, default=ROOT / "dist" / "vehicle.ssp")
     p.add_argument("--wagon", type=pathlib.Path, default=ROOT / "dist" / "Wagon.fmu")
     p.add_argument("--stop-time", type=float, default=25.0)

@@ -15,7 +15,6 @@ packs the same parts itself, with "Float64", reproducibly.
 usage: scripts/build_wagon_fmu.py [--ssp dist/vehicle.ssp] [--out dist/Wagon.fmu]
 """
 
-import argparse
 import json
 import pathlib
 import sys
@@ -24,6 +23,7 @@ import zipfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
+import cli_args  # noqa: E402
 import wagon_cosim  # noqa: E402
 from reproducible_zip import archive  # noqa: E402
 
@@ -120,7 +120,7 @@ def build(ssp, out):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = cli_args.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--ssp", type=pathlib.Path, default=ROOT / "dist" / "vehicle.ssp")
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "dist" / "Wagon.fmu")
     args = parser.parse_args()

@@ -1,9 +1,10 @@
 """Plot every column of two RSGEO contact tables against y (one panel per column)."""
 
-import argparse
 import pathlib
 
 import numpy as np
+
+import cli_args
 
 NAMES = ["y", "N0", "delta", "a0", "b0", "Rwy", "r", "C11", "C22", "C23", "Rrz", "qpen0", "Rry"]
 UNITS = ["mm", "kN", "rad", "mm", "mm", "mm", "mm", "", "", "", "mm", "mm", "mm"]
@@ -17,7 +18,7 @@ def load(path):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__)
+    p = cli_args.ArgumentParser(description=__doc__)
     p.add_argument("a")
     p.add_argument("b")
     p.add_argument("--labels", nargs=2, default=["A", "B"])

@@ -6,7 +6,6 @@ with the linear analysis's v_H of each and the speed where each one's hunting co
 
 usage: scripts/plot-wagon-ramp [--table FILE] [--out docs/wagon-ramp.png]"""
 
-import argparse
 import csv
 import json
 import pathlib
@@ -18,6 +17,7 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
+import cli_args  # noqa: E402
 import ramp_test  # noqa: E402
 
 BOGIE = ROOT / "target" / "release" / "bogie"
@@ -50,7 +50,7 @@ def linear(table):
 
 
 def main():
-    p = argparse.ArgumentParser(prog="scripts/plot-wagon-ramp", description=__doc__.split("\n\n")[0])
+    p = cli_args.ArgumentParser(prog="scripts/plot-wagon-ramp", description=__doc__.split("\n\n")[0])
     p.add_argument("--table", type=pathlib.Path, help="RSGEO table (default: the project's own)")
     p.add_argument("--out", type=pathlib.Path, default=ROOT / "docs" / "wagon-ramp.png")
     args = p.parse_args()

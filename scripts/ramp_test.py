@@ -11,7 +11,6 @@ from the ramp, by the rules of the engine's `ramp_estimate` (src/stability/cycle
 
 Both are compared with the engine's (`bogie stability --json`, same settings)."""
 
-import argparse
 import json
 import math
 import pathlib
@@ -19,6 +18,8 @@ import subprocess
 import sys
 
 import numpy as np
+
+import cli_args
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 WINDOW = 0.5  # s, as the engine's ramp estimate
@@ -113,7 +114,7 @@ def engine_ramp(table=None):
 
 
 def main():
-    p = argparse.ArgumentParser(prog="scripts/ramp-test", description=__doc__)
+    p = cli_args.ArgumentParser(prog="scripts/ramp-test", description=__doc__)
     p.add_argument("--fmu", type=pathlib.Path, default=ROOT / "dist" / "CooperriderBogie.fmu")
     p.add_argument("--table", type=pathlib.Path, help="contact table (the FMU's contact_table)")
     p.add_argument("--plot", type=pathlib.Path, default=ROOT / "out" / "ramp-test.png")

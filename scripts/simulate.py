@@ -5,7 +5,6 @@ The FMU is stepped at the plot interval (default 1 ms: the 15-20 Hz flange hunti
 default run gets 50 samples per period, so the plot shows the waveform); the CSV keeps
 every k-th row, at the output interval (default 0.01 s: 2 501 rows for 25 s)."""
 
-import argparse
 import math
 import pathlib
 import sys
@@ -14,6 +13,8 @@ import numpy as np
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.util import write_csv
+
+import cli_args
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -42,7 +43,7 @@ def parse_start(text, variables):
 
 
 def main():
-    p = argparse.ArgumentParser(prog="scripts/simulate", description=__doc__)
+    p = cli_args.ArgumentParser(prog="scripts/simulate", description=__doc__)
     p.add_argument("--fmu", type=pathlib.Path, default=ROOT / "dist" / "CooperriderBogie.fmu")
     p.add_argument("--speed", type=float, help="speed V [m/s] (FMU default 135)")
     p.add_argument("--stop-time", type=float, default=25.0, help="[s], default 25")

@@ -6,7 +6,6 @@ The defaults are the engine's default wagon (`bogie vehicle simulate`): 25 s at 
 the leading bogie's front wheelset disturbed by 1 mm, communication step 1 ms, inputs
 extrapolated linearly over each step (FMPy master; libcosim holds them)."""
 
-import argparse
 import pathlib
 import sys
 import time
@@ -15,6 +14,7 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
+import cli_args  # noqa: E402
 import wagon_cosim  # noqa: E402
 
 BODIES = ["front", "rear", "frame"]
@@ -53,7 +53,7 @@ def plot(rows, names, path):
 
 
 def main():
-    p = argparse.ArgumentParser(prog="scripts/simulate-vehicle", description=__doc__)
+    p = cli_args.ArgumentParser(prog="scripts/simulate-vehicle", description=__doc__)
     p.add_argument("--ssp", type=pathlib.Path, default=ROOT / "dist" / "vehicle.ssp")
     p.add_argument("--master", choices=["fmpy", "libcosim"], default="fmpy")
     p.add_argument("--speed", type=float, help="speed V of both bogies [m/s] (FMU default 135)")

@@ -26,6 +26,8 @@ import sys
 import tempfile
 import time
 
+import cli_args
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 VERSION = "0.1.0"  # Cargo.toml's package version, recorded with every result
 
@@ -552,7 +554,7 @@ def plot(spec, out, x, y, summary):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="scripts/study", description=__doc__,
+    p = cli_args.ArgumentParser(prog="scripts/study", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("spec", type=pathlib.Path, help="the study (TOML or YAML)")
     p.add_argument("--out", type=pathlib.Path, help="results folder (default out/study-NAME)")

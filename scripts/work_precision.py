@@ -9,7 +9,6 @@ offset and frequency over 20-25 s (front wheelset). With --diffsol it also runs 
 diffsol comparison (examples/work_precision.rs, built with --features diffsol-study).
 Prints Markdown tables."""
 
-import argparse
 import csv
 import pathlib
 import resource
@@ -18,6 +17,8 @@ import sys
 import tempfile
 
 import numpy as np
+
+import cli_args
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 REFERENCE = ROOT.parent / "shared" / "data" / "reference" / "RSGEO_DTU_S1002_UIC60_1in40.dat"
@@ -118,7 +119,7 @@ def plot(cases, path):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="scripts/work-precision", description=__doc__)
+    p = cli_args.ArgumentParser(prog="scripts/work-precision", description=__doc__)
     p.add_argument("--diffsol", action="store_true", help="also run examples/work_precision (diffsol's methods)")
     p.add_argument("--methods", default=",".join(TOLERANCES), help="comma-separated methods [%(default)s]")
     p.add_argument("--plot", type=pathlib.Path, metavar="FILE.png",

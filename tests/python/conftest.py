@@ -5,6 +5,7 @@ import ctypes
 import importlib.util
 import pathlib
 import subprocess
+import sys
 
 import pytest
 
@@ -14,7 +15,10 @@ PROJECT_TABLE = ROOT / "resources" / "rsgeo.dat"
 
 
 def load_script(name):
-    """The module scripts/<name>.py (the scripts are not a package)."""
+    """The module scripts/<name>.py (the scripts are not a package; they import each
+    other from scripts/, as they do when run)."""
+    if str(ROOT / "scripts") not in sys.path:
+        sys.path.insert(0, str(ROOT / "scripts"))
     spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

@@ -699,6 +699,10 @@ def test_main_command_names_what_the_fmu_refused_and_a_run_that_falls_short(fmu_
     assert bad.returncode == 1, bad.stderr
     assert "simulate: error: fmi2SetReal: V = -100 must be > 0 m/s" in bad.stderr, bad.stderr
     assert "Traceback" not in bad.stderr, bad.stderr
+    # The same in exponent form, which argparse alone took for an option.
+    bad = subprocess.run(command + ["--speed", "-1e2"], capture_output=True, text=True)
+    assert bad.returncode == 1, bad.stderr
+    assert "simulate: error: fmi2SetReal: V = -100 must be > 0 m/s" in bad.stderr, bad.stderr
     # A wheel leaving the table: FMPy ends the run quietly, which exited 0 before. The
     # files keep the motion up to there; the status and the last line say it fell short.
     short = subprocess.run(command + ["--start", "front.y_start=0.012", "--stop-time", "2"],
