@@ -15,6 +15,7 @@ pub mod car_body;
 pub mod contact;
 pub mod creep_force;
 pub mod equilibrium;
+pub mod figure;
 pub mod fmi;
 pub mod generator;
 pub mod integrator;

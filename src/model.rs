@@ -7,6 +7,7 @@ use crate::car_body::{CarBodyInput, CarBodyLoads, CarBodyMotion};
 use crate::contact::{
     evaluate_wheel, gather_motion, ContactConstants, WheelContact, WheelsetMotion,
 };
+use crate::figure::Figure;
 use crate::lanes::{Lanes, Real};
 use crate::params::{ParameterError, Parameters};
 use crate::speed::SpeedProfile;
@@ -20,9 +21,10 @@ pub enum ModelError {
     /// A wheel's table lookup fell outside the contact table: flange climbing or
     /// derailment, outside the region the model is valid for.
     #[error(
-        "{} {} wheel left the contact table: wheelset lateral displacement {wheelset_y} m \
+        "{} {} wheel left the contact table: wheelset lateral displacement {} m \
          needs the table at y = {} m, outside its range [{}, {}] m",
-        wheelset.name(), side.name(), out.lookup_y, rounded_metres(out.y_min), rounded_metres(out.y_max)
+        wheelset.name(), side.name(), Figure(*wheelset_y), Figure(out.lookup_y),
+        rounded_metres(out.y_min), rounded_metres(out.y_max)
     )]
     LeftTable {
         wheelset: Body,
@@ -31,7 +33,11 @@ pub enum ModelError {
         out: OutOfTable,
     },
     /// The speed profile gave a speed the creepages cannot be computed with.
-    #[error("speed V = {speed} m/s at t = {time} s is not positive and finite")]
+    #[error(
+        "speed V = {} m/s at t = {} s is not positive and finite",
+        Figure(*speed),
+        Figure(*time)
+    )]
     Speed { time: f64, speed: f64 },
     /// A wheelset's lateral displacement is NaN or infinite: the motion overflowed (an
     /// extreme parameter or input), which is no derailment and must not pass for one.

@@ -6,9 +6,11 @@
 
 use thiserror::Error;
 
+use crate::figure::Figure;
+
 /// A parameter value the model cannot run with.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("parameter {name} = {value} is invalid: {reason}")]
+#[error("parameter {name} = {} is invalid: {reason}", Figure(*value))]
 pub struct ParameterError {
     pub name: &'static str,
     pub value: f64,
@@ -212,7 +214,7 @@ pub enum AssignmentError {
         name: String,
         near: Vec<&'static str>,
     },
-    #[error("{name} = {value} {reason}")]
+    #[error("{name} = {} {reason}", Figure(*value))]
     Invalid {
         name: &'static str,
         value: f64,

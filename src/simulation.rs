@@ -10,6 +10,7 @@ use crate::car_body::CarBodyInput;
 use crate::equilibrium::{
     quasi_static_state, static_wheelset_height, EquilibriumError, QuasiStaticError,
 };
+use crate::figure::Figure;
 use crate::integrator::{
     IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem, Solver,
     Statistics,
@@ -146,8 +147,9 @@ pub enum SimulationError {
     /// Integration failed; the simulation holds the last accepted state at
     /// `last_accepted_time`.
     #[error(
-        "integration failed: {}; last accepted state at t = {last_accepted_time} s",
-        named(error)
+        "integration failed: {}; last accepted state at t = {} s",
+        named(error),
+        Figure(*last_accepted_time)
     )]
     Integration {
         error: IntegrationError<ModelError>,
@@ -155,7 +157,12 @@ pub enum SimulationError {
     },
     /// `advance_within` took its whole budget of steps without reaching its target; the
     /// simulation holds the last accepted state at `reached`.
-    #[error("{steps} internal steps from t = {from} s reached only t = {reached} s of the target {target} s (the step budget)")]
+    #[error(
+        "{steps} internal steps from t = {} s reached only t = {} s of the target {} s (the step budget)",
+        Figure(*from),
+        Figure(*reached),
+        Figure(*target)
+    )]
     StepBudget {
         steps: u64,
         from: f64,
@@ -163,7 +170,7 @@ pub enum SimulationError {
         target: f64,
     },
     /// The output callback refused a row (e.g. a write error).
-    #[error("output failed at t = {time} s: {message}")]
+    #[error("output failed at t = {} s: {message}", Figure(*time))]
     Output { time: f64, message: String },
 }
 
@@ -172,10 +179,11 @@ pub enum SimulationError {
 fn named(error: &IntegrationError<ModelError>) -> String {
     match error {
         IntegrationError::NonFiniteState { time, component } => format!(
-            "state {} (component {component}) or its derivative became non-finite at t = {time} s",
+            "state {} (component {component}) or its derivative became non-finite at t = {} s",
             crate::state::state_names()
                 .get(*component)
-                .map_or("?", String::as_str)
+                .map_or("?", String::as_str),
+            Figure(*time)
         ),
         other => other.to_string(),
     }

@@ -1,5 +1,7 @@
 //! The running speed V(t) (spec `bogie-model.md`, "Velocity").
 
+use crate::figure::Figure;
+
 /// The lowest speed of the model's valid range [m/s]. The model accepts any V > 0, but
 /// its creepages divide by V (spec, "Creep force"): below walking pace the creep forces
 /// act as dampers of strength ∝ 1/V, the quasi-static creep theory no longer describes
@@ -87,13 +89,13 @@ impl SpeedProfile {
         ];
         for (name, value) in fields {
             if !value.is_finite() {
-                return Err(format!("{name} = {value} must be finite"));
+                return Err(format!("{name} = {} must be finite", Figure(value)));
             }
         }
         if self.initial <= 0.0 {
             return Err(format!(
                 "speed = {} m/s must be > 0 (the creepages divide by V)",
-                self.initial
+                Figure(self.initial)
             ));
         }
         Ok(())

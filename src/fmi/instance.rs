@@ -6,6 +6,8 @@
 use std::any::Any;
 use std::path::PathBuf;
 
+use crate::figure::Figure;
+
 use super::description::{Causality, Kind, ModelDescription, Variability, Variable, ALL};
 use super::fmu_state;
 use super::model::{start_settings, FmuModel, Services, StepOutcome, Value};
@@ -520,7 +522,7 @@ impl<M: FmuModel> Instance<M> {
                 } else {
                     "is not finite".to_string()
                 };
-                Some(format!("{} = {x} {problem}", variable.name))
+                Some(format!("{} = {} {problem}", variable.name, Figure(*x)))
             }
             // The settings' own rules (range, known names), tried on a copy so that a
             // refused value leaves every other one of the call unwritten.
@@ -613,7 +615,7 @@ impl<M: FmuModel> Instance<M> {
         let time = self.core.time();
         let failure = match self.core.run.outputs() {
             Some(Ok(outputs)) => return Ok(outputs.clone()),
-            Some(Err(e)) => format!("{call}: outputs at t = {time} s: {e}"),
+            Some(Err(e)) => format!("{call}: outputs at t = {} s: {e}", Figure(time)),
             None => format!("{call}: no simulation state exists (initialization failed)"),
         };
         Err(self.error(failure))
@@ -973,24 +975,33 @@ impl<M: FmuModel> Slave for Instance<M> {
             return s;
         }
         self.log.trace(|| {
-            format!("{CALL}(currentCommunicationPoint = {t}, communicationStepSize = {h})")
+            format!(
+                "{CALL}(currentCommunicationPoint = {}, communicationStepSize = {})",
+                Figure(t),
+                Figure(h)
+            )
         });
         if !(h.is_finite() && h > 0.0) {
             return self.error(format!(
-                "{CALL}: communication step size {h} must be finite and > 0"
+                "{CALL}: communication step size {} must be finite and > 0",
+                Figure(h)
             ));
         }
         let now = self.core.time();
         if !(t.is_finite() && (t - now).abs() <= 1e-9 * now.abs().max(1.0)) {
             return self.error(format!(
-                "{CALL}: currentCommunicationPoint {t} is not the FMU's current time {now}"
+                "{CALL}: currentCommunicationPoint {} is not the FMU's current time {}",
+                Figure(t),
+                Figure(now)
             ));
         }
         let target = t + h;
         if let Some(stop) = self.core.stop_time {
             if target > stop + 1e-9 * stop.abs().max(1.0) {
                 return self.error(format!(
-                    "{CALL}: the step to t = {target} s passes the stop time {stop} s set by fmi2SetupExperiment"
+                    "{CALL}: the step to t = {} s passes the stop time {} s set by fmi2SetupExperiment",
+                    Figure(target),
+                    Figure(stop)
                 ));
             }
         }
@@ -1009,7 +1020,11 @@ impl<M: FmuModel> Slave for Instance<M> {
             }
             StepOutcome::Error(message) => {
                 self.core.phase = Phase::Error;
-                self.error(format!("{CALL}: from t = {t} s to {target} s: {message}"))
+                self.error(format!(
+                    "{CALL}: from t = {} s to {} s: {message}",
+                    Figure(t),
+                    Figure(target)
+                ))
             }
             // The state at the last accepted time is sane: the master learns it through
             // fmi2GetRealStatus(fmi2LastSuccessfulTime).
@@ -1022,11 +1037,14 @@ impl<M: FmuModel> Slave for Instance<M> {
                     "The step was not completed"
                 };
                 self.log.discard(format!(
-                    "{CALL}: from t = {t} s to {target} s: {why}. {what}; the last accepted state is at t = {reached} s"
+                    "{CALL}: from t = {} s to {} s: {why}. {what}; the last accepted state is at t = {} s",
+                    Figure(t),
+                    Figure(target),
+                    Figure(reached)
                 ));
                 if ends_the_run {
                     self.log
-                        .event(format!("terminated at t = {reached} s: {why}"));
+                        .event(format!("terminated at t = {} s: {why}", Figure(reached)));
                 }
                 Status::Discard
             }

@@ -2,6 +2,7 @@
 //! lateral displacement, the roll angle and height at which both wheels touch their
 //! rails, and each wheel's contact point. Millimetres and radians throughout.
 
+use crate::figure::Figure;
 use crate::profiles::{Profile, ProfilePoint};
 
 /// Track and wheelset dimensions [mm] (inclination as a slope, e.g. 1/40).
@@ -62,7 +63,10 @@ impl TrackLayout {
         ];
         for (name, value, ok) in checks {
             if !(value.is_finite() && ok) {
-                return Err(format!("track layout: {name} = {value} is out of range"));
+                return Err(format!(
+                    "track layout: {name} = {} is out of range",
+                    Figure(value)
+                ));
             }
         }
         Ok(())

@@ -10,6 +10,7 @@ pub mod kalker;
 
 use std::fmt::Write as _;
 
+use crate::figure::Figure;
 use crate::params::Parameters;
 use crate::profiles::Profile;
 use crate::progress::Progress;
@@ -66,7 +67,10 @@ impl TableSettings {
         ];
         for (name, value, ok) in checks {
             if !(value.is_finite() && ok) {
-                return Err(format!("table settings: {name} = {value} is out of range"));
+                return Err(format!(
+                    "table settings: {name} = {} is out of range",
+                    Figure(value)
+                ));
             }
         }
         if (rows - rows.round()).abs() > 1e-6 {

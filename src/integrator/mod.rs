@@ -25,6 +25,8 @@ pub use tsitouras::Tsitouras;
 
 use std::fmt;
 
+use crate::figure::Figure;
+
 /// The integration methods a run can choose.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
@@ -202,7 +204,9 @@ fn check_step<E>(started: bool, t: f64, t_limit: f64) -> Result<(), IntegrationE
     }
     if !(t_limit > t) {
         return Err(IntegrationError::InvalidOptions(format!(
-            "step limit t = {t_limit} s is not after the current time {t} s"
+            "step limit t = {} s is not after the current time {} s",
+            Figure(t_limit),
+            Figure(t)
         )));
     }
     Ok(())
@@ -329,15 +333,18 @@ impl IntegratorOptions {
     pub fn validate(&self) -> Result<(), String> {
         for (name, value) in [("rtol", self.rtol), ("atol", self.atol)] {
             if !(value.is_finite() && value > 0.0) {
-                return Err(format!("{name} = {value} must be finite and > 0"));
+                return Err(format!("{name} = {} must be finite and > 0", Figure(value)));
             }
         }
         if !(self.max_step > 0.0) {
-            return Err(format!("max_step = {} must be > 0", self.max_step));
+            return Err(format!("max_step = {} must be > 0", Figure(self.max_step)));
         }
         if let Some(h) = self.initial_step {
             if !(h.is_finite() && h > 0.0) {
-                return Err(format!("initial step = {h} must be finite and > 0"));
+                return Err(format!(
+                    "initial step = {} must be finite and > 0",
+                    Figure(h)
+                ));
             }
         }
         Ok(())
@@ -374,13 +381,18 @@ impl<E: fmt::Display> fmt::Display for IntegrationError<E> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::StepSizeUnderflow { time, step } => {
-                write!(f, "step size underflow at t = {time} s (step {step:e} s)")
+                write!(
+                    f,
+                    "step size underflow at t = {} s (step {step:e} s)",
+                    Figure(*time)
+                )
             }
             Self::NonFiniteState { time, component } => write!(
                 f,
-                "state component {component} became non-finite at t = {time} s"
+                "state component {component} became non-finite at t = {} s",
+                Figure(*time)
             ),
-            Self::System { time, error } => write!(f, "at t = {time} s: {error}"),
+            Self::System { time, error } => write!(f, "at t = {} s: {error}", Figure(*time)),
             Self::InvalidOptions(why) => write!(f, "invalid integrator options: {why}"),
         }
     }

@@ -4,6 +4,7 @@
 //! its centre of mass.
 
 use crate::car_body::{CarBodyLoads, CarBodyMotion};
+use crate::figure::Figure;
 
 /// Number of first-order states of the car body.
 pub const CAR_BODY_STATES: usize = 10;
@@ -69,7 +70,7 @@ impl std::fmt::Display for BogiePosition {
 
 /// A car-body parameter that is not acceptable.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("car-body parameter {name} = {value}: {reason}")]
+#[error("car-body parameter {name} = {}: {reason}", Figure(*value))]
 pub struct CarBodyParameterError {
     pub name: String,
     pub value: f64,
@@ -174,6 +175,31 @@ impl CarBodyParameters {
         }
         Ok(())
     }
+}
+
+/// Why the car body cannot take the state `x` its loads drove it to (a component no
+/// longer finite), naming the loads of both bogies; `None` when every component is
+/// finite. `loads` indexed by [`BogiePosition::index`].
+pub fn overflow(x: &[f64; CAR_BODY_STATES], loads: &[CarBodyLoads; 2]) -> Option<String> {
+    let k = x.iter().position(|v| !v.is_finite())?;
+    let of_each = BogiePosition::BOTH.map(|position| {
+        let load = loads[position.index()].values();
+        let parts: Vec<String> = (0..4)
+            .map(|i| {
+                format!(
+                    "{} = {} {}",
+                    CarBodyLoads::NAMES[i],
+                    Figure(load[i]),
+                    CarBodyLoads::UNITS[i]
+                )
+            })
+            .collect();
+        format!("the {position} bogie's {}", parts.join(", "))
+    });
+    Some(format!(
+        "the car body's {} would become {} under the loads of {} and of {}",
+        CAR_BODY_STATE_NAMES[k], x[k], of_each[0], of_each[1]
+    ))
 }
 
 /// The car body's motion at the reference point P of the bogie at `position`

@@ -6,6 +6,7 @@
 use std::fmt;
 use std::sync::Arc;
 
+use crate::figure::Figure;
 use crate::integrator::{
     IntegrationError, Integrator, IntegratorOptions, Method, OdeSystem, Solver, Statistics,
 };
@@ -78,12 +79,15 @@ impl fmt::Display for WagonDisturbance {
 pub enum WagonRunError {
     #[error("{0}")]
     Setup(String),
-    #[error("integration failed: {error}; last accepted state at t = {last_accepted_time} s")]
+    #[error(
+        "integration failed: {error}; last accepted state at t = {} s",
+        Figure(*last_accepted_time)
+    )]
     Integration {
         error: IntegrationError<WagonError>,
         last_accepted_time: f64,
     },
-    #[error("output failed at t = {time} s: {message}")]
+    #[error("output failed at t = {} s: {message}", Figure(*time))]
     Output { time: f64, message: String },
     /// A bogie of the co-simulation could not be set up or failed its step.
     #[error("co-simulation, {bogie} bogie: {error}")]
@@ -92,7 +96,7 @@ pub enum WagonRunError {
         error: Box<SimulationError>,
     },
     /// The co-simulation's car body left the finite numbers in a step from `time`.
-    #[error("co-simulation at t = {time} s: {message}")]
+    #[error("co-simulation at t = {} s: {message}", Figure(*time))]
     CarBody { time: f64, message: String },
 }
 

@@ -715,6 +715,24 @@ def test_main_command_names_what_the_fmu_refused_and_a_run_that_falls_short(fmu_
     assert 0.003 < rows["time"][-1] < 0.0032
 
 
+def test_messages_show_extreme_figures_in_exponent_form(model):
+    # A car body 1e300 m to the side pulls the frame off the track within 1e-76 s: the
+    # times of the discard are tiny, and printed as such, not as 77 zeros and digits.
+    s = Slave(model).start()
+    s.fmu.setReal([s.vr["car_body.y"]], [1e300])
+    with pytest.raises(FMICallException) as e:
+        s.fmu.doStep(0.0, 0.01)
+    assert e.value.status == DISCARD
+    message = [m for st, c, m in s.messages if st == DISCARD][0]
+    time = message.split("derailment at t = ")[1].split(" s:")[0]
+    assert "e-" in time and 0 < float(time) < 1e-70, message
+    assert "0.000000" not in message, message
+    s.close()
+    s = Slave(model).start()
+    expect_error(s, "doStep", 0.0, -1e300, fragment="communication step size -1e300 must be finite and > 0")
+    s.close()
+
+
 def test_max_step_bounds_the_internal_steps(model):
     s = Slave(model).start(real={"max_step": 1e-4, "V": 40.0, "front.y_start": 1e-4})
     s.fmu.doStep(0.0, 0.05)

@@ -12,6 +12,7 @@ use clap::{Args, Parser, Subcommand};
 use progress::Bar;
 
 use cooperrider_bogie::bench;
+use cooperrider_bogie::figure::Figure;
 use cooperrider_bogie::generator::{self, geometry::TrackLayout, TableSettings};
 use cooperrider_bogie::integrator::{IntegratorOptions, Method, Statistics};
 use cooperrider_bogie::profiles::{read_point_file, PointAxes, Profile, Uic60Head, S1002};
@@ -204,7 +205,7 @@ impl ParamsArg {
         for (name, value) in &self.set {
             params
                 .assign(name, *value)
-                .map_err(|e| format!("--set {name}={value}: {e}"))?;
+                .map_err(|e| format!("--set {name}={}: {e}", Figure(*value)))?;
         }
         Ok(params)
     }
@@ -398,7 +399,7 @@ fn wagon_parameters(
     let mut body = CarBodyParameters::default();
     for (name, value) in &car_body.car_body_set {
         body.assign(name, *value)
-            .map_err(|e| format!("--car-body-set {name}={value}: {e}"))?;
+            .map_err(|e| format!("--car-body-set {name}={}: {e}", Figure(*value)))?;
     }
     params
         .assign("m_c", body.mass)

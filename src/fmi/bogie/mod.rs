@@ -8,6 +8,7 @@ pub mod state;
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use crate::figure::Figure;
 use crate::integrator::IntegrationError;
 use crate::model::{Bogie, ModelError};
 use crate::params::PARAMETERS;
@@ -202,7 +203,8 @@ impl FmuModel for BogieFmu {
                 let speed = profile.at(reached);
                 if speed < LOWEST_VALID_SPEED && profile.at(now) >= LOWEST_VALID_SPEED {
                     return StepOutcome::Warning(format!(
-                        "at t = {reached} s: {}",
+                        "at t = {} s: {}",
+                        Figure(reached),
                         low_speed_warning(speed)
                     ));
                 }
@@ -222,7 +224,10 @@ impl FmuModel for BogieFmu {
                     ..
                 },
                 _,
-            ) => (format!("derailment at t = {time} s: {error}"), true),
+            ) => (
+                format!("derailment at t = {} s: {error}", Figure(*time)),
+                true,
+            ),
             (
                 SimulationError::Integration {
                     error:
@@ -233,7 +238,7 @@ impl FmuModel for BogieFmu {
                     ..
                 },
                 _,
-            ) => (format!("at t = {time} s: {error}"), true),
+            ) => (format!("at t = {} s: {error}", Figure(*time)), true),
             (
                 SimulationError::Integration {
                     error:
@@ -245,9 +250,13 @@ impl FmuModel for BogieFmu {
             ) => (
                 format!(
                     "the speed V(t) (V = {} m/s, ramp_acceleration = {} m/s² from t = {} s, input \
-                     derivative {} m/s²) reaches 0 m/s at t = {zero} s, within this step, and the \
+                     derivative {} m/s²) reaches 0 m/s at t = {} s, within this step, and the \
                      model needs V > 0 ({error})",
-                    profile.initial, profile.ramp_acceleration, profile.ramp_start, profile.rate
+                    Figure(profile.initial),
+                    Figure(profile.ramp_acceleration),
+                    Figure(profile.ramp_start),
+                    Figure(profile.rate),
+                    Figure(zero)
                 ),
                 true,
             ),
