@@ -11,7 +11,8 @@
 
 use crate::car_body::{CarBodyLoads, CarBodyMotion};
 use crate::vehicle::car_body::{
-    advance, motion_at, BogiePosition, CarBodyParameters, CAR_BODY_STATES, CAR_BODY_STATE_NAMES,
+    advance, motion_at, overflow, BogiePosition, CarBodyParameters, CAR_BODY_STATES,
+    CAR_BODY_STATE_NAMES,
 };
 
 use super::description::{Causality, Kind, ModelDescription, Variability, Variable, CAR_BODY};
@@ -327,12 +328,9 @@ impl FmuModel for CarBodyFmu {
             &load_rates,
             target - now,
         );
-        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+        if let Some(why) = overflow(&x, &settings.loads) {
             return StepOutcome::Discard {
-                why: format!(
-                    "the car body's {} would become {} under the loads {:?}",
-                    CAR_BODY_STATE_NAMES[k], x[k], settings.loads
-                ),
+                why,
                 ends_the_run: false,
             };
         }

@@ -22,7 +22,7 @@ use crate::state::STATES;
 use crate::table::ContactTable;
 
 use super::car_body::{
-    advance, motion_at, BogiePosition, CarBodyParameters, CAR_BODY_STATES, CAR_BODY_STATE_NAMES,
+    advance, motion_at, overflow, BogiePosition, CarBodyParameters, CAR_BODY_STATES,
 };
 use super::simulation::{WagonRunError, WagonSetup};
 use super::wagon::{bogie_offset, bogie_state, car_body_state, CAR_BODY_OFFSET, WAGON_STATES};
@@ -293,14 +293,8 @@ impl CoSimulation {
             &self.car_body_load_rates,
             target - now,
         );
-        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
-            return Err(WagonRunError::CarBody {
-                time: now,
-                message: format!(
-                    "the car body's {} would become {} under the loads {:?}",
-                    CAR_BODY_STATE_NAMES[k], x[k], self.car_body_loads
-                ),
-            });
+        if let Some(message) = overflow(&x, &self.car_body_loads) {
+            return Err(WagonRunError::CarBody { time: now, message });
         }
         self.car_body_state = x;
         self.steps += 1;

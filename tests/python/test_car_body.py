@@ -15,7 +15,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from conftest import STEP_SEQUENCE_BAR, Slave
-from test_fmu import ERROR, expect_error
+from test_fmu import DISCARD, ERROR, expect_error
 
 # The defaults of issue 9 (DYTSI's CooperriderOrthogonalModel).
 M_C, I_X, I_Z, L, H_C = 44_388.0, 2.80e5, 5.0e5, 7.5, 0.9
@@ -147,6 +147,21 @@ def test_bad_input_and_illegal_calls_are_errors(car_body_model):
     expect_error(s, "doStep", 0.0, 2.0, fragment="passes the stop time")
     expect_error(s, "doStep", 0.3, 0.1, fragment="is not the FMU's current time")
     s.fmu.doStep(0.0, 0.5)
+    # A finite load whose moment about the centre (l F_y) overflows: the step is
+    # discarded, naming the state and every load in figures a reader can take in.
+    s.fmu.setReal([vr["leading.F_y"]], [1e308])
+    with pytest.raises(FMICallException) as e:
+        s.fmu.doStep(0.5, 0.1)
+    assert e.value.status == DISCARD
+    discarded = [m for st, c, m in s.messages if st == DISCARD]
+    assert discarded and (
+        "the car body's psi would become inf under the loads of the leading bogie's F_y = 1e308 N, "
+        "F_z = 0 N, M_z = 0 N.m, M_x = 0 N.m and of the trailing bogie's F_y = 0 N, F_z = 0 N, "
+        "M_z = 0 N.m, M_x = 0 N.m") in discarded[-1], discarded
+    # The body keeps its last (finite) state, and the step stays failed (FMI 2.0: a
+    # master goes on from an FMU state it saved).
+    assert all(math.isfinite(v) for v in s.real("leading.y", "trailing.y", "leading.psi"))
+    expect_error(s, "setReal", [vr["leading.F_y"]], [1e3], fragment="cannot be set in state StepFailed")
     s.close()
 
 
