@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::sync::Arc;
 
-use common::{project_table, project_table_path, synthetic_table_text};
+use common::{bogie, project_table, project_table_path, synthetic_table_text};
 use cooperrider_bogie::integrator::IntegrationError;
 use cooperrider_bogie::simulation::{start_warnings, InitialState};
 use cooperrider_bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
@@ -30,18 +30,6 @@ fn first_row(path: impl AsRef<std::path::Path>) -> std::collections::HashMap<Str
     let header = lines.next().unwrap().split(',');
     let values = lines.next().unwrap().split(',').map(|v| v.parse().unwrap());
     header.map(str::to_string).zip(values).collect()
-}
-
-fn bogie(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_bogie"))
-        .args(args)
-        .output()
-        .expect("bogie runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 /// The project's table's text cut to |y| ≤ `half_width`: a valid table a hunting bogie

@@ -1,6 +1,8 @@
 //! The command line's progress bars: drawn when standard error is a terminal (here a
 //! pseudo-terminal), absent when it is a pipe or a log file.
 
+mod common;
+
 use std::io::Read;
 use std::os::fd::{FromRawFd, OwnedFd};
 use std::path::PathBuf;
@@ -59,14 +61,8 @@ fn bogie_on_a_terminal(args: &[&str]) -> (bool, String) {
 }
 
 fn bogie_piped(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_bogie"))
-        .args(args)
-        .output()
-        .expect("bogie runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let (ok, _, stderr) = common::bogie(args);
+    (ok, stderr)
 }
 
 fn generate_args(out: &std::path::Path) -> Vec<String> {

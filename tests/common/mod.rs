@@ -10,6 +10,20 @@ use cooperrider_bogie::report::Snapshot;
 use cooperrider_bogie::state::STATES;
 use cooperrider_bogie::{ContactTable, Parameters, Setup};
 
+/// Runs the command line `bogie args`: whether it succeeded, its standard output and
+/// its standard error (a pipe, as in a log).
+pub fn bogie(args: &[&str]) -> (bool, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bogie"))
+        .args(args)
+        .output()
+        .expect("bogie runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 /// A plausible synthetic table text (values near the reference table's centre row,
 /// varying linearly, ±10 mm): for tests that must never depend on third-party data.
 pub fn synthetic_table_text() -> String {
