@@ -9,7 +9,6 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use clap::{Args, Parser, Subcommand};
-use progress::Bar;
 
 use cooperrider_bogie::bench;
 use cooperrider_bogie::figure::Figure;
@@ -30,6 +29,8 @@ use cooperrider_bogie::vehicle::{CarBodyParameters, WagonDisturbance, WagonRunEr
 use cooperrider_bogie::{
     ContactTable, Disturbance, Parameters, Setup, SimulationError, SpeedProfile,
 };
+
+use progress::Bar;
 
 #[derive(Parser)]
 #[command(

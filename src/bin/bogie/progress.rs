@@ -5,6 +5,7 @@
 use std::io::IsTerminal;
 use std::time::Duration;
 
+use cooperrider_bogie::figure::Figure;
 use cooperrider_bogie::progress::Progress;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -43,7 +44,8 @@ impl Bar {
         Self::drawn(
             ProgressBar::new(SIMULATED_TIME_STEPS),
             &format!(
-                "simulating [{{bar:30}}] {{percent:>3}} % of {t_end} s, {{elapsed}} (ETA {{eta}})"
+                "simulating [{{bar:30}}] {{percent:>3}} % of {} s, {{elapsed}} (ETA {{eta}})",
+                Figure(t_end)
             ),
         )
     }
