@@ -175,18 +175,9 @@ pub enum SimulationError {
 }
 
 /// The integrator's error with a non-finite state component named as the CSV and the
-/// FMU name it (the integrator itself knows only its index).
+/// FMU name it.
 fn named(error: &IntegrationError<ModelError>) -> String {
-    match error {
-        IntegrationError::NonFiniteState { time, component } => format!(
-            "state {} (component {component}) or its derivative became non-finite at t = {} s",
-            crate::state::state_names()
-                .get(*component)
-                .map_or("?", String::as_str),
-            Figure(*time)
-        ),
-        other => other.to_string(),
-    }
+    error.describe(|i| crate::state::state_names().get(i).cloned())
 }
 
 impl SimulationError {

@@ -13,7 +13,7 @@ use cooperrider_bogie::state::{position_index, velocity_index, Body, Coordinate}
 use cooperrider_bogie::vehicle::simulation::{
     wagon_position_index, wagon_quantities, wagon_quantity_names, WAGON_QUANTITY_COUNT,
 };
-use cooperrider_bogie::vehicle::wagon::{bogie_offset, CAR_BODY_OFFSET};
+use cooperrider_bogie::vehicle::wagon::{bogie_offset, wagon_state_name, CAR_BODY_OFFSET};
 use cooperrider_bogie::vehicle::{
     BogiePosition, CarBodyParameters, WagonDisturbance, WagonSetup, WAGON_STATES,
 };
@@ -209,6 +209,12 @@ fn the_report_names_every_value() {
     assert_eq!(values.len(), names.len());
     let at = |name: &str| values[names.iter().position(|n| n == name).unwrap()];
     assert_eq!(at("V"), 135.0);
+    // Each state's name, as errors give it, is the column that reports that state.
+    for (i, state) in x.iter().enumerate() {
+        let name = wagon_state_name(i).unwrap();
+        assert_eq!(at(&name).to_bits(), state.to_bits(), "state {i}, {name}");
+    }
+    assert_eq!(wagon_state_name(WAGON_STATES), None);
     assert_eq!(
         at("trailing.frame.psi"),
         x[bogie_offset(BogiePosition::Trailing) + 20]

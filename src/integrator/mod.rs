@@ -377,6 +377,21 @@ pub enum IntegrationError<E> {
     InvalidOptions(String),
 }
 
+impl<E: fmt::Display> IntegrationError<E> {
+    /// The error as [`fmt::Display`] gives it, but a non-finite state component named
+    /// by `state_name` (the system's own names; the integrator knows only the index).
+    pub fn describe(&self, state_name: impl Fn(usize) -> Option<String>) -> String {
+        match self {
+            Self::NonFiniteState { time, component } => format!(
+                "state {} (component {component}) or its derivative became non-finite at t = {} s",
+                state_name(*component).as_deref().unwrap_or("?"),
+                Figure(*time)
+            ),
+            other => other.to_string(),
+        }
+    }
+}
+
 impl<E: fmt::Display> fmt::Display for IntegrationError<E> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

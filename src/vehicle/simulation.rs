@@ -23,7 +23,9 @@ use crate::table::ContactTable;
 use super::car_body::{
     motion_at, BogiePosition, CarBodyParameters, CAR_BODY_STATES, CAR_BODY_STATE_NAMES,
 };
-use super::wagon::{bogie_offset, bogie_state, car_body_state, Wagon, WagonError, WAGON_STATES};
+use super::wagon::{
+    bogie_offset, bogie_state, car_body_state, wagon_state_name, Wagon, WagonError, WAGON_STATES,
+};
 
 impl OdeSystem<WAGON_STATES> for Wagon {
     type Error = WagonError;
@@ -80,7 +82,8 @@ pub enum WagonRunError {
     #[error("{0}")]
     Setup(String),
     #[error(
-        "integration failed: {error}; last accepted state at t = {} s",
+        "integration failed: {}; last accepted state at t = {} s",
+        error.describe(wagon_state_name),
         Figure(*last_accepted_time)
     )]
     Integration {

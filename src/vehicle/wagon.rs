@@ -8,7 +8,7 @@ use crate::state::STATES;
 
 use super::car_body::{
     derivatives as car_body_derivatives, motion_at, BogiePosition, CarBodyParameterError,
-    CarBodyParameters, CAR_BODY_STATES,
+    CarBodyParameters, CAR_BODY_STATES, CAR_BODY_STATE_NAMES,
 };
 
 /// Number of first-order states of the wagon.
@@ -20,6 +20,20 @@ pub const fn bogie_offset(position: BogiePosition) -> usize {
     position.index() * STATES
 }
 pub const CAR_BODY_OFFSET: usize = 2 * STATES;
+
+/// The name of the wagon's state `index` as the CSV names it (`leading.front.y`,
+/// `car_body.psi_dot`); `None` past the last.
+pub fn wagon_state_name(index: usize) -> Option<String> {
+    if index < CAR_BODY_OFFSET {
+        let position = BogiePosition::BOTH[index / STATES];
+        let names = crate::state::state_names();
+        Some(format!("{position}.{}", names[index % STATES]))
+    } else {
+        CAR_BODY_STATE_NAMES
+            .get(index - CAR_BODY_OFFSET)
+            .map(|name| format!("car_body.{name}"))
+    }
+}
 
 /// Why the wagon's right-hand side cannot be evaluated: which bogie, and why.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
