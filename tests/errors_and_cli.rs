@@ -18,9 +18,7 @@ use cooperrider_bogie::{
 };
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("errors_and_cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::scratch_dir("errors_and_cli").join(name)
 }
 
 /// The first data row of a CSV the command line wrote, by column name.

@@ -9,9 +9,7 @@ use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("progress_bars");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::scratch_dir("progress_bars").join(name)
 }
 
 /// Runs `bogie args` with its standard error on a new pseudo-terminal: whether it

@@ -12,8 +12,7 @@ pub const ERROR: i32 = 3;
 
 /// A resources folder holding a small synthetic table (never third-party data).
 pub fn resources() -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmi_ffi_resources");
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = super::scratch_dir("fmi_ffi_resources");
     std::fs::write(dir.join("rsgeo.dat"), super::synthetic_table_text()).unwrap();
     dir
 }

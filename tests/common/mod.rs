@@ -10,6 +10,13 @@ use cooperrider_bogie::report::Snapshot;
 use cooperrider_bogie::state::STATES;
 use cooperrider_bogie::{ContactTable, Parameters, Setup};
 
+/// A folder of this test crate's own under cargo's scratch directory, created.
+pub fn scratch_dir(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 /// Runs the command line `bogie args`: whether it succeeded, its standard output and
 /// its standard error (a pipe, as in a log).
 pub fn bogie(args: &[&str]) -> (bool, String, String) {
