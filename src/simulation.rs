@@ -155,20 +155,11 @@ pub enum SimulationError {
         error: IntegrationError<ModelError>,
         last_accepted_time: f64,
     },
-    /// `advance_within` took its whole budget of steps without reaching its target; the
-    /// simulation holds the last accepted state at `reached`.
-    #[error(
-        "{steps} internal steps from t = {} s reached only t = {} s of the target {} s (the step budget)",
-        Figure(*from),
-        Figure(*reached),
-        Figure(*target)
-    )]
-    StepBudget {
-        steps: u64,
-        from: f64,
-        reached: f64,
-        target: f64,
-    },
+    /// The run took its whole budget of steps (`advance_within`'s, or
+    /// [`IntegratorOptions::max_steps`] between two outputs) without reaching its target;
+    /// the simulation holds the last accepted state at `reached`.
+    #[error("{0}")]
+    StepBudget(StepBudget),
     /// The output callback refused a row (e.g. a write error).
     #[error("output failed at t = {} s: {message}", Figure(*time))]
     Output { time: f64, message: String },
@@ -427,12 +418,10 @@ impl Simulation {
             .map_err(|e| self.failed(e))
     }
 
-    /// Integrates until the state is exactly at `t` (the last step lands on it).
+    /// Integrates until the state is exactly at `t` (the last step lands on it), within
+    /// the step budget of the integrator's options.
     pub fn advance_to(&mut self, t: f64) -> Result<(), SimulationError> {
-        while self.solver.time() < t {
-            self.step(t)?;
-        }
-        Ok(())
+        self.advance_within(t, self.solver.options().max_steps)
     }
 
     /// As [`Simulation::advance_to`], in at most `max_steps` accepted steps; beyond,
@@ -442,12 +431,12 @@ impl Simulation {
         let mut steps = 0u64;
         while self.solver.time() < t {
             if steps >= max_steps {
-                return Err(SimulationError::StepBudget {
+                return Err(SimulationError::StepBudget(StepBudget {
                     steps,
                     from,
                     reached: self.solver.time(),
                     target: t,
-                });
+                }));
             }
             self.step(t)?;
             steps += 1;
@@ -466,6 +455,7 @@ impl Simulation {
             match e {
                 GridError::Setup(message) => SimulationError::Setup(message),
                 GridError::Output { time, message } => SimulationError::Output { time, message },
+                GridError::StepBudget(budget) => SimulationError::StepBudget(budget),
                 GridError::Integration(error) => self.failed(error),
             }
         })
@@ -490,12 +480,47 @@ pub fn check_point_count(points: f64, what: &str, interval: f64, span: f64) -> R
     }
 }
 
+/// A run that took its whole budget of accepted steps from `from` without reaching
+/// `target` (the next output point, or the end of an advance); its last accepted state
+/// is at `reached`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepBudget {
+    pub steps: u64,
+    pub from: f64,
+    pub reached: f64,
+    pub target: f64,
+}
+
+impl StepBudget {
+    /// The mean accepted step [s] of the budget taken.
+    pub fn mean_step(&self) -> f64 {
+        (self.reached - self.from) / self.steps.max(1) as f64
+    }
+}
+
+impl fmt::Display for StepBudget {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} internal steps from t = {} s reached only t = {} s of the target {} s, a mean \
+             step of {} s (the step budget)",
+            self.steps,
+            Figure(self.from),
+            Figure(self.reached),
+            Figure(self.target),
+            Figure(self.mean_step())
+        )
+    }
+}
+
 /// Why [`integrate_on_grid`] stopped short.
 #[derive(Debug, Clone, PartialEq)]
 pub enum GridError<E> {
     /// The end time or the interval is not acceptable.
     Setup(String),
     Integration(IntegrationError<E>),
+    /// More than the options' `max_steps` accepted steps between two output points.
+    StepBudget(StepBudget),
     /// The output callback refused a row.
     Output {
         time: f64,
@@ -555,14 +580,29 @@ where
     emit(next, &solver.state().clone())?;
     next += 1;
     let mut x = [0.0; N];
+    let budget = solver.options().max_steps;
+    // Accepted steps since the last output point, and that point's time.
+    let mut steps = 0u64;
+    let mut from = t0;
     while next <= last {
+        if steps >= budget {
+            return Err(GridError::StepBudget(StepBudget {
+                steps,
+                from,
+                reached: solver.time(),
+                target: time_of(next),
+            }));
+        }
         solver.step(system, t_end).map_err(GridError::Integration)?;
+        steps += 1;
         let t_now = solver.time();
         while next <= last && time_of(next) <= t_now {
             if !solver.dense_output(time_of(next), &mut x) {
                 x = *solver.state();
             }
             emit(next, &x)?;
+            from = time_of(next);
+            steps = 0;
             next += 1;
         }
     }

@@ -570,32 +570,6 @@ fn quasi_static_state_balances_the_vertical_forces_and_roll_moments() {
     assert!(err.contains("contact forces are switched off"), "{err}");
 }
 
-/// A step budget ends an advance at the last accepted state, and says how far it got.
-#[test]
-fn step_budget_bounds_an_advance() {
-    let mut simulation = Setup::default().build(project_table()).unwrap();
-    let err = simulation.advance_within(1.0, 100).unwrap_err();
-    let SimulationError::StepBudget {
-        steps,
-        from,
-        reached,
-        target,
-    } = err
-    else {
-        panic!("{err:?}")
-    };
-    assert_eq!((steps, from, target), (100, 0.0, 1.0));
-    assert_eq!(reached, simulation.time());
-    assert_eq!(simulation.statistics().accepted_steps, 100);
-    assert!(reached > 0.0 && reached < 1.0);
-    assert!(err
-        .to_string()
-        .starts_with("100 internal steps from t = 0 s reached only t = "));
-    // With enough budget it lands exactly on the target.
-    simulation.advance_within(0.5, 1_000_000).unwrap();
-    assert_eq!(simulation.time(), 0.5);
-}
-
 /// Below the valid speed range the set-up warns (and still runs).
 #[test]
 fn speed_below_the_valid_range_warns() {

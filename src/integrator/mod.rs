@@ -313,7 +313,18 @@ pub struct IntegratorOptions {
     pub max_step: f64,
     /// First step; `None` chooses it automatically.
     pub initial_step: Option<f64>,
+    /// The step budget: the most accepted steps from one output point to the next (a
+    /// run's output row, a co-simulation's communication point), as CVODE's mxstep per
+    /// output. A run that needs more stops with an error where it got instead of crawling
+    /// on (stiff motion under an explicit method, from an extreme parameter).
+    pub max_steps: u64,
 }
+
+/// The default step budget ([`IntegratorOptions::max_steps`]), also the FMU's default
+/// `max_internal_steps`: the published run at 135 m/s takes 10–20 steps per millisecond,
+/// so this is far beyond any run of the model at sensible parameters, and still ends a
+/// run that crawls within seconds.
+pub const DEFAULT_MAX_STEPS: u64 = 500_000;
 
 impl Default for IntegratorOptions {
     /// rtol = atol = 1e-6 as in the published results.
@@ -323,14 +334,18 @@ impl Default for IntegratorOptions {
             atol: 1e-6,
             max_step: f64::INFINITY,
             initial_step: None,
+            max_steps: DEFAULT_MAX_STEPS,
         }
     }
 }
 
 impl IntegratorOptions {
     /// Tolerances positive and finite, max_step positive (may be infinite), initial step
-    /// positive and finite if given.
+    /// positive and finite if given, a step budget of at least one step.
     pub fn validate(&self) -> Result<(), String> {
+        if self.max_steps == 0 {
+            return Err("max_steps = 0 must be >= 1".into());
+        }
         for (name, value) in [("rtol", self.rtol), ("atol", self.atol)] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(format!("{name} = {} must be finite and > 0", Figure(value)));

@@ -40,6 +40,7 @@ fn fixed_step(h: f64) -> IntegratorOptions {
         atol: 1e10,
         max_step: h,
         initial_step: Some(h),
+        ..IntegratorOptions::default()
     }
 }
 

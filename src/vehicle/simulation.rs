@@ -14,7 +14,7 @@ use crate::model::{Bogie, ModelOptions};
 use crate::params::Parameters;
 use crate::report::{quantity_names, Snapshot, QUANTITY_COUNT};
 use crate::simulation::{
-    initial_state, integrate_on_grid, Disturbance, GridError, SimulationError,
+    initial_state, integrate_on_grid, Disturbance, GridError, SimulationError, StepBudget,
 };
 use crate::speed::SpeedProfile;
 use crate::state::{Body, Coordinate, STATES};
@@ -92,6 +92,10 @@ pub enum WagonRunError {
     },
     #[error("output failed at t = {} s: {message}", Figure(*time))]
     Output { time: f64, message: String },
+    /// More than the integrator options' `max_steps` between two outputs; the last
+    /// accepted state is kept.
+    #[error("{0}")]
+    StepBudget(StepBudget),
     /// A bogie of the co-simulation could not be set up or failed its step.
     #[error("co-simulation, {bogie} bogie: {error}")]
     CoSimulation {
@@ -221,15 +225,28 @@ impl WagonSimulation {
         self.solver.method()
     }
 
-    /// Integrates until the state is exactly at `t`.
+    /// Integrates until the state is exactly at `t`, within the step budget of the
+    /// integrator's options.
     pub fn advance_to(&mut self, t: f64) -> Result<(), WagonRunError> {
+        let from = self.solver.time();
+        let budget = self.solver.options().max_steps;
+        let mut steps = 0u64;
         while self.solver.time() < t {
+            if steps >= budget {
+                return Err(WagonRunError::StepBudget(StepBudget {
+                    steps,
+                    from,
+                    reached: self.solver.time(),
+                    target: t,
+                }));
+            }
             self.solver
                 .step(&self.wagon, t)
                 .map_err(|error| WagonRunError::Integration {
                     error,
                     last_accepted_time: self.solver.time(),
                 })?;
+            steps += 1;
         }
         Ok(())
     }
@@ -244,6 +261,7 @@ impl WagonSimulation {
             match e {
                 GridError::Setup(message) => WagonRunError::Setup(message),
                 GridError::Output { time, message } => WagonRunError::Output { time, message },
+                GridError::StepBudget(budget) => WagonRunError::StepBudget(budget),
                 GridError::Integration(error) => WagonRunError::Integration {
                     error,
                     last_accepted_time: self.solver.time(),

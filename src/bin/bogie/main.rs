@@ -13,10 +13,10 @@ use clap::{Args, Parser, Subcommand};
 use cooperrider_bogie::bench;
 use cooperrider_bogie::figure::Figure;
 use cooperrider_bogie::generator::{self, geometry::TrackLayout, TableSettings};
-use cooperrider_bogie::integrator::{IntegratorOptions, Method, Statistics};
+use cooperrider_bogie::integrator::{IntegratorOptions, Method, Statistics, DEFAULT_MAX_STEPS};
 use cooperrider_bogie::profiles::{read_point_file, PointAxes, Profile, Uic60Head, S1002};
 use cooperrider_bogie::report::{quantity_names, Snapshot};
-use cooperrider_bogie::simulation::{low_speed_warning, start_warnings, InitialState};
+use cooperrider_bogie::simulation::{low_speed_warning, start_warnings, InitialState, StepBudget};
 use cooperrider_bogie::speed::LOWEST_VALID_SPEED;
 use cooperrider_bogie::stability::analysis::{
     analyse, linear_analysis, linear_json, parameter_values, StabilityReport, StabilitySettings,
@@ -75,6 +75,36 @@ struct MethodArg {
     method: Method,
 }
 
+/// The step budget of every run a command makes.
+#[derive(Args)]
+struct BudgetArg {
+    /// The step budget: the most internal steps from one output row (or sample) of a run
+    /// to the next, as the FMU's max_internal_steps and CVODE's mxstep. A run that needs
+    /// more stops with an error that says how far it got and at what mean step, instead
+    /// of crawling on (stiff motion under an explicit method, from an extreme parameter).
+    #[arg(long, default_value_t = DEFAULT_MAX_STEPS, value_name = "N",
+          value_parser = clap::value_parser!(u64).range(1..))]
+    max_steps: u64,
+}
+
+impl BudgetArg {
+    /// The default integrator options (the spec's tolerances) with this budget.
+    fn integrator(&self) -> IntegratorOptions {
+        IntegratorOptions {
+            max_steps: self.max_steps,
+            ..IntegratorOptions::default()
+        }
+    }
+}
+
+/// The end of a run's error when it took its step budget: how to give it more.
+fn budget_hint(budget: Option<&StepBudget>, max_steps: u64) -> String {
+    match budget {
+        Some(_) => format!("; raise --max-steps (now {max_steps}) or shorten --output-interval"),
+        None => String::new(),
+    }
+}
+
 fn parse_method(text: &str) -> Result<Method, String> {
     Method::from_name(text).ok_or_else(|| {
         format!(
@@ -92,6 +122,8 @@ struct StabilityArgs {
     params: ParamsArg,
     #[command(flatten)]
     method: MethodArg,
+    #[command(flatten)]
+    budget: BudgetArg,
     /// Print one JSON object instead of a summary.
     #[arg(long)]
     json: bool,
@@ -112,6 +144,8 @@ struct BifurcationArgs {
     params: ParamsArg,
     #[command(flatten)]
     method: MethodArg,
+    #[command(flatten)]
+    budget: BudgetArg,
     /// Speeds FROM:TO:STEP [m/s].
     #[arg(long, default_value = "20:160:1")]
     speeds: String,
@@ -263,10 +297,11 @@ impl RunArgs {
         SpeedProfile::ramp(self.speed, self.ramp_acceleration, self.ramp_start)
     }
 
-    fn integrator(&self) -> IntegratorOptions {
+    fn integrator(&self, budget: &BudgetArg) -> IntegratorOptions {
         let mut options = IntegratorOptions {
             rtol: self.rtol,
             atol: self.atol,
+            max_steps: budget.max_steps,
             ..IntegratorOptions::default()
         };
         if let Some(h) = self.max_step {
@@ -284,6 +319,8 @@ struct SimulateArgs {
     params: ParamsArg,
     #[command(flatten)]
     method: MethodArg,
+    #[command(flatten)]
+    budget: BudgetArg,
     #[command(flatten)]
     run: RunArgs,
     /// Initial disturbance body.coordinate=value, body front|rear|frame, coordinate
@@ -342,6 +379,8 @@ struct VehicleLinearArgs {
 struct VehicleStabilityArgs {
     #[command(flatten)]
     wagon: WagonArgs,
+    #[command(flatten)]
+    budget: BudgetArg,
     /// Print one JSON object instead of a summary.
     #[arg(long)]
     json: bool,
@@ -414,6 +453,8 @@ struct VehicleSimulateArgs {
     wagon: WagonArgs,
     #[command(flatten)]
     method: MethodArg,
+    #[command(flatten)]
+    budget: BudgetArg,
     #[command(flatten)]
     run: RunArgs,
     /// Initial disturbance bogie.body.coordinate=value, bogie leading|trailing, body
@@ -544,7 +585,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     let mut setup = Setup {
         params: args.params.parameters()?,
         speed: args.run.speed_profile(),
-        integrator: args.run.integrator(),
+        integrator: args.run.integrator(&args.budget),
         method: args.method.method,
         initial_state: args.initial_state,
         ..Setup::default()
@@ -572,8 +613,16 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     drop(bar);
     csv.finish()?;
     print_statistics(simulation.time(), setup.method, &simulation.statistics());
-    let midway = matches!(result, Err(SimulationError::Integration { .. }));
-    run_outcome(result, midway, &args.run.out)
+    let midway = matches!(
+        result,
+        Err(SimulationError::Integration { .. } | SimulationError::StepBudget(_))
+    );
+    let budget = match &result {
+        Err(SimulationError::StepBudget(budget)) => Some(budget),
+        _ => None,
+    };
+    let hint = budget_hint(budget, args.budget.max_steps);
+    run_outcome(result, midway, &args.run.out, &hint)
 }
 
 fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
@@ -583,7 +632,7 @@ fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
         params,
         car_body,
         speed: args.run.speed_profile(),
-        integrator: args.run.integrator(),
+        integrator: args.run.integrator(&args.budget),
         method: args.method.method,
         ..WagonSetup::default()
     };
@@ -611,8 +660,12 @@ fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
     drop(bar);
     csv.finish()?;
     print_statistics(simulation.time(), setup.method, &simulation.statistics());
-    let midway = matches!(result, Err(WagonRunError::Integration { .. }));
-    run_outcome(result, midway, &args.run.out)
+    let midway = matches!(
+        result,
+        Err(WagonRunError::Integration { .. } | WagonRunError::StepBudget(_))
+    );
+    let hint = budget_hint(wagon_budget(&result), args.budget.max_steps);
+    run_outcome(result, midway, &args.run.out, &hint)
 }
 
 /// `bogie vehicle simulate --cosim-step`: the rows at every output interval (a
@@ -643,21 +696,35 @@ fn cosimulate(
         result,
         Err(WagonRunError::CoSimulation { .. } | WagonRunError::CarBody { .. })
     );
-    run_outcome(result, midway, &run.out)
+    let hint = budget_hint(wagon_budget(&result), setup.integrator.max_steps);
+    run_outcome(result, midway, &run.out, &hint)
 }
 
-/// A run's result for the command line: a failure `midway` (the integration stopped)
-/// says that the rows up to then are in `out`.
+/// The step budget a wagon run took, its own or one of its co-simulated bogies'.
+fn wagon_budget(result: &Result<(), WagonRunError>) -> Option<&StepBudget> {
+    match result {
+        Err(WagonRunError::StepBudget(budget)) => Some(budget),
+        Err(WagonRunError::CoSimulation { error, .. }) => match error.as_ref() {
+            SimulationError::StepBudget(budget) => Some(budget),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+/// A run's result for the command line, its error followed by `hint`: a failure
+/// `midway` (the integration stopped) says that the rows up to then are in `out`.
 fn run_outcome<E: std::fmt::Display>(
     result: Result<(), E>,
     midway: bool,
     out: &Path,
+    hint: &str,
 ) -> Result<(), String> {
     result.map_err(|e| {
         if midway {
-            format!("{e} (rows up to then are in {})", out.display())
+            format!("{e}{hint} (rows up to then are in {})", out.display())
         } else {
-            e.to_string()
+            format!("{e}{hint}")
         }
     })
 }
@@ -697,6 +764,7 @@ fn vehicle_stability(args: VehicleStabilityArgs) -> Result<(), String> {
         params,
         car_body,
         speed: SpeedProfile::constant(settings.sweep_start),
+        integrator: args.budget.integrator(),
         ..WagonSetup::default()
     };
     let start = std::time::Instant::now();
@@ -887,7 +955,8 @@ impl CsvWriter {
 /// The run's closing line on standard error.
 fn print_statistics(time: f64, method: Method, stats: &Statistics) {
     eprintln!(
-        "bogie: t = {time} s ({method}), {} accepted and {} rejected steps, {} right-hand-side evaluations{}",
+        "bogie: t = {} s ({method}), {} accepted and {} rejected steps, {} right-hand-side evaluations{}",
+        Figure(time),
         stats.accepted_steps,
         stats.rejected_steps,
         stats.rhs_evaluations,
@@ -1004,6 +1073,7 @@ fn stability(args: StabilityArgs) -> Result<(), String> {
     let setup = Setup {
         params,
         method: args.method.method,
+        integrator: args.budget.integrator(),
         ..Setup::default()
     };
     if args.linear_only {
@@ -1113,6 +1183,7 @@ fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
     let setup = Setup {
         params,
         method: args.method.method,
+        integrator: args.budget.integrator(),
         ..Setup::default()
     };
     let settings = StabilitySettings::default();

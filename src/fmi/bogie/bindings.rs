@@ -384,7 +384,8 @@ mod tests {
         assert_eq!((s.rel_tol, s.abs_tol, s.max_step), (1e-6, 1e-6, 0.0));
         assert!(s.contact_forces && s.fixed == [false; 3]);
         assert_eq!(s.contact_table, "");
-        assert_eq!(s.max_internal_steps, 500_000);
+        // The model description's start value is the engine's default budget.
+        assert_eq!(s.max_internal_steps, crate::integrator::DEFAULT_MAX_STEPS);
         assert_eq!(s.initial_state, InitialState::Spec);
         let setup = s.setup(0.0, None);
         assert_eq!(setup.disturbances, vec![Disturbance::DEFAULT]);

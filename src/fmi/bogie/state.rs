@@ -186,6 +186,8 @@ fn read_integrator(r: &mut Reader) -> Result<IntegratorSnapshot<STATES>, String>
         atol,
         max_step,
         initial_step: r.option()?,
+        // The FMU bounds its steps by max_internal_steps, stored with the settings.
+        ..IntegratorOptions::default()
     };
     options.validate()?;
     let t = r.f64()?;
