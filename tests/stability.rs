@@ -15,7 +15,7 @@ use cooperrider_bogie::stability::cycles::{
     critical_speed, ramp_estimate, settle, CriticalSpeed, Outcome, RampEstimate, SettleOptions,
     SymmetryBreaking,
 };
-use cooperrider_bogie::stability::linear::{jacobian, least_damped_mode, steady_state};
+use cooperrider_bogie::stability::linear::{hopf_speed, jacobian, least_damped_mode, steady_state};
 use cooperrider_bogie::state::STATES;
 use cooperrider_bogie::{Bogie, ContactTable, ModelOptions, Parameters, Setup, SpeedProfile};
 
@@ -516,4 +516,55 @@ fn v_s_counts_flange_climbing_above_it_and_the_ramp_ignores_dips_above_v_h() {
     assert!(v_h < v_s.low && v_s.high - v_s.low <= 0.05);
     assert!(ramp.collapse < v_h && ramp.decayed < ramp.collapse);
     assert!(v_c.low > ramp.collapse && v_c.low - ramp.collapse < BRANCH_GAP);
+}
+
+/// The bogie on the project's table with the primary lateral spring `k1`.
+fn bogie_with_k1(k1: f64) -> Bogie {
+    let mut params = Parameters::default();
+    params.assign("k1", k1).unwrap();
+    Bogie::new(
+        params,
+        project_table(),
+        SpeedProfile::constant(135.0),
+        ModelOptions::default(),
+    )
+    .unwrap()
+}
+
+/// A primary lateral spring stiffened towards rigid (1e9 to 1e15 N/m) leaves v_H at its
+/// rigid limit, 56.45 m/s on the project's table. Beyond (a typing error such as 1e20
+/// or 1e30 for 1e3 kN/m), the Jacobian's differences and eigenvalues are rounding: the
+/// analysis used to report v_H = 40.99 m/s at 1e20, 55.00 at 1e25 and 20.00 at 1e30,
+/// from modes of up to megahertz growing at up to 1e7 1/s. It now refuses a v_H that a
+/// second way of computing the modes does not confirm.
+#[test]
+fn v_h_is_refused_where_the_linearisation_does_not_resolve_it() {
+    let hopf = |k1| hopf_speed(&bogie_with_k1(k1), 20.0, 200.0, 36, 0.01, 1);
+    let rigid = hopf(1e9).unwrap().0.speed;
+    assert!((rigid - 56.45).abs() < 0.01, "{rigid}");
+    for k1 in [1e13, 1e15] {
+        let v_h = hopf(k1).unwrap().0.speed;
+        assert!(
+            (v_h - rigid).abs() < 0.01,
+            "k1 = {k1:e}: {v_h} against {rigid}"
+        );
+    }
+    for (k1, low) in [(1e20, "40.98"), (1e25, "55"), (1e30, "20")] {
+        let err = hopf(k1).unwrap_err();
+        let start = format!(
+            "the linearisation does not resolve v_H: the least-damped mode's real part at V = {low}"
+        );
+        assert!(err.starts_with(&start), "k1 = {k1:e}: {err}");
+        assert!(
+            err.contains("with the Jacobian's finite-difference steps halved and its eigenvalues computed another way"),
+            "{err}"
+        );
+    }
+    let (ok, stdout, stderr) = common::bogie(&["stability", "--linear-only", "--set", "k1=1e30"]);
+    assert!(!ok, "{stdout}");
+    assert!(!stdout.contains("v_H"), "{stdout}");
+    assert!(
+        stderr.contains("bogie: error: the linearisation does not resolve v_H"),
+        "{stderr}"
+    );
 }

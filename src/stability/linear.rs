@@ -5,6 +5,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::figure::Figure;
 use crate::model::Bogie;
 use crate::simulation::initial_state;
 use crate::speed::SpeedProfile;
@@ -198,14 +199,37 @@ const SCHUR_ITERATIONS_PER_EIGENVALUE: usize = 100;
 /// eigenvalues but lead the iteration another way: `m` balanced (Parlett & Reinsch,
 /// by powers of two), and both with the states in reverse order (a permutation).
 pub fn try_eigenvalues(m: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, String> {
+    let [direct, balanced, balanced_reversed, reversed] = similar_matrices(m);
+    first_converged([direct, balanced, balanced_reversed, reversed])
+}
+
+/// The eigenvalues of `m` computed another way than [`try_eigenvalues`]'s: on `m`
+/// balanced and with its states in reverse order first, so that the rounding of the
+/// Schur iteration takes another course. Where `m`'s entries span many orders of
+/// magnitude (a parameter far out of range), an eigenvalue far below eps·‖m‖ is only
+/// rounding, and the two ways part.
+fn eigenvalues_another_way(m: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, String> {
+    let [direct, balanced, balanced_reversed, reversed] = similar_matrices(m);
+    first_converged([balanced_reversed, reversed, balanced, direct])
+}
+
+/// `m`, balanced, balanced in reverse state order, and in reverse order: exact
+/// similarity transforms with `m`'s eigenvalues.
+fn similar_matrices(m: &DMatrix<f64>) -> [DMatrix<f64>; 4] {
     let n = m.nrows();
     let reversed = DMatrix::from_fn(n, n, |r, c| m[(n - 1 - r, n - 1 - c)]);
-    let candidates = [
+    [
         m.clone(),
         balance(m.clone()),
         balance(reversed.clone()),
         reversed,
-    ];
+    ]
+}
+
+/// The eigenvalues of the first of `candidates` (similar matrices) on which nalgebra's
+/// Schur iteration converges within its limit.
+fn first_converged(candidates: [DMatrix<f64>; 4]) -> Result<Vec<(f64, f64)>, String> {
+    let n = candidates[0].nrows();
     for candidate in candidates {
         let limit = SCHUR_ITERATIONS_PER_EIGENVALUE * n.max(1);
         if let Some(schur) = nalgebra::linalg::Schur::try_new(candidate, f64::EPSILON, limit) {
@@ -285,11 +309,24 @@ const MIN_FREQUENCY: f64 = 0.05;
 pub fn least_damped_mode<M: Linearisable>(model: &M, speed: f64) -> Result<Mode, String> {
     let b = model.at_speed(speed)?;
     let x = steady_state_of(&b)?;
-    let j = jacobian_of(&b, &x, 1.0)?;
-    try_eigenvalues(&j)?
-        .into_iter()
+    least_damped(&try_eigenvalues(&jacobian_of(&b, &x, 1.0)?)?, speed)
+}
+
+/// [`least_damped_mode`] computed another way: the Jacobian's finite-difference steps
+/// halved, its eigenvalues by [`eigenvalues_another_way`].
+fn least_damped_mode_checked<M: Linearisable>(model: &M, speed: f64) -> Result<Mode, String> {
+    let b = model.at_speed(speed)?;
+    let x = steady_state_of(&b)?;
+    let j = jacobian_of(&b, &x, CHECK_STEP_SCALE)?;
+    least_damped(&eigenvalues_another_way(&j)?, speed)
+}
+
+/// The least damped of the oscillatory `eigenvalues` at `speed`.
+fn least_damped(eigenvalues: &[(f64, f64)], speed: f64) -> Result<Mode, String> {
+    eigenvalues
+        .iter()
         .filter(|(_, im)| *im > 2.0 * std::f64::consts::PI * MIN_FREQUENCY)
-        .map(|(re, im)| Mode {
+        .map(|&(re, im)| Mode {
             speed,
             real: re,
             frequency: im / (2.0 * std::f64::consts::PI),
@@ -346,6 +383,7 @@ pub fn hopf_speed<M: Linearisable>(
             hi = mid;
         }
     }
+    check_resolved(bogie, &lo, &hi)?;
     // Linear interpolation of the real part's zero inside the final bracket.
     let t = -lo.real / (hi.real - lo.real);
     let speed = lo.speed + t * (hi.speed - lo.speed);
@@ -357,6 +395,55 @@ pub fn hopf_speed<M: Linearisable>(
             frequency,
         },
         modes,
+    ))
+}
+
+/// Jacobian steps of the check in [`check_resolved`], relative to the analysis's.
+const CHECK_STEP_SCALE: f64 = 0.5;
+
+/// How far the check may move each real part at the final bracket's ends, as a
+/// fraction of the real part's change across the bracket: v_H then moves by at most
+/// about this fraction of the bracket, well inside the tolerance.
+const CHECK_FRACTION: f64 = 0.25;
+
+/// v_H only where the linearisation resolves it: the final bracket's modes computed
+/// another way ([`least_damped_mode_checked`]) must bracket the crossing too, each real
+/// part within [`CHECK_FRACTION`] of the change across the bracket from the analysis's.
+/// Each of the two ways the linearisation can fail moves the real parts:
+/// - the differences: halving the steps doubles the rounding's share of a central
+///   difference's error and quarters the truncation's;
+/// - the eigenvalues: where a parameter makes the Jacobian's entries span many orders
+///   of magnitude, the hunting mode's real part (1e-3 1/s near v_H) lies below the
+///   rounding of the Schur iteration, eps·‖J‖, which another course of the iteration
+///   rounds otherwise.
+///
+/// At the spec's parameters the check moves the real parts by 4e-8 1/s, 3e-5 of their
+/// change across the bracket. A primary lateral spring k1 from 1e9 to 1e15 N/m (near
+/// rigid) gives v_H = 56.45 m/s and passes. The analysis before this check reported
+/// v_H = 40.99 m/s at 1e20 N/m, 55.00 at 1e25 and 20.00 at 1e30: rounding.
+fn check_resolved<M: Linearisable>(model: &M, lo: &Mode, hi: &Mode) -> Result<(), String> {
+    let lo_check = least_damped_mode_checked(model, lo.speed)?;
+    let hi_check = least_damped_mode_checked(model, hi.speed)?;
+    let allowed = CHECK_FRACTION * (hi.real - lo.real);
+    let moved = (lo_check.real - lo.real)
+        .abs()
+        .max((hi_check.real - hi.real).abs());
+    // The negations keep a NaN from passing.
+    if !(moved > allowed) && lo_check.real < 0.0 && hi_check.real >= 0.0 {
+        return Ok(());
+    }
+    Err(format!(
+        "the linearisation does not resolve v_H: the least-damped mode's real part at V = {} \
+         and {} m/s is {} and {} 1/s as computed, and {} and {} 1/s with the Jacobian's \
+         finite-difference steps halved and its eigenvalues computed another way; the \
+         right-hand side is too stiff or too rough here to be linearised (an extreme \
+         parameter?)",
+        Figure(lo.speed),
+        Figure(hi.speed),
+        Figure(lo.real),
+        Figure(hi.real),
+        Figure(lo_check.real),
+        Figure(hi_check.real),
     ))
 }
 
