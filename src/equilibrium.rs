@@ -3,6 +3,7 @@
 //! carry the static load F_wfc, derived from the contact table in use.
 
 use crate::contact::{ContactAngles, WheelsetMotion};
+use crate::figure::Figure;
 use crate::model::ModelError;
 use crate::normal_force::normal_force;
 use crate::state::Body;
@@ -16,7 +17,23 @@ pub enum EquilibriumError {
     Table(#[from] ModelError),
     #[error("static equilibrium: no wheelset height carries the static load {load} N (searched down to z = {lowest} m)")]
     NoBracket { load: f64, lowest: f64 },
+    /// The wheels reach the rails only far from the frame: `r0` does not fit the table.
+    #[error(
+        "static equilibrium: with r0 = {} m the wheels reach the rails only with the \
+         wheelset at z = {} m, more than {} m from the frame (the contact table's wheel \
+         touches with its centre {} m above its rail's contact point)",
+        Figure(*r0), Figure(*touch), Figure(REACH), Figure(*table_radius)
+    )]
+    OutOfReach {
+        r0: f64,
+        touch: f64,
+        table_radius: f64,
+    },
 }
+
+/// How far from the frame's height [m] the wheelset's equilibrium is searched for: the
+/// primary springs' static deflection is about 18 mm.
+pub const REACH: f64 = 1.0;
 
 /// Vertical force on a centred wheelset at rest at height `z` with the frame at rest at
 /// z = 0: Σ N_z − A2 − F_wfc (A2 = 2 k3 z). Creep forces are not part of the static
@@ -45,10 +62,19 @@ pub fn static_wheelset_height(bogie: &Bogie) -> Result<f64, EquilibriumError> {
     // Height at which the wheel just touches (qpen = 0 at y = 0, φ = 0): above it there
     // is no normal force and the balance is −2 k3 z − F_wfc.
     let touch = centre.rrz - p.r0 - centre.rwz - (centre.rry - centre.rwy) * centre.delta.tan();
+    // Beyond REACH the walk up from `touch` in steps of qpen0 would take for ever
+    // (r0 = 4.25e11 m: 1e16 steps), and no equilibrium there would be physical.
+    if !(touch.abs() <= REACH) {
+        return Err(EquilibriumError::OutOfReach {
+            r0: p.r0,
+            touch,
+            table_radius: touch + p.r0,
+        });
+    }
     let mut high = touch + centre.qpen0;
     while vertical_force_balance(bogie, high)? >= 0.0 {
         high += centre.qpen0;
-        if high > 1.0 {
+        if high > REACH {
             return Err(EquilibriumError::NoBracket {
                 load: bogie.static_load(),
                 lowest: high,
@@ -60,7 +86,7 @@ pub fn static_wheelset_height(bogie: &Bogie) -> Result<f64, EquilibriumError> {
     while vertical_force_balance(bogie, low)? <= 0.0 {
         depth *= 2.0;
         low = touch - depth;
-        if depth > 1.0 {
+        if depth > REACH {
             return Err(EquilibriumError::NoBracket {
                 load: bogie.static_load(),
                 lowest: low,

@@ -78,6 +78,48 @@ fn invalid_parameters_are_named() {
     assert!(setup.build(table).unwrap_err().to_string().contains("rtol"));
 }
 
+/// An r0 far from the table's wheel (4.25e11 m, a typing error for 0.425) puts the
+/// height where the wheels touch out of any reach. The search for the static
+/// equilibrium walked up from there in steps of the static penetration, 1e16 of them:
+/// `bogie simulate` and `bogie stability` hung. It is now an error naming r0 and the
+/// table's own radius, on the command line too.
+#[test]
+fn an_r0_that_does_not_fit_the_table_is_an_error() {
+    let (sender, receiver) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let setup = Setup {
+            params: Parameters {
+                r0: 4.25e11,
+                ..Parameters::default()
+            },
+            ..Setup::default()
+        };
+        let _ = sender.send(setup.build(project_table()).err().map(|e| e.to_string()));
+    });
+    let err = receiver
+        .recv_timeout(std::time::Duration::from_secs(120))
+        .expect("the set-up with r0 = 4.25e11 m still ran after 120 s")
+        .expect("r0 = 4.25e11 m is an error");
+    assert!(
+        err.starts_with("static equilibrium: with r0 = 425000000000 m the wheels reach the rails only with the wheelset at z = -4249999"),
+        "{err}"
+    );
+    assert!(err.contains("more than 1 m from the frame"), "{err}");
+    // The table's wheel: 0.425 m, less the rail's contact point below the top of rail.
+    let radius: f64 = err
+        .split("touches with its centre ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|r| r.parse().ok())
+        .expect("the table's radius");
+    assert!((radius - 0.425).abs() < 1e-3, "{radius}");
+    let (ok, _, stderr) = bogie(&["stability", "--linear-only", "--set", "r0=4.25e11"]);
+    assert!(
+        !ok && stderr.contains("bogie: error: static equilibrium: with r0 = "),
+        "{stderr}"
+    );
+}
+
 #[test]
 fn starting_outside_the_table_is_an_error_naming_the_wheel() {
     let table = project_table();
