@@ -42,6 +42,10 @@ QUANTITIES = {
     "amplitude": "fmu",
     "max_Y_over_Q": "fmu",
 }
+# The longest a sample's `bogie stability` may run [s]: about a hundred times a whole
+# analysis at sensible parameters (3-6 s on one core). Extreme values can make the model
+# stiff enough for hours of explicit steps; such a sample is recorded as failed.
+DEFAULT_SAMPLE_TIMEOUT = 600.0
 DESIGNS = ("full_factorial", "latin_hypercube", "sobol", "morris")
 DISTRIBUTIONS = {"uniform": "unif", "normal": "norm", "triangular": "triang", "lognormal": "lognorm"}
 
@@ -89,7 +93,7 @@ def validate_spec(raw, base=pathlib.Path(".")):
     if not isinstance(raw, dict):
         raise SpecError("the SPEC must be a table of fields")
     known = {"name", "quantities", "samples", "seed", "table", "tables", "design", "parameters", "speed",
-             "duration"}
+             "duration", "sample_timeout"}
     for key in raw:
         if key not in known:
             raise SpecError(f"{key}: unknown field (known: {', '.join(sorted(known))})")
@@ -137,6 +141,9 @@ def validate_spec(raw, base=pathlib.Path(".")):
     spec["duration"] = _number(raw.get("duration", 10.0), "duration")
     if spec["duration"] <= 1.0:
         raise SpecError(f"duration: {spec['duration']} s must be > 1 (the last second is measured)")
+    spec["sample_timeout"] = _number(raw.get("sample_timeout", DEFAULT_SAMPLE_TIMEOUT), "sample_timeout")
+    if not spec["sample_timeout"] > 0:
+        raise SpecError(f"sample_timeout: {spec['sample_timeout']} s must be > 0")
 
     design = raw.get("design", {})
     if not isinstance(design, dict):
@@ -205,7 +212,10 @@ def study_per_table(spec, out):
 
 
 def spec_hash(spec):
-    return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
+    """What identifies a study's results: the SPEC but its sample_timeout, which decides
+    only whether a sample finishes, never its values."""
+    identity = {k: v for k, v in spec.items() if k != "sample_timeout"}
+    return hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:16]
 
 
 def problem_of(spec):
@@ -259,10 +269,14 @@ def materialise(payload):
     return paths
 
 
-def run_bogie(binary, args):
-    """The JSON report of `bogie stability`. A report whose parts failed only in part
-    (its "errors" name them) is returned as it is: the parts that worked are results."""
-    run = subprocess.run([binary, *args], capture_output=True, text=True)
+def run_bogie(binary, args, timeout):
+    """The JSON report of `bogie stability`, within `timeout` seconds. A report whose parts
+    failed only in part (its "errors" name them) is returned as it is: the parts that
+    worked are results."""
+    try:
+        run = subprocess.run([binary, *args], capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        raise RuntimeError(f"bogie {args[0]} did not finish within the sample_timeout of {timeout:g} s") from None
     if run.returncode != 0:
         try:
             report = json.loads(run.stdout)
@@ -296,9 +310,9 @@ def fmu_quantities(fmu, table, values, speed, duration):
             "max_Y_over_Q": float(max(np.abs(result[w][late]).max() for w in wheels))}
 
 
-def run_batch(payload, batch, names, quantities, speed, duration):
+def run_batch(payload, batch, names, quantities, speed, duration, timeout):
     """One task: several samples, [(index, row), ...], one after the other."""
-    return [run_sample(payload, k, names, row, quantities, speed, duration) for k, row in batch]
+    return [run_sample(payload, k, names, row, quantities, speed, duration, timeout) for k, row in batch]
 
 
 def batch_size(quantities, samples, workers):
@@ -312,7 +326,7 @@ def batch_size(quantities, samples, workers):
     return max(1, min(48, math.ceil(samples / (4 * max(1, workers)))))
 
 
-def run_sample(payload, sample, names, row, quantities, speed, duration):
+def run_sample(payload, sample, names, row, quantities, speed, duration, timeout):
     """One task: the quantities at one parameter set. Failures are results too."""
     started = time.perf_counter()
     values = dict(zip(names, (float(v) for v in row)))
@@ -324,9 +338,9 @@ def run_sample(payload, sample, names, row, quantities, speed, duration):
         # One thread per sample: the samples are what runs in parallel.
         common = ["stability", "--json", "--threads", "1", "--table", paths["table"], *sets]
         if "linear" in kinds and "stability" not in kinds:
-            report = run_bogie(paths["bogie"], [*common, "--linear-only"])
+            report = run_bogie(paths["bogie"], [*common, "--linear-only"], timeout)
         elif "stability" in kinds:
-            report = run_bogie(paths["bogie"], common)
+            report = run_bogie(paths["bogie"], common, timeout)
         else:
             report = {}
         measured = {
@@ -424,17 +438,18 @@ def run_study(spec, out, client=None, limit=None, retry_failed=False, on_result=
         if new_file:
             writer.writeheader()
         q, speed, duration = spec["quantities"], spec["speed"], spec["duration"]
+        timeout = spec["sample_timeout"]
         workers = 1 if client is None else len(client.scheduler_info()["workers"])
         size = batch_size(q, len(todo), workers)
         batches = [[(k, matrix[k]) for k in todo[i:i + size]] for i in range(0, len(todo), size)]
         if client is None:
-            outcomes = (o for b in batches for o in run_batch(payload, b, names, q, speed, duration))
+            outcomes = (o for b in batches for o in run_batch(payload, b, names, q, speed, duration, timeout))
         else:
             from distributed import as_completed
             # One object under a fresh key (a scattered dict would name its data by the
             # dict's keys, shared by every study on this client).
             [shared] = client.scatter([payload], broadcast=True, hash=False)
-            futures = [client.submit(run_batch, shared, b, names, q, speed, duration,
+            futures = [client.submit(run_batch, shared, b, names, q, speed, duration, timeout,
                                      key=f"samples-{spec_hash(spec)}-{b[0][0]}", retries=3, pure=False)
                        for b in batches]
             outcomes = (o for future in as_completed(futures) for o in future.result())

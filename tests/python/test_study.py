@@ -138,6 +138,43 @@ def test_a_sample_whose_analysis_fails_in_part_keeps_the_parts_that_worked(study
     assert len(summary["failed"]) == 2
 
 
+def test_samples_at_extreme_parameters_end_with_their_reason(study, cluster, tmp_path):
+    # k1 = 1e29..1e30 N/m (typing errors for 1e3 kN/m): the analysis used to report
+    # v_H = 20.00 m/s from rounding, and its time-domain runs crawled at femtosecond
+    # steps for ever. Each sample now ends with the linearisation's own reason, long
+    # before the sample_timeout.
+    spec = study.validate_spec({
+        "name": "test_extreme", "quantities": ["v_H", "v_C"], "samples": 2, "seed": 2,
+        "design": {"method": "latin_hypercube"}, "sample_timeout": 300,
+        "parameters": {"k1": {"range": [1e29, 1e30]}},
+    })
+    _, client = cluster
+    assert study.run_study(spec, tmp_path, client=client, progress=False) == 2
+    for r in rows_of(tmp_path):
+        assert r["v_H"] == "" and r["v_C"] == "", r
+        assert r["error"].startswith("bogie: error: the linearisation does not resolve v_H"), r
+
+
+def test_a_sample_beyond_the_sample_timeout_is_recorded_and_the_study_goes_on(study, tmp_path):
+    # A whole `bogie stability` takes seconds; 0.2 s is not enough for any sample.
+    spec = study.validate_spec({
+        "name": "test_timeout", "quantities": ["v_S"], "samples": 2, "seed": 2,
+        "design": {"method": "latin_hypercube"}, "sample_timeout": 0.2,
+        "parameters": {"k2": {"range": [3.5e6, 3.7e6]}},
+    })
+    assert study.run_study(spec, tmp_path, client=None, progress=False) == 2
+    rows = rows_of(tmp_path)
+    assert [int(r["sample"]) for r in rows] == [0, 1]
+    for r in rows:
+        assert r["error"] == "bogie stability did not finish within the sample_timeout of 0.2 s", r
+        assert r["v_S"] == "", r
+    # The limit decides only whether a sample finishes: it is not part of the SPEC's
+    # identity, so the study resumes under another limit (here computing nothing new).
+    longer = {**spec, "sample_timeout": 600.0}
+    assert study.spec_hash(longer) == study.spec_hash(spec)
+    assert study.run_study(longer, tmp_path, client=None, progress=False) == 0
+
+
 def _is_number(text):
     try:
         float(text)
@@ -203,6 +240,8 @@ def test_a_killed_worker_loses_no_sample(study, tmp_path):
     ({"tables": []}, "tables: a non-empty list of contact table paths is required"),
     ({"tables": [str(ROOT / "resources" / "rsgeo.dat"), "/no/such.dat"]}, "tables[1]: /no/such.dat does not exist"),
     ({"tables": [str(ROOT / "resources" / "rsgeo.dat")] * 2}, "tables: a table is listed twice"),
+    ({"sample_timeout": 0}, "sample_timeout: 0.0 s must be > 0"),
+    ({"sample_timeout": "never"}, "sample_timeout: 'never' is not a finite number"),
 ])
 def test_a_malformed_spec_names_the_field(study, change, field):
     raw = {**V_H_SPEC, **change}
