@@ -436,6 +436,19 @@ def test_missing_or_malformed_contact_table_fails_initialization(model, tmp_path
     s.close()
 
 
+def test_an_r0_that_does_not_fit_the_table_fails_initialization(model):
+    # r0 = 4.25e11 m (a typing error for 0.425): fmi2ExitInitializationMode used to hang
+    # in the search for the static equilibrium, walking 1e16 steps of qpen0.
+    s = Slave(model)
+    s.set(real={"r0": 4.25e11})
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    expect_error(s, "exitInitializationMode",
+                 fragment="static equilibrium: with r0 = 425000000000 m the wheels reach the rails only")
+    expect_error(s, "doStep", 0.0, 0.1)
+    s.close()
+
+
 def narrow_table(source, path, half_width):
     kept = []
     for line in source.read_text().splitlines():
