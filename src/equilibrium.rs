@@ -107,6 +107,18 @@ pub fn static_wheelset_height(bogie: &Bogie) -> Result<f64, EquilibriumError> {
     Ok(0.5 * (low + high))
 }
 
+/// The spin perturbation β̇ [rad/s] at which the centred wheelset rolls without
+/// longitudinal creep on balance: with y, ψ and every rate zero the spec's creepage is
+/// ξx = 1 + Rwz (ω + β̇) / V at each wheel, and ξx,left + ξx,right = 0 gives
+/// ω + β̇ = −2V / (Rwz,left + Rwz,right), ω = V / r0. It is not zero where the table's
+/// rolling radius at the centre differs from r0.
+pub fn rolling_spin(bogie: &Bogie) -> Result<f64, ModelError> {
+    let speed = bogie.speed().initial;
+    let left = bogie.wheel_geometry(Body::Front, Side::Left, 0.0)?;
+    let right = bogie.wheel_geometry(Body::Front, Side::Right, 0.0)?;
+    Ok(-2.0 * speed / (left.rwz + right.rwz) - speed / bogie.params().r0)
+}
+
 /// Why no quasi-static initial state was found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum QuasiStaticError {

@@ -549,12 +549,12 @@ fn v_h_is_refused_where_the_linearisation_does_not_resolve_it() {
             "k1 = {k1:e}: {v_h} against {rigid}"
         );
     }
-    for (k1, low) in [(1e20, "40.98"), (1e25, "55"), (1e30, "20")] {
+    // Where the bracket lands is rounding too, so only the message is asserted.
+    for k1 in [1e20, 1e25, 1e30] {
         let err = hopf(k1).unwrap_err();
-        let start = format!(
-            "the linearisation does not resolve v_H: the least-damped mode's real part at V = {low}"
-        );
-        assert!(err.starts_with(&start), "k1 = {k1:e}: {err}");
+        let start =
+            "the linearisation does not resolve v_H: the least-damped mode's real part at V = ";
+        assert!(err.starts_with(start), "k1 = {k1:e}: {err}");
         assert!(
             err.contains("with the Jacobian's finite-difference steps halved and its eigenvalues computed another way"),
             "{err}"
@@ -566,5 +566,63 @@ fn v_h_is_refused_where_the_linearisation_does_not_resolve_it() {
     assert!(
         stderr.contains("bogie: error: the linearisation does not resolve v_H"),
         "{stderr}"
+    );
+}
+
+/// An r0 a few millimetres from the table's rolling radius at the centre (0.42486 m on
+/// the project's table) leaves the centred running rolling without longitudinal creep,
+/// at a spin perturbation of V/r − V/r0. Newton used to start from β̇ = 0, where the
+/// creep saturates and the spins' rows of its Jacobian vanish: "steady state: singular
+/// Jacobian". It now starts rolling, and v_H follows r0 smoothly: a smaller r0 lowers
+/// the wheelsets against the frame, which unloads the primary springs and loads the
+/// wheels.
+#[test]
+fn an_r0_off_the_tables_radius_has_a_rolling_steady_state_and_a_v_h() {
+    use cooperrider_bogie::equilibrium::rolling_spin;
+    use cooperrider_bogie::report::Snapshot;
+    use cooperrider_bogie::state::Body;
+    use cooperrider_bogie::table::Side;
+    let mut v_h = Vec::new();
+    for r0 in [0.42, 0.425, 0.43] {
+        let mut params = Parameters::default();
+        params.assign("r0", r0).unwrap();
+        let b = Bogie::new(
+            params,
+            project_table(),
+            SpeedProfile::constant(120.0),
+            ModelOptions::default(),
+        )
+        .unwrap();
+        let x = steady_state(&b).unwrap();
+        let spin = rolling_spin(&b).unwrap();
+        // The spin is ω's shortfall against the table's radius: positive where r0 is the
+        // larger.
+        let radius = -project_table().wheel(Side::Left, 0.0).unwrap().rwz;
+        assert!(
+            spin * (r0 - radius) > 0.0,
+            "r0 = {r0}, table {radius}: {spin}"
+        );
+        assert!(
+            (x[24] - spin).abs() < 1e-6 && (x[25] - spin).abs() < 1e-6,
+            "{} {} {spin}",
+            x[24],
+            x[25]
+        );
+        let snapshot = Snapshot::evaluate(&b, 0.0, &x).unwrap();
+        for wheelset in Body::WHEELSETS {
+            for side in Side::BOTH {
+                let xi_x = snapshot.wheel(wheelset, side).xi_x;
+                assert!(
+                    xi_x.abs() < 1e-9,
+                    "r0 = {r0}: {wheelset:?} {side:?} xi_x = {xi_x}"
+                );
+            }
+        }
+        v_h.push(hopf_speed(&b, 20.0, 200.0, 36, 0.01, 1).unwrap().0.speed);
+    }
+    assert!(v_h[0] < v_h[1] && v_h[1] < v_h[2], "{v_h:?}");
+    assert!(
+        (v_h[1] - 56.42).abs() < 0.01 && (v_h[2] - v_h[0]).abs() < 0.2,
+        "{v_h:?}"
     );
 }

@@ -5,11 +5,12 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::equilibrium::rolling_spin;
 use crate::figure::Figure;
 use crate::model::Bogie;
 use crate::simulation::initial_state;
 use crate::speed::SpeedProfile;
-use crate::state::STATES;
+use crate::state::{Body, STATES};
 
 /// A model the linear analysis can linearise about its centred steady state: the bogie,
 /// and the whole wagon built of two.
@@ -55,9 +56,15 @@ impl Linearisable for Bogie {
     }
 
     fn static_state(&self) -> Result<Vec<f64>, String> {
-        Ok(initial_state(self, &[])
-            .map_err(|e| e.to_string())?
-            .to_vec())
+        let mut x = initial_state(self, &[]).map_err(|e| e.to_string())?;
+        // The spins start rolling: at β̇ = 0 an r0 a few millimetres from the table's
+        // radius (0.42 or 0.43 m) saturates the longitudinal creep, the spins' rows of
+        // Newton's Jacobian vanish, and the steady state was "singular".
+        let spin = rolling_spin(self).map_err(|e| e.to_string())?;
+        for i in Body::WHEELSETS.iter().filter_map(|w| w.spin_index()) {
+            x[i] = spin;
+        }
+        Ok(x.to_vec())
     }
 
     fn rhs(&self, x: &[f64], dx: &mut [f64]) -> Result<(), String> {
