@@ -427,21 +427,7 @@ impl Simulation {
     /// As [`Simulation::advance_to`], in at most `max_steps` accepted steps; beyond,
     /// [`SimulationError::StepBudget`] with the last accepted state kept.
     pub fn advance_within(&mut self, t: f64, max_steps: u64) -> Result<(), SimulationError> {
-        let from = self.solver.time();
-        let mut steps = 0u64;
-        while self.solver.time() < t {
-            if steps >= max_steps {
-                return Err(SimulationError::StepBudget(StepBudget {
-                    steps,
-                    from,
-                    reached: self.solver.time(),
-                    target: t,
-                }));
-            }
-            self.step(t)?;
-            steps += 1;
-        }
-        Ok(())
+        advance_within(&mut self.solver, &self.bogie, t, max_steps).map_err(|e| self.grid_failed(e))
     }
 
     /// Integrates to `t_end`, calling `output(t, x)` at `t0 + k·interval` (computed by
@@ -451,15 +437,47 @@ impl Simulation {
     where
         F: FnMut(f64, &[f64; STATES]) -> Result<(), String>,
     {
-        integrate_on_grid(&mut self.solver, &self.bogie, t_end, interval, output).map_err(|e| {
-            match e {
-                GridError::Setup(message) => SimulationError::Setup(message),
-                GridError::Output { time, message } => SimulationError::Output { time, message },
-                GridError::StepBudget(budget) => SimulationError::StepBudget(budget),
-                GridError::Integration(error) => self.failed(error),
-            }
-        })
+        integrate_on_grid(&mut self.solver, &self.bogie, t_end, interval, output)
+            .map_err(|e| self.grid_failed(e))
     }
+
+    fn grid_failed(&self, error: GridError<ModelError>) -> SimulationError {
+        match error {
+            GridError::Setup(message) => SimulationError::Setup(message),
+            GridError::Output { time, message } => SimulationError::Output { time, message },
+            GridError::StepBudget(budget) => SimulationError::StepBudget(budget),
+            GridError::Integration(error) => self.failed(error),
+        }
+    }
+}
+
+/// Integrates `system` with `solver` until the state is exactly at `t`, in at most
+/// `max_steps` accepted steps; beyond, [`GridError::StepBudget`] with the last accepted
+/// state kept.
+pub fn advance_within<const N: usize, S: OdeSystem<N>>(
+    solver: &mut Solver<N>,
+    system: &S,
+    t: f64,
+    max_steps: u64,
+) -> Result<(), GridError<S::Error>>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    let from = solver.time();
+    let mut steps = 0u64;
+    while solver.time() < t {
+        if steps >= max_steps {
+            return Err(GridError::StepBudget(StepBudget {
+                steps,
+                from,
+                reached: solver.time(),
+                target: t,
+            }));
+        }
+        solver.step(system, t).map_err(GridError::Integration)?;
+        steps += 1;
+    }
+    Ok(())
 }
 
 /// The most points a grid t0 + k·interval may have: up to 2^53 every index k is exact

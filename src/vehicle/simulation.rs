@@ -14,7 +14,8 @@ use crate::model::{Bogie, ModelOptions};
 use crate::params::Parameters;
 use crate::report::{quantity_names, Snapshot, QUANTITY_COUNT};
 use crate::simulation::{
-    initial_state, integrate_on_grid, Disturbance, GridError, SimulationError, StepBudget,
+    advance_within, initial_state, integrate_on_grid, Disturbance, GridError, SimulationError,
+    StepBudget,
 };
 use crate::speed::SpeedProfile;
 use crate::state::{Body, Coordinate, STATES};
@@ -228,27 +229,8 @@ impl WagonSimulation {
     /// Integrates until the state is exactly at `t`, within the step budget of the
     /// integrator's options.
     pub fn advance_to(&mut self, t: f64) -> Result<(), WagonRunError> {
-        let from = self.solver.time();
         let budget = self.solver.options().max_steps;
-        let mut steps = 0u64;
-        while self.solver.time() < t {
-            if steps >= budget {
-                return Err(WagonRunError::StepBudget(StepBudget {
-                    steps,
-                    from,
-                    reached: self.solver.time(),
-                    target: t,
-                }));
-            }
-            self.solver
-                .step(&self.wagon, t)
-                .map_err(|error| WagonRunError::Integration {
-                    error,
-                    last_accepted_time: self.solver.time(),
-                })?;
-            steps += 1;
-        }
-        Ok(())
+        advance_within(&mut self.solver, &self.wagon, t, budget).map_err(|e| self.grid_failed(e))
     }
 
     /// Integrates to `t_end` with outputs on the grid `t0 + k·interval` and at `t_end`
@@ -257,17 +239,20 @@ impl WagonSimulation {
     where
         F: FnMut(f64, &[f64; WAGON_STATES]) -> Result<(), String>,
     {
-        integrate_on_grid(&mut self.solver, &self.wagon, t_end, interval, output).map_err(|e| {
-            match e {
-                GridError::Setup(message) => WagonRunError::Setup(message),
-                GridError::Output { time, message } => WagonRunError::Output { time, message },
-                GridError::StepBudget(budget) => WagonRunError::StepBudget(budget),
-                GridError::Integration(error) => WagonRunError::Integration {
-                    error,
-                    last_accepted_time: self.solver.time(),
-                },
-            }
-        })
+        integrate_on_grid(&mut self.solver, &self.wagon, t_end, interval, output)
+            .map_err(|e| self.grid_failed(e))
+    }
+
+    fn grid_failed(&self, error: GridError<WagonError>) -> WagonRunError {
+        match error {
+            GridError::Setup(message) => WagonRunError::Setup(message),
+            GridError::Output { time, message } => WagonRunError::Output { time, message },
+            GridError::StepBudget(budget) => WagonRunError::StepBudget(budget),
+            GridError::Integration(error) => WagonRunError::Integration {
+                error,
+                last_accepted_time: self.solver.time(),
+            },
+        }
     }
 }
 
