@@ -206,8 +206,7 @@ const SCHUR_ITERATIONS_PER_EIGENVALUE: usize = 100;
 /// eigenvalues but lead the iteration another way: `m` balanced (Parlett & Reinsch,
 /// by powers of two), and both with the states in reverse order (a permutation).
 pub fn try_eigenvalues(m: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, String> {
-    let [direct, balanced, balanced_reversed, reversed] = similar_matrices(m);
-    first_converged([direct, balanced, balanced_reversed, reversed])
+    first_converged(similar_matrices(m))
 }
 
 /// The eigenvalues of `m` computed another way than [`try_eigenvalues`]'s: on `m`
@@ -435,8 +434,8 @@ fn check_resolved<M: Linearisable>(model: &M, lo: &Mode, hi: &Mode) -> Result<()
     let moved = (lo_check.real - lo.real)
         .abs()
         .max((hi_check.real - hi.real).abs());
-    // The negations keep a NaN from passing.
-    if !(moved > allowed) && lo_check.real < 0.0 && hi_check.real >= 0.0 {
+    // Every comparison fails on a NaN, so a NaN anywhere fails the check.
+    if moved <= allowed && lo_check.real < 0.0 && hi_check.real >= 0.0 {
         return Ok(());
     }
     Err(format!(
