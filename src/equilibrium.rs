@@ -29,6 +29,20 @@ pub enum EquilibriumError {
         touch: f64,
         table_radius: f64,
     },
+    /// The primary springs alone carry the load, the wheels above the rails: `r0` is
+    /// larger than the table's wheel by more than the springs' static deflection.
+    #[error(
+        "static equilibrium: with r0 = {} m the primary springs alone carry the static \
+         load, at z = {} m, and the wheels hang {} mm above the rails there (the contact \
+         table's wheel touches with its centre {} m above its rail's contact point)",
+        Figure(*r0), Figure(*z0), Figure(*gap * 1e3), Figure(*table_radius)
+    )]
+    Airborne {
+        r0: f64,
+        z0: f64,
+        gap: f64,
+        table_radius: f64,
+    },
 }
 
 /// How far from the frame's height [m] the wheelset's equilibrium is searched for: the
@@ -104,7 +118,18 @@ pub fn static_wheelset_height(bogie: &Bogie) -> Result<f64, EquilibriumError> {
             high = mid;
         }
     }
-    Ok(0.5 * (low + high))
+    let z0 = 0.5 * (low + high);
+    // Above `touch` the balance is the primary springs' alone: not the spec's
+    // equilibrium, in which the normal forces carry the load.
+    if !(z0 < touch) {
+        return Err(EquilibriumError::Airborne {
+            r0: p.r0,
+            z0,
+            gap: z0 - touch,
+            table_radius: touch + p.r0,
+        });
+    }
+    Ok(z0)
 }
 
 /// The spin perturbation β̇ [rad/s] at which the centred wheelset rolls without

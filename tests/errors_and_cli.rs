@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use common::{bogie, project_table, project_table_path, synthetic_table_text};
 use cooperrider_bogie::integrator::IntegrationError;
+use cooperrider_bogie::report::Snapshot;
 use cooperrider_bogie::simulation::{start_warnings, InitialState};
 use cooperrider_bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
 use cooperrider_bogie::table::sha256_hex;
@@ -118,6 +119,37 @@ fn an_r0_that_does_not_fit_the_table_is_an_error() {
         !ok && stderr.contains("bogie: error: static equilibrium: with r0 = "),
         "{stderr}"
     );
+}
+
+/// An r0 larger than the table's wheel by more than the primary springs' static
+/// deflection (18.3 mm) leaves the wheels hanging above the rails at the "equilibrium":
+/// the springs alone carry the load. The run used to start so, without a word, every
+/// normal force zero, and the wheelsets fell onto the rails. It is now an error naming
+/// the gap; an r0 within the deflection still starts on the rails.
+#[test]
+fn an_r0_that_leaves_the_wheels_above_the_rails_is_an_error() {
+    // Centred, so that both wheels stand alike.
+    let setup = |r0| Setup {
+        params: Parameters {
+            r0,
+            ..Parameters::default()
+        },
+        disturbances: Vec::new(),
+        ..Setup::default()
+    };
+    let err = setup(0.45).build(project_table()).unwrap_err().to_string();
+    assert!(
+        err.starts_with("static equilibrium: with r0 = 0.45 m the primary springs alone carry the static load, at z = -0.0182"),
+        "{err}"
+    );
+    // 0.45 m against the table's 0.4248 m, less the springs' 18.3 mm: 6.9 mm.
+    assert!(err.contains("the wheels hang 6.91"), "{err}");
+    let simulation = setup(0.44).build(project_table()).unwrap();
+    let snapshot = Snapshot::evaluate(simulation.bogie(), 0.0, simulation.state()).unwrap();
+    for side in Side::BOTH {
+        let load = snapshot.wheel(Body::Front, side).normal[2];
+        assert!(load > 0.0, "{side:?}: {load}");
+    }
 }
 
 #[test]
