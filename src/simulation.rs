@@ -265,6 +265,9 @@ pub fn start_warnings(simulation: &Simulation, initial_state: InitialState) -> V
         return warnings;
     };
     let static_load = bogie.static_load() / 2.0;
+    if let Some(warning) = radius_warning(bogie, &snapshot, static_load) {
+        warnings.push(warning);
+    }
     for wheelset in Body::WHEELSETS {
         for side in crate::table::Side::BOTH {
             let load = snapshot.wheel(wheelset, side).normal[2];
@@ -287,6 +290,44 @@ pub fn start_warnings(simulation: &Simulation, initial_state: InitialState) -> V
         }
     }
     warnings
+}
+
+/// An r0 further than this from the table's rolling radius at the centre [m] is
+/// reported: the spec's r0 (0.425 m) is within 0.12 mm of both the project's and the
+/// reference table's.
+pub const RADIUS_WARNING: f64 = 1e-3;
+
+/// The warning for an r0 off the table's wheel: r0 is also the height of the wheelset's
+/// centre in the contact geometry (spec, "Normal force"), so the static heights and the
+/// wheel loads shift with it.
+fn radius_warning(bogie: &Bogie, snapshot: &Snapshot, static_load: f64) -> Option<String> {
+    let radius = -bogie
+        .wheel_geometry(Body::Front, crate::table::Side::Left, 0.0)
+        .ok()?
+        .rwz;
+    let r0 = bogie.params().r0;
+    if !((r0 - radius).abs() > RADIUS_WARNING) {
+        return None;
+    }
+    let loads = Body::WHEELSETS
+        .iter()
+        .flat_map(|&w| crate::table::Side::BOTH.map(|side| snapshot.wheel(w, side).normal[2]));
+    let (low, high) = loads.fold((f64::INFINITY, 0.0f64), |(lo, hi), n| {
+        (lo.min(n), hi.max(n))
+    });
+    Some(format!(
+        "r0 = {} m is {:.2} mm {} than the contact table's rolling radius at the centre, {:.5} m; \
+         r0 is also the height of the wheelset's centre in the contact geometry, so the static \
+         heights and wheel loads shift with it: the wheels start with {:.1} to {:.1} kN \
+         (static {:.1} kN)",
+        Figure(r0),
+        (r0 - radius).abs() * 1e3,
+        if r0 > radius { "larger" } else { "smaller" },
+        radius,
+        low * 1e-3,
+        high * 1e-3,
+        static_load * 1e-3
+    ))
 }
 
 /// The notice for a speed below [`LOWEST_VALID_SPEED`].

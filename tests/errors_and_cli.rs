@@ -125,7 +125,7 @@ fn an_r0_that_does_not_fit_the_table_is_an_error() {
 /// deflection (18.3 mm) leaves the wheels hanging above the rails at the "equilibrium":
 /// the springs alone carry the load. The run used to start so, without a word, every
 /// normal force zero, and the wheelsets fell onto the rails. It is now an error naming
-/// the gap; an r0 within the deflection still starts on the rails.
+/// the gap; an r0 within the deflection still starts on the rails, with a warning.
 #[test]
 fn an_r0_that_leaves_the_wheels_above_the_rails_is_an_error() {
     // Centred, so that both wheels stand alike.
@@ -146,10 +146,25 @@ fn an_r0_that_leaves_the_wheels_above_the_rails_is_an_error() {
     assert!(err.contains("the wheels hang 6.91"), "{err}");
     let simulation = setup(0.44).build(project_table()).unwrap();
     let snapshot = Snapshot::evaluate(simulation.bogie(), 0.0, simulation.state()).unwrap();
+    let load = snapshot.wheel(Body::Front, Side::Left).normal[2];
     for side in Side::BOTH {
-        let load = snapshot.wheel(Body::Front, side).normal[2];
-        assert!(load > 0.0, "{side:?}: {load}");
+        assert_eq!(snapshot.wheel(Body::Front, side).normal[2], load);
     }
+    // Loaded, but with a sixth of the static load: the start says so.
+    assert!(load > 0.0 && load < 0.2 * 66.6e3, "{load}");
+    let warnings = start_warnings(&simulation, InitialState::Spec);
+    let expected = format!(
+        "r0 = 0.44 m is 15.09 mm larger than the contact table's rolling radius at the \
+         centre, 0.42491 m; r0 is also the height of the wheelset's centre in the contact \
+         geometry, so the static heights and wheel loads shift with it: the wheels start \
+         with {:.1} to {:.1} kN (static 66.6 kN)",
+        load * 1e-3,
+        load * 1e-3
+    );
+    assert_eq!(warnings, [expected]);
+    // The spec's r0 is within 0.1 mm of the table's wheel: no warning.
+    let simulation = setup(0.425).build(project_table()).unwrap();
+    assert!(start_warnings(&simulation, InitialState::Spec).is_empty());
 }
 
 #[test]

@@ -62,7 +62,9 @@ def test_each_parameter_refuses_bad_values_and_keeps_good_ones(model, name):
     s.fmu.enterInitializationMode()
     start = s.real(name)
     if good is None:
-        good = 1.1 * start
+        # r0 must fit the table's wheel (README): 10 % more would lift the wheels off
+        # the rails, which initialization refuses; 0.1 % is within the warning's 1 mm.
+        good = (1.001 if name == "r0" else 1.1) * start
     s.fmu.setReal([s.vr[name]], [good])
     assert s.real(name) == good
     s.fmu.exitInitializationMode()
