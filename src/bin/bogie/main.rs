@@ -114,8 +114,10 @@ fn parse_method(text: &str) -> Result<Method, String> {
     })
 }
 
+/// What every command on the single bogie takes: the table, the parameters, the
+/// integration method and the step budget.
 #[derive(Args)]
-struct StabilityArgs {
+struct BogieArgs {
     #[command(flatten)]
     table: TableArg,
     #[command(flatten)]
@@ -124,6 +126,25 @@ struct StabilityArgs {
     method: MethodArg,
     #[command(flatten)]
     budget: BudgetArg,
+}
+
+impl BogieArgs {
+    /// The published set-up with these parameters, method and budget. The table is
+    /// loaded by each command, in the order in which it reports its errors.
+    fn setup(&self) -> Result<Setup, String> {
+        Ok(Setup {
+            params: self.params.parameters()?,
+            method: self.method.method,
+            integrator: self.budget.integrator(),
+            ..Setup::default()
+        })
+    }
+}
+
+#[derive(Args)]
+struct StabilityArgs {
+    #[command(flatten)]
+    bogie: BogieArgs,
     /// Print one JSON object instead of a summary.
     #[arg(long)]
     json: bool,
@@ -139,13 +160,7 @@ struct StabilityArgs {
 #[derive(Args)]
 struct BifurcationArgs {
     #[command(flatten)]
-    table: TableArg,
-    #[command(flatten)]
-    params: ParamsArg,
-    #[command(flatten)]
-    method: MethodArg,
-    #[command(flatten)]
-    budget: BudgetArg,
+    bogie: BogieArgs,
     /// Speeds FROM:TO:STEP [m/s].
     #[arg(long, default_value = "20:160:1")]
     speeds: String,
@@ -301,8 +316,7 @@ impl RunArgs {
         let mut options = IntegratorOptions {
             rtol: self.rtol,
             atol: self.atol,
-            max_steps: budget.max_steps,
-            ..IntegratorOptions::default()
+            ..budget.integrator()
         };
         if let Some(h) = self.max_step {
             options.max_step = h;
@@ -314,13 +328,7 @@ impl RunArgs {
 #[derive(Args)]
 struct SimulateArgs {
     #[command(flatten)]
-    table: TableArg,
-    #[command(flatten)]
-    params: ParamsArg,
-    #[command(flatten)]
-    method: MethodArg,
-    #[command(flatten)]
-    budget: BudgetArg,
+    bogie: BogieArgs,
     #[command(flatten)]
     run: RunArgs,
     /// Initial disturbance body.coordinate=value, body front|rear|frame, coordinate
@@ -581,14 +589,12 @@ fn default_table_path() -> Option<PathBuf> {
 }
 
 fn simulate(args: SimulateArgs) -> Result<(), String> {
-    let table = load_table(&args.table)?;
+    let table = load_table(&args.bogie.table)?;
     let mut setup = Setup {
-        params: args.params.parameters()?,
         speed: args.run.speed_profile(),
-        integrator: args.run.integrator(&args.budget),
-        method: args.method.method,
+        integrator: args.run.integrator(&args.bogie.budget),
         initial_state: args.initial_state,
-        ..Setup::default()
+        ..args.bogie.setup()?
     };
     if !args.disturb.is_empty() {
         setup.disturbances = args.disturb.clone();
@@ -621,7 +627,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         Err(SimulationError::StepBudget(budget)) => Some(budget),
         _ => None,
     };
-    let hint = budget_hint(budget, args.budget.max_steps);
+    let hint = budget_hint(budget, args.bogie.budget.max_steps);
     run_outcome(result, midway, &args.run.out, &hint)
 }
 
@@ -1067,15 +1073,10 @@ fn analyse_showing_progress(
 }
 
 fn stability(args: StabilityArgs) -> Result<(), String> {
-    let params = args.params.parameters()?;
-    let table = load_table(&args.table)?;
+    let setup = args.bogie.setup()?;
+    let params = setup.params;
+    let table = load_table(&args.bogie.table)?;
     let settings = stability_settings(args.threads);
-    let setup = Setup {
-        params,
-        method: args.method.method,
-        integrator: args.budget.integrator(),
-        ..Setup::default()
-    };
     if args.linear_only {
         let start = std::time::Instant::now();
         let (hopf, modes) = linear_analysis(&setup, &table, &settings)?;
@@ -1178,14 +1179,9 @@ fn parse_speeds(text: &str) -> Result<Vec<f64>, String> {
 
 fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
     let speeds = parse_speeds(&args.speeds)?;
-    let params = args.params.parameters()?;
-    let table = load_table(&args.table)?;
-    let setup = Setup {
-        params,
-        method: args.method.method,
-        integrator: args.budget.integrator(),
-        ..Setup::default()
-    };
+    let setup = args.bogie.setup()?;
+    let params = setup.params;
+    let table = load_table(&args.bogie.table)?;
     let settings = StabilitySettings::default();
     let points = cooperrider_bogie::stability::analysis::bifurcation(
         &setup,
