@@ -479,6 +479,17 @@ impl ContactTable {
     /// The interpolated columns 2–13 of the left wheel at displacement `y`.
     #[inline(always)]
     fn quantities(&self, y: f64) -> Result<[f64; QUANTITIES], OutOfTable> {
+        let ([value, slope], f) = self.segment(y)?;
+        let mut q = [0.0; QUANTITIES];
+        for k in 0..QUANTITIES {
+            q[k] = value[k] + f * slope[k];
+        }
+        Ok(q)
+    }
+
+    /// The segment that displacement `y` falls in and its fraction f ∈ [0, 1] along it.
+    #[inline(always)]
+    fn segment(&self, y: f64) -> Result<(&[[f64; QUANTITIES]; 2], f64), OutOfTable> {
         let last = self.last_x;
         let x = (y - self.y_min) * self.inv_step;
         if !(x >= -END_ROUNDING && x <= last + END_ROUNDING) {
@@ -492,13 +503,7 @@ impl ContactTable {
         // whole part is exact in i64 as in usize.
         let x = x.clamp(0.0, last);
         let i = (x as i64).min(self.last_segment);
-        let f = x - i as f64;
-        let [value, slope] = &self.segments[i as usize];
-        let mut q = [0.0; QUANTITIES];
-        for k in 0..QUANTITIES {
-            q[k] = value[k] + f * slope[k];
-        }
-        Ok(q)
+        Ok((&self.segments[i as usize], x - i as f64))
     }
 
     /// The contact geometry of the wheel on `side` of a wheelset displaced by
@@ -522,15 +527,15 @@ impl ContactTable {
     ) -> Result<WheelGeometry<L>, (usize, OutOfTable)> {
         let signs = [Side::Left, Side::Right, Side::Left, Side::Right].map(Side::sign);
         let wheelset_y = [front_y, front_y, rear_y, rear_y];
-        let mut rows = [[0.0; QUANTITIES]; WHEELS];
-        for lane in 0..WHEELS {
-            rows[lane] = self
-                .quantities(signs[lane] * wheelset_y[lane])
-                .map_err(|out| (lane, out))?;
+        let locate = |lane: usize| {
+            self.segment(signs[lane] * wheelset_y[lane])
+                .map_err(|out| (lane, out))
+        };
+        let mut located = [locate(0)?; WHEELS];
+        for (lane, slot) in located.iter_mut().enumerate().skip(1) {
+            *slot = locate(lane)?;
         }
-        let columns = std::array::from_fn(|k| {
-            L::from_array([rows[0][k], rows[1][k], rows[2][k], rows[3][k]])
-        });
+        let columns = L::interpolated_columns(located.map(|(s, _)| s), located.map(|(_, f)| f));
         Ok(signed(columns, L::from_array(signs)))
     }
 

@@ -128,8 +128,9 @@ fn evaluate<const N: usize, S: OdeSystem<N>>(
 }
 
 /// [`evaluate`] into `out` (partly written on a failure): a stage's slope lands
-/// where it is kept, without two copies of the state per evaluation.
-#[inline]
+/// where it is kept, without two copies of the state per evaluation. Always inlined,
+/// so that its finiteness check is compiled into the AVX build of the steps too.
+#[inline(always)]
 fn evaluate_into<const N: usize, S: OdeSystem<N>>(
     system: &S,
     time: f64,

@@ -14,8 +14,9 @@
 
 use std::arch::x86_64::{
     __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_blendv_pd, _mm256_cmp_pd, _mm256_div_pd,
-    _mm256_loadu_pd, _mm256_max_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_sqrt_pd,
-    _mm256_storeu_pd, _mm256_sub_pd, _mm256_xor_pd, _CMP_GT_OQ, _CMP_LT_OQ,
+    _mm256_loadu_pd, _mm256_max_pd, _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_set1_pd,
+    _mm256_set_m128d, _mm256_sqrt_pd, _mm256_storeu_pd, _mm256_sub_pd, _mm256_unpackhi_pd,
+    _mm256_unpacklo_pd, _mm256_xor_pd, _mm_set1_pd, _CMP_GT_OQ, _CMP_LT_OQ,
 };
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -127,5 +128,146 @@ impl Lanes for WheelsAvx {
         // of the array.
         unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
         out
+    }
+
+    /// In registers: each value doubled into a half and the halves joined. From an
+    /// array the four scalars went through memory, and the vector load of the four
+    /// stores stalled on store forwarding.
+    #[inline(always)]
+    fn per_wheelset(front: f64, rear: f64) -> Self {
+        // SAFETY: register operations only, as for every operation of this type.
+        WheelsAvx(unsafe { _mm256_set_m128d(_mm_set1_pd(rear), _mm_set1_pd(front)) })
+    }
+
+    /// Four columns at a time: each lane's four values interpolated in one register
+    /// (the same multiply and add per value), then the 4 × 4 block transposed in
+    /// registers. Filling the lanes from four scalars each went through memory, and
+    /// the vector load of the four stores stalled on store forwarding. Columns beyond
+    /// the last whole block of four, if any, are filled as the default does.
+    #[inline(always)]
+    fn interpolated_columns<const N: usize>(
+        segments: [&[[f64; N]; 2]; WHEELS],
+        fractions: [f64; WHEELS],
+    ) -> [Self; N] {
+        let mut columns = [Self::splat(0.0); N];
+        for first in (0..N - N % 4).step_by(4) {
+            let row = |lane: usize| {
+                let [value, slope] = segments[lane];
+                let (value, slope) = (&value[first..first + 4], &slope[first..first + 4]);
+                // SAFETY: as for every operation of this type (module text); each load
+                // reads the four values of a four-value slice.
+                unsafe {
+                    _mm256_add_pd(
+                        _mm256_loadu_pd(value.as_ptr()),
+                        _mm256_mul_pd(
+                            _mm256_set1_pd(fractions[lane]),
+                            _mm256_loadu_pd(slope.as_ptr()),
+                        ),
+                    )
+                }
+            };
+            let (a, b, c, d) = (row(0), row(1), row(2), row(3));
+            // SAFETY: register operations only, as for every operation of this type.
+            unsafe {
+                // [a0 b0 a2 b2], [a1 b1 a3 b3], [c0 d0 c2 d2], [c1 d1 c3 d3]
+                let ab_even = _mm256_unpacklo_pd(a, b);
+                let ab_odd = _mm256_unpackhi_pd(a, b);
+                let cd_even = _mm256_unpacklo_pd(c, d);
+                let cd_odd = _mm256_unpackhi_pd(c, d);
+                columns[first] = WheelsAvx(_mm256_permute2f128_pd::<0x20>(ab_even, cd_even));
+                columns[first + 1] = WheelsAvx(_mm256_permute2f128_pd::<0x20>(ab_odd, cd_odd));
+                columns[first + 2] = WheelsAvx(_mm256_permute2f128_pd::<0x31>(ab_even, cd_even));
+                columns[first + 3] = WheelsAvx(_mm256_permute2f128_pd::<0x31>(ab_odd, cd_odd));
+            }
+        }
+        for k in N - N % 4..N {
+            columns[k] = Self::from_array(std::array::from_fn(|lane| {
+                let [value, slope] = segments[lane];
+                value[k] + fractions[lane] * slope[k]
+            }));
+        }
+        columns
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lanes::Wheels;
+
+    /// The row-wise interpolation and its in-register transpose put every value in its
+    /// column and lane, bit for bit as the default's one value at a time: for twelve
+    /// columns (the table's, three whole blocks) and for seven (a block and a tail).
+    #[test]
+    fn interpolated_columns_are_the_defaults_bit_for_bit() {
+        assert!(
+            crate::lanes::has_avx(),
+            "this CPU has no AVX, so the AVX lanes cannot be compared"
+        );
+        check::<12>();
+        check::<7>();
+    }
+
+    /// Each wheelset's value in both of its wheels' lanes, bits kept (signed zero, NaN).
+    #[test]
+    fn per_wheelset_fills_the_lanes_of_the_default() {
+        assert!(
+            crate::lanes::has_avx(),
+            "this CPU has no AVX, so the AVX lanes cannot be compared"
+        );
+        for (front, rear) in [(1.5, -2.25), (-0.0, 0.0), (f64::NAN, f64::INFINITY)] {
+            let avx = WheelsAvx::per_wheelset(front, rear).to_array();
+            let default = Wheels::per_wheelset(front, rear).to_array();
+            assert_eq!(avx.map(f64::to_bits), default.map(f64::to_bits));
+            assert_eq!(
+                avx.map(f64::to_bits),
+                [front, front, rear, rear].map(f64::to_bits)
+            );
+        }
+    }
+
+    fn check<const N: usize>() {
+        // Distinct values in every row, column and segment, with the fractions of a
+        // segment's ends, inner points and a signed zero among the values.
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for round in 0..200 {
+            let segments: [[[f64; N]; 2]; WHEELS] = std::array::from_fn(|lane| {
+                std::array::from_fn(|part| {
+                    std::array::from_fn(|k| {
+                        if round == 0 && lane == 1 && k == 0 {
+                            -0.0
+                        } else {
+                            next() * 10f64.powi((k as i32 % 5) - 2 + part as i32)
+                        }
+                    })
+                })
+            });
+            let fractions = match round {
+                0 => [0.0, 1.0, 0.5, 0.25],
+                _ => std::array::from_fn(|_| next() + 0.5),
+            };
+            let by_row = segments.each_ref();
+            let avx = WheelsAvx::interpolated_columns(by_row, fractions);
+            let one_by_one = Wheels::interpolated_columns(by_row, fractions);
+            for k in 0..N {
+                let (avx, one) = (avx[k].to_array(), one_by_one[k].to_array());
+                for lane in 0..WHEELS {
+                    let [value, slope] = segments[lane];
+                    let expected = value[k] + fractions[lane] * slope[k];
+                    assert_eq!(one[lane].to_bits(), expected.to_bits(), "column {k}");
+                    assert_eq!(
+                        avx[lane].to_bits(),
+                        expected.to_bits(),
+                        "N = {N}, round {round}, column {k}, lane {lane}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -238,6 +238,24 @@ pub trait Lanes: Real {
     fn per_wheelset(front: f64, rear: f64) -> Self {
         Self::from_array([front, front, rear, rear])
     }
+
+    /// Each lane's row of `N` values interpolated in one segment, `value + fraction ·
+    /// slope` column by column (`segments[lane]` is `[value, slope]`), and the result
+    /// column by column: lane `l` of column `k` is lane `l`'s k-th value. The table's
+    /// lookup for the four wheels; an implementation may compute it row-wise and
+    /// transpose, but each value is this one multiply and add.
+    #[inline(always)]
+    fn interpolated_columns<const N: usize>(
+        segments: [&[[f64; N]; 2]; WHEELS],
+        fractions: [f64; WHEELS],
+    ) -> [Self; N] {
+        std::array::from_fn(|k| {
+            Self::from_array(std::array::from_fn(|lane| {
+                let [value, slope] = segments[lane];
+                value[k] + fractions[lane] * slope[k]
+            }))
+        })
+    }
 }
 
 /// The series of [`crate::angles`] in every lane at once, then libm (and the sign of
