@@ -150,15 +150,28 @@ fn evaluate_into<const N: usize, S: OdeSystem<N>>(
 }
 
 /// Whether every value is finite. v − v is +0 for a finite v and NaN for an infinite or
-/// NaN one, so four running sums of it are 0 exactly when all are finite; they compile to
-/// vector subtractions and additions (the order in which zeros are added does not
-/// matter). The search for the first non-finite component, which stops early, had cost
-/// a quarter of a bogie's right-hand side per evaluation, and a fold of comparisons still
-/// a sixth; the search now runs only once something is wrong.
+/// NaN one, so four running sums of it are 0 exactly when all are finite (the order in
+/// which zeros are added does not matter). The search for the first non-finite
+/// component, which stops early, had cost a quarter of a bogie's right-hand side per
+/// evaluation, and a fold of comparisons still a sixth; the search now runs only once
+/// something is wrong. Where the CPU has AVX the sums are one register: left to itself
+/// the compiler kept them scalar among the stages of the wagon's 62 states (149
+/// instructions per evaluation, 35 in the register).
+#[inline(always)]
+fn all_finite(values: &[f64]) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if crate::lanes::has_avx() {
+        // SAFETY: the CPU has AVX.
+        return unsafe { all_finite_avx(values) };
+    }
+    all_finite_portable(values)
+}
+
+/// [`all_finite`] in arrays of four, which the compiler vectorises where it can.
 #[inline(always)]
 // v − v is the test itself (eq_op), and the lanes index two arrays (needless_range_loop).
 #[allow(clippy::needless_range_loop, clippy::eq_op)]
-fn all_finite(values: &[f64]) -> bool {
+fn all_finite_portable(values: &[f64]) -> bool {
     let mut sums = [0.0f64; 4];
     let chunks = values.chunks_exact(4);
     let rest = chunks.remainder();
@@ -171,6 +184,37 @@ fn all_finite(values: &[f64]) -> bool {
         sums[0] += v - v;
     }
     (sums[0] + sums[1]) + (sums[2] + sums[3]) == 0.0
+}
+
+/// [`all_finite`] with the four sums in one AVX register.
+///
+/// # Safety
+///
+/// The CPU must have AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+// v − v is the test itself.
+#[allow(clippy::eq_op)]
+unsafe fn all_finite_avx(values: &[f64]) -> bool {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd,
+    };
+    let chunks = values.chunks_exact(4);
+    let rest = chunks.remainder();
+    let mut sums = _mm256_setzero_pd();
+    for chunk in chunks {
+        // SAFETY: the load reads the four values of a four-value chunk.
+        let v = unsafe { _mm256_loadu_pd(chunk.as_ptr()) };
+        sums = _mm256_add_pd(sums, _mm256_sub_pd(v, v));
+    }
+    let mut lanes = [0.0f64; 4];
+    // SAFETY: the store writes the four values of the array.
+    unsafe { _mm256_storeu_pd(lanes.as_mut_ptr(), sums) };
+    for &v in rest {
+        lanes[0] += v - v;
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) == 0.0
 }
 
 /// The checks of [`Integrator::start`]: usable options, a finite start.

@@ -524,19 +524,34 @@ fn the_avx_steps_are_the_portable_ones_bit_for_bit() {
 
 /// The finiteness check after each evaluation is the plain one for every length and
 /// position, the remainder after the groups of four included, and for the largest
-/// finite values (whose difference with themselves is still 0).
+/// finite values (whose difference with themselves is still 0): the check as the steps
+/// call it, its portable form and, where the CPU has it, its AVX form.
 #[test]
 fn all_finite_finds_every_non_finite_value() {
-    for len in 0..=9 {
-        let finite: Vec<f64> = (0..len)
-            .map(|i| f64::MAX * if i % 2 == 0 { 1.0 } else { -1.0 })
-            .collect();
-        assert!(all_finite(&finite), "{finite:?}");
-        for at in 0..len {
-            for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
-                let mut values = finite.clone();
-                values[at] = bad;
-                assert!(!all_finite(&values), "{values:?}");
+    type Check = fn(&[f64]) -> bool;
+    let mut checks: Vec<(&str, Check)> =
+        vec![("as called", all_finite), ("portable", all_finite_portable)];
+    #[cfg(target_arch = "x86_64")]
+    {
+        assert!(
+            crate::lanes::has_avx(),
+            "this CPU has no AVX, so the AVX check cannot be tested"
+        );
+        // SAFETY: the CPU has AVX (asserted above).
+        checks.push(("AVX", |values| unsafe { all_finite_avx(values) }));
+    }
+    for (name, check) in checks {
+        for len in 0..=66 {
+            let finite: Vec<f64> = (0..len)
+                .map(|i| f64::MAX * if i % 2 == 0 { 1.0 } else { -1.0 })
+                .collect();
+            assert!(check(&finite), "{name}: {finite:?}");
+            for at in 0..len {
+                for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                    let mut values = finite.clone();
+                    values[at] = bad;
+                    assert!(!check(&values), "{name}: {bad} at {at} of {len}");
+                }
             }
         }
     }
