@@ -190,3 +190,70 @@ fn the_car_body_and_the_bogie_live_in_one_binary() {
         fmi2FreeInstance(bogie.c);
     }
 }
+
+/// The getters copy into the master's array only on success: a call that names one
+/// value reference that does not exist leaves every value as it was, whatever the
+/// number of values (held on the stack up to 256, beyond on the heap); a call with
+/// more values than that reads each correctly.
+#[test]
+fn failed_getters_leave_the_masters_array_as_it_was() {
+    let cb = callbacks();
+    let fmu = instantiate(&cb);
+    let c = fmu.c;
+    let k1 = vr("k1");
+    let budget = BOGIE.by_name("max_internal_steps").unwrap().value_reference;
+    let contact = BOGIE.by_name("contact_forces").unwrap().value_reference;
+    // SAFETY: a live component and arrays of the lengths passed.
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(c), OK);
+        for n in [1, 4, 256, 257, 600] {
+            // Every value reference k1's, the last one unknown.
+            let mut vrs = vec![k1; n];
+            let mut reals = vec![-7.0; n];
+            assert_eq!(fmi2GetReal(c, vrs.as_ptr(), n, reals.as_mut_ptr()), OK);
+            assert!(reals.iter().all(|&v| v == 1.823e6), "{n} values of k1");
+            vrs[n - 1] = 999_999;
+            let mut reals = vec![-7.0; n];
+            assert_eq!(fmi2GetReal(c, vrs.as_ptr(), n, reals.as_mut_ptr()), ERROR);
+            assert!(reals.iter().all(|&v| v == -7.0), "{n} Reals, one unknown");
+
+            let mut vrs = vec![budget; n];
+            let mut integers = vec![-7; n];
+            assert_eq!(
+                fmi2GetInteger(c, vrs.as_ptr(), n, integers.as_mut_ptr()),
+                OK
+            );
+            assert!(integers.iter().all(|&v| v == 500_000), "{n} budgets");
+            vrs[n - 1] = 999_999;
+            let mut integers = vec![-7; n];
+            assert_eq!(
+                fmi2GetInteger(c, vrs.as_ptr(), n, integers.as_mut_ptr()),
+                ERROR
+            );
+            assert!(
+                integers.iter().all(|&v| v == -7),
+                "{n} Integers, one unknown"
+            );
+
+            let mut vrs = vec![contact; n];
+            let mut booleans = vec![7; n];
+            assert_eq!(
+                fmi2GetBoolean(c, vrs.as_ptr(), n, booleans.as_mut_ptr()),
+                OK
+            );
+            assert!(booleans.iter().all(|&v| v == 1), "{n} contact_forces");
+            vrs[n - 1] = 999_999;
+            let mut booleans = vec![7; n];
+            assert_eq!(
+                fmi2GetBoolean(c, vrs.as_ptr(), n, booleans.as_mut_ptr()),
+                ERROR
+            );
+            assert!(
+                booleans.iter().all(|&v| v == 7),
+                "{n} Booleans, one unknown"
+            );
+        }
+        fmi2FreeInstance(c);
+    }
+}

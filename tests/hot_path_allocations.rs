@@ -132,3 +132,74 @@ fn the_wagons_right_hand_side_and_steps_do_not_allocate() {
     assert!(solver.time() > 0.1);
     assert_eq!(during, 0, "{during} allocations in 500 wagon steps");
 }
+
+/// A co-simulation master's cycle through the C ABI — the car body's motion set, a
+/// communication step, the loads on the car body read — allocates nothing once the run
+/// is under way (the first steps may size the integrator's and the outputs' storage).
+#[test]
+fn the_fmus_communication_steps_do_not_allocate() {
+    use common::fmi::{callbacks, instantiate, vr, OK};
+    use cooperrider_bogie::fmi::ffi::*;
+    let cb = callbacks();
+    let fmu = instantiate(&cb);
+    let inputs = [
+        "car_body.y",
+        "car_body.y_dot",
+        "car_body.z",
+        "car_body.z_dot",
+        "car_body.psi",
+        "car_body.psi_dot",
+        "car_body.phi",
+        "car_body.phi_dot",
+    ]
+    .map(vr);
+    let outputs = [
+        "car_body.F_y",
+        "car_body.F_z",
+        "car_body.M_z",
+        "car_body.M_x",
+    ]
+    .map(vr);
+    let mut loads = [0.0; 4];
+    // SAFETY: a live component and arrays of the lengths passed.
+    unsafe {
+        let c = fmu.c;
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(c), OK);
+        assert_eq!(fmi2ExitInitializationMode(c), OK);
+        let h = 1e-3;
+        let cycle = |k: usize, loads: &mut [f64; 4]| {
+            let t = k as f64 * h;
+            // A car body swaying 1 mm at 1 Hz, with its rate.
+            let w = 2.0 * std::f64::consts::PI;
+            let motion = [
+                1e-3 * (w * t).sin(),
+                1e-3 * w * (w * t).cos(),
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+            ];
+            assert_eq!(fmi2SetReal(c, inputs.as_ptr(), 8, motion.as_ptr()), OK);
+            assert_eq!(fmi2DoStep(c, t, h, 1), OK);
+            assert_eq!(fmi2GetReal(c, outputs.as_ptr(), 4, loads.as_mut_ptr()), OK);
+        };
+        for k in 0..10 {
+            cycle(k, &mut loads);
+        }
+        let before = allocations();
+        for k in 10..300 {
+            cycle(k, &mut loads);
+        }
+        let during = allocations() - before;
+        assert!(
+            loads[0] != 0.0,
+            "the swaying car body loads its lateral springs"
+        );
+        assert_eq!(during, 0, "{during} allocations in 290 communication steps");
+        assert_eq!(fmi2Terminate(c), OK);
+        fmi2FreeInstance(c);
+    }
+}

@@ -406,6 +406,24 @@ pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
 // Getting and setting variables
 // ---------------------------------------------------------------------------------
 
+/// Runs `body` on a buffer of `n` values, all `default`: on the stack up to
+/// [`ON_STACK`] values, so that a master reading its outputs at every communication
+/// step allocates nothing, and on the heap beyond.
+fn with_buffer<T: Copy, R>(n: usize, default: T, body: impl FnOnce(&mut [T]) -> R) -> R {
+    if n <= ON_STACK {
+        let mut buffer = [default; ON_STACK];
+        body(&mut buffer[..n])
+    } else {
+        body(&mut vec![default; n])
+    }
+}
+
+/// Values a getter's buffer holds on the stack: more than either FMU has variables of
+/// one type (2 KiB of Reals).
+const ON_STACK: usize = 256;
+
+// The getters fill a buffer first and copy it out only on success, so that a failed
+// call leaves the master's array as it was.
 macro_rules! getter {
     ($name:ident, $call:literal, $c_type:ty, $method:ident, $convert:expr, $rust:ty, $default:expr) => {
         /// # Safety
@@ -425,14 +443,15 @@ macro_rules! getter {
                     let Ok(out) = array_mut(value, nvr) else {
                         return null_argument(h, $call, "value[]");
                     };
-                    let mut buffer: Vec<$rust> = vec![$default; nvr];
-                    let status = h.instance.$method(vrs, &mut buffer);
-                    if status <= Status::Warning {
-                        for (o, v) in out.iter_mut().zip(buffer) {
-                            *o = $convert(v);
+                    with_buffer(nvr, $default, |buffer: &mut [$rust]| {
+                        let status = h.instance.$method(vrs, buffer);
+                        if status <= Status::Warning {
+                            for (o, &v) in out.iter_mut().zip(buffer.iter()) {
+                                *o = $convert(v);
+                            }
                         }
-                    }
-                    status
+                        status
+                    })
                 })
             }
         }

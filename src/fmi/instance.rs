@@ -538,7 +538,6 @@ impl<M: FmuModel> Instance<M> {
         vrs: &[u32],
         value: impl Fn(usize) -> Value<'a>,
     ) -> Status {
-        let mut writes = Vec::with_capacity(vrs.len());
         for (i, &vr) in vrs.iter().enumerate() {
             let (variable, binding) = match self.lookup(call, kind, vr) {
                 Ok(found) => found,
@@ -547,14 +546,19 @@ impl<M: FmuModel> Instance<M> {
             if let Err(s) = self.check_settable(call, variable) {
                 return s;
             }
-            let v = value(i);
-            if let Some(problem) = self.value_problem(variable, binding, &v) {
+            if let Some(problem) = self.value_problem(variable, binding, &value(i)) {
                 return self.error(format!("{call}: {problem}"));
             }
-            writes.push((variable, binding, v));
         }
+        // Every value is acceptable: write them, looked up once more rather than kept
+        // in a list, so that a master's inputs at each step allocate nothing.
         let mut status = Status::Ok;
-        for (variable, binding, v) in writes {
+        for (i, &vr) in vrs.iter().enumerate() {
+            let (variable, binding) = match self.lookup(call, kind, vr) {
+                Ok(found) => found,
+                Err(s) => return s,
+            };
+            let v = value(i);
             if let Err(e) = M::write(&mut self.core.settings, binding, &v) {
                 return self.error(format!("{call}: {}: {e}", variable.name));
             }
