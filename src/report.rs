@@ -18,6 +18,11 @@ pub const WHEEL_QUANTITIES: [&str; 15] = [
 pub const QUANTITY_COUNT: usize =
     1 + STATES + 4 * WHEEL_QUANTITIES.len() + 2 + CarBodyLoads::NAMES.len();
 
+/// Where the wheel contacts' quantities lie among the reported ones (after V and the
+/// states: every wheel's, then the two Σ Y): the part of a report that costs most.
+pub const CONTACT_QUANTITIES: std::ops::Range<usize> =
+    1 + STATES..1 + STATES + 4 * WHEEL_QUANTITIES.len() + 2;
+
 /// One wheel's reported contact quantities.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct WheelReport {
@@ -111,9 +116,9 @@ impl Snapshot {
         x: &[f64; STATES],
         car_body: &CarBodyMotion,
     ) -> Result<Self, ModelError> {
-        let speed = bogie.speed_at(time)?;
-        let mut wheels = [[WheelReport::default(); 2]; 2];
-        let mut sum_y = [0.0; 2];
+        let mut snapshot = Self::without_contacts(bogie, time, x, car_body)?;
+        let speed = snapshot.speed;
+        let (wheels, sum_y) = (&mut snapshot.wheels, &mut snapshot.sum_y);
         for (w, wheelset) in Body::WHEELSETS.into_iter().enumerate() {
             if let Some(contacts) = bogie.wheelset_contacts(wheelset, x, speed)? {
                 for (s, c) in contacts.iter().enumerate() {
@@ -122,12 +127,24 @@ impl Snapshot {
                 sum_y[w] = wheels[w][0].lateral + wheels[w][1].lateral;
             }
         }
+        Ok(snapshot)
+    }
+
+    /// The report without its wheel contacts (every one of their quantities zero, as
+    /// with the contact forces off): speed, states and the loads on the car body, for a
+    /// master that reads no contact quantity.
+    pub fn without_contacts(
+        bogie: &Bogie,
+        time: f64,
+        x: &[f64; STATES],
+        car_body: &CarBodyMotion,
+    ) -> Result<Self, ModelError> {
         Ok(Self {
             time,
-            speed,
+            speed: bogie.speed_at(time)?,
             state: *x,
-            wheels,
-            sum_y,
+            wheels: [[WheelReport::default(); 2]; 2],
+            sum_y: [0.0; 2],
             car_body: bogie.car_body_loads_at(x, car_body),
         })
     }
@@ -181,6 +198,20 @@ pub fn quantity_names() -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The contact range holds every wheel quantity and the two Σ Y, and nothing else:
+    /// a report without contacts differs from the full one only there.
+    #[test]
+    fn the_contact_quantities_are_the_wheels_and_their_sums() {
+        let names = quantity_names();
+        for (k, name) in names.iter().enumerate() {
+            let per_wheel = ["front.left.", "front.right.", "rear.left.", "rear.right."]
+                .iter()
+                .any(|w| name.starts_with(w));
+            let sum = name.ends_with(".sum_Y");
+            assert_eq!(CONTACT_QUANTITIES.contains(&k), per_wheel || sum, "{name}");
+        }
+    }
 
     #[test]
     fn names_match_the_value_layout() {

@@ -257,3 +257,102 @@ fn failed_getters_leave_the_masters_array_as_it_was() {
         fmi2FreeInstance(c);
     }
 }
+
+/// The wheel contacts' outputs are computed only when a call reads one of them: a call
+/// for the car body's loads alone, then one for a contact quantity, then one for all
+/// give every value bit for bit as a twin instance's single call for all, in either
+/// order, step after step.
+#[test]
+fn contact_outputs_computed_on_demand_agree_with_one_call_for_all() {
+    use cooperrider_bogie::fmi::description::{Causality, Kind};
+    let cb = callbacks();
+    let (one_call, by_parts) = (instantiate(&cb), instantiate(&cb));
+    let outputs: Vec<u32> = BOGIE
+        .variables
+        .iter()
+        .filter(|v| v.kind == Kind::Real && v.causality == Causality::Output)
+        .map(|v| v.value_reference)
+        .collect();
+    let index = |name: &str| {
+        let vr = vr(name);
+        outputs.iter().position(|&o| o == vr).unwrap()
+    };
+    let loads = [
+        "car_body.F_y",
+        "car_body.F_z",
+        "car_body.M_z",
+        "car_body.M_x",
+    ];
+    let contacts = ["front.left.N_z", "rear.right.Y_over_Q", "front.sum_Y"];
+    let read = |c: Fmi2Component, names: &[&str]| {
+        let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+        let mut values = vec![f64::NAN; vrs.len()];
+        // SAFETY: a live component and arrays of the lengths passed.
+        let status = unsafe { fmi2GetReal(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        assert_eq!(status, OK, "{names:?}");
+        values
+    };
+    // SAFETY: live components and arrays of the lengths passed.
+    unsafe {
+        for c in [one_call.c, by_parts.c] {
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+            // A lateral start, so that the contact quantities move.
+            let y0 = [5e-4];
+            assert_eq!(
+                fmi2SetReal(c, [vr("front.y_start")].as_ptr(), 1, y0.as_ptr()),
+                OK
+            );
+            assert_eq!(fmi2EnterInitializationMode(c), OK);
+            assert_eq!(fmi2ExitInitializationMode(c), OK);
+        }
+        let mut moved = false;
+        for k in 0..6 {
+            for c in [one_call.c, by_parts.c] {
+                assert_eq!(fmi2DoStep(c, k as f64 * 0.01, 0.01, 1), OK);
+            }
+            let mut all = vec![f64::NAN; outputs.len()];
+            let status = fmi2GetReal(
+                one_call.c,
+                outputs.as_ptr(),
+                outputs.len(),
+                all.as_mut_ptr(),
+            );
+            assert_eq!(status, OK);
+            let expect = |names: &[&str], got: &[f64]| {
+                for (name, value) in names.iter().zip(got) {
+                    assert_eq!(
+                        value.to_bits(),
+                        all[index(name)].to_bits(),
+                        "{name} at step {k}"
+                    );
+                }
+            };
+            // Even steps: the loads first; odd steps: a contact quantity first.
+            let order = if k % 2 == 0 {
+                [&loads[..], &contacts[..]]
+            } else {
+                [&contacts[..], &loads[..]]
+            };
+            for names in order {
+                expect(names, &read(by_parts.c, names));
+            }
+            let mut parts_all = vec![f64::NAN; outputs.len()];
+            let status = fmi2GetReal(
+                by_parts.c,
+                outputs.as_ptr(),
+                outputs.len(),
+                parts_all.as_mut_ptr(),
+            );
+            assert_eq!(status, OK);
+            assert_eq!(
+                parts_all.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                all.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                "step {k}"
+            );
+            moved |= all[index("front.left.N_z")] != 0.0 && all[index("front.sum_Y")] != 0.0;
+        }
+        assert!(moved, "the contact quantities were never non-zero");
+        fmi2FreeInstance(one_call.c);
+        fmi2FreeInstance(by_parts.c);
+    }
+}

@@ -297,7 +297,7 @@ impl FmuModel for CarBodyFmu {
         run.time
     }
 
-    fn outputs(run: &CarBodyRun) -> Result<[f64; OUTPUT_COUNT], String> {
+    fn outputs(run: &CarBodyRun, _costly: bool) -> Result<[f64; OUTPUT_COUNT], String> {
         let mut out = [0.0; OUTPUT_COUNT];
         for position in BogiePosition::BOTH {
             let at = position.index() * MOTIONS;

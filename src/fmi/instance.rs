@@ -154,9 +154,12 @@ pub struct Core<M: FmuModel> {
 /// run: a master that reads its outputs in several fmi2GetReal calls per step (one per
 /// variable, say) pays for one evaluation, not one per call. Every change of the run
 /// goes through [`RunSlot::get_mut`] or [`RunSlot::set`], which forget the outputs.
+///
+/// The costly outputs ([`FmuModel::costly_output`]) are computed only once a call asks
+/// for one of them; the flag beside the outputs says whether they are in.
 pub struct RunSlot<M: FmuModel> {
     run: Option<M::Run>,
-    outputs: Option<M::Outputs>,
+    outputs: Option<(M::Outputs, bool)>,
 }
 
 impl<M: FmuModel> Clone for RunSlot<M> {
@@ -195,17 +198,22 @@ impl<M: FmuModel> RunSlot<M> {
         self.run.is_some()
     }
 
-    /// The outputs of the run (computed now if not since its last change); `None`
-    /// without a run. A failure is not kept: the next call tries again.
-    fn outputs(&mut self) -> Option<Result<&M::Outputs, String>> {
+    /// The outputs of the run, the costly ones among them if `costly` (computed now if
+    /// not since its last change); `None` without a run. A failure is not kept: the next
+    /// call tries again.
+    fn outputs(&mut self, costly: bool) -> Option<Result<&M::Outputs, String>> {
         let run = self.run.as_ref()?;
-        if self.outputs.is_none() {
-            match M::outputs(run) {
-                Ok(outputs) => self.outputs = Some(outputs),
+        let missing = match &self.outputs {
+            None => true,
+            Some((_, with_costly)) => costly && !with_costly,
+        };
+        if missing {
+            match M::outputs(run, costly) {
+                Ok(outputs) => self.outputs = Some((outputs, costly)),
                 Err(e) => return Some(Err(e)),
             }
         }
-        self.outputs.as_ref().map(Ok)
+        self.outputs.as_ref().map(|(outputs, _)| Ok(outputs))
     }
 }
 
@@ -613,11 +621,12 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    /// The Real outputs at the current state, building the initial state if needed.
-    fn outputs(&mut self, call: &str) -> Result<M::Outputs, Status> {
+    /// The Real outputs at the current state, the costly ones among them if `costly`,
+    /// building the initial state if needed.
+    fn outputs(&mut self, call: &str, costly: bool) -> Result<M::Outputs, Status> {
         self.prepare_for_outputs(call)?;
         let time = self.core.time();
-        let failure = match self.core.run.outputs() {
+        let failure = match self.core.run.outputs(costly) {
             Some(Ok(outputs)) => return Ok(outputs.clone()),
             Some(Err(e)) => format!("{call}: outputs at t = {} s: {e}", Figure(time)),
             None => format!("{call}: no simulation state exists (initialization failed)"),
@@ -865,6 +874,12 @@ impl<M: FmuModel> Slave for Instance<M> {
         if let Err(s) = self.check_gettable(CALL) {
             return s;
         }
+        let costly = vrs.iter().any(|&vr| {
+            self.bindings
+                .get(Kind::Real, vr)
+                .and_then(|(_, binding)| M::real_output(binding))
+                .is_some_and(M::costly_output)
+        });
         let mut outputs: Option<M::Outputs> = None;
         for (i, &vr) in vrs.iter().enumerate() {
             let (variable, binding) = match self.lookup(CALL, Kind::Real, vr) {
@@ -874,7 +889,7 @@ impl<M: FmuModel> Slave for Instance<M> {
             out[i] = match M::real_output(binding) {
                 Some(k) => {
                     if outputs.is_none() {
-                        match self.outputs(CALL) {
+                        match self.outputs(CALL, costly) {
                             Ok(o) => outputs = Some(o),
                             Err(s) => return s,
                         }

@@ -110,7 +110,14 @@ pub trait FmuModel: 'static {
     /// A tunable parameter changed during the run.
     fn tune(run: &mut Self::Run, settings: &Self::Settings) -> Result<(), String>;
     fn time(run: &Self::Run) -> f64;
-    fn outputs(run: &Self::Run) -> Result<Self::Outputs, String>;
+    /// The Real outputs at the run's time; the costly ones ([`FmuModel::costly_output`])
+    /// only when `costly`, else 0.
+    fn outputs(run: &Self::Run, costly: bool) -> Result<Self::Outputs, String>;
+    /// Whether Real output `k` costs more than the others to compute (the bogie's wheel
+    /// contacts): a call that reads none of them does not compute them.
+    fn costly_output(_k: usize) -> bool {
+        false
+    }
     /// Advances from `now` to `target` with the inputs' derivatives `rates`.
     fn step(
         run: &mut Self::Run,

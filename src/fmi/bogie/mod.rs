@@ -12,7 +12,7 @@ use crate::figure::Figure;
 use crate::integrator::IntegrationError;
 use crate::model::{Bogie, ModelError};
 use crate::params::PARAMETERS;
-use crate::report::{Snapshot, QUANTITY_COUNT};
+use crate::report::{Snapshot, CONTACT_QUANTITIES, QUANTITY_COUNT};
 use crate::simulation::{low_speed_warning, start_warnings, Simulation, SimulationError};
 use crate::speed::LOWEST_VALID_SPEED;
 use crate::table::{rounded_metres, ContactTable};
@@ -175,10 +175,19 @@ impl FmuModel for BogieFmu {
         run.time()
     }
 
-    fn outputs(run: &Simulation) -> Result<[f64; QUANTITY_COUNT], String> {
-        Snapshot::evaluate(run.bogie(), run.time(), run.state())
-            .map(|s| s.values())
-            .map_err(|e| e.to_string())
+    fn outputs(run: &Simulation, costly: bool) -> Result<[f64; QUANTITY_COUNT], String> {
+        let (bogie, time, x) = (run.bogie(), run.time(), run.state());
+        let snapshot = if costly {
+            Snapshot::evaluate(bogie, time, x)
+        } else {
+            Snapshot::without_contacts(bogie, time, x, &bogie.car_body().at(time))
+        };
+        snapshot.map(|s| s.values()).map_err(|e| e.to_string())
+    }
+
+    /// The wheel contacts: four table lookups and contact evaluations, most of a report.
+    fn costly_output(k: usize) -> bool {
+        CONTACT_QUANTITIES.contains(&k)
     }
 
     fn step(
