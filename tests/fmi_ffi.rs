@@ -284,13 +284,15 @@ fn contact_outputs_computed_on_demand_agree_with_one_call_for_all() {
         "car_body.M_x",
     ];
     let contacts = ["front.left.N_z", "rear.right.Y_over_Q", "front.sum_Y"];
-    let read = |c: Fmi2Component, names: &[&str]| {
-        let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+    let read_vrs = |c: Fmi2Component, vrs: &[u32]| {
         let mut values = vec![f64::NAN; vrs.len()];
         // SAFETY: a live component and arrays of the lengths passed.
         let status = unsafe { fmi2GetReal(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
-        assert_eq!(status, OK, "{names:?}");
+        assert_eq!(status, OK, "{vrs:?}");
         values
+    };
+    let read = |c: Fmi2Component, names: &[&str]| {
+        read_vrs(c, &names.iter().map(|n| vr(n)).collect::<Vec<_>>())
     };
     // SAFETY: live components and arrays of the lengths passed.
     unsafe {
@@ -310,14 +312,7 @@ fn contact_outputs_computed_on_demand_agree_with_one_call_for_all() {
             for c in [one_call.c, by_parts.c] {
                 assert_eq!(fmi2DoStep(c, k as f64 * 0.01, 0.01, 1), OK);
             }
-            let mut all = vec![f64::NAN; outputs.len()];
-            let status = fmi2GetReal(
-                one_call.c,
-                outputs.as_ptr(),
-                outputs.len(),
-                all.as_mut_ptr(),
-            );
-            assert_eq!(status, OK);
+            let all = read_vrs(one_call.c, &outputs);
             let expect = |names: &[&str], got: &[f64]| {
                 for (name, value) in names.iter().zip(got) {
                     assert_eq!(
@@ -336,14 +331,7 @@ fn contact_outputs_computed_on_demand_agree_with_one_call_for_all() {
             for names in order {
                 expect(names, &read(by_parts.c, names));
             }
-            let mut parts_all = vec![f64::NAN; outputs.len()];
-            let status = fmi2GetReal(
-                by_parts.c,
-                outputs.as_ptr(),
-                outputs.len(),
-                parts_all.as_mut_ptr(),
-            );
-            assert_eq!(status, OK);
+            let parts_all = read_vrs(by_parts.c, &outputs);
             assert_eq!(
                 parts_all.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
                 all.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
