@@ -3,6 +3,7 @@
 use std::ffi::{c_char, CStr, CString};
 use std::path::PathBuf;
 use std::ptr::{null, null_mut};
+use std::sync::OnceLock;
 
 use cooperrider_bogie::fmi::description::BOGIE;
 use cooperrider_bogie::fmi::ffi::*;
@@ -10,11 +11,20 @@ use cooperrider_bogie::fmi::ffi::*;
 pub const OK: i32 = 0;
 pub const ERROR: i32 = 3;
 
-/// A resources folder holding a small synthetic table (never third-party data).
+/// A resources folder holding a small synthetic table (never third-party data). Written
+/// once per test process, and by a rename, so that no FMU of a test running beside it
+/// ever reads it half-written (`fs::write` truncates first: an instance initialising at
+/// that moment failed to parse the table).
 pub fn resources() -> PathBuf {
-    let dir = super::scratch_dir("fmi_ffi_resources");
-    std::fs::write(dir.join("rsgeo.dat"), super::synthetic_table_text()).unwrap();
-    dir
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = super::scratch_dir("fmi_ffi_resources");
+        let draft = dir.join(format!("rsgeo.dat.{}", std::process::id()));
+        std::fs::write(&draft, super::synthetic_table_text()).unwrap();
+        std::fs::rename(&draft, dir.join("rsgeo.dat")).unwrap();
+        dir
+    })
+    .clone()
 }
 
 pub fn callbacks() -> Fmi2CallbackFunctions {
