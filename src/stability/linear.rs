@@ -311,28 +311,34 @@ pub struct Mode {
 /// Oscillatory means at least this frequency [Hz] (excludes real pairs split by rounding).
 const MIN_FREQUENCY: f64 = 0.05;
 
+/// The eigenvalues of a Jacobian, as [`try_eigenvalues`] computes them or another way.
+type Eigenvalues = fn(&DMatrix<f64>) -> Result<Vec<(f64, f64)>, String>;
+
 /// The least-damped oscillatory mode of `model` (a copy is set to `speed`).
 pub fn least_damped_mode<M: Linearisable>(model: &M, speed: f64) -> Result<Mode, String> {
-    let b = model.at_speed(speed)?;
-    let x = steady_state_of(&b)?;
-    least_damped(&try_eigenvalues(&jacobian_of(&b, &x, 1.0)?)?, speed)
+    least_damped_mode_by(model, speed, 1.0, try_eigenvalues)
 }
 
 /// [`least_damped_mode`] computed another way: the Jacobian's finite-difference steps
 /// halved, its eigenvalues by [`eigenvalues_another_way`].
 fn least_damped_mode_checked<M: Linearisable>(model: &M, speed: f64) -> Result<Mode, String> {
-    let b = model.at_speed(speed)?;
-    let x = steady_state_of(&b)?;
-    let j = jacobian_of(&b, &x, CHECK_STEP_SCALE)?;
-    least_damped(&eigenvalues_another_way(&j)?, speed)
+    least_damped_mode_by(model, speed, CHECK_STEP_SCALE, eigenvalues_another_way)
 }
 
-/// The least damped of the oscillatory `eigenvalues` at `speed`.
-fn least_damped(eigenvalues: &[(f64, f64)], speed: f64) -> Result<Mode, String> {
-    eigenvalues
-        .iter()
+/// The least damped of the oscillatory eigenvalues at `speed`, of the Jacobian with its
+/// finite-difference steps scaled by `step_scale`, by `eigenvalues`.
+fn least_damped_mode_by<M: Linearisable>(
+    model: &M,
+    speed: f64,
+    step_scale: f64,
+    eigenvalues: Eigenvalues,
+) -> Result<Mode, String> {
+    let b = model.at_speed(speed)?;
+    let x = steady_state_of(&b)?;
+    eigenvalues(&jacobian_of(&b, &x, step_scale)?)?
+        .into_iter()
         .filter(|(_, im)| *im > 2.0 * std::f64::consts::PI * MIN_FREQUENCY)
-        .map(|&(re, im)| Mode {
+        .map(|(re, im)| Mode {
             speed,
             real: re,
             frequency: im / (2.0 * std::f64::consts::PI),
