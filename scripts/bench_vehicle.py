@@ -1,7 +1,8 @@
 """Benchmark of the wagon's co-simulation: 25 s at 135 m/s, communication step 1 ms,
 through libcosim (dist/vehicle.ssp), FMPy's container (dist/Wagon.fmu under FMPy's
 simulate_fmu) and the FMPy master of scripts/wagon_cosim.py; wall time, median of
---runs runs, and the real-time factor. The monolithic wagon's figures: `bogie vehicle
+--runs runs, and the real-time factor. libcosim runs as the SSP has it (no worker
+threads) and, for comparison, with a pool of worker threads, also on one core. The monolithic wagon's figures: `bogie vehicle
 bench`. It first names the contact table the FMUs ship (`scripts/build-fmu --table
 FILE`): the project's own table and the reference table give figures up to five
 times apart (BENCHMARKS.md).
@@ -12,6 +13,7 @@ usage: scripts/bench_vehicle.py [--ssp dist/vehicle.ssp] [--wagon dist/Wagon.fmu
 import functools
 import hashlib
 import io
+import os
 import pathlib
 import statistics
 import sys
@@ -77,16 +79,22 @@ def main():
 
     outputs = ["leading.front.y"]
 
-    def libcosim(one_core=False):
+    def libcosim(one_core=False, workers=None):
         # Its simulation alone: loading the SSP (unpacking the FMUs) takes about 0.1 s
         # more per run.
         return wagon_cosim.run_libcosim(args.ssp, 1e-3, args.stop_time, outputs, 0.1,
-                                        one_core=one_core)[1]
+                                        one_core=one_core, workers=workers)[1]
 
+    # libcosim caps its pool (at one thread on this project's two cores): as many as
+    # there are cores is its default.
+    cores = os.cpu_count()
     runs = {
-        "libcosim (vehicle.ssp)": libcosim,
-        # Its worker threads on one core (wagon_cosim.on_one_core).
-        "libcosim (vehicle.ssp), on one core": lambda: libcosim(one_core=True),
+        "libcosim (vehicle.ssp: the FMUs stepped on the master's thread)": libcosim,
+        f"libcosim with a pool (numWorkerThreads={cores}, libcosim's default)":
+            lambda: libcosim(workers=cores),
+        # Its threads on one core (wagon_cosim.on_one_core).
+        f"libcosim with a pool (numWorkerThreads={cores}), on one core":
+            lambda: libcosim(one_core=True, workers=cores),
         "FMPy container (Wagon.fmu)": lambda: simulate_fmu(str(args.wagon), stop_time=args.stop_time,
                                                            step_size=1e-3, output_interval=0.1),
     }

@@ -62,10 +62,13 @@ def main():
     p.add_argument("--output-interval", type=float, default=0.002, help="CSV rows and plotted samples [s], default 0.002")
     p.add_argument("--hold-inputs", action="store_true",
                    help="FMPy master: hold the inputs over each step instead of extrapolating them")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="libcosim: N worker threads instead of the SSP's numWorkerThreads "
+                        "(vehicle.ssp: 0, the FMUs stepped on the master's thread, the fastest; "
+                        "BENCHMARKS.md)")
     p.add_argument("--one-core", nargs="?", type=int, const=True, default=False, metavar="CORE",
-                   help="libcosim: run its worker threads on one core, CORE or the one this "
-                        "process runs on (on this project's virtual machine 1.5 to 6 times "
-                        "faster at 1 ms; BENCHMARKS.md)")
+                   help="libcosim: run it (and any worker threads) on one core, CORE or the one "
+                        "this process runs on")
     p.add_argument("--out", type=pathlib.Path, default=ROOT / "out" / "vehicle.csv")
     p.add_argument("--plot", type=pathlib.Path, default=ROOT / "out" / "vehicle.png")
     args = p.parse_args()
@@ -73,6 +76,10 @@ def main():
         value = getattr(args, name)
         if not (value > 0 and np.isfinite(value)):
             raise SystemExit(f"simulate-vehicle: error: --{name.replace('_', '-')} {value} must be finite and > 0")
+    if args.master != "libcosim":
+        for option, given in [("--workers", args.workers is not None), ("--one-core", args.one_core is not False)]:
+            if given:
+                raise SystemExit(f"simulate-vehicle: error: {option} is libcosim's; add --master libcosim")
     if args.speed is not None and not (args.speed > 0 and np.isfinite(args.speed)):
         raise SystemExit(f"simulate-vehicle: error: --speed {args.speed} must be finite and > 0 m/s")
     start = {b: {"V": args.speed} for b in ("leading", "trailing")} if args.speed else None
@@ -87,7 +94,8 @@ def main():
                 master.close()
         else:
             rows, _ = wagon_cosim.run_libcosim(args.ssp, args.step, args.stop_time, names,
-                                               args.output_interval, start, one_core=args.one_core)
+                                               args.output_interval, start, one_core=args.one_core,
+                                               workers=args.workers)
     except (wagon_cosim.WiringError, wagon_cosim.StepError, ValueError, OSError) as e:
         raise SystemExit(f"simulate-vehicle: error: {e}")
     wall = time.perf_counter() - started

@@ -13,7 +13,10 @@ communication point every output is read, every input set, then every FMU steps.
 values (fmi2SetRealInputDerivatives), so that the inputs are linear, not held, over the
 step; both FMUs apply input derivatives within the step.
 
-`run_libcosim` runs the same SSP with libcosim's fixed-step algorithm (inputs held).
+`run_libcosim` runs the same SSP with libcosim's fixed-step algorithm (inputs held), at
+the communication step asked for and with the SSP's number of worker threads
+(`numWorkerThreads` of its `osp:FixedStepAlgorithm`; `vehicle.ssp` has 0, the FMUs'
+steps on the master's own thread, see `run_libcosim`).
 
 Both masters take every start value and sampled output by the type its FMU declares.
 FMI numbers value references per type (the bogie's Integer max_internal_steps and its
@@ -21,16 +24,19 @@ Real r0 are both 3), so a value of another type is refused by name, never conver
 """
 
 import contextlib
+import functools
 import math
 import numbers
 import os
 import pathlib
+import re
 import shutil
 import tempfile
 import weakref
 import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass, field
+from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
@@ -39,6 +45,8 @@ NS = {
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
 }
+# libcosim's annotations (its algorithm, in the DefaultExperiment).
+OSP = "http://opensimulationplatform.com/SSP/OSPAnnotations"
 
 
 class WiringError(Exception):
@@ -77,6 +85,10 @@ class System:
     connections: list
     default_step: float | None
     stop_time: float | None
+    # libcosim's worker threads (the algorithm's numWorkerThreads), None where unnamed.
+    workers: int | None = None
+    # Whether the SSP names an osp:FixedStepAlgorithm, where libcosim reads both.
+    has_algorithm: bool = False
 
 
 def unpack(ssp, directory=None):
@@ -206,14 +218,39 @@ def _read(ssp, folder):
                               f"fed by {fed[connection.end]}")
         fed[connection.end] = connection
         connections.append(connection)
-    step, stop = None, None
+    step, stop, workers = None, None, None
+    algorithms = fixed_step_algorithms(root)
     experiment = root.find("ssd:DefaultExperiment", NS)
-    if experiment is not None:
-        stop = float(experiment.get("stopTime")) if experiment.get("stopTime") else None
-        for algorithm in experiment.iter():
-            if algorithm.tag.endswith("FixedStepAlgorithm"):
-                step = float(algorithm.get("baseStepSize"))
-    return System(pathlib.Path(ssp), folder, components, connections, step, stop)
+    if experiment is not None and experiment.get("stopTime"):
+        stop = float(experiment.get("stopTime"))
+    if len(algorithms) > 1:
+        raise WiringError(f"{ssd_path}: {len(algorithms)} osp:FixedStepAlgorithm elements; "
+                          "libcosim takes one")
+    if algorithms:
+        algorithm = algorithms[0]
+        text = algorithm.get("baseStepSize")
+        try:
+            step = float(text)
+        except (TypeError, ValueError):
+            step = math.nan
+        if not (step > 0 and math.isfinite(step)):
+            raise WiringError(f"{ssd_path}: osp:FixedStepAlgorithm has baseStepSize={text!r}, "
+                              "not a finite step > 0 s")
+        text = algorithm.get("numWorkerThreads")
+        if text is not None:
+            # libcosim reads an unsigned int.
+            if re.fullmatch("[0-9]+", text) is None or int(text) > 2**32 - 1:
+                raise WiringError(f"{ssd_path}: osp:FixedStepAlgorithm has numWorkerThreads="
+                                  f"{text!r}, not a whole number from 0 to 4294967295")
+            workers = int(text)
+    return System(pathlib.Path(ssp), folder, components, connections, step, stop, workers,
+                  bool(algorithms))
+
+
+def fixed_step_algorithms(root):
+    """The SSD's osp:FixedStepAlgorithm elements (libcosim's annotation of its
+    DefaultExperiment, whatever the prefix)."""
+    return [e for e in root.iter() if e.tag == f"{{{OSP}}}FixedStepAlgorithm"]
 
 
 class FmpyMaster:
@@ -482,12 +519,11 @@ def on_one_core(core=None):
     processes each stay on their own core that way (the lowest core for all of them
     would put every run on one); to be sure, give each run its own `core`.
 
-    libcosim steps each FMU on a worker thread, as many threads as the machine has
-    cores, and libcosimpy has no setting for their number. On a virtual machine a
-    hand-off of a slave's step to another core and back can cost more than the step
-    (BENCHMARKS.md: four times the wall time here at 1 ms); on one core the threads
-    hand over without waking another. libcosim creates its threads with the execution,
-    so that must happen inside."""
+    With a pool of worker threads (`run_libcosim`'s `workers`, an SSP's numWorkerThreads)
+    libcosim hands each FMU's step to a worker; on a virtual machine a hand-off to
+    another core and back can cost more than the step, and on one core the threads hand
+    over without waking another. `vehicle.ssp` names no workers, which is faster still.
+    libcosim creates its threads with the execution, so that must happen inside."""
     if not hasattr(os, "sched_setaffinity"):
         raise OSError("running on one core needs sched_setaffinity (Linux)")
     allowed = os.sched_getaffinity(0)
@@ -503,11 +539,24 @@ def on_one_core(core=None):
 
 
 def run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values=None,
-                 one_core=False):
-    """Runs the SSP with libcosim's fixed-step algorithm; samples `outputs` every
-    `output_interval`, a multiple of `step_size`. Returns the rows and the wall time of
-    the simulation. `one_core` runs libcosim's worker threads on one core
-    (`on_one_core`): True, the core the caller runs on; a number, that core.
+                 one_core=False, workers=None):
+    """Runs the SSP with libcosim's fixed-step algorithm at `step_size`; samples
+    `outputs` every `output_interval`, a multiple of `step_size`. Returns the rows and
+    the wall time of the simulation.
+
+    `workers` is the number of libcosim's worker threads; None takes the SSP's
+    `numWorkerThreads`, and where it names none libcosim's default pool (one thread on
+    this project's two cores).
+    `vehicle.ssp` names 0: libcosim then steps the FMUs on the calling thread. Its pool
+    (libcosim 0.10, in libcosimpy 0.0.6) runs one task at a time under the lock of its
+    queue, its workers waiting for work by spinning, and the master's thread spins
+    until the queue is empty: the FMUs' steps never run side by side, and every
+    communication step hands each FMU to a thread that competes for the same cores. At
+    1 ms on this project's two cores the default pool made the wagon 3.1 to 3.7 times
+    slower than no workers at all, with the same results bit for bit (BENCHMARKS.md).
+
+    `one_core` runs the master's thread and any workers on one core (`on_one_core`):
+    True, the core the caller runs on; a number, that core.
 
     The outputs are read from a time-series observer of just those variables. A
     last-value observer would have libcosim get every variable of every FMU at every
@@ -520,24 +569,112 @@ def run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_valu
         pinned = on_one_core(int(one_core))
     else:
         raise ValueError(f"one_core {one_core!r} is neither True, False nor a core number")
+    if workers is not None and (not isinstance(workers, numbers.Integral) or workers < 0):
+        raise ValueError(f"workers {workers!r} is not a whole number >= 0 (None: the SSP's)")
     with pinned:
-        return _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values)
+        return _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values,
+                             workers)
 
 
-def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values):
-    import time
+def libcosim_seconds(ns):
+    """The decimal seconds that libcosim reads as `ns` nanoseconds. It converts a step
+    given in seconds by truncating seconds × 1e9 (2.47e-07 s would be 246 ns), so where
+    the nearest double falls short the next one up is taken."""
+    seconds = ns / 1e9
+    while int(seconds * 1e9) < ns:
+        seconds = math.nextafter(seconds, math.inf)
+    return repr(seconds)
 
-    from libcosimpy.CosimEnums import CosimVariableType
+
+ALGORITHM_TAG = re.compile(r"<(?P<name>(?:[A-Za-z_][\w.-]*:)?FixedStepAlgorithm)(?=[\s/>])[^>]*?(?P<end>/?)>")
+
+
+def with_fixed_step(ssd_path, text, step_ns, workers):
+    """The SSD `text` with its osp:FixedStepAlgorithm's baseStepSize set to `step_ns`
+    and, unless `workers` is None, its numWorkerThreads to `workers`; its other
+    attributes and every other byte as they were."""
+    tags = list(ALGORITHM_TAG.finditer(text))
+    algorithms = fixed_step_algorithms(ET.fromstring(text))
+    if len(tags) != 1 or len(algorithms) != 1:
+        raise WiringError(f"{ssd_path}: {len(algorithms)} osp:FixedStepAlgorithm elements and "
+                          f"{len(tags)} tags of that name in its text; the step goes into exactly one")
+    attributes = dict(algorithms[0].attrib)
+    if any(name.startswith("{") for name in attributes):
+        raise WiringError(f"{ssd_path}: osp:FixedStepAlgorithm has attributes in a namespace "
+                          f"({', '.join(attributes)}); libcosim reads plain ones")
+    attributes["baseStepSize"] = libcosim_seconds(step_ns)
+    if workers is not None:
+        attributes["numWorkerThreads"] = str(workers)
+    tag = tags[0]
+    rewritten = (f"<{tag['name']}" + "".join(f" {k}={quoteattr(v)}" for k, v in attributes.items())
+                 + f"{tag['end']}>")
+    return text[:tag.start()] + rewritten + text[tag.end():]
+
+
+@contextlib.contextmanager
+def libcosim_execution(system, step_size, workers=None):
+    """A libcosim execution of the system read by `read_system`, at `step_size` with
+    `workers` worker threads (None: the SSP's). libcosimpy's own step argument would
+    make libcosim build a new algorithm with its default pool and drop the SSP's: the
+    step goes into a copy of the SSP's folder instead, in its osp:FixedStepAlgorithm.
+    An SSP that names none runs with libcosim's default algorithm."""
     from libcosimpy.CosimExecution import CosimExecution
+
+    step_ns = nanoseconds(step_size, "communication step")
+    with tempfile.TemporaryDirectory(prefix="wagon-libcosim-") as scratch:
+        if system.has_algorithm:
+            folder = pathlib.Path(scratch) / "ssp"
+            shutil.copytree(system.directory, folder)
+            ssd = folder / "SystemStructure.ssd"
+            try:
+                text = ssd.read_text(encoding="utf-8")
+            except UnicodeDecodeError as e:
+                raise WiringError(f"{system.ssp}: its SystemStructure.ssd is not UTF-8 ({e}); "
+                                  "the step is written into it as UTF-8") from None
+            ssd.write_text(with_fixed_step(system.ssp, text, step_ns, workers), encoding="utf-8")
+            create = functools.partial(CosimExecution.from_ssp_file, str(folder))
+        elif workers is None:
+            create = functools.partial(CosimExecution.from_ssp_file, str(system.directory),
+                                       step_size=step_ns)
+        else:
+            raise WiringError(f"{system.ssp}: names no osp:FixedStepAlgorithm, where libcosim "
+                              f"reads its number of worker threads ({workers} asked for)")
+        try:
+            execution = create()
+        except AssertionError:
+            execution = None
+        if execution is None:
+            from libcosimpy._internal import get_last_error_message
+            raise WiringError(f"libcosim could not load {system.ssp}: {get_last_error_message()}")
+        yield execution
+
+
+def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_values, workers):
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
 
     steps_per_sample = steps_per_output(output_interval, step_size)
     last_step = whole_multiple(stop_time, step_size, "stop time", "communication step")
     if stop_time < output_interval:
         raise ValueError(f"stop time {stop_time} s is shorter than the output interval "
                          f"{output_interval} s")
+    # libcosim counts time in integer nanoseconds.
     step_ns = nanoseconds(step_size, "communication step")
+    log_output_level(CosimLogLevel.WARNING)
+    # libcosim's own errors do not name the variable: check first.
+    system = read_system(ssp)
+    sampled = [(name, *real_output(system, name)) for name in outputs]
+    starts = start_values_of(system, start_values)
+    with libcosim_execution(system, step_size, workers) as execution:
+        return _simulate(execution, step_size, step_ns, last_step, steps_per_sample, sampled,
+                         starts)
+
+
+def _simulate(execution, step_size, step_ns, last_step, steps_per_sample, sampled, starts):
+    """`_run_libcosim`'s run of the execution; `sampled` are (name, element, vr)."""
+    import time
+
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimObserver import CosimObserver
 
     def sampled_steps():
         """The communication steps sampled after the first; the stop time closes the
@@ -546,15 +683,6 @@ def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_val
         if last_step % steps_per_sample:
             yield last_step
 
-    log_output_level(CosimLogLevel.WARNING)
-    # libcosim's own errors do not name the variable: check first.
-    system = read_system(ssp)
-    sampled = [(name, *real_output(system, name)) for name in outputs]
-    starts = start_values_of(system, start_values)
-    # libcosim counts time in integer nanoseconds.
-    execution = CosimExecution.from_ssp_file(str(ssp), step_size=step_ns)
-    if execution is None:
-        raise WiringError(f"libcosim could not load {ssp}")
     # libcosim's variable references are the FMUs' value references.
     index = {info.name.decode(): info.index for info in execution.slave_infos()}
     setters = {"Real": execution.real_initial_value, "Integer": execution.integer_initial_value,

@@ -103,6 +103,13 @@ BAD_WIRING = [
      'endElement="car_body" endConnector="trailing.F_y"/>',
      'endElement="car_body" endConnector="trailing.F_y"><ssc:LinearTransformation factor="2"/></ssd:Connection>',
      "transformations of connections are not supported"),
+    ("worker threads libcosim cannot count", 'numWorkerThreads="0"', 'numWorkerThreads="-1"',
+     "osp:FixedStepAlgorithm has numWorkerThreads='-1', not a whole number from 0 to 4294967295"),
+    ("a step that is no number", 'baseStepSize="0.001"', 'baseStepSize="1 ms"',
+     "osp:FixedStepAlgorithm has baseStepSize='1 ms', not a finite step > 0 s"),
+    ("two algorithms", '<osp:FixedStepAlgorithm baseStepSize="0.001" numWorkerThreads="0"/>',
+     '<osp:FixedStepAlgorithm baseStepSize="0.001"/><osp:FixedStepAlgorithm baseStepSize="0.002"/>',
+     "2 osp:FixedStepAlgorithm elements; libcosim takes one"),
 ]
 
 
@@ -120,6 +127,68 @@ def test_bad_wiring_is_a_clear_error(ssp_path, tmp_path, what, before, after, me
     with pytest.raises(cosim.WiringError) as error:
         cosim.run_libcosim(folder, 1e-3, 0.01, OUTPUTS, 0.01)
     assert message in str(error.value)
+
+
+def threads():
+    import os
+    return len(os.listdir("/proc/self/task"))
+
+
+def test_libcosim_steps_the_ssp_on_the_masters_thread_and_a_pool_changes_nothing(ssp_path):
+    import gc
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    log_output_level(CosimLogLevel.WARNING)
+    system = cosim.read_system(ssp_path)
+    assert system.workers == 0
+    # The setting reaches libcosim: its pool's threads are started with the execution.
+    for workers, started in [(None, 0), (0, 0), (1, 1)]:
+        before = threads()
+        with cosim.libcosim_execution(system, 1e-3, workers) as execution:
+            assert threads() - before == started, f"workers={workers}"
+            assert execution.step(2)
+            assert execution.status().current_time == 2_000_000
+        del execution
+        gc.collect()
+        assert threads() == before
+    # The pool runs one FMU's step at a time: the same results, bit for bit.
+    alone, _ = cosim.run_libcosim(ssp_path, 1e-3, 0.2, OUTPUTS, 0.01)
+    pooled, _ = cosim.run_libcosim(ssp_path, 1e-3, 0.2, OUTPUTS, 0.01, workers=1)
+    assert np.all(alone[1:, 1:] != 0.0)
+    assert np.array_equal(alone, pooled)
+    for bad in (-1, 1.5, "two"):
+        with pytest.raises(ValueError, match=f"workers {bad!r} is not a whole number >= 0"):
+            cosim.run_libcosim(ssp_path, 1e-3, 0.2, OUTPUTS, 0.01, workers=bad)
+
+
+def test_libcosim_steps_at_the_step_asked_for_to_the_nanosecond(ssp_path):
+    # libcosim truncates a step given in seconds: 247 ns written as the nearest double,
+    # 2.47e-07, would be 246 ns. Every step up to 0.1 ms is written so that it is not.
+    assert int((247 / 1e9) * 1e9) == 246
+    for ns in range(1, 100_001):
+        assert int(float(cosim.libcosim_seconds(ns)) * 1e9) == ns, ns
+    system = cosim.read_system(ssp_path)
+    for step, ns in [(247e-9, 247), (2e-3, 2_000_000), (5e-4, 500_000)]:
+        with cosim.libcosim_execution(system, step) as execution:
+            assert execution.step(3)
+            assert execution.status().current_time == 3 * ns, step
+        del execution
+
+
+def test_an_ssp_without_libcosims_algorithm_runs_on_its_default(ssp_path, tmp_path):
+    folder = cosim.unpack(ssp_path, tmp_path / "ssp")
+    ssd = folder / "SystemStructure.ssd"
+    text = ssd.read_text()
+    start, end = text.index("  <ssd:DefaultExperiment"), text.index("</ssd:DefaultExperiment>")
+    ssd.write_text(text[:start] + text[end + len("</ssd:DefaultExperiment>"):])
+    system = cosim.read_system(folder)
+    assert (system.has_algorithm, system.workers, system.default_step) == (False, None, None)
+    shipped, _ = cosim.run_libcosim(ssp_path, 1e-3, 0.05, OUTPUTS, 0.01)
+    plain, _ = cosim.run_libcosim(folder, 1e-3, 0.05, OUTPUTS, 0.01)
+    assert np.array_equal(shipped, plain)
+    with pytest.raises(cosim.WiringError, match="names no osp:FixedStepAlgorithm, where libcosim "
+                                                "reads its number of worker threads"):
+        cosim.run_libcosim(folder, 1e-3, 0.05, OUTPUTS, 0.01, workers=0)
 
 
 def test_libcosim_on_one_core_runs_alike_and_gives_the_cores_back(ssp_path):
@@ -354,6 +423,22 @@ def test_simulate_vehicle_runs_the_wagon_and_plots_every_body(ssp_path, tmp_path
     for name in OUTPUTS + ["car_body.centre_of_mass.psi", "car_body.centre_of_mass.phi"]:
         assert name in header
     assert plot.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("options,message", [
+    (["--workers", "1"], "--workers is libcosim's; add --master libcosim"),
+    (["--one-core"], "--one-core is libcosim's; add --master libcosim"),
+    (["--master", "libcosim", "--workers", "-1"], "workers -1 is not a whole number >= 0"),
+])
+def test_simulate_vehicle_refuses_libcosims_options_where_they_would_do_nothing(ssp_path, tmp_path, options,
+                                                                              message):
+    venv_python = ROOT / ".venv" / "bin" / "python"
+    run = subprocess.run([str(venv_python), str(ROOT / "scripts" / "simulate_vehicle.py"), "--ssp", str(ssp_path),
+                          "--stop-time", "0.01", "--out", str(tmp_path / "w.csv"),
+                          "--plot", str(tmp_path / "w.png"), *options], capture_output=True, text=True)
+    assert run.returncode == 1
+    assert message in run.stderr, run.stderr
+    assert not (tmp_path / "w.csv").exists()
 
 
 def test_wagon_fmu_is_the_held_input_cosimulation_in_one_fmu(ssp_path, tmp_path):
