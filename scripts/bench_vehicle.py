@@ -69,6 +69,9 @@ def main():
     args = p.parse_args()
     from fmpy import simulate_fmu
 
+    for path, builder in [(args.ssp, "scripts/build-fmu"), (args.wagon, "scripts/build-wagon-fmu")]:
+        if not path.is_file():
+            raise SystemExit(f"bench_vehicle: error: {path}: no such file (build it: {builder})")
     # The figures depend on the table the FMUs ship (scripts/build-fmu --table FILE).
     tables = {path: shipped_table(path) for path in (args.ssp, args.wagon)}
     for path, sha in tables.items():

@@ -611,6 +611,24 @@ def with_fixed_step(ssd_path, text, step_ns, workers):
     return text[:tag.start()] + rewritten + text[tag.end():]
 
 
+def mirror(system, folder):
+    """`folder` made to stand for the SSP's folder: a link to each of its entries but the
+    SSD, which the caller writes. The FMUs stay where they are (an SSP folder may hold
+    more than them); a component whose source lies outside the folder is refused, as
+    it would not be found from the mirror."""
+    inside = system.directory.resolve()
+    for component in system.components.values():
+        if not component.path.resolve().is_relative_to(inside):
+            raise WiringError(f"component '{component.name}': its source {component.source} lies "
+                              f"outside the SSP's folder {system.directory}; libcosim is given the "
+                              "SSP with its step written in, beside the folder's own entries")
+    folder.mkdir()
+    for entry in system.directory.iterdir():
+        if entry.name != "SystemStructure.ssd":
+            (folder / entry.name).symlink_to(entry.resolve(), target_is_directory=entry.is_dir())
+    return folder
+
+
 @contextlib.contextmanager
 def libcosim_execution(system, step_size, workers=None):
     """A libcosim execution of the system read by `read_system`, at `step_size` with
@@ -623,11 +641,10 @@ def libcosim_execution(system, step_size, workers=None):
     step_ns = nanoseconds(step_size, "communication step")
     with tempfile.TemporaryDirectory(prefix="wagon-libcosim-") as scratch:
         if system.has_algorithm:
-            folder = pathlib.Path(scratch) / "ssp"
-            shutil.copytree(system.directory, folder)
+            folder = mirror(system, pathlib.Path(scratch) / "ssp")
             ssd = folder / "SystemStructure.ssd"
             try:
-                text = ssd.read_text(encoding="utf-8")
+                text = (system.directory / "SystemStructure.ssd").read_text(encoding="utf-8")
             except UnicodeDecodeError as e:
                 raise WiringError(f"{system.ssp}: its SystemStructure.ssd is not UTF-8 ({e}); "
                                   "the step is written into it as UTF-8") from None

@@ -191,6 +191,22 @@ def test_an_ssp_without_libcosims_algorithm_runs_on_its_default(ssp_path, tmp_pa
         cosim.run_libcosim(folder, 1e-3, 0.05, OUTPUTS, 0.01, workers=0)
 
 
+def test_libcosim_is_refused_an_fmu_outside_the_ssps_folder(ssp_path, tmp_path):
+    # libcosim is given a mirror of the folder with the step written into the SSD; a
+    # source that leaves the folder would not be found from there.
+    folder = cosim.unpack(ssp_path, tmp_path / "ssp")
+    (tmp_path / "elsewhere").mkdir()
+    (folder / "resources" / "CarBody.fmu").rename(tmp_path / "elsewhere" / "CarBody.fmu")
+    ssd = folder / "SystemStructure.ssd"
+    text = ssd.read_text()
+    assert text.count('source="resources/CarBody.fmu"') == 1
+    ssd.write_text(text.replace('source="resources/CarBody.fmu"', 'source="../elsewhere/CarBody.fmu"'))
+    assert cosim.read_system(folder).components["car_body"].path.is_file()
+    with pytest.raises(cosim.WiringError, match="component 'car_body': its source ../elsewhere/CarBody.fmu "
+                                                "lies outside the SSP's folder"):
+        cosim.run_libcosim(folder, 1e-3, 0.01, OUTPUTS, 0.01)
+
+
 def test_libcosim_on_one_core_runs_alike_and_gives_the_cores_back(ssp_path):
     import os
     before = os.sched_getaffinity(0)
