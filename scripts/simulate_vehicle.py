@@ -89,11 +89,13 @@ def main():
         if args.master == "fmpy":
             master = wagon_cosim.FmpyMaster(wagon_cosim.read_system(args.ssp), start, not args.hold_inputs)
             try:
+                running = time.perf_counter()
                 rows = master.run(args.stop_time, args.step, names, args.output_interval, progress=True)
+                simulation = time.perf_counter() - running
             finally:
                 master.close()
         else:
-            rows, _ = wagon_cosim.run_libcosim(args.ssp, args.step, args.stop_time, names,
+            rows, simulation = wagon_cosim.run_libcosim(args.ssp, args.step, args.stop_time, names,
                                                args.output_interval, start, one_core=args.one_core,
                                                workers=args.workers)
     except (wagon_cosim.WiringError, wagon_cosim.StepError, ValueError, OSError) as e:
@@ -102,8 +104,11 @@ def main():
     args.out.parent.mkdir(parents=True, exist_ok=True)
     np.savetxt(args.out, rows, delimiter=",", header=",".join(["time"] + names), comments="", fmt="%.10g")
     plot(rows, names, args.plot)
-    print(f"simulate-vehicle: {args.stop_time} s in {wall:.1f} s ({args.stop_time / wall:.0f}x real time, "
-          f"{args.master} master, step {args.step} s); wrote {args.out} and {args.plot}")
+    # The wall time with loading the FMUs, and the simulation's alone, as the benchmarks
+    # give it.
+    print(f"simulate-vehicle: {args.stop_time} s in {wall:.1f} s, of which the simulation "
+          f"{simulation:.2f} s ({args.stop_time / simulation:.0f}x real time), {args.master} master, "
+          f"step {args.step} s; wrote {args.out} and {args.plot}")
 
 
 if __name__ == "__main__":

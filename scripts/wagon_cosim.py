@@ -686,6 +686,10 @@ def _run_libcosim(ssp, step_size, stop_time, outputs, output_interval, start_val
                          starts)
 
 
+# Communication steps of libcosim's samples read at a time (`_simulate`).
+OBSERVED_STEPS = 1000
+
+
 def _simulate(execution, step_size, step_ns, last_step, steps_per_sample, sampled, starts):
     """`_run_libcosim`'s run of the execution; `sampled` are (name, element, vr)."""
     import time
@@ -707,39 +711,56 @@ def _simulate(execution, step_size, step_ns, last_step, steps_per_sample, sample
     for element, values in starts.items():
         for kind, vr, value in values:
             setters[kind](index[element], vr, value)
-    # Room for the samples of one interval and the initial one.
-    observer = CosimObserver.create_time_series(buffer_size=steps_per_sample + 4)
+    # The observer keeps the last samples of every step; they are read a stretch of up
+    # to OBSERVED_STEPS steps at a time, one call per output. Read a sample at a time,
+    # as before, 17 outputs every 2 ms took four times the simulation itself.
+    observer = CosimObserver.create_time_series(buffer_size=OBSERVED_STEPS + steps_per_sample + 4)
     execution.add_observer(observer)
     for _, element, vr in sampled:
         observer.start_time_series(index[element], vr, CosimVariableType.REAL)
 
-    def sample(step):
-        row = [step * step_size]
+    def read(steps):
+        """The rows of `steps`, consecutive sampled steps, from one read per output of
+        the observer's samples from the first of them to the last."""
+        first = steps[0]
+        columns = [[step * step_size for step in steps]]
         for name, element, vr in sampled:
-            # Two samples asked for, one used: libcosimpy drops a sample numbered 0 from
-            # its count as if it were missing, and keeps it when a later one follows.
-            times, steps, values = observer.time_series_real_samples(
-                index[element], vr, from_step=step, sample_count=2)
-            if step not in steps:
-                raise RuntimeError(f"libcosim: no sample of {name} at step {step} "
-                                   f"(t = {step * step_size} s): got steps {list(steps)}")
-            row.append(values[list(steps).index(step)])
-        return row
+            # One more asked for than read: libcosimpy drops a sample numbered 0 from its
+            # count as if it were missing, and keeps it when a later one follows.
+            _, numbers, values = observer.time_series_real_samples(
+                index[element], vr, from_step=first, sample_count=steps[-1] - first + 2)
+            column = []
+            for step in steps:
+                k = step - first
+                if k >= len(numbers) or numbers[k] != step:
+                    raise RuntimeError(f"libcosim: no sample of {name} at step {step} "
+                                       f"(t = {step * step_size} s): got steps {first} to "
+                                       f"{numbers[-1] if numbers else None}")
+                column.append(values[k])
+            columns.append(column)
+        return [list(row) for row in zip(*columns)]
 
+    targets = list(sampled_steps())
     rows = []
     start = time.perf_counter()
-    for step in sampled_steps():
-        if not execution.simulate_until(target_time=step * step_ns):
+    i = 0
+    while i < len(targets):
+        j = i + 1
+        while j < len(targets) and targets[j] - targets[i] < OBSERVED_STEPS:
+            j += 1
+        until = targets[j - 1]
+        if not execution.simulate_until(target_time=until * step_ns):
             # libcosim names the FMU that refused its step, not why (for that, the FMU's
             # own message, run the FMPy master). libcosimpy reads its last error message
             # with this function of its own and exports none.
             from libcosimpy._internal import get_last_error_message
             reached = execution.status().current_time * 1e-9
-            raise StepError(f"libcosim stopped at t = {reached:.6g} s, before {step * step_size:.6g} s: "
+            raise StepError(f"libcosim stopped at t = {reached:.6g} s, before {until * step_size:.6g} s: "
                             f"{get_last_error_message()}")
         if not rows:
             # The initial values are observed when the execution initializes, that is
             # at its first step.
-            rows.append(sample(0))
-        rows.append(sample(step))
+            rows += read([0])
+        rows += read(targets[i:j])
+        i = j
     return np.array(rows), time.perf_counter() - start

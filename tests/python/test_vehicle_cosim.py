@@ -287,7 +287,7 @@ def test_a_refused_step_is_a_step_error_in_both_masters(ssp_path):
     # to raise a bare RuntimeError ("failed before t = 0.01 s") that simulate-vehicle
     # did not catch; now both masters say which FMU and when.
     start = {"leading": {"front.y_start": 0.012}}
-    with pytest.raises(cosim.StepError, match=r"libcosim stopped at t = 0.003 s, before 0.01 s: "
+    with pytest.raises(cosim.StepError, match=r"libcosim stopped at t = 0.003 s, before 0.05 s: "
                                               r".*leading: Step not complete"):
         cosim.run_libcosim(ssp_path, 1e-3, 0.05, OUTPUTS, 0.01, start_values=start)
     with pytest.raises(cosim.StepError, match="leading: fmi2DoStep from t = 0.003 s failed .*"
@@ -304,6 +304,19 @@ def test_the_stop_time_closes_both_masters_series(ssp_path):
     # A state of its own at 5 ms, not the 4 ms one again, and the same in both masters.
     assert np.all(held[-1, 1:] != held[-2, 1:])
     assert np.abs(lc[:, 1:] - held[:, 1:]).max() < STEP_SEQUENCE_BAR
+
+
+def test_libcosims_samples_are_the_same_at_any_output_interval(ssp_path):
+    # Its samples are read from the observer a stretch of steps at a time; every
+    # interval, within a stretch, across stretches or longer than one, picks the same
+    # values out of the same run.
+    every = dict((row[0], row) for row in cosim.run_libcosim(ssp_path, 1e-3, 3.0, OUTPUTS, 1e-3)[0])
+    assert len(every) == 3001 and cosim.OBSERVED_STEPS < 3000
+    for interval in (7e-3, 0.999, 1.5):
+        rows, _ = cosim.run_libcosim(ssp_path, 1e-3, 3.0, OUTPUTS, interval)
+        steps = round(interval / 1e-3)
+        expected = [every[k * 1e-3] for k in [*range(0, 3001, steps), *([3000] if 3000 % steps else [])]]
+        assert np.array_equal(rows, np.array(expected)), interval
 
 
 def test_libcosim_and_the_fmpy_master_run_the_ssp_alike(ssp_path):
