@@ -590,9 +590,10 @@ ALGORITHM_TAG = re.compile(r"<(?P<name>(?:[A-Za-z_][\w.-]*:)?FixedStepAlgorithm)
 
 
 def with_fixed_step(ssd_path, text, step_ns, workers):
-    """The SSD `text` with its osp:FixedStepAlgorithm's baseStepSize set to `step_ns`
-    and, unless `workers` is None, its numWorkerThreads to `workers`; its other
-    attributes and every other byte as they were."""
+    """The SSD `text` with its osp:FixedStepAlgorithm's baseStepSize set to the step of
+    `step_ns` nanoseconds and, unless `workers` is None, its numWorkerThreads to
+    `workers`; its other attributes and every other byte as they were (checked by
+    reading the result back)."""
     tags = list(ALGORITHM_TAG.finditer(text))
     algorithms = fixed_step_algorithms(ET.fromstring(text))
     if len(tags) != 1 or len(algorithms) != 1:
@@ -608,7 +609,15 @@ def with_fixed_step(ssd_path, text, step_ns, workers):
     tag = tags[0]
     rewritten = (f"<{tag['name']}" + "".join(f" {k}={quoteattr(v)}" for k, v in attributes.items())
                  + f"{tag['end']}>")
-    return text[:tag.start()] + rewritten + text[tag.end():]
+    result = text[:tag.start()] + rewritten + text[tag.end():]
+    try:
+        written = [dict(a.attrib) for a in fixed_step_algorithms(ET.fromstring(result))]
+    except ET.ParseError:
+        written = None
+    if written != [attributes]:
+        raise WiringError(f"{ssd_path}: its osp:FixedStepAlgorithm could not be rewritten "
+                          f"(its tag in the text: {tag.group(0)!r})")
+    return result
 
 
 def mirror(system, folder):
@@ -634,8 +643,8 @@ def libcosim_execution(system, step_size, workers=None):
     """A libcosim execution of the system read by `read_system`, at `step_size` with
     `workers` worker threads (None: the SSP's). libcosimpy's own step argument would
     make libcosim build a new algorithm with its default pool and drop the SSP's: the
-    step goes into a copy of the SSP's folder instead, in its osp:FixedStepAlgorithm.
-    An SSP that names none runs with libcosim's default algorithm."""
+    step goes into the SSP's osp:FixedStepAlgorithm instead, in the SSD of a `mirror` of
+    its folder. An SSP that names none runs with libcosim's default algorithm."""
     from libcosimpy.CosimExecution import CosimExecution
 
     step_ns = nanoseconds(step_size, "communication step")

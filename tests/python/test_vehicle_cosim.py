@@ -175,6 +175,20 @@ def test_libcosim_steps_at_the_step_asked_for_to_the_nanosecond(ssp_path):
         del execution
 
 
+def test_the_step_is_written_into_the_ssps_algorithm_and_nothing_else(ssp_path, tmp_path):
+    text = (cosim.unpack(ssp_path, tmp_path / "ssp") / "SystemStructure.ssd").read_text()
+    written = cosim.with_fixed_step("vehicle.ssp", text, 247, None)
+    old = '<osp:FixedStepAlgorithm baseStepSize="0.001" numWorkerThreads="0"/>'
+    new = '<osp:FixedStepAlgorithm baseStepSize="2.4700000000000003e-07" numWorkerThreads="0"/>'
+    assert written == text.replace(old, new) != text
+    pooled = cosim.with_fixed_step("vehicle.ssp", text, 2_000_000, 3)
+    assert pooled == text.replace(old, '<osp:FixedStepAlgorithm baseStepSize="0.002" numWorkerThreads="3"/>')
+    # A tag the rewrite cannot take apart is refused, not half rewritten.
+    odd = text.replace(old, '<osp:FixedStepAlgorithm note="a>b" baseStepSize="0.001"/>')
+    with pytest.raises(cosim.WiringError, match="its osp:FixedStepAlgorithm could not be rewritten"):
+        cosim.with_fixed_step("vehicle.ssp", odd, 1_000_000, None)
+
+
 def test_an_ssp_without_libcosims_algorithm_runs_on_its_default(ssp_path, tmp_path):
     folder = cosim.unpack(ssp_path, tmp_path / "ssp")
     ssd = folder / "SystemStructure.ssd"
