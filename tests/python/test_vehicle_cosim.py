@@ -130,8 +130,10 @@ def test_bad_wiring_is_a_clear_error(ssp_path, tmp_path, what, before, after, me
 
 
 def threads():
+    """This process's threads by id: a set, so that a thread some earlier test left
+    behind and that ends meanwhile does not count as one fewer started."""
     import os
-    return len(os.listdir("/proc/self/task"))
+    return set(os.listdir("/proc/self/task"))
 
 
 def test_libcosim_steps_the_ssp_on_the_masters_thread_and_a_pool_changes_nothing(ssp_path):
@@ -145,12 +147,13 @@ def test_libcosim_steps_the_ssp_on_the_masters_thread_and_a_pool_changes_nothing
     for workers, started in [(None, 0), (0, 0), (1, 1)]:
         before = threads()
         with cosim.libcosim_execution(system, 1e-3, workers) as execution:
-            assert threads() - before == started, f"workers={workers}"
+            new = threads() - before
+            assert len(new) == started, f"workers={workers}"
             assert execution.step(2)
             assert execution.status().current_time == 2_000_000
         del execution
         gc.collect()
-        assert threads() == before
+        assert not new & threads()  # the pool's threads end with the execution
     # The pool runs one FMU's step at a time: the same results, bit for bit.
     alone, _ = cosim.run_libcosim(ssp_path, 1e-3, 0.2, OUTPUTS, 0.01)
     pooled, _ = cosim.run_libcosim(ssp_path, 1e-3, 0.2, OUTPUTS, 0.01, workers=1)
