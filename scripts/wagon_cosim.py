@@ -253,6 +253,28 @@ def fixed_step_algorithms(root):
     return [e for e in root.iter() if e.tag == f"{{{OSP}}}FixedStepAlgorithm"]
 
 
+@dataclass
+class Buffer:
+    """One FMU's side of the exchange: its value references, and the values (and for
+    inputs the derivatives and their orders) as FMI arrays, made once."""
+    slave: object
+    n: int
+    vrs: object
+    values: object
+    rates: object
+    orders: object
+    # The connections of each slot, in the system's order.
+    connections: list
+
+    @classmethod
+    def of(cls, slave, vrs, connections):
+        from fmpy.fmi2 import fmi2Integer, fmi2Real, fmi2ValueReference
+
+        n = len(vrs)
+        return cls(slave, n, (fmi2ValueReference * n)(*vrs), (fmi2Real * n)(), (fmi2Real * n)(),
+                   (fmi2Integer * n)(*[1] * n), list(connections))
+
+
 class FmpyMaster:
     """A plain FMPy master loop over the system's FMUs (see the module's text)."""
 
@@ -293,9 +315,19 @@ class FmpyMaster:
                 raise StepError(f"{name}: initialization failed ({e}): "
                                 f"{said[-1] if said else 'the FMU logged nothing'}") from None
         # The connections grouped by source and by sink, so that an exchange is one
-        # getReal per source FMU and one setReal (and setRealInputDerivatives) per sink.
-        self.sources = self.grouped([c.start for c in system.connections])
-        self.sinks = self.grouped([c.end for c in system.connections])
+        # fmi2GetReal per source FMU and one fmi2SetReal (and
+        # fmi2SetRealInputDerivatives) per sink, each into arrays made once: FMPy's
+        # getReal and setReal make theirs at every call, and with numpy's indexing that
+        # was most of the master's time.
+        self.sources = [Buffer.of(self.slaves[element], vrs, ks)
+                        for element, (vrs, ks) in self.grouped([c.start for c in system.connections]).items()]
+        self.sinks = [Buffer.of(self.slaves[element], vrs, ks)
+                      for element, (vrs, ks) in self.grouped([c.end for c in system.connections]).items()]
+        # Connection k goes from slot `at` of its source's buffer to slot `at` of its
+        # sink's.
+        slot = lambda buffers: {k: (b, at) for b in buffers for at, k in enumerate(b.connections)}
+        source_slots, sink_slots = slot(self.sources), slot(self.sinks)
+        self.routes = [(*source_slots[k], *sink_slots[k]) for k in range(len(system.connections))]
         self.previous = None
 
     def start(self, name, component, start_values):
@@ -340,19 +372,37 @@ class FmpyMaster:
         return self.slaves[element].getReal([real_output(self.system, f"{element}.{n}")[1]
                                              for n in names])
 
-    def exchange(self, h):
+    def exchange(self, t, h):
         """Every connection's value from its source's output to its sink's input; with
-        extrapolation also the derivative of the last two values."""
-        values = np.empty(len(self.system.connections))
-        for element, (vrs, ks) in self.sources.items():
-            values[ks] = self.slaves[element].getReal(vrs)
-        for element, (vrs, ks) in self.sinks.items():
-            self.slaves[element].setReal(vrs, list(values[ks]))
-        if self.extrapolate and self.previous is not None:
-            rates = (values - self.previous) / h
-            for element, (vrs, ks) in self.sinks.items():
-                self.slaves[element].setRealInputDerivatives(vrs, [1] * len(vrs), list(rates[ks]))
+        extrapolation also the derivative of the last two values. `t` is the
+        communication point, for the error of a call an FMU refuses."""
+        from fmpy.fmi1 import FMICallException
+
+        function, buffer = "fmi2GetReal", None
+        try:
+            for buffer in self.sources:
+                buffer.slave.fmi2GetReal(buffer.slave.component, buffer.vrs, buffer.n, buffer.values)
+            values = [source.values[at] for source, at, _, _ in self.routes]
+            for (_, _, sink, at), value in zip(self.routes, values):
+                sink.values[at] = value
+            function = "fmi2SetReal"
+            for buffer in self.sinks:
+                buffer.slave.fmi2SetReal(buffer.slave.component, buffer.vrs, buffer.n, buffer.values)
+            if self.extrapolate and self.previous is not None:
+                for (_, _, sink, at), value, previous in zip(self.routes, values, self.previous):
+                    sink.rates[at] = (value - previous) / h
+                function = "fmi2SetRealInputDerivatives"
+                for buffer in self.sinks:
+                    buffer.slave.fmi2SetRealInputDerivatives(buffer.slave.component, buffer.vrs, buffer.n,
+                                                             buffer.orders, buffer.rates)
+        except FMICallException as e:
+            raise self.refused(buffer.slave.instanceName, f"{function} at t = {t:.6g} s", e) from None
         self.previous = values
+
+    def refused(self, name, what, error):
+        """The StepError of a call the FMU `name` refused, with its last message."""
+        said = [m for instance, status, m in self.messages if instance == name and status >= 2]
+        return StepError(f"{name}: {what} failed ({error}): {said[-1] if said else 'the FMU logged nothing'}")
 
     def run(self, stop_time, step_size, outputs, output_interval=None, progress=False):
         """Steps to `stop_time`; samples `outputs` ("element.variable") every
@@ -378,7 +428,7 @@ class FmpyMaster:
                 rows.append(row)
                 bar.update(min(every, n - bar.n))
             if k < n:
-                self.exchange(step_size)
+                self.exchange(k * step_size, step_size)
                 for name, slave in self.slaves.items():
                     self.do_step(name, slave, k * step_size, step_size)
         bar.close()
@@ -386,13 +436,12 @@ class FmpyMaster:
 
     def do_step(self, name, slave, t, h):
         from fmpy.fmi1 import FMICallException
+        from fmpy.fmi2 import fmi2True
 
         try:
-            slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            slave.fmi2DoStep(slave.component, t, h, fmi2True)
         except FMICallException as e:
-            said = [m for instance, status, m in self.messages if instance == name and status >= 2]
-            raise StepError(f"{name}: fmi2DoStep from t = {t:.6g} s failed ({e}): "
-                            f"{said[-1] if said else 'the FMU logged nothing'}") from None
+            raise self.refused(name, f"fmi2DoStep from t = {t:.6g} s", e) from None
 
     def close(self):
         from fmpy.fmi1 import FMICallException

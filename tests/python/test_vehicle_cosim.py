@@ -312,6 +312,21 @@ def test_a_refused_step_is_a_step_error_in_both_masters(ssp_path):
         fmpy_run(ssp_path, 0.05, 1e-3, 0.01, extrapolate=True, start_values=start)
 
 
+def test_an_exchange_an_fmu_refuses_is_a_step_error_with_its_message(ssp_path):
+    # The FMPy master calls FMI into arrays it made once; a refused call still names the
+    # FMU, the call, the time and the FMU's own reason (here a value reference it lacks).
+    master = cosim.FmpyMaster(cosim.read_system(ssp_path))
+    try:
+        sink = next(b for b in master.sinks if b.slave.instanceName == "trailing")
+        sink.vrs[0] = 999_999
+        with pytest.raises(cosim.StepError, match=r"^trailing: fmi2SetReal at t = 0.002 s failed \(.*\): "
+                                                  r"fmi2SetReal: there is no Real variable with value "
+                                                  r"reference 999999$"):
+            master.exchange(0.002, 1e-3)
+    finally:
+        master.close()
+
+
 def test_the_stop_time_closes_both_masters_series(ssp_path):
     # 5 ms sampled every 2 ms: the rows at 0, 2 and 4 ms, and the last at 5 ms.
     held = fmpy_run(ssp_path, 5e-3, 1e-3, 2e-3, extrapolate=False)
@@ -527,7 +542,7 @@ def test_what_the_bogies_exert_the_car_body_receives_at_every_port(ssp_path):
             loads = {b: master.get(b, [f"car_body.{n}" for n in ("F_y", "F_z", "M_z", "M_x")])
                      for b in ("leading", "trailing")}
             before = np.array(master.get("car_body", rates))
-            master.exchange(h)
+            master.exchange(k * h, h)
             for name, slave in master.slaves.items():
                 master.do_step(name, slave, k * h, h)
             change = np.array(master.get("car_body", rates)) - before
