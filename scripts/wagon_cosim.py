@@ -323,10 +323,12 @@ class FmpyMaster:
                         for element, (vrs, ks) in self.grouped([c.start for c in system.connections]).items()]
         self.sinks = [Buffer.of(self.slaves[element], vrs, ks)
                       for element, (vrs, ks) in self.grouped([c.end for c in system.connections]).items()]
-        # Connection k goes from slot `at` of its source's buffer to slot `at` of its
-        # sink's.
-        slot = lambda buffers: {k: (b, at) for b in buffers for at, k in enumerate(b.connections)}
-        source_slots, sink_slots = slot(self.sources), slot(self.sinks)
+        def slots(buffers):
+            """{connection: (its buffer, its slot there)}."""
+            return {k: (b, at) for b in buffers for at, k in enumerate(b.connections)}
+
+        # Each connection, from its slot in its source's buffer to its slot in its sink's.
+        source_slots, sink_slots = slots(self.sources), slots(self.sinks)
         self.routes = [(*source_slots[k], *sink_slots[k]) for k in range(len(system.connections))]
         self.previous = None
 
