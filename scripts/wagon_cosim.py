@@ -308,12 +308,13 @@ class FmpyMaster:
             try:
                 self.slaves[name] = self.start(name, component, starts.get(name, []))
             except (FMICallException, WiringError) as e:
-                said = [m for instance, status, m in self.messages if instance == name and status >= 2]
-                self.close()
                 if isinstance(e, WiringError):
+                    self.close()
                     raise
-                raise StepError(f"{name}: initialization failed ({e}): "
-                                f"{said[-1] if said else 'the FMU logged nothing'}") from None
+                # The message first: closing makes the FMUs log their own.
+                error = self.refused(name, "initialization", e)
+                self.close()
+                raise error from None
         # The connections grouped by source and by sink, so that an exchange is one
         # fmi2GetReal per source FMU and one fmi2SetReal (and
         # fmi2SetRealInputDerivatives) per sink, each into arrays made once: FMPy's
@@ -323,6 +324,7 @@ class FmpyMaster:
                         for element, (vrs, ks) in self.grouped([c.start for c in system.connections]).items()]
         self.sinks = [Buffer.of(self.slaves[element], vrs, ks)
                       for element, (vrs, ks) in self.grouped([c.end for c in system.connections]).items()]
+
         def slots(buffers):
             """{connection: (its buffer, its slot there)}."""
             return {k: (b, at) for b in buffers for at, k in enumerate(b.connections)}
