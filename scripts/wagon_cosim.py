@@ -221,8 +221,8 @@ def _read(ssp, folder):
     step, stop, workers = None, None, None
     algorithms = fixed_step_algorithms(root)
     experiment = root.find("ssd:DefaultExperiment", NS)
-    if experiment is not None and experiment.get("stopTime"):
-        stop = float(experiment.get("stopTime"))
+    if experiment is not None:
+        stop = experiment_times(ssd_path, experiment)
     if len(algorithms) > 1:
         raise WiringError(f"{ssd_path}: {len(algorithms)} osp:FixedStepAlgorithm elements; "
                           "libcosim takes one")
@@ -245,6 +245,32 @@ def _read(ssp, folder):
             workers = int(text)
     return System(pathlib.Path(ssp), folder, components, connections, step, stop, workers,
                   bool(algorithms))
+
+
+def experiment_times(ssd_path, experiment):
+    """The DefaultExperiment's stopTime in seconds (None when it names none), checked:
+    the masters start at 0 s, so a startTime other than 0 is refused rather than
+    ignored."""
+    times = {}
+    for attribute in ("startTime", "stopTime"):
+        text = experiment.get(attribute)
+        if text is None:
+            continue
+        try:
+            times[attribute] = float(text)
+        except ValueError:
+            times[attribute] = math.nan
+        if not math.isfinite(times[attribute]):
+            raise WiringError(f"{ssd_path}: ssd:DefaultExperiment has {attribute}={text!r}, "
+                              "not a finite number of seconds")
+    if times.get("startTime", 0.0) != 0.0:
+        raise WiringError(f"{ssd_path}: ssd:DefaultExperiment has startTime="
+                          f"{experiment.get('startTime')!r}; the masters start at 0 s")
+    stop = times.get("stopTime")
+    if stop is not None and not stop > 0.0:
+        raise WiringError(f"{ssd_path}: ssd:DefaultExperiment has stopTime="
+                          f"{experiment.get('stopTime')!r}, not after its start at 0 s")
+    return stop
 
 
 def fixed_step_algorithms(root):

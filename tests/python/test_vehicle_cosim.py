@@ -110,6 +110,14 @@ BAD_WIRING = [
     ("two algorithms", '<osp:FixedStepAlgorithm baseStepSize="0.001" numWorkerThreads="0"/>',
      '<osp:FixedStepAlgorithm baseStepSize="0.001"/><osp:FixedStepAlgorithm baseStepSize="0.002"/>',
      "2 osp:FixedStepAlgorithm elements; libcosim takes one"),
+    ("a stop time that is no number", 'stopTime="25"', 'stopTime="25 s"',
+     "ssd:DefaultExperiment has stopTime='25 s', not a finite number of seconds"),
+    ("a stop time that is not finite", 'stopTime="25"', 'stopTime="inf"',
+     "ssd:DefaultExperiment has stopTime='inf', not a finite number of seconds"),
+    ("a stop time at the start", 'stopTime="25"', 'stopTime="0"',
+     "ssd:DefaultExperiment has stopTime='0', not after its start at 0 s"),
+    ("a start time the masters would ignore", 'startTime="0"', 'startTime="2"',
+     "ssd:DefaultExperiment has startTime='2'; the masters start at 0 s"),
 ]
 
 
@@ -143,6 +151,7 @@ def test_libcosim_steps_the_ssp_on_the_masters_thread_and_a_pool_changes_nothing
     log_output_level(CosimLogLevel.WARNING)
     system = cosim.read_system(ssp_path)
     assert system.workers == 0
+    assert (system.default_step, system.stop_time) == (1e-3, 25.0)
     # The setting reaches libcosim: its pool's threads are started with the execution.
     for workers, started in [(None, 0), (0, 0), (1, 1)]:
         before = threads()
