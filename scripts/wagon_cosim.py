@@ -248,9 +248,10 @@ def _read(ssp, folder):
 
 
 def experiment_times(ssd_path, experiment):
-    """The DefaultExperiment's stopTime in seconds (None when it names none), checked:
-    the masters start at 0 s, so a startTime other than 0 is refused rather than
-    ignored."""
+    """The DefaultExperiment's stopTime in seconds (None when it names none), checked.
+    libcosim would start at the SSP's startTime, while the FMPy master and the sample
+    times of both start at 0 s; so a startTime other than 0 is refused, and the two
+    masters cannot part."""
     times = {}
     for attribute in ("startTime", "stopTime"):
         text = experiment.get(attribute)
