@@ -116,7 +116,7 @@ BAD_WIRING = [
      "ssd:DefaultExperiment has stopTime='inf', not a finite number of seconds"),
     ("a stop time at the start", 'stopTime="25"', 'stopTime="0"',
      "ssd:DefaultExperiment has stopTime='0', not after its start at 0 s"),
-    ("a start time the masters would ignore", 'startTime="0"', 'startTime="2"',
+    ("a start time the masters would not share", 'startTime="0"', 'startTime="2"',
      "ssd:DefaultExperiment has startTime='2'; the masters start at 0 s"),
 ]
 
