@@ -229,10 +229,7 @@ def _read(ssp, folder):
     if algorithms:
         algorithm = algorithms[0]
         text = algorithm.get("baseStepSize")
-        try:
-            step = float(text)
-        except (TypeError, ValueError):
-            step = math.nan
+        step = number_or_nan(text)
         if not (step > 0 and math.isfinite(step)):
             raise WiringError(f"{ssd_path}: osp:FixedStepAlgorithm has baseStepSize={text!r}, "
                               "not a finite step > 0 s")
@@ -247,6 +244,15 @@ def _read(ssp, folder):
                   bool(algorithms))
 
 
+def number_or_nan(text):
+    """The number an SSD attribute's `text` spells, NaN where it is absent (None) or
+    spells none, so that one finiteness check refuses all three."""
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return math.nan
+
+
 def experiment_times(ssd_path, experiment):
     """The DefaultExperiment's stopTime in seconds (None when it names none), checked.
     libcosim would start at the SSP's startTime, while the FMPy master and the sample
@@ -257,10 +263,7 @@ def experiment_times(ssd_path, experiment):
         text = experiment.get(attribute)
         if text is None:
             continue
-        try:
-            times[attribute] = float(text)
-        except ValueError:
-            times[attribute] = math.nan
+        times[attribute] = number_or_nan(text)
         if not math.isfinite(times[attribute]):
             raise WiringError(f"{ssd_path}: ssd:DefaultExperiment has {attribute}={text!r}, "
                               "not a finite number of seconds")
