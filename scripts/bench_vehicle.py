@@ -3,9 +3,9 @@ through libcosim (dist/vehicle.ssp), FMPy's container (dist/Wagon.fmu under FMPy
 simulate_fmu) and the FMPy master of scripts/wagon_cosim.py; wall time, median of
 --runs runs, and the real-time factor. libcosim runs as the SSP has it (no worker
 threads) and, for comparison, with a pool of worker threads, also on one core. The
-monolithic wagon's figures: `bogie vehicle bench`. It first names the contact table the FMUs ship (`scripts/build-fmu --table
-FILE`): the project's own table and the reference table give figures up to five
-times apart (BENCHMARKS.md).
+monolithic wagon's figures: `bogie vehicle bench`. It first names the contact table the
+FMUs ship (`scripts/build-fmu --table FILE`): the project's own table and the reference
+table give figures up to five times apart (BENCHMARKS.md).
 
 usage: scripts/bench_vehicle.py [--ssp dist/vehicle.ssp] [--wagon dist/Wagon.fmu]
                                 [--stop-time 25] [--runs 3]"""

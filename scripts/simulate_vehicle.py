@@ -96,8 +96,8 @@ def main():
                 master.close()
         else:
             rows, simulation = wagon_cosim.run_libcosim(args.ssp, args.step, args.stop_time, names,
-                                               args.output_interval, start, one_core=args.one_core,
-                                               workers=args.workers)
+                                                        args.output_interval, start,
+                                                        one_core=args.one_core, workers=args.workers)
     except (wagon_cosim.WiringError, wagon_cosim.StepError, ValueError, OSError) as e:
         raise SystemExit(f"simulate-vehicle: error: {e}")
     wall = time.perf_counter() - started
