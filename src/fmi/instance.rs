@@ -703,14 +703,17 @@ impl<M: FmuModel> Slave for Instance<M> {
             }
             return Status::Ok;
         }
-        for name in categories {
-            let Some(i) = known.iter().position(|c| c == name) else {
-                return self.error(format!(
-                    "fmi2SetDebugLogging: unknown log category '{name}' (known: {})",
-                    known.join(", ")
-                ));
-            };
-            if let Some(flag) = self.log.enabled.get_mut(i) {
+        // All names are checked before any flag changes: a call naming an unknown
+        // category changes nothing, so its error is never muted by the same call.
+        if let Some(name) = categories.iter().find(|name| !known.contains(name)) {
+            return self.error(format!(
+                "fmi2SetDebugLogging: unknown log category '{name}' (known: {}); no category \
+                 was switched",
+                known.join(", ")
+            ));
+        }
+        for (flag, c) in self.log.enabled.iter_mut().zip(known) {
+            if categories.contains(c) {
                 *flag = on;
             }
         }

@@ -546,6 +546,22 @@ def test_logging_honours_set_debug_logging(model):
     loud.close()
 
 
+def test_a_logging_call_naming_an_unknown_category_switches_nothing(model):
+    # Found by the random call sequences (test_random_calls.py): the names were applied
+    # one by one, so logStatusError went off before the unknown name was refused, and
+    # that refusal, an error itself, was never heard.
+    s = Slave(model, logging=False)
+    before = len(s.messages)
+    with pytest.raises(FMICallException) as e:
+        s.fmu.setDebugLogging(False, ["logStatusError", "noSuchCategory"])
+    assert e.value.status == ERROR
+    refusal = [m for _, c, m in s.messages[before:] if c == "logStatusError"]
+    assert refusal and "unknown log category 'noSuchCategory'" in refusal[0], s.messages[before:]
+    assert "no category was switched" in refusal[0]
+    expect_error(s, "doStep", 0.0, 0.1, fragment="fmi2DoStep is not allowed in state Instantiated")
+    s.close()
+
+
 def test_logging_on_leaves_the_trace_of_every_call_off_until_asked(model):
     # loggingOn at fmi2Instantiate switches on every category but logAll: a master that
     # always instantiates with logging on (libcosim) gets no line per fmi2DoStep.
