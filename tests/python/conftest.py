@@ -2,10 +2,13 @@
 the engine's command line for comparisons, and FMPy helpers."""
 
 import ctypes
+import functools
 import importlib.util
+import itertools
 import pathlib
 import subprocess
 import sys
+import weakref
 
 import pytest
 
@@ -105,24 +108,46 @@ def reference_model(reference_fmu_path):
     return extracted(reference_fmu_path)
 
 
+# FMPy's logger proxy, which formats the FMU's printf-like messages, forwards them to one
+# logger for the whole process: the one registered last. So every Slave registers the
+# same logger, made once and never freed, and it hands each message to the Slave that
+# the FMU's componentEnvironment names. (With a logger per Slave, the messages of every
+# instance went to the Slave made last, and would have reached a freed callback once
+# that Slave was collected.)
+SLAVES = weakref.WeakValueDictionary()
+ENVIRONMENTS = itertools.count(1)
+
+
+@functools.cache
+def shared_logger():
+    from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+
+    def log(environment, instance, status, category, message):
+        slave = SLAVES.get(environment)
+        if slave is not None:
+            slave.messages.append((status, category.decode(), message.decode(errors="replace")))
+
+    return fmi2CallbackLoggerTYPE(log)
+
+
 class Slave:
-    """An FMU2Slave with a logger that records every message."""
+    """An FMU2Slave with a logger that records every message of its instance."""
 
     def __init__(self, model, name="bogie", logging=False):
         import fmpy
         from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+                               fmi2CallbackFunctions)
         from fmpy.logging import addLoggerProxy
         md, unzipdir = model
         self.md = md
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.messages = []
-
-        def log(env, instance, status, category, message):
-            self.messages.append((status, category.decode(), message.decode(errors="replace")))
+        environment = next(ENVIRONMENTS)
+        SLAVES[environment] = self
 
         self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = fmi2CallbackLoggerTYPE(log)
+        self.callbacks.logger = shared_logger()
+        self.callbacks.componentEnvironment = environment
         self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
         self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
         addLoggerProxy(ctypes.byref(self.callbacks))
