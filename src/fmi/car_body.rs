@@ -11,8 +11,8 @@
 
 use crate::car_body::{CarBodyLoads, CarBodyMotion};
 use crate::vehicle::car_body::{
-    advance, motion_at, overflow, BogiePosition, CarBodyParameters, CAR_BODY_STATES,
-    CAR_BODY_STATE_NAMES,
+    advance, motion_at, motion_overflow, overflow, BogiePosition, CarBodyParameters,
+    CAR_BODY_STATES, CAR_BODY_STATE_NAMES,
 };
 
 use super::description::{Causality, Kind, ModelDescription, Variability, Variable, CAR_BODY};
@@ -278,6 +278,11 @@ impl FmuModel for CarBodyFmu {
         for (k, value) in settings.start.iter().enumerate() {
             x[2 * k] = *value;
         }
+        // Finite start values whose motion at a bogie is not (e.g. psi_start = 1e308 rad
+        // at l = 7.5 m) would hand the bogies an infinite input.
+        if let Some(why) = motion_overflow(&settings.params, &x) {
+            return Err(format!("the start values are out of range: {why}"));
+        }
         Ok(CarBodyRun {
             params: settings.params,
             time: start_time,
@@ -328,7 +333,9 @@ impl FmuModel for CarBodyFmu {
             &load_rates,
             target - now,
         );
-        if let Some(why) = overflow(&x, &settings.loads) {
+        if let Some(why) =
+            overflow(&x, &settings.loads).or_else(|| motion_overflow(&run.params, &x))
+        {
             return StepOutcome::Discard {
                 why,
                 ends_the_run: false,
@@ -559,6 +566,67 @@ mod tests {
             Status::Ok
         );
         assert_eq!(z[0].to_bits(), first_run.to_bits());
+    }
+
+    fn messages(instance: &mut Instance<CarBodyFmu>) -> Vec<String> {
+        instance
+            .take_records()
+            .into_iter()
+            .map(|r| r.message)
+            .collect()
+    }
+
+    /// Found by the random call sequences (tests/python/test_random_calls.py): a finite
+    /// yaw of 1e308 rad was accepted, and the leading bogie's input y = y + l ψ + h_c φ
+    /// read -inf with fmi2OK. Now the start is refused, and so is a step that takes a
+    /// finite state to an infinite motion at a bogie.
+    #[test]
+    fn a_motion_at_the_bogies_out_of_range_is_refused() {
+        let mut instance = Instance::<CarBodyFmu>::new(CAR_BODY.guid, None, false).unwrap();
+        assert_eq!(instance.set_real(&[vr("psi_start")], &[1e308]), Status::Ok);
+        assert_eq!(instance.setup_experiment(None, 0.0, None), Status::Ok);
+        assert_eq!(instance.enter_initialization_mode(), Status::Ok);
+        assert_eq!(instance.exit_initialization_mode(), Status::Error);
+        let refused = messages(&mut instance).join("\n");
+        assert!(
+            refused.contains("the start values are out of range")
+                && refused.contains("leading bogie's reference point would be y = inf m")
+                && refused.contains("psi = 1e308"),
+            "{refused}"
+        );
+        let mut y = [0.0];
+        assert_eq!(instance.get_real(&[vr("leading.y")], &mut y), Status::Error);
+
+        // ψ from 2e307 to 3e307 in one step under a yaw moment, with I_z = 1 kg m²: the
+        // state stays finite, l ψ = 2.25e308 does not.
+        let mut instance = Instance::<CarBodyFmu>::new(CAR_BODY.guid, None, false).unwrap();
+        let (psi, moment) = (2e307, 2e307);
+        assert_eq!(
+            instance.set_real(&[vr("psi_start"), vr("I_cz")], &[psi, 1.0]),
+            Status::Ok
+        );
+        assert_eq!(instance.setup_experiment(None, 0.0, None), Status::Ok);
+        assert_eq!(instance.enter_initialization_mode(), Status::Ok);
+        assert_eq!(instance.exit_initialization_mode(), Status::Ok);
+        assert_eq!(
+            instance.set_real(&[vr("leading.M_z")], &[moment]),
+            Status::Ok
+        );
+        assert_eq!(instance.do_step(0.0, 1.0), Status::Discard);
+        let discarded = messages(&mut instance).join("\n");
+        assert!(
+            discarded.contains("leading bogie's reference point would be y = inf m")
+                && discarded.contains("psi = 3e307"),
+            "{discarded}"
+        );
+        // The body keeps its last state, whose motion is finite.
+        let mut kept = [0.0; 2];
+        assert_eq!(
+            instance.get_real(&[vr("centre_of_mass.psi"), vr("leading.y")], &mut kept),
+            Status::Ok
+        );
+        assert_eq!(kept[0], psi);
+        assert!(kept[1].is_finite());
     }
 
     #[test]

@@ -202,6 +202,32 @@ pub fn overflow(x: &[f64; CAR_BODY_STATES], loads: &[CarBodyLoads; 2]) -> Option
     ))
 }
 
+/// Why the car body's motion at a bogie's reference point is out of range although its
+/// state `x` is finite: the lever arms l and h_c of eq. (V13)-(V16) take a state near
+/// f64's limit past it. Names the component, the point and the state; `None` when the
+/// motion at both points is finite.
+pub fn motion_overflow(p: &CarBodyParameters, x: &[f64; CAR_BODY_STATES]) -> Option<String> {
+    BogiePosition::BOTH.into_iter().find_map(|position| {
+        let motion = motion_at(p, x, position).0;
+        let k = motion.iter().position(|v| !v.is_finite())?;
+        let state: Vec<String> = CAR_BODY_STATE_NAMES
+            .iter()
+            .zip(x)
+            .map(|(name, value)| format!("{name} = {}", Figure(*value)))
+            .collect();
+        Some(format!(
+            "the car body's motion at the {position} bogie's reference point would be {} = {} \
+             {}, from its centre of mass's {} (l = {} m, h_c = {} m)",
+            CarBodyMotion::NAMES[k],
+            motion[k],
+            CarBodyMotion::UNITS[k],
+            state.join(", "),
+            Figure(p.l),
+            Figure(p.h_c)
+        ))
+    })
+}
+
 /// The car body's motion at the reference point P of the bogie at `position`
 /// (docs/vehicle.md, eq. (V13)-(V16)): P is at x_i = ±l, h_c below the centre of mass.
 #[inline]
