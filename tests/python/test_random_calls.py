@@ -36,6 +36,7 @@ CATEGORIES = ["logEvents", "logStatusWarning", "logStatusDiscard", "logStatusErr
 # Steps small enough that a sequence of forty calls stays quick at any speed the FMU takes.
 STEPS = [1e-4, 1e-3, 4e-3, 0.02]
 BAD_STEPS = [0.0, -1e-3, math.nan, math.inf, 1e12]
+BUDGET, BUDGET_STEPS = "max_internal_steps", 5000
 SPECIAL = [0.0, -1.0, math.nan, math.inf, -math.inf, 1e308, -1e308, 5e-324]
 
 EXAMPLES = int(os.environ.get("BOGIE_RANDOM_CALLS_EXAMPLES", "100"))
@@ -85,11 +86,19 @@ def machine_for(model, name):
             self.states = []  # (pointer, time) of states not yet freed
             self.freed = []
             self.muted = set()  # categories the master has switched off by name
+            self.limit_the_step_budget()
             if started:
                 for _ in range(data.draw(st.integers(0, 4))):
                     v = data.draw(st.sampled_from(settable))
                     self.call("setReal", [v.valueReference], [data.draw(real_values(v))])
                 self.initialize_properly()
+
+        def limit_the_step_budget(self):
+            """A step the internal-step budget ends (fmi2Discard, e.g. a step of 1e12 s)
+            then costs milliseconds, not the second of the default 500 000 steps."""
+            if BUDGET in self.slave.vr:
+                status, _ = self.call("setInteger", [self.slave.vr[BUDGET]], [BUDGET_STEPS])
+                assert status == OK
 
         @rule()
         def initialize_properly(self):
@@ -161,6 +170,7 @@ def machine_for(model, name):
             status, _ = self.call("reset")
             assert status == OK, "fmi2Reset refused"
             self.time = 0.0
+            self.limit_the_step_budget()
             if then_start:
                 for method, args in [("setupExperiment", (None, 0.0, None)), ("enterInitializationMode", ()),
                                      ("exitInitializationMode", ()), ("doStep", (0.0, 1e-3))]:
@@ -203,7 +213,9 @@ def machine_for(model, name):
             self.call("setBoolean", [reference], [value])
             self.call("getBoolean", [reference])
 
-        @rule(data=st.data(), value=st.sampled_from([0, 1, -1, 2**31 - 1]))
+        # Not 2**31 - 1: a budget the master sets that high lets a step of 1e12 s run for
+        # hours, as asked.
+        @rule(data=st.data(), value=st.sampled_from([0, 1, -1, 100, BUDGET_STEPS]))
         def set_integer(self, data, value):
             integers = variables.get("Integer", [])
             reference = data.draw(st.sampled_from([v.valueReference for v in integers] + [UNKNOWN_REFERENCE]))
