@@ -638,11 +638,7 @@ mod tests {
             Status::Error
         );
         assert_eq!(instance.set_real(&[vr("leading.y")], &[0.0]), Status::Error);
-        let messages: Vec<String> = instance
-            .take_records()
-            .into_iter()
-            .map(|r| r.message)
-            .collect();
+        let messages = messages(&mut instance);
         assert!(
             messages[0].contains("m_c = -1") && messages[0].contains("> 0"),
             "{messages:?}"
