@@ -165,8 +165,8 @@ def machine_for(model, name):
 
         @rule(then_start=st.booleans())
         def reset(self, then_start):
-            """fmi2Reset recovers from any state: the instance is as instantiated, with
-            the start values, and a master's initialization and first step succeed."""
+            """fmi2Reset recovers from any state: it succeeds, and so do a master's
+            initialization and first step after it, whatever was set before."""
             status, _ = self.call("reset")
             assert status == OK, "fmi2Reset refused"
             self.time = 0.0
