@@ -37,6 +37,9 @@ CATEGORIES = ["logEvents", "logStatusWarning", "logStatusDiscard", "logStatusErr
 STEPS = [1e-4, 1e-3, 4e-3, 0.02]
 BAD_STEPS = [0.0, -1e-3, math.nan, math.inf, 1e12]
 BUDGET, BUDGET_STEPS = "max_internal_steps", 5000
+# A well-behaved master's initialization, call by call.
+INITIALIZATION = [("setupExperiment", (None, 0.0, None)), ("enterInitializationMode", ()),
+                  ("exitInitializationMode", ())]
 SPECIAL = [0.0, -1.0, math.nan, math.inf, -math.inf, 1e308, -1e308, 5e-324]
 
 EXAMPLES = int(os.environ.get("BOGIE_RANDOM_CALLS_EXAMPLES", "100"))
@@ -61,6 +64,14 @@ def machine_for(model, name):
     reals = variables.get("Real", [])
     inputs = [v for v in reals if v.causality == "input"]
 
+    def reference_among(chosen):
+        """A value reference of one of `chosen`, or one the FMU does not have."""
+        return st.sampled_from([v.valueReference for v in chosen] + [UNKNOWN_REFERENCE])
+
+    boolean_reference, integer_reference, string_reference = (
+        reference_among(variables.get(kind, [])) for kind in ("Boolean", "Integer", "String"))
+    input_reference = reference_among(inputs)
+
     def real_values(v):
         start = float(v.start) if v.start is not None else 0.0
         good = [start, start * 0.5 + 1e-3, start * 2.0 + 1e-3, start * 1e6, start * 1e-6]
@@ -69,7 +80,7 @@ def machine_for(model, name):
     # Mostly the variables a master may set, so that accepted values reach the model.
     settable = [v for v in reals if v.causality in ("parameter", "input")]
     real_variable = st.one_of(st.sampled_from(settable), st.sampled_from(settable), st.sampled_from(reals))
-    reference_of = st.sampled_from([v.valueReference for v in reals] + [UNKNOWN_REFERENCE])
+    reference_of = reference_among(reals)
 
     class RandomCalls(RuleBasedStateMachine):
         """One instance of the FMU and the master's bookkeeping: the time it believes
@@ -102,8 +113,7 @@ def machine_for(model, name):
 
         @rule()
         def initialize_properly(self):
-            for method, args in [("setupExperiment", (None, 0.0, None)), ("enterInitializationMode", ()),
-                                 ("exitInitializationMode", ())]:
+            for method, args in INITIALIZATION:
                 status, _ = self.call(method, *args)
                 if status != OK:
                     return
@@ -172,8 +182,7 @@ def machine_for(model, name):
             self.time = 0.0
             self.limit_the_step_budget()
             if then_start:
-                for method, args in [("setupExperiment", (None, 0.0, None)), ("enterInitializationMode", ()),
-                                     ("exitInitializationMode", ()), ("doStep", (0.0, 1e-3))]:
+                for method, args in INITIALIZATION + [("doStep", (0.0, 1e-3))]:
                     status, _ = self.call(method, *args)
                     assert status == OK, f"{method} after fmi2Reset returned status {status}"
                 self.time = 1e-3
@@ -208,8 +217,7 @@ def machine_for(model, name):
 
         @rule(data=st.data(), value=st.booleans())
         def set_boolean(self, data, value):
-            booleans = variables.get("Boolean", [])
-            reference = data.draw(st.sampled_from([v.valueReference for v in booleans] + [UNKNOWN_REFERENCE]))
+            reference = data.draw(boolean_reference)
             self.call("setBoolean", [reference], [value])
             self.call("getBoolean", [reference])
 
@@ -217,23 +225,21 @@ def machine_for(model, name):
         # hours, as asked.
         @rule(data=st.data(), value=st.sampled_from([0, 1, -1, 100, BUDGET_STEPS]))
         def set_integer(self, data, value):
-            integers = variables.get("Integer", [])
-            reference = data.draw(st.sampled_from([v.valueReference for v in integers] + [UNKNOWN_REFERENCE]))
+            reference = data.draw(integer_reference)
             self.call("setInteger", [reference], [value])
             self.call("getInteger", [reference])
 
         @rule(data=st.data(), text=st.sampled_from(["", "rsgeo.dat", "no/such/table.dat", "dopri5", "tsit5",
                                                      "ros34pw2", "nonsense", "\u00e9\u00e8", "x" * 5000]))
         def set_string(self, data, text):
-            strings = variables.get("String", [])
-            reference = data.draw(st.sampled_from([v.valueReference for v in strings] + [UNKNOWN_REFERENCE]))
+            reference = data.draw(string_reference)
             self.call("setString", [reference], [text])
             self.call("getString", [reference])
 
         @rule(data=st.data(), order=st.sampled_from([1, 1, 0, 2]),
               value=st.sampled_from([0.0, 1.0, -5.0, math.nan, math.inf]))
         def set_input_derivative(self, data, order, value):
-            reference = data.draw(st.sampled_from([v.valueReference for v in inputs] + [UNKNOWN_REFERENCE]))
+            reference = data.draw(input_reference)
             self.call("setRealInputDerivatives", [reference], [order], [value])
 
         @rule(on=st.booleans(), categories=st.lists(st.sampled_from(CATEGORIES + ["noSuchCategory"]),
