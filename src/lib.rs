@@ -32,6 +32,7 @@ pub mod stability;
 pub mod state;
 pub mod suspension;
 pub mod table;
+pub mod text_file;
 pub mod vehicle;
 
 pub use model::{Bogie, ModelError, ModelOptions};

@@ -6,6 +6,7 @@ use std::fmt;
 use std::path::Path;
 
 use crate::lanes::{Lanes, Real, WHEELS};
+use crate::text_file::{self, shown};
 
 /// Number of columns of an RSGEO row (y plus twelve quantities).
 pub const COLUMNS: usize = 13;
@@ -213,6 +214,42 @@ impl WheelGeometry {
     }
 }
 
+/// Where a table that is off its equidistant grid goes wrong: the first row whose
+/// distance from the row before differs from the table's usual spacing (the median of
+/// all). A row missing, repeated elsewhere or mistyped shifts the whole grid that the
+/// first and last rows span, so the first row off that grid is far from the damage;
+/// the spacing finds the row itself. None when every spacing is usual (a slow drift:
+/// the grid's own message says it best).
+fn irregular_spacing(ys: &[(usize, f64)]) -> Option<(usize, String)> {
+    let mut spacings: Vec<f64> = ys.windows(2).map(|w| w[1].1 - w[0].1).collect();
+    spacings.sort_by(f64::total_cmp);
+    let usual = spacings[spacings.len() / 2];
+    // Two rows each within the tolerance of their grid points.
+    let allowed = 2.0 * EQUIDISTANCE_TOLERANCE;
+    ys.windows(2).find_map(|w| {
+        let ((_, previous), (line_no, y)) = (w[0], w[1]);
+        let spacing = y - previous;
+        ((spacing - usual).abs() > allowed).then(|| {
+            let missing = (spacing / usual).round() - 1.0;
+            let why = if missing == 1.0 {
+                "a row is missing before it".to_string()
+            } else if missing > 1.0 {
+                format!("{missing} rows are missing before it")
+            } else {
+                "a row is misplaced or mistyped here".to_string()
+            };
+            (
+                line_no,
+                format!(
+                    "y = {y} lies {spacing:.4e} m after the previous row's y = {previous}, \
+                     where the table's rows are {usual:.4e} m apart ({why}; tolerance \
+                     {EQUIDISTANCE_TOLERANCE} m)"
+                ),
+            )
+        })
+    })
+}
+
 /// A validated contact table on an equidistant grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactTable {
@@ -249,10 +286,10 @@ impl ContactTable {
     /// Reads and validates an RSGEO file.
     pub fn from_file(path: &Path) -> Result<Self, TableError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| TableError {
+        let text = text_file::read(path).map_err(|e| TableError {
             source_name: name.clone(),
-            line: None,
-            problem: format!("cannot be read: {e}"),
+            line: e.line,
+            problem: e.problem,
         })?;
         Self::parse(&text, &name)
     }
@@ -293,9 +330,10 @@ impl ContactTable {
                         fail(
                             Some(line_no),
                             format!(
-                                "column {} ({}): '{field}' is not a number",
+                                "column {} ({}): '{}' is not a number",
                                 count + 1,
-                                COLUMN_NAMES[count]
+                                COLUMN_NAMES[count],
+                                shown(field)
                             ),
                         )
                     })?;
@@ -303,9 +341,10 @@ impl ContactTable {
                         return Err(fail(
                             Some(line_no),
                             format!(
-                                "column {} ({}): value {field} is not finite",
+                                "column {} ({}): value {} is not finite",
                                 count + 1,
-                                COLUMN_NAMES[count]
+                                COLUMN_NAMES[count],
+                                shown(field)
                             ),
                         ));
                     }
@@ -351,13 +390,16 @@ impl ContactTable {
         for (i, &(line_no, y)) in ys.iter().enumerate() {
             let grid = y_min + step * i as f64;
             if (y - grid).abs() > EQUIDISTANCE_TOLERANCE {
-                return Err(fail(
-                    Some(line_no),
-                    format!(
-                        "y = {y} is not on the equidistant grid (expected {grid}, step {step}, \
-                         tolerance {EQUIDISTANCE_TOLERANCE} m)"
+                return Err(match irregular_spacing(&ys) {
+                    Some((line_no, problem)) => fail(Some(line_no), problem),
+                    None => fail(
+                        Some(line_no),
+                        format!(
+                            "y = {y} is not on the equidistant grid (expected {grid}, step \
+                             {step}, tolerance {EQUIDISTANCE_TOLERANCE} m)"
+                        ),
                     ),
-                ));
+                });
             }
         }
         if !(y_min <= 0.0 && y_max >= 0.0) {
@@ -873,6 +915,20 @@ mod tests {
             let l3 = text.lines().nth(2).unwrap().replacen("4.1", bad, 1);
             expect_error(&replace_line(&text, 3, &l3), Some(3), "C11): value");
         }
+        // A runaway field is shown by its start and length, not whole.
+        let l3 = text
+            .lines()
+            .nth(2)
+            .unwrap()
+            .replacen("4.1", &"9".repeat(400), 1);
+        let message = parse(&replace_line(&text, 3, &l3)).unwrap_err().to_string();
+        assert!(
+            message.ends_with(&format!(
+                "C11): value {}… (400 characters) is not finite",
+                "9".repeat(40)
+            )),
+            "{message}"
+        );
     }
 
     #[test]
@@ -892,10 +948,147 @@ mod tests {
         let l4 = text.lines().nth(3).unwrap();
         let (_, rest) = l4.split_once(' ').unwrap();
         let moved = replace_line(&text, 4, &format!("-0.00099 {rest}"));
-        expect_error(&moved, Some(4), "not on the equidistant grid");
+        expect_error(
+            &moved,
+            Some(4),
+            "y = -0.00099 lies 1.0100e-3 m after the previous row's y = -0.002, where the \
+             table's rows are 1.0000e-3 m apart (a row is misplaced or mistyped here",
+        );
         // Rounding noise far below the tolerance is accepted.
         let noisy = replace_line(&text, 4, &format!("-0.0010000000001 {rest}"));
         assert!(parse(&noisy).is_ok());
+    }
+
+    /// A row missing anywhere shifts the grid the first and last rows span: the error
+    /// names the row after the gap, not the first row off that grid.
+    #[test]
+    fn a_missing_row_is_found_where_it_is_missing() {
+        let text = synthetic(41, false);
+        for (gone, missing) in [(4, 1), (20, 1), (38, 1), (20, 3)] {
+            // Lines 3..=43 hold y = -2 mm + (line − 3) mm.
+            let cut: String = text
+                .lines()
+                .enumerate()
+                .filter(|&(i, _)| !(gone..gone + missing).contains(&(i + 1)))
+                .map(|(_, l)| format!("{l}\n"))
+                .collect();
+            let err = parse(&cut).unwrap_err();
+            // The row after the gap has moved up by `missing` lines.
+            assert_eq!(err.line, Some(gone), "{err}");
+            let y_of_line = |line: usize| -0.002 + 0.001 * (line - 3) as f64;
+            let (y_before, y_after) = (y_of_line(gone - 1), y_of_line(gone + missing));
+            let message = err.to_string();
+            assert!(
+                message.contains(&format!("y = {y_after} lies")),
+                "{message}"
+            );
+            assert!(
+                message.contains(&format!("previous row's y = {y_before}")),
+                "{message}"
+            );
+            let why = if missing == 1 {
+                "a row is missing before it".to_string()
+            } else {
+                format!("{missing} rows are missing before it")
+            };
+            assert!(message.contains(&why), "{message}");
+        }
+        // A row put in after line 25 (y = 20 mm), half a step from its neighbours.
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let (_, rest) = lines[24].split_once(' ').unwrap_or_default();
+        lines.insert(25, format!("0.0205 {rest}"));
+        expect_error(
+            &lines.join("\n"),
+            Some(26),
+            "a row is misplaced or mistyped here",
+        );
+    }
+
+    /// The project's own table, damaged one line at a time as files get damaged (a row
+    /// lost, repeated or swapped, a y or a value mistyped, a stray byte): every damage
+    /// is refused, at the line where it is, saying what it is.
+    #[test]
+    fn every_damage_to_the_projects_table_is_refused_at_its_line() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("resources/rsgeo.dat");
+        let text = std::fs::read_to_string(&path).expect("the project's table");
+        let lines: Vec<&str> = text.lines().collect();
+        let rows: Vec<usize> = (0..lines.len())
+            .filter(|&i| !lines[i].starts_with('#') && !lines[i].starts_with('"'))
+            .collect();
+        assert!(
+            parse(&text).is_ok() && rows.len() > 3000,
+            "{} rows",
+            rows.len()
+        );
+        let with = |edit: &dyn Fn(&mut Vec<String>)| {
+            let mut damaged: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+            edit(&mut damaged);
+            damaged.join("\n")
+        };
+        // Every 97th row but the first and last, whose loss leaves a valid, shorter table.
+        for &i in rows[1..rows.len() - 1].iter().step_by(97) {
+            let line = i + 1;
+            let (y, rest) = lines[i].split_once(' ').unwrap_or_default();
+            let y: f64 = y.parse().unwrap_or(f64::NAN);
+            let step = 1e-5; // the project's table: 0.01 mm
+            let cases: [(String, usize, &str); 6] = [
+                (
+                    with(&|d| drop(d.remove(i))),
+                    line,
+                    "a row is missing before it",
+                ),
+                (
+                    with(&|d| d.insert(i, lines[i].into())),
+                    line + 1,
+                    "is not strictly ascending",
+                ),
+                (
+                    with(&|d| d.swap(i, i + 1)),
+                    line + 1,
+                    "is not strictly ascending",
+                ),
+                (
+                    with(&|d| d[i] = format!("{:e} {rest}", y + 0.3 * step)),
+                    line,
+                    "a row is misplaced or mistyped here",
+                ),
+                (
+                    with(&|d| d[i] = d[i].replacen('.', ",", 3)),
+                    line,
+                    "is not a number",
+                ),
+                (
+                    with(&|d| d[i] = format!("{} nan", &d[i][..d[i].rfind(' ').unwrap_or(0)])),
+                    line,
+                    "(Rry): value nan is not finite",
+                ),
+            ];
+            for (damaged, expected_line, fragment) in cases {
+                let err = parse(&damaged).err();
+                let message = err.as_ref().map(ToString::to_string).unwrap_or_default();
+                assert_eq!(
+                    err.and_then(|e| e.line),
+                    Some(expected_line),
+                    "line {line}: {message}"
+                );
+                assert!(
+                    message.contains(fragment),
+                    "line {line}: '{message}' should say '{fragment}'"
+                );
+            }
+        }
+        // A stray byte, which only reading the file can meet.
+        let file = std::env::temp_dir().join(format!("{}-damaged-rsgeo.dat", std::process::id()));
+        for &i in rows.iter().step_by(613) {
+            let offset: usize = lines[..i].iter().map(|l| l.len() + 1).sum::<usize>() + 7;
+            let mut bytes = text.clone().into_bytes();
+            bytes[offset] = 0x92;
+            std::fs::write(&file, &bytes).expect("the temporary directory is writable");
+            let err = ContactTable::from_file(&file).unwrap_err();
+            assert_eq!(err.line, Some(i + 1), "{err}");
+            assert!(err.to_string().contains("byte 0x92 at column 8"), "{err}");
+        }
+        let _ = std::fs::remove_file(&file);
     }
 
     #[test]
@@ -950,5 +1143,27 @@ mod tests {
         let err = ContactTable::from_file(Path::new("/nonexistent/rsgeo.dat")).unwrap_err();
         assert!(err.to_string().contains("/nonexistent/rsgeo.dat"), "{err}");
         assert!(err.to_string().contains("cannot be read"), "{err}");
+    }
+
+    #[test]
+    fn a_file_that_is_not_utf8_names_the_line_of_the_bad_byte() {
+        let mut bytes = synthetic(5, false).into_bytes();
+        let third_row = bytes
+            .iter()
+            .enumerate()
+            .filter(|&(_, &b)| b == b'\n')
+            .nth(3);
+        let at = third_row.map_or(0, |(i, _)| i + 5);
+        bytes[at] = 0xff;
+        let path = std::env::temp_dir().join(format!("{}-latin1.dat", std::process::id()));
+        std::fs::write(&path, &bytes).expect("the temporary directory is writable");
+        let err = ContactTable::from_file(&path).unwrap_err();
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(err.line, Some(5), "{err}");
+        assert!(
+            err.to_string()
+                .contains("latin1.dat: line 5: is not UTF-8 text: byte 0xff at column 5"),
+            "{err}"
+        );
     }
 }

@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use super::{Profile, ProfilePoint};
+use crate::text_file::{self, shown};
 
 /// How the file's (y, z) columns map to the profile's (lateral, height).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -178,7 +179,10 @@ impl Profile for SplineProfile {
 /// y and z map to the profile before the file's own mirror flags are applied.
 pub fn read_point_file(path: &Path, axes: PointAxes) -> Result<SplineProfile, String> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: cannot be read: {e}"))?;
+    let text = text_file::read(path).map_err(|e| match e.line {
+        Some(line) => format!("{name}: line {line}: {}", e.problem),
+        None => format!("{name}: {}", e.problem),
+    })?;
     let simpack = text.contains("point.begin");
     let mut inside = !simpack;
     let (mut mirror_y, mut mirror_z) = (false, false);
@@ -209,9 +213,18 @@ pub fn read_point_file(path: &Path, axes: PointAxes) -> Result<SplineProfile, St
             continue;
         }
         let fields: Vec<&str> = line.split_whitespace().collect();
-        let parse = |f: &str| {
-            f.parse::<f64>()
-                .map_err(|_| format!("{name}: line {}: '{f}' is not a number", index + 1))
+        let parse = |f: &str| match f.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            Ok(_) => Err(format!(
+                "{name}: line {}: {} is not finite",
+                index + 1,
+                shown(f)
+            )),
+            Err(_) => Err(format!(
+                "{name}: line {}: '{}' is not a number",
+                index + 1,
+                shown(f)
+            )),
         };
         if fields.len() < 2 {
             return Err(format!(
@@ -269,5 +282,48 @@ mod tests {
         assert!(SplineProfile::new("nan", nan)
             .unwrap_err()
             .contains("not finite"));
+    }
+
+    /// A damaged point file is refused with the line of the damage and what is wrong
+    /// with it.
+    #[test]
+    fn a_damaged_point_file_names_the_line() {
+        let axes = PointAxes {
+            mirror_lateral: false,
+            mirror_height: false,
+        };
+        let good = "# y z\n0 0\n1 0.5\n2 1.5\n3 3\n";
+        let cases: [(&[u8], &str); 4] = [
+            (
+                b"# y z\n0 0\n1 nan\n2 1.5\n3 3\n",
+                "line 3: nan is not finite",
+            ),
+            (
+                b"# y z\n0 0\n1 0.5\n2 -inf\n3 3\n",
+                "line 4: -inf is not finite",
+            ),
+            (
+                b"# y z\n0 0\n1 0,5\n2 1.5\n3 3\n",
+                "line 3: '0,5' is not a number",
+            ),
+            (
+                b"# y z\n0 \xe90\n1 0.5\n2 1.5\n3 3\n",
+                "line 2: is not UTF-8 text: byte 0xe9 at column 3",
+            ),
+        ];
+        let path = std::env::temp_dir().join(format!("{}-points.txt", std::process::id()));
+        let read = |bytes: &[u8]| {
+            std::fs::write(&path, bytes).expect("the temporary directory is writable");
+            read_point_file(&path, axes)
+        };
+        assert!(read(good.as_bytes()).is_ok());
+        for (bytes, fragment) in cases {
+            let err = read(bytes).err().unwrap_or_default();
+            assert!(
+                err.contains(&format!("points.txt: {fragment}")),
+                "'{err}' should say '{fragment}'"
+            );
+        }
+        let _ = std::fs::remove_file(&path);
     }
 }

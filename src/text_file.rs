@@ -1,0 +1,111 @@
+//! Reading the text files the model is given (contact tables, profile point files):
+//! UTF-8, and when a file is not, an error that says where, so that a damaged or
+//! mis-encoded file can be found and mended rather than guessed at.
+
+use std::path::Path;
+
+/// Why a text file could not be read: the problem, and the 1-based line it is on when
+/// there is one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unreadable {
+    pub line: Option<usize>,
+    pub problem: String,
+}
+
+/// The whole file as UTF-8 text.
+pub fn read(path: &Path) -> Result<String, Unreadable> {
+    let bytes = std::fs::read(path).map_err(|e| Unreadable {
+        line: None,
+        problem: format!("cannot be read: {e}"),
+    })?;
+    String::from_utf8(bytes).map_err(|e| not_utf8(e.as_bytes(), e.utf8_error()))
+}
+
+fn not_utf8(bytes: &[u8], error: std::str::Utf8Error) -> Unreadable {
+    let at = error.valid_up_to();
+    let before = &bytes[..at];
+    let line = 1 + before.iter().filter(|&&b| b == b'\n').count();
+    let line_start = before
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .map_or(0, |i| i + 1);
+    Unreadable {
+        line: Some(line),
+        problem: format!(
+            "is not UTF-8 text: byte 0x{:02x} at column {} (byte {at} of the file) is not \
+             valid UTF-8",
+            bytes[at],
+            at - line_start + 1
+        ),
+    }
+}
+
+/// `field` as a message shows it: whole when short, else its start and its length, so
+/// that a runaway field (a line of 10⁵ digits) does not flood the log.
+pub fn shown(field: &str) -> String {
+    const LONGEST: usize = 40;
+    match field.char_indices().nth(LONGEST) {
+        None => field.to_string(),
+        Some((end, _)) => format!("{}… ({} characters)", &field[..end], field.chars().count()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str, bytes: &[u8]) -> std::path::PathBuf {
+        let path = std::env::temp_dir().join(format!("{}-{name}", std::process::id()));
+        std::fs::write(&path, bytes).expect("the temporary directory is writable");
+        path
+    }
+
+    #[test]
+    fn text_is_read_whole() {
+        let path = scratch("good.txt", "# ü\n1 2\n".as_bytes());
+        assert_eq!(read(&path), Ok("# ü\n1 2\n".to_string()));
+        let _ = std::fs::remove_file(path);
+    }
+
+    #[test]
+    fn a_byte_that_is_not_utf8_is_named_with_its_line_and_column() {
+        let path = scratch("latin1.txt", b"# a\n1 2\n3 \xb54 5\n");
+        let err = read(&path).unwrap_err();
+        assert_eq!(err.line, Some(3), "{err:?}");
+        assert!(
+            err.problem
+                .contains("byte 0xb5 at column 3 (byte 10 of the file)"),
+            "{err:?}"
+        );
+        // A multi-byte sequence cut short at the end of the file.
+        let path2 = scratch("cut.txt", "1 2\nü".as_bytes().split_last().unwrap().1);
+        let err = read(&path2).unwrap_err();
+        assert_eq!(err.line, Some(2), "{err:?}");
+        assert!(err.problem.contains("byte 0xc3 at column 1"), "{err:?}");
+        let _ = (std::fs::remove_file(path), std::fs::remove_file(path2));
+    }
+
+    #[test]
+    fn a_missing_file_says_why() {
+        let err = read(Path::new("/nonexistent/x.dat")).unwrap_err();
+        assert_eq!(err.line, None);
+        assert!(err.problem.starts_with("cannot be read: "), "{err:?}");
+    }
+
+    #[test]
+    fn long_fields_are_shortened_and_their_length_given() {
+        assert_eq!(shown("1.5e-3"), "1.5e-3");
+        let exact = "9".repeat(40);
+        assert_eq!(shown(&exact), exact);
+        let long = "9".repeat(400);
+        assert_eq!(
+            shown(&long),
+            format!("{}… (400 characters)", "9".repeat(40))
+        );
+        // Cut at a character, never inside one.
+        assert_eq!(
+            shown(&"é".repeat(41)),
+            format!("{}… (41 characters)", "é".repeat(40))
+        );
+    }
+}
