@@ -128,13 +128,15 @@ def read_system(ssp, directory=None):
 
 
 def _read(ssp, folder):
-    from fmpy import read_model_description
-
     ssd_path = folder / "SystemStructure.ssd"
     if not ssd_path.is_file():
         raise WiringError(f"{ssp}: no SystemStructure.ssd")
+    # Messages name the SSD as the user knows it: in the archive they gave, not in the
+    # temporary folder it was extracted to.
+    if folder != pathlib.Path(ssp):
+        ssd_path = f"{ssp}: SystemStructure.ssd"
     try:
-        root = ET.parse(ssd_path).getroot()
+        root = ET.parse(folder / "SystemStructure.ssd").getroot()
     except ET.ParseError as e:
         raise WiringError(f"{ssd_path}: not XML ({e})") from None
     system = root.find("ssd:System", NS)
@@ -150,7 +152,7 @@ def _read(ssp, folder):
         path = folder / source
         if not path.is_file():
             raise WiringError(f"component '{name}': its FMU {source} is not in the SSP")
-        md = read_model_description(str(path))
+        md = model_description_of(name, source, path)
         variables = {v.name: v for v in md.modelVariables}
         component = Component(name, source, path, md, variables)
         for connector in element.findall("ssd:Connectors/ssd:Connector", NS):
@@ -242,6 +244,29 @@ def _read(ssp, folder):
             workers = int(text)
     return System(pathlib.Path(ssp), folder, components, connections, step, stop, workers,
                   bool(algorithms))
+
+
+def model_description_of(name, source, path):
+    """The model description of the FMU `path` (component `name`, `source` in the SSD),
+    checked to be a co-simulation FMU with a binary for this platform: a damaged or
+    foreign FMU is a WiringError naming it, in both masters, before either loads it."""
+    import fmpy
+    from fmpy import read_model_description
+
+    try:
+        md = read_model_description(str(path))
+    except Exception as e:  # FMPy meets zip, XML and schema faults with many classes
+        raise WiringError(f"component '{name}': its FMU {source} cannot be read "
+                          f"({type(e).__name__}: {e})") from None
+    if md.coSimulation is None:
+        raise WiringError(f"component '{name}': its FMU {source} is no co-simulation FMU")
+    binary = f"binaries/{fmpy.platform}/{md.coSimulation.modelIdentifier}{fmpy.sharedLibraryExtension}"
+    with zipfile.ZipFile(path) as z:
+        binaries = sorted(n for n in z.namelist() if n.startswith("binaries/") and not n.endswith("/"))
+    if binary not in binaries:
+        raise WiringError(f"component '{name}': its FMU {source} has no {binary} for this platform "
+                          f"(its binaries: {', '.join(binaries) or 'none'})")
+    return md
 
 
 def number_or_nan(text):
@@ -373,9 +398,18 @@ class FmpyMaster:
         md = component.model_description
         unzipped = extract(str(component.path))
         self.unzipped.append(unzipped)
-        slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
-                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        slave.instantiate(callbacks=self.callbacks)
+        try:
+            slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        except Exception as e:  # FMPy's, for a library the system cannot load
+            raise WiringError(f"component '{name}': {component.source} cannot be loaded ({e})") from None
+        try:
+            slave.instantiate(callbacks=self.callbacks)
+        except Exception:  # FMPy's, for fmi2Instantiate returning NULL
+            slave.freeLibrary()
+            said = [m for instance, _, m in self.messages if instance == name]
+            raise WiringError(f"component '{name}': fmi2Instantiate of {component.source} failed: "
+                              f"{said[-1] if said else 'the FMU logged nothing'}") from None
         self.slaves[name] = slave
         slave.setupExperiment(startTime=0.0)
         parameters = [start_value(name, component, vname, value)

@@ -5,6 +5,7 @@ communication step shrinks."""
 
 import csv
 import hashlib
+import io
 import subprocess
 import zipfile
 
@@ -135,6 +136,97 @@ def test_bad_wiring_is_a_clear_error(ssp_path, tmp_path, what, before, after, me
     with pytest.raises(cosim.WiringError) as error:
         cosim.run_libcosim(folder, 1e-3, 0.01, OUTPUTS, 0.01)
     assert message in str(error.value)
+
+
+def rezipped(fmu, keep=lambda name: True, replace=None):
+    """The FMU archive `fmu` (bytes) written again with the entries `keep` accepts, and
+    `replace`'s entries ({name: bytes}) in place of the originals."""
+    replace = replace or {}
+    out = io.BytesIO()
+    with zipfile.ZipFile(io.BytesIO(fmu)) as original, zipfile.ZipFile(out, "w") as copy:
+        for name in filter(keep, original.namelist()):
+            copy.writestr(name, replace.get(name, original.read(name)))
+    return out.getvalue()
+
+
+def with_car_body_fmu(ssp_path, tmp_path, damage):
+    """vehicle.ssp with its CarBody.fmu replaced by `damage(its bytes)`."""
+    folder = cosim.unpack(ssp_path, tmp_path / "ssp")
+    fmu = folder / "resources" / "CarBody.fmu"
+    fmu.write_bytes(damage(fmu.read_bytes()))
+    return folder
+
+
+def cut_description(fmu):
+    with zipfile.ZipFile(io.BytesIO(fmu)) as z:
+        description = z.read("modelDescription.xml")
+    return rezipped(fmu, replace={"modelDescription.xml": description[: len(description) // 2]})
+
+
+DAMAGED_FMUS = [
+    ("an FMU that is no zip archive", lambda fmu: b"garbage",
+     "component 'car_body': its FMU resources/CarBody.fmu cannot be read (BadZipFile: "),
+    ("a model description cut short", cut_description,
+     "component 'car_body': its FMU resources/CarBody.fmu cannot be read (XMLSyntaxError: "),
+    ("no binary for this platform", lambda fmu: rezipped(fmu, keep=lambda name: not name.startswith("binaries/")),
+     "component 'car_body': its FMU resources/CarBody.fmu has no binaries/{platform}/CarBody{extension} "
+     "for this platform (its binaries: none)"),
+]
+
+
+@pytest.mark.parametrize("what,damage,message", DAMAGED_FMUS, ids=[d[0] for d in DAMAGED_FMUS])
+def test_a_damaged_fmu_in_the_ssp_is_a_clear_error(ssp_path, tmp_path, what, damage, message):
+    """Both masters refuse an SSP whose FMU cannot be read or loaded here, naming the
+    component and the fault, before either loads a library (FMPy alone would end in its
+    own traceback, libcosim in 'Error loading dynamic library')."""
+    import fmpy
+    message = message.format(platform=fmpy.platform, extension=fmpy.sharedLibraryExtension)
+    folder = with_car_body_fmu(ssp_path, tmp_path, damage)
+    with pytest.raises(cosim.WiringError) as error:
+        cosim.read_system(folder)
+    assert message in str(error.value), str(error.value)
+    with pytest.raises(cosim.WiringError) as error:
+        cosim.run_libcosim(folder, 1e-3, 0.01, OUTPUTS, 0.01)
+    assert message in str(error.value), str(error.value)
+
+
+def test_an_fmu_whose_binary_is_another_fmus_is_refused_with_its_own_message(ssp_path, tmp_path):
+    """A model description and a binary that do not belong together (here a GUID that is
+    not the binary's): fmi2Instantiate refuses it, and the FMPy master passes on the
+    FMU's reason with the component's name, as libcosim does."""
+    def foreign_guid(fmu):
+        with zipfile.ZipFile(io.BytesIO(fmu)) as z:
+            description = z.read("modelDescription.xml").decode()
+        guid = description.split('guid="', 1)[1].split('"', 1)[0]
+        return rezipped(fmu, replace={"modelDescription.xml": description.replace(guid, "{0" + guid[1:]).encode()})
+
+    system = cosim.read_system(with_car_body_fmu(ssp_path, tmp_path, foreign_guid))
+    fragment = "is none of this binary's FMUs"
+    with pytest.raises(cosim.WiringError) as error:
+        cosim.FmpyMaster(system)
+    assert str(error.value).startswith("component 'car_body': fmi2Instantiate of resources/CarBody.fmu failed: ")
+    assert fragment in str(error.value), str(error.value)
+    with pytest.raises(cosim.WiringError) as error:
+        cosim.run_libcosim(system.directory, 1e-3, 0.01, OUTPUTS, 0.01)
+    assert fragment in str(error.value), str(error.value)
+
+
+def test_an_ssd_in_an_archive_is_named_by_the_archive(ssp_path, tmp_path):
+    """Not by the temporary folder the archive is extracted to, which the user never saw."""
+    folder = cosim.unpack(ssp_path, tmp_path / "ssp")
+    ssd = folder / "SystemStructure.ssd"
+    ssd.write_text(ssd.read_text()[:500])
+    archive = tmp_path / "cut.ssp"
+    with zipfile.ZipFile(archive, "w") as z:
+        for entry in folder.rglob("*"):
+            if entry.is_file():
+                z.write(entry, entry.relative_to(folder).as_posix())
+    with pytest.raises(cosim.WiringError) as error:
+        cosim.read_system(archive)
+    assert str(error.value).startswith(f"{archive}: SystemStructure.ssd: not XML ("), str(error.value)
+    with pytest.raises(cosim.WiringError) as error:
+        cosim.read_system(folder)
+    assert str(error.value).startswith(f"{ssd}: not XML ("), str(error.value)
 
 
 def threads():
