@@ -21,6 +21,7 @@ import json
 import math
 import os
 import pathlib
+import re
 import subprocess
 import sys
 import tempfile
@@ -61,9 +62,16 @@ class SpecError(ValueError):
 def read_spec(path):
     path = pathlib.Path(path)
     try:
-        text = path.read_text()
+        data = path.read_bytes()
     except OSError as e:
         raise SpecError(f"{path}: cannot be read: {e}")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data[:e.start].count(b"\n") + 1
+        column = e.start - (data.rfind(b"\n", 0, e.start) + 1) + 1
+        raise SpecError(f"{path}: line {line}: is not UTF-8 text: byte 0x{data[e.start]:02x} at column "
+                        f"{column} is not valid UTF-8") from None
     try:
         if path.suffix in (".yaml", ".yml"):
             import yaml
@@ -97,7 +105,13 @@ def validate_spec(raw, base=pathlib.Path(".")):
     for key in raw:
         if key not in known:
             raise SpecError(f"{key}: unknown field (known: {', '.join(sorted(known))})")
-    spec = {"name": str(raw.get("name", "study"))}
+    name = raw.get("name", "study")
+    # The results go to out/study-NAME: a name that is no plain folder name would put
+    # them elsewhere (a '/' in it, '..') or fail late.
+    if not isinstance(name, str) or re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_. -]*", name) is None:
+        raise SpecError(f"name: {name!r} must be a plain folder name (letters, digits, '_', '-', '.', "
+                        "spaces; the results go to out/study-NAME)")
+    spec = {"name": name}
     quantities = raw.get("quantities")
     if not isinstance(quantities, list) or not quantities:
         raise SpecError("quantities: a non-empty list is required, e.g. [\"v_H\"]")
@@ -110,8 +124,9 @@ def validate_spec(raw, base=pathlib.Path(".")):
         raise SpecError(f"samples: {samples!r} must be a positive integer")
     spec["samples"] = samples
     seed = raw.get("seed", 1)
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise SpecError(f"seed: {seed!r} must be an integer")
+    # numpy's generators, which SALib seeds, take non-negative integers only.
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise SpecError(f"seed: {seed!r} must be an integer >= 0")
     spec["seed"] = seed
     def table_path(table, field):
         if not isinstance(table, str):
@@ -197,7 +212,34 @@ def validate_spec(raw, base=pathlib.Path(".")):
                                         "bounds": [low, high, (peak - low) / (high - low)]}
         if spec["design"]["method"] == "full_factorial" and distribution != "uniform":
             raise SpecError(f"{field}.distribution: a full factorial design needs ranges, not a {distribution} distribution")
+    rows, rule = design_size(spec)
+    if rows > MAX_SAMPLES:
+        field = "design.levels" if spec["design"]["method"] == "full_factorial" else "samples"
+        raise SpecError(f"{field}: the {spec['design']['method']} design would have {rows:.3g} samples ({rule}); "
+                        f"a study has at most {MAX_SAMPLES:,}")
     return spec
+
+
+# The most samples a study may have: 10 million take 2.3 days on one core at v_H's
+# 20 ms each, and years at the seconds of the other quantities. A design beyond it is a
+# typo, and SALib or numpy would fail on it late, or run out of memory building it.
+MAX_SAMPLES = 10_000_000
+
+
+def design_size(spec):
+    """How many samples (rows of the design matrix) the SPEC's design has, and the rule."""
+    n, d = spec["samples"], len(spec["parameters"])
+    method = spec["design"]["method"]
+    if method == "sobol":
+        if spec["design"]["second_order"]:
+            return n * (2 * d + 2), f"N·(2D+2) with N = {n}, D = {d}"
+        return n * (d + 2), f"N·(D+2) with N = {n}, D = {d}"
+    if method == "morris":
+        return n * (d + 1), f"N·(D+1) with N = {n}, D = {d}"
+    if method == "latin_hypercube":
+        return n, f"N = {n}"
+    levels = spec["design"]["levels"]
+    return levels ** d, f"levels^D with {levels} levels, D = {d}"
 
 
 def study_per_table(spec, out):
@@ -386,6 +428,38 @@ def payload_of(spec):
     return payload
 
 
+def check_parameter_names(spec, matrix):
+    """Every parameter the SPEC varies is one the model takes, asked of what runs the
+    samples (`bogie`'s --set for the critical speeds, the FMU's model description for
+    the time-domain quantities), so that a misspelt name fails the study at once with
+    the model's suggestions, not each of its samples."""
+    import difflib
+
+    kinds = {QUANTITIES[q] for q in spec["quantities"]}
+    names = list(spec["parameters"])
+    if kinds & {"linear", "stability"}:
+        # A millisecond of motion at the first sample's values: --set checks every name
+        # before anything runs.
+        sets = [a for n, v in zip(names, matrix[0]) for a in ("--set", f"{n}={float(v)!r}")]
+        with tempfile.TemporaryDirectory() as folder:
+            run = subprocess.run([str(ROOT / "target" / "release" / "bogie"), "simulate", "--t-end", "0.001",
+                                  "--table", spec["table"], "--out", str(pathlib.Path(folder) / "check.csv"),
+                                  *sets], capture_output=True, text=True)
+        unknown = [line for line in run.stderr.splitlines() if "unknown parameter" in line]
+        if unknown:
+            raise SpecError(f"parameters: {unknown[0].removeprefix('bogie: error: ')}")
+    if "fmu" in kinds:
+        from fmpy import read_model_description
+        md = read_model_description(str(ROOT / "dist" / "CooperriderBogie.fmu"))
+        settable = [v.name for v in md.modelVariables
+                    if v.type == "Real" and v.causality in ("parameter", "input")]
+        for name in names:
+            if name not in settable:
+                near = difflib.get_close_matches(name, settable, n=5)
+                raise SpecError(f"parameters.{name}: the FMU has no Real parameter or input '{name}'"
+                                + (f" (did you mean {', '.join(near)}?)" if near else ""))
+
+
 def columns_of(spec):
     return (["sample"] + list(spec["parameters"]) + spec["quantities"]
             + ["error", "seconds", "table", "table_sha256", "version", "spec"])
@@ -416,15 +490,16 @@ def run_study(spec, out, client=None, limit=None, retry_failed=False, on_result=
     number of samples computed now."""
     if "tables" in spec:
         raise SpecError("tables: run_study takes one table; run each of study_per_table(spec, out)")
+    matrix = design_matrix(spec)
+    payload = payload_of(spec)
+    check_parameter_names(spec, matrix)
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.csv"
-    matrix = design_matrix(spec)
     done = finished_samples(results, spec, retry_failed)
     todo = [k for k in range(len(matrix)) if k not in done]
     if limit is not None:
         todo = todo[:limit]
-    payload = payload_of(spec)
     table_sha = payload["table"][2]
     names = list(spec["parameters"])
     extra = {"table": spec["table"], "table_sha256": table_sha, "version": VERSION, "spec": spec_hash(spec)}

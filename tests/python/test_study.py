@@ -242,6 +242,13 @@ def test_a_killed_worker_loses_no_sample(study, tmp_path):
     ({"tables": [str(ROOT / "resources" / "rsgeo.dat")] * 2}, "tables: a table is listed twice"),
     ({"sample_timeout": 0}, "sample_timeout: 0.0 s must be > 0"),
     ({"sample_timeout": "never"}, "sample_timeout: 'never' is not a finite number"),
+    ({"seed": -1}, "seed: -1 must be an integer >= 0"),
+    ({"name": "../elsewhere"}, "name: '../elsewhere' must be a plain folder name"),
+    ({"name": ["v_H"]}, "name: ['v_H'] must be a plain folder name"),
+    ({"samples": 10**20}, "samples: the sobol design would have 4e+20 samples (N·(D+2) with "
+                          "N = 100000000000000000000, D = 2); a study has at most 10,000,000"),
+    ({"design": {"method": "full_factorial", "levels": 10_001}},
+     "design.levels: the full_factorial design would have 1e+08 samples (levels^D with 10001 levels, D = 2)"),
 ])
 def test_a_malformed_spec_names_the_field(study, change, field):
     raw = {**V_H_SPEC, **change}
@@ -249,6 +256,41 @@ def test_a_malformed_spec_names_the_field(study, change, field):
     with pytest.raises(study.SpecError) as e:
         study.validate_spec(raw)
     assert field in str(e.value), str(e.value)
+
+
+@pytest.mark.parametrize("design", [{"method": "sobol"}, {"method": "sobol", "second_order": True},
+                                    {"method": "morris", "levels": 4}, {"method": "latin_hypercube"},
+                                    {"method": "full_factorial", "levels": 3}])
+def test_the_design_size_checked_is_the_designs(study, design):
+    """The size the SPEC is refused by is the one the design would have."""
+    spec = study.validate_spec({**V_H_SPEC, "samples": 8, "design": design,
+                                "parameters": {**V_H_SPEC["parameters"], "mu": {"range": [0.1, 0.2]}}})
+    rows, rule = study.design_size(spec)
+    assert len(study.design_matrix(spec)) == rows, rule
+
+
+def test_a_spec_that_is_not_utf8_names_the_line(study, tmp_path):
+    bad = tmp_path / "latin1.toml"
+    bad.write_bytes(b'quantities = ["v_H"]\nname = "\xe9t\xe9"\n')
+    with pytest.raises(study.SpecError) as e:
+        study.read_spec(bad)
+    assert str(e.value) == f"{bad}: line 2: is not UTF-8 text: byte 0xe9 at column 9 is not valid UTF-8"
+
+
+@pytest.mark.parametrize("quantity, message", [
+    ("v_H", "parameters: --set muu=0.15: unknown parameter 'muu' (did you mean mu"),
+    ("amplitude", "parameters.muu: the FMU has no Real parameter or input 'muu' (did you mean mu"),
+])
+def test_a_misspelt_parameter_fails_the_study_before_any_sample(study, tmp_path, quantity, message):
+    """Asked of what would run the samples (bogie's --set, the FMU), before the results
+    folder exists: not 'unknown parameter' recorded in every sample."""
+    spec = study.validate_spec({**V_H_SPEC, "quantities": [quantity], "samples": 1,
+                                "design": {"method": "full_factorial", "levels": 2},
+                                "parameters": {"muu": {"range": [0.15, 0.16]}}})
+    with pytest.raises(study.SpecError) as e:
+        study.run_study(spec, tmp_path / "out", client=None, progress=False)
+    assert str(e.value).startswith(message), str(e.value)
+    assert not (tmp_path / "out").exists()
 
 
 def test_the_command_line_reports_a_spec_error_and_runs_a_yaml_spec(study, tmp_path):
