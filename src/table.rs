@@ -660,6 +660,20 @@ impl ContactTable {
     }
 }
 
+/// Whether `values` could be a row of a table this reader accepts (finite and
+/// physically plausible): the generator checks every row it writes by this rule.
+pub fn check_row(values: &[f64; COLUMNS]) -> Result<(), String> {
+    if let Some(col) = values.iter().position(|v| !v.is_finite()) {
+        return Err(format!(
+            "column {} ({}) = {} is not finite",
+            col + 1,
+            COLUMN_NAMES[col],
+            values[col]
+        ));
+    }
+    check_row_physics(values)
+}
+
 /// Physical plausibility of one row: quantities that divide or are raised to
 /// fractional powers must be positive, the contact angle below π/2 in magnitude.
 fn check_row_physics(values: &[f64; COLUMNS]) -> Result<(), String> {

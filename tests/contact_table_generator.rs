@@ -358,6 +358,42 @@ fn generation_reports_each_row_once_after_announcing_them() {
     tally.assert_complete(69);
 }
 
+/// Settings the reader could not use are refused before a row is written: a step
+/// wider than the range (a one-row table), and a normal force whose ellipse overflows.
+#[test]
+fn a_table_the_reader_would_refuse_is_not_generated() {
+    let wide = TableSettings {
+        y_max: 0.001,
+        y_step: 1.8e19,
+        ..TableSettings::default()
+    };
+    let err = generate(&S1002, &Uic60Head, &wide, &Silent).unwrap_err();
+    assert!(
+        err.contains("the y step 1.8e19 mm exceeds the y range 0.001 mm"),
+        "{err}"
+    );
+    let crushing = TableSettings {
+        y_max: 0.5,
+        y_step: 0.5,
+        normal_force: 1e308,
+        ..TableSettings::default()
+    };
+    let err = generate(&S1002, &Uic60Head, &crushing, &Silent).unwrap_err();
+    assert!(
+        err.starts_with("y = -0.5 mm: the row would not be a valid table row: column 4 (a0) = inf is not finite"),
+        "{err}"
+    );
+    // The same settings at a sane force make a table the reader accepts.
+    let sane = TableSettings {
+        normal_force: 1e5,
+        ..crushing
+    };
+    let text = generate(&S1002, &Uic60Head, &sane, &Silent)
+        .unwrap()
+        .to_rsgeo();
+    assert_eq!(ContactTable::parse(&text, "sane").map(|t| t.len()), Ok(3));
+}
+
 #[test]
 fn shipped_table_is_exactly_what_the_generator_makes() {
     let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("resources/rsgeo.dat");

@@ -14,6 +14,7 @@ use crate::figure::Figure;
 use crate::params::Parameters;
 use crate::profiles::Profile;
 use crate::progress::Progress;
+use crate::table::check_row;
 use geometry::{RigidPosition, TrackLayout, WheelOnRail};
 
 /// Everything a table is generated from besides the profiles.
@@ -72,6 +73,14 @@ impl TableSettings {
                     Figure(value)
                 ));
             }
+        }
+        if rows < 1.0 {
+            return Err(format!(
+                "table settings: the y step {} mm exceeds the y range {} mm (a table has rows \
+                 at -y_max, 0 and +y_max at least)",
+                Figure(self.y_step),
+                Figure(self.y_max)
+            ));
         }
         if (rows - rows.round()).abs() > 1e-6 {
             return Err(format!(
@@ -215,7 +224,15 @@ pub fn generate(
                             let p = geometry
                                 .rigid_position(y)
                                 .map_err(|e| format!("y = {y} mm: {e}"))?;
-                            let row = row(&p, settings).map_err(|e| format!("y = {y} mm: {e}"));
+                            // What is written must read back: a setting far out (N0 =
+                            // 1e308 N) can make a quantity overflow.
+                            let row = row(&p, settings)
+                                .and_then(|r| {
+                                    check_row(&r.columns).map(|()| r).map_err(|e| {
+                                        format!("the row would not be a valid table row: {e}")
+                                    })
+                                })
+                                .map_err(|e| format!("y = {y} mm: {e}"));
                             progress.advance(1);
                             row
                         })
