@@ -61,6 +61,9 @@ class SpecError(ValueError):
 
 def read_spec(path):
     path = pathlib.Path(path)
+    # /dev/zero would be read until memory ran out, a pipe waited on for ever.
+    if path.exists() and not path.is_file():
+        raise SpecError(f"{path}: cannot be read: it is not a regular file")
     try:
         data = path.read_bytes()
     except OSError as e:

@@ -14,10 +14,24 @@ pub struct Unreadable {
 
 /// The whole file as UTF-8 text.
 pub fn read(path: &Path) -> Result<String, Unreadable> {
-    let bytes = std::fs::read(path).map_err(|e| Unreadable {
+    let cannot = |why: String| Unreadable {
         line: None,
-        problem: format!("cannot be read: {e}"),
-    })?;
+        problem: format!("cannot be read: {why}"),
+    };
+    // A device or a pipe (/dev/zero, /dev/stdin) would be read for ever or wait for
+    // ever: only a regular file, or a link to one, is a file to read whole.
+    let kind = std::fs::metadata(path)
+        .map_err(|e| cannot(e.to_string()))?
+        .file_type();
+    if !kind.is_file() {
+        let what = if kind.is_dir() {
+            "a directory"
+        } else {
+            "a device, pipe or socket"
+        };
+        return Err(cannot(format!("it is {what}, not a regular file")));
+    }
+    let bytes = std::fs::read(path).map_err(|e| cannot(e.to_string()))?;
     String::from_utf8(bytes).map_err(|e| not_utf8(e.as_bytes(), e.utf8_error()))
 }
 
@@ -90,6 +104,22 @@ mod tests {
         let err = read(Path::new("/nonexistent/x.dat")).unwrap_err();
         assert_eq!(err.line, None);
         assert!(err.problem.starts_with("cannot be read: "), "{err:?}");
+    }
+
+    /// /dev/zero would be read until memory runs out, a pipe waited on for ever.
+    #[test]
+    #[cfg(unix)]
+    fn only_a_regular_file_is_read() {
+        let err = read(Path::new("/dev/zero")).unwrap_err();
+        assert_eq!(
+            err.problem,
+            "cannot be read: it is a device, pipe or socket, not a regular file"
+        );
+        let err = read(&std::env::temp_dir()).unwrap_err();
+        assert_eq!(
+            err.problem,
+            "cannot be read: it is a directory, not a regular file"
+        );
     }
 
     #[test]

@@ -434,6 +434,15 @@ def test_missing_or_malformed_contact_table_fails_initialization(model, tmp_path
     expect_error(s, "exitInitializationMode", fragment="bad.dat: line 3: has 4 columns, expected 13")
     expect_error(s, "doStep", 0.0, 0.1)
     s.close()
+    # A device would be read until memory ran out (the process killed), a directory or
+    # a pipe is no table: refused, and the instance lives on.
+    for path, what in [("/dev/zero", "a device, pipe or socket"), (str(tmp_path), "a directory")]:
+        s = Slave(model)
+        s.set(string={"contact_table": path})
+        s.fmu.setupExperiment(startTime=0.0)
+        s.fmu.enterInitializationMode()
+        expect_error(s, "exitInitializationMode", fragment=f"{path}: cannot be read: it is {what}, not a regular file")
+        s.close()
 
 
 def test_an_r0_that_does_not_fit_the_table_fails_initialization(model):

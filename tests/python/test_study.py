@@ -269,12 +269,16 @@ def test_the_design_size_checked_is_the_designs(study, design):
     assert len(study.design_matrix(spec)) == rows, rule
 
 
-def test_a_spec_that_is_not_utf8_names_the_line(study, tmp_path):
+def test_a_spec_that_is_not_utf8_or_no_file_is_refused_by_name(study, tmp_path):
     bad = tmp_path / "latin1.toml"
     bad.write_bytes(b'quantities = ["v_H"]\nname = "\xe9t\xe9"\n')
     with pytest.raises(study.SpecError) as e:
         study.read_spec(bad)
     assert str(e.value) == f"{bad}: line 2: is not UTF-8 text: byte 0xe9 at column 9 is not valid UTF-8"
+    for device in ("/dev/zero", tmp_path):
+        with pytest.raises(study.SpecError) as e:
+            study.read_spec(device)
+        assert str(e.value) == f"{device}: cannot be read: it is not a regular file"
 
 
 @pytest.mark.parametrize("quantity, message", [
