@@ -15,6 +15,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.util import write_csv
 
 import cli_args
+import preflight
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -67,8 +68,19 @@ def main():
         raise SystemExit(f"simulate: error: --output-interval {args.output_interval} is not a multiple of "
                          f"--plot-interval {args.plot_interval}")
     if not args.fmu.is_file():
-        raise SystemExit(f"simulate: error: {args.fmu} does not exist (scripts/build-fmu makes it)")
+        why = "is not a file" if args.fmu.exists() else "does not exist"
+        raise SystemExit(f"simulate: error: {args.fmu} {why} (scripts/build-fmu makes the FMU)")
     md = read_model_description(str(args.fmu))
+    # FMPy keeps every sample (all outputs and the time) until the run ends, and the
+    # files are written after it: both are checked before it starts.
+    recorded = 1 + sum(v.causality == "output" for v in md.modelVariables)
+    try:
+        preflight.samples_fit(args.stop_time / args.plot_interval + 1, recorded,
+                              f"--stop-time {args.stop_time:g} s at --plot-interval {args.plot_interval:g} s")
+        preflight.writable(args.out)
+        preflight.writable(args.plot)
+    except preflight.PreflightError as e:
+        raise SystemExit(f"simulate: error: {e}")
     variables = {v.name: v for v in md.modelVariables}
     start = dict(parse_start(s, variables) for s in args.start)
     if args.speed is not None:

@@ -15,6 +15,7 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
 import cli_args  # noqa: E402
+import preflight  # noqa: E402
 import wagon_cosim  # noqa: E402
 
 BODIES = ["front", "rear", "frame"]
@@ -84,6 +85,14 @@ def main():
         raise SystemExit(f"simulate-vehicle: error: --speed {args.speed} must be finite and > 0 m/s")
     start = {b: {"V": args.speed} for b in ("leading", "trailing")} if args.speed else None
     names = outputs()
+    # The samples are kept until the run ends, and the files written after it.
+    try:
+        preflight.samples_fit(args.stop_time / args.output_interval + 1, 1 + len(names),
+                              f"--stop-time {args.stop_time:g} s at --output-interval {args.output_interval:g} s")
+        preflight.writable(args.out)
+        preflight.writable(args.plot)
+    except preflight.PreflightError as e:
+        raise SystemExit(f"simulate-vehicle: error: {e}")
     started = time.perf_counter()
     try:
         if args.master == "fmpy":

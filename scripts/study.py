@@ -159,6 +159,14 @@ def validate_spec(raw, base=pathlib.Path(".")):
     spec["duration"] = _number(raw.get("duration", 10.0), "duration")
     if spec["duration"] <= 1.0:
         raise SpecError(f"duration: {spec['duration']} s must be > 1 (the last second is measured)")
+    if any(QUANTITIES[q] == "fmu" for q in spec["quantities"]):
+        import preflight
+        try:
+            # fmu_quantities keeps the time and five outputs every millisecond.
+            preflight.samples_fit(spec["duration"] / 1e-3 + 1, 6, f"duration: {spec['duration']:g} s of a "
+                                  "sample's run, sampled every 1 ms")
+        except preflight.PreflightError as e:
+            raise SpecError(str(e)) from None
     spec["sample_timeout"] = _number(raw.get("sample_timeout", DEFAULT_SAMPLE_TIMEOUT), "sample_timeout")
     if not spec["sample_timeout"] > 0:
         raise SpecError(f"sample_timeout: {spec['sample_timeout']} s must be > 0")

@@ -753,6 +753,25 @@ def test_main_command_names_what_the_fmu_refused_and_a_run_that_falls_short(fmu_
     assert 0.003 < rows["time"][-1] < 0.0032
 
 
+@pytest.mark.parametrize("options, message", [
+    (["--stop-time", "1e9"], "simulate: error: --stop-time 1e+09 s at --plot-interval 0.001 s: 1e+12 samples of "),
+    (["--stop-time", "1e308"], "more than 1e308 samples, more than any memory holds"),
+    (["--out", "/proc/no/run.csv"], "simulate: error: cannot write /proc/no/run.csv: "),
+    (["--plot", "/proc/no/run.png"], "simulate: error: cannot write /proc/no/run.png: "),
+])
+def test_main_command_refuses_a_run_whose_samples_or_files_cannot_be_kept(fmu_path, tmp_path, options, message):
+    """Before the run, not after it: FMPy keeps every sample in memory until the end
+    (--stop-time 1e308 grew by 50 MB/s until the process was killed), and the CSV and
+    the plot are written after it (an unwritable --out was a traceback after the run)."""
+    command = [sys.executable, str(ROOT / "scripts" / "simulate.py"), "--fmu", str(fmu_path),
+               "--out", str(tmp_path / "run.csv"), "--plot", str(tmp_path / "run.png"), *options]
+    bad = subprocess.run(command, capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 1, bad.stderr
+    assert message in bad.stderr and "Traceback" not in bad.stderr, bad.stderr
+    assert "integrator:" not in bad.stdout, "the run started"
+    assert not list(tmp_path.iterdir()), "the check left a file behind"
+
+
 def test_messages_show_extreme_figures_in_exponent_form(model):
     # A car body 1e300 m to the side pulls the frame off the track within 1e-76 s: the
     # times of the discard are tiny, and printed as such, not as 77 zeros and digits.

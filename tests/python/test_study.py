@@ -243,6 +243,8 @@ def test_a_killed_worker_loses_no_sample(study, tmp_path):
     ({"sample_timeout": 0}, "sample_timeout: 0.0 s must be > 0"),
     ({"sample_timeout": "never"}, "sample_timeout: 'never' is not a finite number"),
     ({"seed": -1}, "seed: -1 must be an integer >= 0"),
+    ({"quantities": ["amplitude"], "duration": 1e12},
+     "duration: 1e+12 s of a sample's run, sampled every 1 ms: 1e+15 samples of 6 values need at least"),
     ({"name": "../elsewhere"}, "name: '../elsewhere' must be a plain folder name"),
     ({"name": ["v_H"]}, "name: ['v_H'] must be a plain folder name"),
     ({"samples": 10**20}, "samples: the sobol design would have 4e+20 samples (N·(D+2) with "

@@ -591,9 +591,11 @@ def test_simulate_vehicle_runs_the_wagon_and_plots_every_body(ssp_path, tmp_path
     (["--workers", "1"], "--workers is libcosim's; add --master libcosim"),
     (["--one-core"], "--one-core is libcosim's; add --master libcosim"),
     (["--master", "libcosim", "--workers", "-1"], "workers -1 is not a whole number >= 0"),
+    (["--stop-time", "1e12"], "--stop-time 1e+12 s at --output-interval 0.002 s: 5e+14 samples of 18 values need"),
+    (["--out", "/proc/no/w.csv"], "simulate-vehicle: error: cannot write /proc/no/w.csv: "),
 ])
-def test_simulate_vehicle_refuses_libcosims_options_where_they_would_do_nothing(ssp_path, tmp_path, options,
-                                                                              message):
+def test_simulate_vehicle_refuses_options_where_they_would_do_nothing_or_fail_late(ssp_path, tmp_path, options,
+                                                                                   message):
     venv_python = ROOT / ".venv" / "bin" / "python"
     run = subprocess.run([str(venv_python), str(ROOT / "scripts" / "simulate_vehicle.py"), "--ssp", str(ssp_path),
                           "--stop-time", "0.01", "--out", str(tmp_path / "w.csv"),
