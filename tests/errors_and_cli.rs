@@ -1248,6 +1248,15 @@ fn cli_vehicle_errors_are_one_clear_line() {
             &["bench", "--tol", "-1e-3"][..],
             "rtol = -0.001 must be finite and > 0",
         ),
+        // A median of no runs is no measurement: refused, not quietly made one run.
+        (
+            &["bench", "--runs", "0"][..],
+            "invalid value '0' for '--runs <RUNS>': 0 is not in 1..=4294967295",
+        ),
+        (
+            &["vehicle", "bench", "--runs", "0"][..],
+            "invalid value '0' for '--runs <RUNS>': 0 is not in 1..=4294967295",
+        ),
         (
             &["simulate", "--speed", "-1e2", "--out", out][..],
             "parameter V = -100 is invalid",

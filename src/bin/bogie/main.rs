@@ -510,8 +510,8 @@ struct BenchArgs {
     #[command(flatten)]
     table: TableArg,
     /// Repetitions of each measurement (the median is reported).
-    #[arg(long, default_value_t = 7)]
-    runs: usize,
+    #[arg(long, default_value_t = 7, value_parser = clap::value_parser!(u32).range(1..))]
+    runs: u32,
     #[command(flatten)]
     method: MethodArg,
     /// rtol = atol of the whole runs.
@@ -737,7 +737,7 @@ fn run_outcome<E: std::fmt::Display>(
 
 fn vehicle_bench(args: BenchArgs) -> Result<(), String> {
     let table = load_table(&args.table)?;
-    let runs = args.runs.max(1);
+    let runs = args.runs as usize;
     let figures = bench::wagon_runs(table.clone(), runs, args.method.method, args.tol)
         .map_err(|e| e.to_string())?;
     println!("table: {}", table.source_name());
@@ -979,7 +979,7 @@ fn print_statistics(time: f64, method: Method, stats: &Statistics) {
 
 fn run_bench(args: BenchArgs) -> Result<(), String> {
     let table = load_table(&args.table)?;
-    let report = bench::run(table, args.runs.max(1), args.method.method, args.tol)
+    let report = bench::run(table, args.runs as usize, args.method.method, args.tol)
         .map_err(|e| e.to_string())?;
     print!("{report}");
     Ok(())
