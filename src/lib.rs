@@ -14,6 +14,7 @@ pub mod bench;
 pub mod car_body;
 pub mod contact;
 pub mod creep_force;
+pub mod derailment;
 pub mod equilibrium;
 pub mod figure;
 pub mod fmi;

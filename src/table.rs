@@ -477,6 +477,12 @@ impl ContactTable {
         self.rows.len()
     }
 
+    /// The steepest contact angle of any row, |δ| [rad]: the flange flank the profiles
+    /// reach, at which Nadal's criterion is taken.
+    pub fn steepest_contact_angle(&self) -> f64 {
+        self.rows.iter().map(|q| q[DELTA].abs()).fold(0.0, f64::max)
+    }
+
     pub fn is_empty(&self) -> bool {
         self.rows.is_empty()
     }
@@ -1103,6 +1109,17 @@ mod tests {
             assert!(err.to_string().contains("byte 0x92 at column 8"), "{err}");
         }
         let _ = std::fs::remove_file(&file);
+    }
+
+    #[test]
+    fn the_steepest_contact_angle_is_the_largest_of_any_row() {
+        // synthetic: δ = 0.014 + 2 y over y = −2 … +2 mm, steepest at either end.
+        let table = parse(&synthetic(5, false)).unwrap();
+        assert!((table.steepest_contact_angle() - 0.018).abs() < 1e-15);
+        // The project's table reaches the S1002 flange's 70°.
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("resources/rsgeo.dat");
+        let project = ContactTable::from_file(&path).unwrap();
+        assert!((project.steepest_contact_angle().to_degrees() - 70.0).abs() < 1e-6);
     }
 
     #[test]

@@ -1346,3 +1346,90 @@ fn a_run_leaving_the_table_midway_keeps_its_rows_and_says_so() {
         assert!(rows > 100, "{args:?}: {rows} rows kept");
     }
 }
+
+/// The notice at the end of a run holds its samples against Nadal's limit, as facts:
+/// the largest |Y/Q|, the samples above the limit and the longest stretch a wheel
+/// stays above it are those of the CSV's own Y/Q columns, recounted here, for the bogie,
+/// the wagon and the wagon's co-simulation. At 135 m/s the project's table's flange
+/// hunting strikes the 70° flange from 0.155 s on; at 40 m/s everything decays, far
+/// below the limit.
+#[test]
+fn the_y_over_q_notice_says_what_the_csv_holds() {
+    use cooperrider_bogie::derailment::nadal_limit;
+    let out = scratch("nadal.csv");
+    let table = project_table_path();
+    let limit = nadal_limit(
+        project_table().steepest_contact_angle(),
+        Parameters::default().mu,
+    );
+    for (command, speed, wheel_count) in [
+        (&["simulate"][..], "135", 4),
+        (&["simulate"][..], "40", 4),
+        (&["vehicle", "simulate"][..], "135", 8),
+        (
+            &["vehicle", "simulate", "--cosim-step", "1e-3"][..],
+            "135",
+            8,
+        ),
+    ] {
+        let options = [
+            "--table",
+            table.to_str().unwrap(),
+            "--speed",
+            speed,
+            "--t-end",
+            "0.5",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let (ok, _, stderr) = bogie(&[command, &options[..]].concat());
+        assert!(ok, "{stderr}");
+        let notice = stderr
+            .lines()
+            .find_map(|l| l.strip_prefix("bogie: notice: Y/Q: "))
+            .unwrap_or_else(|| panic!("{command:?}: no Y/Q notice in '{stderr}'"));
+        let text = std::fs::read_to_string(&out).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let wheels: Vec<usize> = (0..header.len())
+            .filter(|&i| header[i].ends_with(".Y_over_Q"))
+            .collect();
+        assert_eq!(wheels.len(), wheel_count);
+        let (mut samples, mut above, mut largest) = (0, 0, (0.0, 0.0, ""));
+        let (mut run, mut longest) = (vec![0usize; wheel_count], 0);
+        for line in lines {
+            let row: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+            samples += 1;
+            let mut any = false;
+            for (k, &i) in wheels.iter().enumerate() {
+                let q = row[i].abs();
+                if q > largest.1 {
+                    largest = (row[0], q, header[i].trim_end_matches(".Y_over_Q"));
+                }
+                run[k] = if q > limit { run[k] + 1 } else { 0 };
+                longest = longest.max(run[k]);
+                any |= q > limit;
+            }
+            above += usize::from(any);
+        }
+        let (t, q, wheel) = largest;
+        let expected = format!("largest |Y/Q| {q:.2} ({wheel}, t = {t:.6} s); ");
+        assert!(
+            notice.starts_with(&expected),
+            "{command:?}: '{notice}' should start with '{expected}'"
+        );
+        if speed == "135" {
+            assert!(above > 0 && q > limit, "the flange is struck: {notice}");
+            let counts = format!("in {above} of {samples} samples, for at most {longest} in a row");
+            assert!(notice.contains(&counts), "'{notice}' should say '{counts}'");
+        } else {
+            assert!(above == 0 && q < 0.2, "{notice}");
+            assert!(
+                notice.ends_with(
+                    "below Nadal's limit 1.84 (flange angle 70.0°, the table's steepest; μ = 0.15)"
+                ),
+                "{notice}"
+            );
+        }
+    }
+}

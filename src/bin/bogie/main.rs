@@ -11,6 +11,7 @@ use std::sync::Arc;
 use clap::{Args, Parser, Subcommand};
 
 use cooperrider_bogie::bench;
+use cooperrider_bogie::derailment::NadalWatch;
 use cooperrider_bogie::figure::Figure;
 use cooperrider_bogie::generator::{self, geometry::TrackLayout, TableSettings};
 use cooperrider_bogie::integrator::{IntegratorOptions, Method, Statistics, DEFAULT_MAX_STEPS};
@@ -570,6 +571,30 @@ fn load_table(arg: &TableArg) -> Result<Arc<ContactTable>, String> {
     Ok(Arc::new(table))
 }
 
+/// Nadal's watch over the wheels of a run whose rows are named `names` (each wheel's
+/// `….Y_over_Q`), and the positions of those quotients in a row.
+fn nadal_watch(names: &[String], table: &ContactTable, mu: f64) -> (NadalWatch, Vec<usize>) {
+    let columns: Vec<usize> = (0..names.len())
+        .filter(|&i| names[i].ends_with(".Y_over_Q"))
+        .collect();
+    let wheels = columns
+        .iter()
+        .map(|&i| names[i].trim_end_matches(".Y_over_Q").to_string())
+        .collect();
+    (
+        NadalWatch::new(wheels, table.steepest_contact_angle(), mu),
+        columns,
+    )
+}
+
+/// The run's samples against Nadal's criterion, as facts (the largest quotient, how
+/// often and how long at most a wheel was above the limit): a flange impact passes it
+/// for a sample or two, a climbing wheel stays above it (docs/vehicle.md). Also after a
+/// run that failed midway: its rows are kept, and so is what they say.
+fn print_nadal(nadal: &NadalWatch) {
+    eprintln!("bogie: notice: Y/Q: {nadal}");
+}
+
 fn parse_initial_state(text: &str) -> Result<InitialState, String> {
     InitialState::from_name(text).ok_or_else(|| {
         format!(
@@ -603,22 +628,28 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     for body in &args.fix {
         setup.model.set_fixed(*body, true);
     }
+    let names = quantity_names();
+    let (mut nadal, quotients) = nadal_watch(&names, &table, setup.params.mu);
     let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     for warning in start_warnings(&simulation, args.initial_state) {
         eprintln!("bogie: warning: {warning}");
     }
     let bogie = simulation.bogie().clone();
-    let mut csv = CsvWriter::create(&args.run.out, &quantity_names())?;
+    let mut csv = CsvWriter::create(&args.run.out, &names)?;
     let t_end = args.run.t_end;
     let bar = Bar::simulated_time(t_end);
     let result = simulation.run(t_end, args.run.output_interval, |t, x| {
         bar.simulated_to(t, t_end);
-        let snapshot = Snapshot::evaluate(&bogie, t, x).map_err(|e| e.to_string())?;
-        csv.row(t, &snapshot.values())
+        let values = Snapshot::evaluate(&bogie, t, x)
+            .map_err(|e| e.to_string())?
+            .values();
+        nadal.sample(t, quotients.iter().map(|&i| values[i]));
+        csv.row(t, &values)
     });
     drop(bar);
     csv.finish()?;
     print_statistics(simulation.time(), setup.method, &simulation.statistics());
+    print_nadal(&nadal);
     let midway = matches!(
         result,
         Err(SimulationError::Integration { .. } | SimulationError::StepBudget(_))
@@ -653,19 +684,23 @@ fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
     if let Some(coupling) = coupling {
         return cosimulate(&setup, table, coupling, &args.run);
     }
+    let names = wagon_quantity_names();
+    let (mut nadal, quotients) = nadal_watch(&names, &table, setup.params.mu);
     let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     let wagon = simulation.wagon().clone();
-    let mut csv = CsvWriter::create(&args.run.out, &wagon_quantity_names())?;
+    let mut csv = CsvWriter::create(&args.run.out, &names)?;
     let t_end = args.run.t_end;
     let bar = Bar::simulated_time(t_end);
     let result = simulation.run(t_end, args.run.output_interval, |t, x| {
         bar.simulated_to(t, t_end);
         let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
+        nadal.sample(t, quotients.iter().map(|&i| values[i]));
         csv.row(t, &values)
     });
     drop(bar);
     csv.finish()?;
     print_statistics(simulation.time(), setup.method, &simulation.statistics());
+    print_nadal(&nadal);
     let midway = matches!(
         result,
         Err(WagonRunError::Integration { .. } | WagonRunError::StepBudget(_))
@@ -684,16 +719,20 @@ fn cosimulate(
     run: &RunArgs,
 ) -> Result<(), String> {
     let wagon = setup.wagon(table.clone()).map_err(|e| e.to_string())?;
+    let names = wagon_quantity_names();
+    let (mut nadal, quotients) = nadal_watch(&names, &table, setup.params.mu);
     let mut cosimulation = CoSimulation::new(setup, table, coupling).map_err(|e| e.to_string())?;
-    let mut csv = CsvWriter::create(&run.out, &wagon_quantity_names())?;
+    let mut csv = CsvWriter::create(&run.out, &names)?;
     let bar = Bar::simulated_time(run.t_end);
     let result = cosimulation.run(run.t_end, run.output_interval, |t, x| {
         bar.simulated_to(t, run.t_end);
         let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
+        nadal.sample(t, quotients.iter().map(|&i| values[i]));
         csv.row(t, &values)
     });
     drop(bar);
     csv.finish()?;
+    print_nadal(&nadal);
     eprintln!(
         "bogie: co-simulated to t = {} s ({coupling})",
         cosimulation.time()
