@@ -590,7 +590,9 @@ fn nadal_watch(names: &[String], table: &ContactTable, mu: f64) -> (NadalWatch, 
 /// The run's samples against Nadal's criterion, as facts (the largest quotient, how
 /// often and how long at most a wheel was above the limit): a flange impact passes it
 /// for a sample or two, a climbing wheel stays above it (docs/vehicle.md). Also after a
-/// run that failed midway: its rows are kept, and so is what they say.
+/// run that failed midway: its rows are kept, and so is what they say. Before the
+/// integrator's statistics, which stay the last line (scripts/work_precision.py reads
+/// it).
 fn print_nadal(nadal: &NadalWatch) {
     eprintln!("bogie: notice: Y/Q: {nadal}");
 }
@@ -648,8 +650,8 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     });
     drop(bar);
     csv.finish()?;
-    print_statistics(simulation.time(), setup.method, &simulation.statistics());
     print_nadal(&nadal);
+    print_statistics(simulation.time(), setup.method, &simulation.statistics());
     let midway = matches!(
         result,
         Err(SimulationError::Integration { .. } | SimulationError::StepBudget(_))
@@ -699,8 +701,8 @@ fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
     });
     drop(bar);
     csv.finish()?;
-    print_statistics(simulation.time(), setup.method, &simulation.statistics());
     print_nadal(&nadal);
+    print_statistics(simulation.time(), setup.method, &simulation.statistics());
     let midway = matches!(
         result,
         Err(WagonRunError::Integration { .. } | WagonRunError::StepBudget(_))
