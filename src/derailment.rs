@@ -1,10 +1,9 @@
-//! Nadal's flange-climbing criterion over a run's samples: a wheel on its flange climbs
-//! it when Y/Q, its lateral over its vertical wheel/rail force, exceeds
+//! Nadal's flange-climbing criterion over a run's samples. A wheel sliding up its
+//! flange is in balance when Y/Q, its lateral over its vertical wheel/rail force, equals
 //! (tan δ − μ)/(1 + μ tan δ) for the flange angle δ and the friction coefficient μ
-//! (Nadal 1908: the balance of the forces on a wheel sliding up a flange of slope tan δ
-//! at its contact point). The model follows a climbing
-//! wheel until it leaves the contact table, so a run can pass the limit for seconds
-//! without an error: this watch is what says so.
+//! (Nadal 1908); above it the wheel can climb. The model follows a climbing wheel until
+//! it leaves the contact table, so a run can pass the limit without an error: the watch
+//! says how its samples stood against it.
 
 use std::fmt;
 
@@ -64,10 +63,6 @@ impl NadalWatch {
             current,
             longest: None,
         }
-    }
-
-    pub fn limit(&self) -> f64 {
-        self.limit
     }
 
     /// One sample at `time`: each wheel's Y/Q, in the order of the names.
