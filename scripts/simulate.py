@@ -106,7 +106,6 @@ def main():
     except FMICallException as e:
         # The FMU's own message says what and which value; FMPy's says only which call.
         raise SystemExit(f"simulate: error: {failures[-1] if failures else e}")
-    args.out.parent.mkdir(parents=True, exist_ok=True)
     rows = result[::every]
     if rows["time"][-1] != result["time"][-1]:
         rows = np.concatenate([rows, result[-1:]])  # the end time closes the CSV
@@ -130,7 +129,6 @@ def main():
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="upper left")
     fig.tight_layout()
-    args.plot.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.plot, dpi=120)
 
     late = t >= t[-1] - min(5.0, 0.2 * t[-1])

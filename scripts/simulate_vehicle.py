@@ -49,7 +49,6 @@ def plot(rows, names, path):
     ax.legend(loc="upper left", ncol=3)
     fig.suptitle("The wagon as a co-simulation (vehicle.ssp)")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
 
 
@@ -110,7 +109,6 @@ def main():
     except (wagon_cosim.WiringError, wagon_cosim.StepError, ValueError, OSError) as e:
         raise SystemExit(f"simulate-vehicle: error: {e}")
     wall = time.perf_counter() - started
-    args.out.parent.mkdir(parents=True, exist_ok=True)
     np.savetxt(args.out, rows, delimiter=",", header=",".join(["time"] + names), comments="", fmt="%.10g")
     plot(rows, names, args.plot)
     # The wall time with loading the FMUs, and the simulation's alone, as the benchmarks
