@@ -471,6 +471,15 @@ impl Simulation {
         advance_within(&mut self.solver, &self.bogie, t, max_steps).map_err(|e| self.grid_failed(e))
     }
 
+    /// The number of rows [`Simulation::run`] would output from now to `t_end` every
+    /// `interval`, or the setup error it would stop with: for a caller to check the
+    /// plan before it makes anything.
+    pub fn output_points(&self, t_end: f64, interval: f64) -> Result<u64, SimulationError> {
+        OutputGrid::new(self.time(), t_end, interval)
+            .map(|grid| grid.points())
+            .map_err(SimulationError::Setup)
+    }
+
     /// Integrates to `t_end`, calling `output(t, x)` at `t0 + k·interval` (computed by
     /// multiplication, never by accumulation) and at `t_end`, with x from the
     /// integrator's dense output: outputs never shorten the steps.
@@ -533,8 +542,9 @@ pub fn check_point_count(points: f64, what: &str, interval: f64, span: f64) -> R
         Ok(())
     } else {
         Err(format!(
-            "{what} {interval:e} s over {span} s makes {points:.3e} points, more than the \
-             2^53 = {MAX_GRID_POINTS:.3e} a run can count exactly"
+            "{what} {interval:e} s over {} s makes {points:.3e} points, more than the \
+             2^53 = {MAX_GRID_POINTS:.3e} a run can count exactly",
+            Figure(span)
         ))
     }
 }
@@ -587,6 +597,74 @@ pub enum GridError<E> {
     },
 }
 
+/// The output points of a run from `t0` to `t_end` every `interval`: t0 + k·interval
+/// (by multiplication, never by accumulation), closed by `t_end` unless the grid lands
+/// on it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutputGrid {
+    t0: f64,
+    t_end: f64,
+    interval: f64,
+    /// The index of the closing point, t_end.
+    last: u64,
+}
+
+impl OutputGrid {
+    /// The grid, or why there is none: an end time that is not finite or not after
+    /// `t0`, an interval that is not finite and positive, more points than f64 counts.
+    pub fn new(t0: f64, t_end: f64, interval: f64) -> Result<Self, String> {
+        if !(t_end.is_finite() && t_end > t0) {
+            return Err(format!(
+                "end time {} s must be finite and after the start time {} s",
+                Figure(t_end),
+                Figure(t0)
+            ));
+        }
+        if !(interval.is_finite() && interval > 0.0) {
+            return Err(format!(
+                "output interval {} s must be finite and > 0",
+                Figure(interval)
+            ));
+        }
+        // The last grid point within the run, up to a billionth of an interval beyond
+        // t_end for the rounding of t_end − t0 and of the quotient (25 / 0.001 is
+        // 24999.999999999996). Not a relative slack on the quotient: on a grid of 10^15
+        // points that put a thousand points after t_end.
+        let mut samples = ((t_end - t0) / interval).round();
+        if t0 + samples * interval > t_end + 1e-9 * interval {
+            samples -= 1.0;
+        }
+        check_point_count(samples, "output interval", interval, t_end - t0)?;
+        let count = samples as u64;
+        // t_end closes the series unless the grid already lands on it.
+        let last = if t_end - (t0 + count as f64 * interval) > 1e-9 * interval {
+            count + 1
+        } else {
+            count
+        };
+        Ok(Self {
+            t0,
+            t_end,
+            interval,
+            last,
+        })
+    }
+
+    /// The number of output points, t0 and t_end included.
+    pub fn points(&self) -> u64 {
+        self.last + 1
+    }
+
+    /// The time of point `k` (0 ..= points − 1).
+    pub fn time(&self, k: u64) -> f64 {
+        if k >= self.last {
+            self.t_end
+        } else {
+            self.t0 + k as f64 * self.interval
+        }
+    }
+}
+
 /// Integrates `system` with `solver` to `t_end`, calling `output(t, x)` at
 /// `t0 + k·interval` (computed by multiplication, never by accumulation) and at `t_end`,
 /// with x from the integrator's dense output: outputs never shorten the steps.
@@ -603,34 +681,9 @@ where
     F: FnMut(f64, &[f64; N]) -> Result<(), String>,
 {
     let t0 = solver.time();
-    if !(t_end.is_finite() && t_end > t0) {
-        return Err(GridError::Setup(format!(
-            "end time {t_end} s must be finite and after the start time {t0} s"
-        )));
-    }
-    if !(interval.is_finite() && interval > 0.0) {
-        return Err(GridError::Setup(format!(
-            "output interval {interval} s must be finite and > 0"
-        )));
-    }
-    let samples = ((t_end - t0) / interval * (1.0 + 1e-12)).floor();
-    check_point_count(samples, "output interval", interval, t_end - t0)
-        .map_err(GridError::Setup)?;
-    let count = samples as u64;
-    let output_time = |k: u64| {
-        if k > count {
-            t_end
-        } else {
-            t0 + k as f64 * interval
-        }
-    };
-    // t_end closes the series unless the grid already lands on it.
-    let last = if t_end - output_time(count) > 1e-9 * interval {
-        count + 1
-    } else {
-        count
-    };
-    let time_of = |k: u64| if k == last { t_end } else { output_time(k) };
+    let grid = OutputGrid::new(t0, t_end, interval).map_err(GridError::Setup)?;
+    let last = grid.last;
+    let time_of = |k: u64| grid.time(k);
     let mut emit = |k: u64, x: &[f64; N]| {
         let time = time_of(k);
         output(time, x).map_err(|message| GridError::Output { time, message })
@@ -683,6 +736,39 @@ mod tests {
         assert!(check_point_count(f64::INFINITY, "output interval", 1e-3, 1.0).is_err());
         // A NaN is for the caller's own checks, which name its cause.
         assert!(check_point_count(f64::NAN, "output interval", 1e-3, 1.0).is_ok());
+    }
+
+    #[test]
+    fn the_output_grid_counts_its_points_at_any_size() {
+        let points = |t_end: f64, interval: f64| OutputGrid::new(0.0, t_end, interval).unwrap();
+        // 25 / 0.001 is 24999.999999999996: the point at 25 s is the grid's own.
+        assert_eq!(points(25.0, 1e-3).points(), 25_001);
+        assert_eq!(points(25.0, 1e-3).time(25_000), 25.0);
+        // Off the grid, t_end closes it.
+        let grid = points(0.0105, 1e-3);
+        assert_eq!(grid.points(), 12);
+        assert_eq!(grid.time(10), 10.0 * 1e-3);
+        assert_eq!(grid.time(11), 0.0105);
+        // Within a billionth of an interval of a grid point, t_end is that point.
+        let grid = points(0.01 - 1e-15, 1e-3);
+        assert_eq!(grid.points(), 11);
+        assert_eq!(grid.time(10), 0.01 - 1e-15);
+        // A relative slack on the quotient put 1000 points past t_end here.
+        let grid = points(1e12, 1e-3);
+        assert_eq!(grid.points(), 1_000_000_000_000_001);
+        assert!(grid.time(grid.points() - 2) < 1e12);
+        // From a start time other than 0.
+        let grid = OutputGrid::new(2.5, 3.0, 0.1).unwrap();
+        assert_eq!(grid.points(), 6);
+        assert_eq!(grid.time(5), 3.0);
+        for (t_end, interval) in [(1.0, 0.0), (1.0, -1.0), (f64::INFINITY, 1.0), (0.0, 1.0)] {
+            assert!(
+                OutputGrid::new(0.0, t_end, interval).is_err(),
+                "{t_end} {interval}"
+            );
+        }
+        let error = OutputGrid::new(0.0, 1e308, 1e-3).expect_err("too many points");
+        assert!(error.contains("over 1e308 s makes inf points"), "{error}");
     }
 
     #[test]

@@ -1433,3 +1433,92 @@ fn the_y_over_q_notice_says_what_the_csv_holds() {
         }
     }
 }
+
+/// A run whose rows cannot be written is refused before anything is made: the CSV, the
+/// Y/Q notice and the statistics line of a run that never started. A grid of 10^15 rows
+/// used to be accepted and would have filled the disk over days; an output interval off
+/// the co-simulation's steps was refused only after the CSV's header was written.
+#[test]
+fn a_run_that_cannot_be_written_is_refused_before_its_csv_is_made() {
+    let table = project_table_path();
+    let table = table.to_str().unwrap();
+    let out = scratch("never-made.csv");
+    let _ = std::fs::remove_file(&out);
+    let path = out.to_str().unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["simulate", "--t-end", "1e12"],
+            "the run writes 1000000000000001 rows of 94 values, at least 376 bytes each",
+        ),
+        (
+            &["vehicle", "simulate", "--t-end", "1e11"],
+            "the run writes 100000000000001 rows of 196 values, at least 784 bytes each",
+        ),
+        (
+            &[
+                "vehicle",
+                "simulate",
+                "--cosim-step",
+                "1e-3",
+                "--t-end",
+                "1e10",
+            ],
+            "the run writes 10000000000001 rows of 196 values",
+        ),
+        (
+            &[
+                "vehicle",
+                "simulate",
+                "--cosim-step",
+                "1e-3",
+                "--output-interval",
+                "1.5e-3",
+            ],
+            "output interval 0.0015 s is not a multiple of the communication step 0.001 s",
+        ),
+        (
+            &["simulate", "--t-end", "1e308"],
+            "output interval 1e-3 s over 1e308 s makes inf points",
+        ),
+    ];
+    for (args, fragment) in cases {
+        let mut all = args.to_vec();
+        all.extend(["--table", table, "--out", path]);
+        let (ok, _, stderr) = bogie(&all);
+        assert!(!ok, "{all:?} should fail");
+        let error = stderr
+            .lines()
+            .find(|l| l.starts_with("bogie: error: "))
+            .unwrap_or_else(|| panic!("{all:?}: no error line in '{stderr}'"));
+        assert!(
+            error.contains(fragment),
+            "{all:?}: '{error}' should contain '{fragment}'"
+        );
+        if fragment.contains("rows of") {
+            assert!(error.contains("free; shorten --t-end"), "{error}");
+        }
+        assert!(!out.exists(), "{all:?} made {path}");
+        for never in ["Y/Q", "accepted and", "co-simulated to"] {
+            assert!(!stderr.contains(never), "{all:?}: '{never}' in '{stderr}'");
+        }
+    }
+    // Into a device the same long run starts (a device takes any size): there the step
+    // budget of one step stops it, in its first interval.
+    let (ok, _, stderr) = bogie(&[
+        "simulate",
+        "--t-end",
+        "1e12",
+        "--max-steps",
+        "1",
+        "--table",
+        table,
+        "--out",
+        "/dev/null",
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("1 internal steps from t = 0 s reached only")
+            && !stderr.contains("rows of"),
+        "{stderr}"
+    );
+}

@@ -17,6 +17,7 @@
 use std::sync::Arc;
 
 use crate::car_body::{CarBodyInput, CarBodyLoads, CarBodyMotion};
+use crate::figure::Figure;
 use crate::simulation::{check_point_count, Setup, Simulation, SimulationError};
 use crate::state::STATES;
 use crate::table::ContactTable;
@@ -314,8 +315,10 @@ impl CoSimulation {
             Ok(k as u64)
         } else {
             Err(WagonRunError::Setup(format!(
-                "co-simulation: t = {t} s is not a communication point {} + k·{h} s",
-                self.origin
+                "co-simulation: t = {} s is not a communication point {} + k·{} s",
+                Figure(t),
+                Figure(self.origin),
+                Figure(h)
             )))
         }
     }
@@ -329,6 +332,30 @@ impl CoSimulation {
         Ok(())
     }
 
+    /// The number of communication steps from one output to the next, for an output
+    /// `interval` that must be a multiple of the step.
+    fn output_every(&self, interval: f64) -> Result<u64, WagonRunError> {
+        let ratio = interval / self.coupling.step;
+        let every = ratio.round();
+        if every >= 1.0 && (ratio - every).abs() <= 1e-9 * every {
+            Ok(every as u64)
+        } else {
+            Err(WagonRunError::Setup(format!(
+                "output interval {} s is not a multiple of the communication step {} s",
+                Figure(interval),
+                Figure(self.coupling.step)
+            )))
+        }
+    }
+
+    /// The number of rows [`CoSimulation::run`] would output from now to `t_end`
+    /// every `interval`, or the setup error it would stop with.
+    pub fn output_points(&self, t_end: f64, interval: f64) -> Result<u64, WagonRunError> {
+        let steps = self.communication_index(t_end)?.saturating_sub(self.steps);
+        let every = self.output_every(interval)?;
+        Ok(steps / every + 1 + u64::from(steps % every != 0))
+    }
+
     /// Steps to the communication point `t_end`, calling `output(t, x)` at every
     /// `interval`th communication point from now (`interval` a multiple of the step),
     /// with x the wagon's state.
@@ -337,15 +364,7 @@ impl CoSimulation {
         F: FnMut(f64, &[f64; WAGON_STATES]) -> Result<(), String>,
     {
         let last = self.communication_index(t_end)?;
-        let ratio = interval / self.coupling.step;
-        let every = ratio.round();
-        if !(every >= 1.0 && (ratio - every).abs() <= 1e-9 * every) {
-            return Err(WagonRunError::Setup(format!(
-                "output interval {interval} s is not a multiple of the communication step {} s",
-                self.coupling.step
-            )));
-        }
-        let every = every as u64;
+        let every = self.output_every(interval)?;
         let first = self.steps;
         loop {
             if (self.steps - first) % every == 0 || self.steps == last {

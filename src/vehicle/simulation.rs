@@ -14,8 +14,8 @@ use crate::model::{Bogie, ModelOptions};
 use crate::params::Parameters;
 use crate::report::{quantity_names, Snapshot, QUANTITY_COUNT};
 use crate::simulation::{
-    advance_within, initial_state, integrate_on_grid, Disturbance, GridError, SimulationError,
-    StepBudget,
+    advance_within, initial_state, integrate_on_grid, Disturbance, GridError, OutputGrid,
+    SimulationError, StepBudget,
 };
 use crate::speed::SpeedProfile;
 use crate::state::{Body, Coordinate, STATES};
@@ -231,6 +231,14 @@ impl WagonSimulation {
     pub fn advance_to(&mut self, t: f64) -> Result<(), WagonRunError> {
         let budget = self.solver.options().max_steps;
         advance_within(&mut self.solver, &self.wagon, t, budget).map_err(|e| self.grid_failed(e))
+    }
+
+    /// The number of rows [`WagonSimulation::run`] would output (as
+    /// [`crate::Simulation::output_points`]).
+    pub fn output_points(&self, t_end: f64, interval: f64) -> Result<u64, WagonRunError> {
+        OutputGrid::new(self.time(), t_end, interval)
+            .map(|grid| grid.points())
+            .map_err(WagonRunError::Setup)
     }
 
     /// Integrates to `t_end` with outputs on the grid `t0 + k·interval` and at `t_end`

@@ -1,14 +1,15 @@
 //! `bogie`: the command line of the Cooperrider bogie engine.
 
+mod csv;
 mod progress;
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 
 use clap::{Args, Parser, Subcommand};
+
+use csv::CsvWriter;
 
 use cooperrider_bogie::bench;
 use cooperrider_bogie::derailment::NadalWatch;
@@ -637,8 +638,11 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         eprintln!("bogie: warning: {warning}");
     }
     let bogie = simulation.bogie().clone();
-    let mut csv = CsvWriter::create(&args.run.out, &names)?;
     let t_end = args.run.t_end;
+    let rows = simulation
+        .output_points(t_end, args.run.output_interval)
+        .map_err(|e| e.to_string())?;
+    let mut csv = CsvWriter::create(&args.run.out, &names, rows)?;
     let bar = Bar::simulated_time(t_end);
     let result = simulation.run(t_end, args.run.output_interval, |t, x| {
         bar.simulated_to(t, t_end);
@@ -690,8 +694,11 @@ fn vehicle_simulate(args: VehicleSimulateArgs) -> Result<(), String> {
     let (mut nadal, quotients) = nadal_watch(&names, &table, setup.params.mu);
     let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     let wagon = simulation.wagon().clone();
-    let mut csv = CsvWriter::create(&args.run.out, &names)?;
     let t_end = args.run.t_end;
+    let rows = simulation
+        .output_points(t_end, args.run.output_interval)
+        .map_err(|e| e.to_string())?;
+    let mut csv = CsvWriter::create(&args.run.out, &names, rows)?;
     let bar = Bar::simulated_time(t_end);
     let result = simulation.run(t_end, args.run.output_interval, |t, x| {
         bar.simulated_to(t, t_end);
@@ -724,7 +731,10 @@ fn cosimulate(
     let names = wagon_quantity_names();
     let (mut nadal, quotients) = nadal_watch(&names, &table, setup.params.mu);
     let mut cosimulation = CoSimulation::new(setup, table, coupling).map_err(|e| e.to_string())?;
-    let mut csv = CsvWriter::create(&run.out, &names)?;
+    let rows = cosimulation
+        .output_points(run.t_end, run.output_interval)
+        .map_err(|e| e.to_string())?;
+    let mut csv = CsvWriter::create(&run.out, &names, rows)?;
     let bar = Bar::simulated_time(run.t_end);
     let result = cosimulation.run(run.t_end, run.output_interval, |t, x| {
         bar.simulated_to(t, run.t_end);
@@ -956,47 +966,6 @@ fn vehicle_linear(args: VehicleLinearArgs) -> Result<(), String> {
         eprintln!("bogie: linear analysis in {seconds:.2} s");
     }
     Ok(())
-}
-
-/// A CSV file of `time` and the named quantities, one row per output time.
-struct CsvWriter {
-    out: BufWriter<File>,
-    path: PathBuf,
-    line: String,
-}
-
-impl CsvWriter {
-    fn create(path: &Path, names: &[String]) -> Result<Self, String> {
-        let file =
-            File::create(path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
-        let mut writer = Self {
-            out: BufWriter::new(file),
-            path: path.to_path_buf(),
-            line: String::with_capacity(4096),
-        };
-        writeln!(writer.out, "time,{}", names.join(","))
-            .map_err(|e| format!("writing {}: {e}", path.display()))?;
-        Ok(writer)
-    }
-
-    fn row(&mut self, time: f64, values: &[f64]) -> Result<(), String> {
-        use std::fmt::Write as _;
-        self.line.clear();
-        let _ = write!(self.line, "{time:e}");
-        for v in values {
-            let _ = write!(self.line, ",{v:e}");
-        }
-        self.line.push('\n');
-        self.out
-            .write_all(self.line.as_bytes())
-            .map_err(|e| e.to_string())
-    }
-
-    fn finish(mut self) -> Result<(), String> {
-        self.out
-            .flush()
-            .map_err(|e| format!("writing {}: {e}", self.path.display()))
-    }
 }
 
 /// The run's closing line on standard error.
