@@ -64,8 +64,8 @@ def main():
     p = cli_args.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--ssp", type=pathlib.Path, default=ROOT / "dist" / "vehicle.ssp")
     p.add_argument("--wagon", type=pathlib.Path, default=ROOT / "dist" / "Wagon.fmu")
-    p.add_argument("--stop-time", type=float, default=25.0)
-    p.add_argument("--runs", type=int, default=3)
+    p.add_argument("--stop-time", type=cli_args.positive_seconds, default=25.0)
+    p.add_argument("--runs", type=cli_args.whole_number(1), default=3)
     args = p.parse_args()
     from fmpy import simulate_fmu
 

@@ -654,15 +654,34 @@ def plot(spec, out, x, y, summary):
             plt.close(fig)
 
 
+def connect(address):
+    """A client of the Dask scheduler at `address`, or a SpecError that names it: an
+    address Dask cannot read (no port), or a scheduler that does not answer within
+    Dask's connect timeout (30 s by default, `distributed.comm.timeouts.connect`)."""
+    from distributed import Client
+    from distributed.comm.addressing import parse_address, parse_host_port
+    try:
+        scheme, location = parse_address(address, strict=False)
+        if scheme in ("tcp", "tls"):
+            parse_host_port(location)
+    except ValueError as e:
+        raise SpecError(f"--scheduler {address!r} is not a Dask address tcp://HOST:PORT ({e})") from None
+    try:
+        return Client(address)
+    except OSError as e:
+        raise SpecError(f"--scheduler {address}: no Dask scheduler answered ({e})") from None
+
+
 def main(argv=None):
     p = cli_args.ArgumentParser(prog="scripts/study", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("spec", type=pathlib.Path, help="the study (TOML or YAML)")
     p.add_argument("--out", type=pathlib.Path, help="results folder (default out/study-NAME)")
     p.add_argument("--scheduler", help="address of an existing Dask scheduler, tcp://HOST:PORT")
-    p.add_argument("--workers", type=int, default=os.cpu_count(),
+    p.add_argument("--workers", type=cli_args.whole_number(0), default=os.cpu_count(),
                    help="workers of the local cluster (default: all cores); 0 runs the samples here, serially")
-    p.add_argument("--limit", type=int, help="compute at most this many of the missing samples")
+    p.add_argument("--limit", type=cli_args.whole_number(0),
+                   help="compute at most this many of the missing samples (0: only summarise)")
     p.add_argument("--retry-failed", action="store_true", help="compute the failed samples again")
     args = p.parse_args(argv)
     try:
@@ -673,8 +692,7 @@ def main(argv=None):
     client = cluster = None
     try:
         if args.scheduler:
-            from distributed import Client
-            client = Client(args.scheduler)
+            client = connect(args.scheduler)
         elif args.workers > 0:
             from distributed import Client, LocalCluster
             cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,

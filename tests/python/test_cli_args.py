@@ -2,10 +2,12 @@
 float() reads is a value; everything else parses as argparse parses it."""
 
 import math
+import subprocess
+import sys
 
 import pytest
 
-from conftest import load_script
+from conftest import ROOT, load_script
 
 
 @pytest.fixture
@@ -40,3 +42,41 @@ def test_options_and_bad_values_are_still_refused(parser, capsys):
         with pytest.raises(SystemExit):
             parser.parse_args(argv)
         assert message in capsys.readouterr().err, argv
+
+
+def test_whole_numbers_below_their_least_are_refused_with_the_value():
+    cli_args = load_script("cli_args")
+    at_least_one = cli_args.whole_number(1)
+    assert at_least_one("1") == 1 and at_least_one("250") == 250
+    for text, message in [("0", "0 must be >= 1"), ("-3", "-3 must be >= 1"),
+                          ("2.5", "'2.5' is not a whole number"), ("x", "'x' is not a whole number")]:
+        with pytest.raises(Exception) as e:
+            at_least_one(text)
+        assert str(e.value) == message, text
+    assert cli_args.whole_number(0)("0") == 0
+
+
+def test_times_must_be_finite_and_positive():
+    cli_args = load_script("cli_args")
+    assert cli_args.positive_seconds("25") == 25.0 and cli_args.positive_seconds("1e-3") == 1e-3
+    for text, message in [("0", "0 s must be finite and > 0"), ("-1", "-1 s must be finite and > 0"),
+                          ("inf", "inf s must be finite and > 0"), ("nan", "nan s must be finite and > 0"),
+                          ("25s", "'25s' is not a number")]:
+        with pytest.raises(Exception) as e:
+            cli_args.positive_seconds(text)
+        assert str(e.value) == message, text
+
+
+@pytest.mark.parametrize("script, argv, message", [
+    # -1 workers ran the study serially without a word; --limit -3 computed all but three.
+    ("study.py", ["--workers", "-1", "spec.toml"], "argument --workers: -1 must be >= 0"),
+    ("study.py", ["--limit", "-3", "spec.toml"], "argument --limit: -3 must be >= 0"),
+    # Both ended in a traceback: the median of no runs, the FMU's ValueError.
+    ("bench_vehicle.py", ["--runs", "0"], "argument --runs: 0 must be >= 1"),
+    ("bench_vehicle.py", ["--stop-time", "-1"], "argument --stop-time: -1 s must be finite and > 0"),
+])
+def test_the_scripts_refuse_counts_and_times_out_of_range(script, argv, message):
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / script), *argv],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2, run.stderr
+    assert message in run.stderr and "Traceback" not in run.stderr, run.stderr

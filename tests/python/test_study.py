@@ -418,3 +418,20 @@ def test_an_existing_cluster_by_address_needs_no_checkout_on_the_workers(study, 
     spec = study.read_spec(spec_path)
     study.run_study(spec, tmp_path / "serial", client=None, progress=False)
     assert values(rows_of(tmp_path / "remote"), ["v_H"]) == values(rows_of(tmp_path / "serial"), ["v_H"])
+
+
+def test_a_scheduler_that_is_no_address_or_does_not_answer_is_named(study):
+    # Both ended in distributed's traceback, the second after 30 s.
+    import dask
+    with pytest.raises(study.SpecError) as e:
+        study.connect("nonsense")
+    assert str(e.value) == ("--scheduler 'nonsense' is not a Dask address tcp://HOST:PORT "
+                            "(missing port number in address 'nonsense')")
+    import socket
+    with socket.socket() as s:  # a port nothing listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
+        with pytest.raises(study.SpecError) as e:
+            study.connect(f"tcp://127.0.0.1:{port}")
+    assert str(e.value).startswith(f"--scheduler tcp://127.0.0.1:{port}: no Dask scheduler answered ("), e.value
