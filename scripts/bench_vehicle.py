@@ -23,6 +23,7 @@ import zipfile
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
 import cli_args  # noqa: E402
+import fmu_file  # noqa: E402
 import wagon_cosim  # noqa: E402
 
 
@@ -72,6 +73,14 @@ def main():
     for path, builder in [(args.ssp, "scripts/build-fmu"), (args.wagon, "scripts/build-wagon-fmu")]:
         if not path.is_file():
             raise SystemExit(f"bench_vehicle: error: {path}: no such file (build it: {builder})")
+    # A damaged SSP or container is named before anything reads it (zipfile's traceback).
+    try:
+        wagon_cosim.read_system(args.ssp)
+        fmu_file.checked_model_description(args.wagon)
+    except wagon_cosim.WiringError as e:
+        raise SystemExit(f"bench_vehicle: error: {e}")
+    except fmu_file.FmuFault as fault:
+        raise SystemExit(f"bench_vehicle: error: {args.wagon} {fault} (build it: scripts/build-wagon-fmu)")
     # The figures depend on the table the FMUs ship (scripts/build-fmu --table FILE).
     tables = {path: shipped_table(path) for path in (args.ssp, args.wagon)}
     for path, sha in tables.items():

@@ -10,11 +10,12 @@ import pathlib
 import sys
 
 import numpy as np
-from fmpy import read_model_description, simulate_fmu
+from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.util import write_csv
 
 import cli_args
+import fmu_file
 import preflight
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -70,7 +71,10 @@ def main():
     if not args.fmu.is_file():
         why = "is not a file" if args.fmu.exists() else "does not exist"
         raise SystemExit(f"simulate: error: {args.fmu} {why} (scripts/build-fmu makes the FMU)")
-    md = read_model_description(str(args.fmu))
+    try:
+        md = fmu_file.checked_model_description(args.fmu)
+    except fmu_file.FmuFault as fault:
+        raise SystemExit(f"simulate: error: {args.fmu} {fault} (scripts/build-fmu makes the FMU)")
     # FMPy keeps every sample (all outputs and the time) until the run ends, and the
     # files are written after it: both are checked before it starts.
     recorded = 1 + sum(v.causality == "output" for v in md.modelVariables)

@@ -40,6 +40,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+import fmu_file
+
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
@@ -250,23 +252,10 @@ def model_description_of(name, source, path):
     """The model description of the FMU `path` (component `name`, `source` in the SSD),
     checked to be a co-simulation FMU with a binary for this platform: a damaged or
     foreign FMU is a WiringError naming it, in both masters, before either loads it."""
-    import fmpy
-    from fmpy import read_model_description
-
     try:
-        md = read_model_description(str(path))
-    except Exception as e:  # FMPy meets zip, XML and schema faults with many classes
-        raise WiringError(f"component '{name}': its FMU {source} cannot be read "
-                          f"({type(e).__name__}: {e})") from None
-    if md.coSimulation is None:
-        raise WiringError(f"component '{name}': its FMU {source} is no co-simulation FMU")
-    binary = f"binaries/{fmpy.platform}/{md.coSimulation.modelIdentifier}{fmpy.sharedLibraryExtension}"
-    with zipfile.ZipFile(path) as z:
-        binaries = sorted(n for n in z.namelist() if n.startswith("binaries/") and not n.endswith("/"))
-    if binary not in binaries:
-        raise WiringError(f"component '{name}': its FMU {source} has no {binary} for this platform "
-                          f"(its binaries: {', '.join(binaries) or 'none'})")
-    return md
+        return fmu_file.checked_model_description(path)
+    except fmu_file.FmuFault as fault:
+        raise WiringError(f"component '{name}': its FMU {source} {fault}") from None
 
 
 def number_or_nan(text):

@@ -80,3 +80,14 @@ def test_the_scripts_refuse_counts_and_times_out_of_range(script, argv, message)
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 2, run.stderr
     assert message in run.stderr and "Traceback" not in run.stderr, run.stderr
+
+
+def test_the_vehicle_bench_names_a_file_that_is_no_ssp():
+    # zipfile's BadZipFile traceback before.
+    readme = str(ROOT / "README.md")
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_vehicle.py"), "--ssp", readme,
+                          "--wagon", readme], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 1, run.stderr
+    assert f"bench_vehicle: error: {readme}: not an SSP archive (File is not a zip file)" in run.stderr, \
+        run.stderr
+    assert "Traceback" not in run.stderr

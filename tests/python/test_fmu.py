@@ -15,6 +15,7 @@ import sys
 import threading
 import zipfile
 
+import fmpy
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
@@ -770,6 +771,30 @@ def test_main_command_refuses_a_run_whose_samples_or_files_cannot_be_kept(fmu_pa
     assert message in bad.stderr and "Traceback" not in bad.stderr, bad.stderr
     assert "integrator:" not in bad.stdout, "the run started"
     assert not list(tmp_path.iterdir()), "the check left a file behind"
+
+
+def test_main_command_names_an_fmu_it_cannot_run(fmu_path, tmp_path):
+    """A file that is no FMU, or an FMU without this platform's binary, is named before
+    FMPy loads it (the first ended in zipfile's BadZipFile traceback)."""
+    not_a_zip = tmp_path / "notes.fmu"
+    not_a_zip.write_text("not a zip\n")
+    no_binary = tmp_path / "no_binary.fmu"
+    with zipfile.ZipFile(fmu_path) as source, zipfile.ZipFile(no_binary, "w") as copy:
+        for item in source.infolist():
+            if not item.filename.startswith("binaries/"):
+                copy.writestr(item, source.read(item))
+    for fmu, message in [
+        (not_a_zip, f"simulate: error: {not_a_zip} cannot be read (BadZipFile: File is not a zip file)"),
+        (no_binary, f"simulate: error: {no_binary} has no binaries/{fmpy.platform}/CooperriderBogie"),
+        (tmp_path, f"simulate: error: {tmp_path} is not a file"),
+    ]:
+        out = tmp_path / "out"
+        bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "simulate.py"), "--fmu", str(fmu),
+                              "--out", str(out / "run.csv"), "--plot", str(out / "run.png")],
+                             capture_output=True, text=True, timeout=60)
+        assert bad.returncode == 1, bad.stderr
+        assert message in bad.stderr and "Traceback" not in bad.stderr, bad.stderr
+        assert not out.exists()
 
 
 def test_messages_show_extreme_figures_in_exponent_form(model):

@@ -1,0 +1,30 @@
+"""An FMU file checked before a master loads it: readable (a zip with a valid model
+description), for co-simulation, with a binary for this platform. FMPy meets each fault
+with its own traceback (BadZipFile, XML and schema errors), or first when it loads the
+binary; here each is one sentence about the file."""
+
+import zipfile
+
+
+class FmuFault(Exception):
+    """What is wrong with the FMU, as the end of a sentence that names it ("… cannot be
+    read (…)", "… is no co-simulation FMU", "… has no binaries/… for this platform")."""
+
+
+def checked_model_description(path):
+    """The model description of the co-simulation FMU `path`, or FmuFault."""
+    import fmpy
+    from fmpy import read_model_description
+
+    try:
+        md = read_model_description(str(path))
+    except Exception as e:  # FMPy meets zip, XML and schema faults with many classes
+        raise FmuFault(f"cannot be read ({type(e).__name__}: {e})") from None
+    if md.coSimulation is None:
+        raise FmuFault("is no co-simulation FMU")
+    binary = f"binaries/{fmpy.platform}/{md.coSimulation.modelIdentifier}{fmpy.sharedLibraryExtension}"
+    with zipfile.ZipFile(path) as z:
+        binaries = sorted(n for n in z.namelist() if n.startswith("binaries/") and not n.endswith("/"))
+    if binary not in binaries:
+        raise FmuFault(f"has no {binary} for this platform (its binaries: {', '.join(binaries) or 'none'})")
+    return md
