@@ -3,6 +3,7 @@ description), for co-simulation, with a binary for this platform. FMPy meets eac
 with its own traceback (BadZipFile, XML and schema errors), or first when it loads the
 binary; here each is one sentence about the file."""
 
+import pathlib
 import zipfile
 
 
@@ -16,6 +17,9 @@ def checked_model_description(path):
     import fmpy
     from fmpy import read_model_description
 
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise FmuFault("is not a file" if path.exists() else "does not exist")
     try:
         md = read_model_description(str(path))
     except Exception as e:  # FMPy meets zip, XML and schema faults with many classes

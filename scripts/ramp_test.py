@@ -20,6 +20,8 @@ import sys
 import numpy as np
 
 import cli_args
+import fmu_file
+import preflight
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 WINDOW = 0.5  # s, as the engine's ramp estimate
@@ -108,8 +110,12 @@ def engine_ramp(table=None):
     cmd = [str(ROOT / "target" / "release" / "bogie"), "stability", "--json"]
     if table:
         cmd += ["--table", str(table)]
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    report = json.loads(out)
+    run = subprocess.run(cmd, capture_output=True, text=True)
+    if run.returncode != 0:
+        # The engine's own line says what (a table it cannot read, by name and line).
+        errors = [line for line in run.stderr.splitlines() if line.startswith("bogie: error: ")]
+        raise SystemExit(f"ramp-test: error: the engine's ramp: {errors[-1] if errors else run.stderr.strip()}")
+    report = json.loads(run.stdout)
     return report["v_C_ramp"], report["v_C_ramp_decayed"], report["v_H"]
 
 
@@ -119,6 +125,15 @@ def main():
     p.add_argument("--table", type=pathlib.Path, help="contact table (the FMU's contact_table)")
     p.add_argument("--plot", type=pathlib.Path, default=ROOT / "out" / "ramp-test.png")
     args = p.parse_args()
+    # What would fail only after both ramps (a minute): the FMU and the plot's file.
+    try:
+        fmu_file.checked_model_description(args.fmu)
+    except fmu_file.FmuFault as fault:
+        raise SystemExit(f"ramp-test: error: {args.fmu} {fault} (scripts/build-fmu makes the FMU)")
+    try:
+        preflight.writable(args.plot)
+    except preflight.PreflightError as e:
+        raise SystemExit(f"ramp-test: error: {e}")
     engine, engine_decayed, v_h = engine_ramp(args.table)
     (estimate, decayed), r = fmu_ramp(args.fmu, table=args.table, unstable_above=v_h)
     import matplotlib
@@ -141,7 +156,6 @@ def main():
     a.legend()
     a.set_title("Speed held at 135 m/s for 15 s, then lowered at 3 m/s² (FMU driven by FMPy)")
     fig.tight_layout()
-    args.plot.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.plot, dpi=110)
     print(f"ramp-test: v_C_ramp (the hunting collapses) FMU {estimate:.3f} m/s, engine {engine:.3f} m/s, "
           f"difference {estimate - engine:+.3f} m/s")

@@ -68,9 +68,6 @@ def main():
     if every < 1 or abs(every * args.plot_interval - args.output_interval) > 1e-9 * args.output_interval:
         raise SystemExit(f"simulate: error: --output-interval {args.output_interval} is not a multiple of "
                          f"--plot-interval {args.plot_interval}")
-    if not args.fmu.is_file():
-        why = "is not a file" if args.fmu.exists() else "does not exist"
-        raise SystemExit(f"simulate: error: {args.fmu} {why} (scripts/build-fmu makes the FMU)")
     try:
         md = fmu_file.checked_model_description(args.fmu)
     except fmu_file.FmuFault as fault:

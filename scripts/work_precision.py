@@ -19,6 +19,7 @@ import tempfile
 import numpy as np
 
 import cli_args
+import preflight
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 REFERENCE = ROOT.parent / "shared" / "data" / "reference" / "RSGEO_DTU_S1002_UIC60_1in40.dat"
@@ -129,6 +130,11 @@ def main(argv=None):
     unknown = [m for m in methods if m not in TOLERANCES]
     if unknown or not methods:
         p.error(f"unknown method(s) {', '.join(unknown) or '(none given)'}; choose from {', '.join(TOLERANCES)}")
+    if args.plot:
+        try:  # before the study's quarter of an hour, not after it
+            preflight.writable(args.plot)
+        except preflight.PreflightError as e:
+            p.error(f"--plot: {e}")
     tables = [(ROOT / "resources" / "rsgeo.dat", "project")]
     if REFERENCE.is_file():
         tables.insert(0, (REFERENCE, "reference"))

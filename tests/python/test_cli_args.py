@@ -74,6 +74,8 @@ def test_times_must_be_finite_and_positive():
     # Both ended in a traceback: the median of no runs, the FMU's ValueError.
     ("bench_vehicle.py", ["--runs", "0"], "argument --runs: 0 must be >= 1"),
     ("bench_vehicle.py", ["--stop-time", "-1"], "argument --stop-time: -1 s must be finite and > 0"),
+    # After the study's quarter of an hour, matplotlib's FileNotFoundError.
+    ("work_precision.py", ["--plot", "/proc/no/wp.png"], "error: --plot: cannot write /proc/no/wp.png: "),
 ])
 def test_the_scripts_refuse_counts_and_times_out_of_range(script, argv, message):
     run = subprocess.run([sys.executable, str(ROOT / "scripts" / script), *argv],

@@ -48,3 +48,25 @@ def test_fmu_ramp_estimate_agrees_with_the_engine_on_the_reference_table(fmu_pat
 
     cycle = amplitude(at - 2.0, at - 1.5)
     assert amplitude(at - 0.5, at - 0.25) > 0.5 * cycle > amplitude(at + 0.25, at + 0.5), cycle
+
+
+def test_the_ramp_test_names_what_would_fail_before_or_after_its_runs(fmu_path, bogie_cli, tmp_path):
+    """Each was a traceback: an FMU that is no zip (zipfile), a table the engine cannot
+    read (CalledProcessError, without the engine's message), a plot that cannot be
+    written (after both ramps, a minute)."""
+    import subprocess
+    import sys
+    from conftest import ROOT
+    readme = ROOT / "README.md"
+    for argv, message in [
+        (["--fmu", str(readme)], f"ramp-test: error: {readme} cannot be read (BadZipFile: "),
+        (["--fmu", str(fmu_path), "--plot", "/proc/no/ramp.png"],
+         "ramp-test: error: cannot write /proc/no/ramp.png: "),
+        (["--fmu", str(fmu_path), "--table", "/no/such.dat", "--plot", str(tmp_path / "ramp.png")],
+         "ramp-test: error: the engine's ramp: bogie: error: contact table /no/such.dat: cannot be read"),
+    ]:
+        run = subprocess.run([sys.executable, str(ROOT / "scripts" / "ramp_test.py"), *argv],
+                             capture_output=True, text=True, timeout=120)
+        assert run.returncode == 1, run.stderr
+        assert message in run.stderr and "Traceback" not in run.stderr, run.stderr
+    assert not (tmp_path / "ramp.png").exists()
