@@ -1,15 +1,54 @@
-"""Plot a bifurcation diagram written by `bogie bifurcation`."""
+"""Plot a bifurcation diagram written by `bogie bifurcation` (which calls this script for
+its --plot): the settled amplitudes and offsets of the front wheelset on both sweeps,
+with the analysis' v_C, v_H and v_S marked."""
 
 import csv
 import sys
 
+import cli_args
+import preflight
+
+COLUMNS = ("speed", "sweep", "derailed", "front_amplitude", "front_offset")
+
+
+def read_rows(path):
+    """The CSV's rows, checked for the columns the plot reads; SystemExit naming the
+    file and what is wrong (it is not `bogie bifurcation`'s, or cannot be read)."""
+    try:
+        with open(path, newline="", encoding="utf-8") as f:
+            rows = list(csv.DictReader(f))
+    except (OSError, UnicodeDecodeError) as e:
+        raise SystemExit(f"plot-bifurcation: error: {path}: cannot be read ({e})")
+    missing = [c for c in COLUMNS if not rows or c not in rows[0]]
+    if missing:
+        raise SystemExit(f"plot-bifurcation: error: {path}: no rows with the columns {', '.join(missing)} "
+                         "(a CSV of bogie bifurcation --out)")
+    for line, row in enumerate(rows, start=2):
+        for c in ("speed", "front_amplitude", "front_offset"):
+            try:
+                float(row[c])
+            except (TypeError, ValueError):
+                raise SystemExit(f"plot-bifurcation: error: {path}: line {line}: {c} {row[c]!r} is no number")
+    return rows
+
 
 def main():
-    data, png, v_c, v_h, v_s, table = sys.argv[1], sys.argv[2], *map(float, sys.argv[3:6]), sys.argv[6]
+    p = cli_args.ArgumentParser(prog="scripts/plot-bifurcation", description=__doc__)
+    p.add_argument("data", help="the CSV of bogie bifurcation --out")
+    p.add_argument("png", help="the plot to write")
+    for name, symbol in (("v_c", "v_C"), ("v_h", "v_H"), ("v_s", "v_S")):
+        p.add_argument(name, type=float, help=f"{symbol} [m/s], marked")
+    p.add_argument("table", help="the contact table's name, for the title")
+    args = p.parse_args()
+    data, png, v_c, v_h, v_s, table = args.data, args.png, args.v_c, args.v_h, args.v_s, args.table
+    try:
+        preflight.writable(png)
+    except preflight.PreflightError as e:
+        raise SystemExit(f"plot-bifurcation: error: {e}")
+    rows = read_rows(data)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    rows = list(csv.DictReader(open(data)))
     fig, ax = plt.subplots(figsize=(10, 5.5))
     for sweep, marker, label in [("up", "o", "up-sweep (from the stable state)"),
                                  ("down", "x", "down-sweep (from the hunting state)")]:

@@ -5,6 +5,7 @@ import pathlib
 import numpy as np
 
 import cli_args
+import preflight
 
 NAMES = ["y", "N0", "delta", "a0", "b0", "Rwy", "r", "C11", "C22", "C23", "Rrz", "qpen0", "Rry"]
 UNITS = ["mm", "kN", "rad", "mm", "mm", "mm", "mm", "", "", "", "mm", "mm", "mm"]
@@ -12,9 +13,28 @@ SCALE = [1e3, 1e-3, 1, 1e3, 1e3, 1e3, 1e3, 1, 1, 1, 1e3, 1e3, 1e3]
 
 
 def load(path):
-    rows = [line.split() for line in pathlib.Path(path).read_text().splitlines()
-            if line.strip() and line.lstrip()[0] not in "#\""]
-    return np.array(rows, dtype=float)
+    """The table's rows of 13 columns; SystemExit naming the file and line of what cannot
+    be plotted. The engine's reader checks much more (`bogie table compare A B`)."""
+    try:
+        lines = pathlib.Path(path).read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as e:
+        raise SystemExit(f"plot-tables: error: {path}: cannot be read ({e})")
+    rows = []
+    for number, line in enumerate(lines, start=1):
+        if not line.strip() or line.lstrip()[0] in "#\"":
+            continue
+        fields = line.split()
+        if len(fields) != len(NAMES):
+            raise SystemExit(f"plot-tables: error: {path}: line {number}: has {len(fields)} columns, "
+                             f"expected {len(NAMES)}")
+        try:
+            values = [float(x) for x in fields]
+        except ValueError:
+            raise SystemExit(f"plot-tables: error: {path}: line {number}: not all numbers") from None
+        rows.append(values)
+    if not rows:
+        raise SystemExit(f"plot-tables: error: {path}: no rows")
+    return np.array(rows)
 
 
 def main():
@@ -24,10 +44,14 @@ def main():
     p.add_argument("--labels", nargs=2, default=["A", "B"])
     p.add_argument("--out", required=True)
     args = p.parse_args()
+    a, b = load(args.a), load(args.b)
+    try:
+        preflight.writable(args.out)
+    except preflight.PreflightError as e:
+        raise SystemExit(f"plot-tables: error: {e}")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    a, b = load(args.a), load(args.b)
     fig, axes = plt.subplots(4, 3, figsize=(13, 12), sharex=True)
     for k, ax in enumerate(axes.flat, start=1):
         for table, label, style in [(a, args.labels[0], "-"), (b, args.labels[1], "--")]:

@@ -1522,3 +1522,46 @@ fn a_run_that_cannot_be_written_is_refused_before_its_csv_is_made() {
         "{stderr}"
     );
 }
+
+/// The files a long command writes at its end are checked before it starts: a
+/// bifurcation sweep (minutes) and a table generation (seconds to minutes) ended in
+/// "cannot write" after all their work, and `--plot` in the plot script's traceback.
+#[test]
+fn files_written_after_long_work_are_checked_before_it() {
+    let table = project_table_path();
+    let table = table.to_str().unwrap();
+    let kept = scratch("kept.csv");
+    std::fs::write(&kept, "kept\n").unwrap();
+    let kept = kept.to_str().unwrap();
+    let cases: [&[&str]; 3] = [
+        &[
+            "bifurcation",
+            "--table",
+            table,
+            "--out",
+            "/proc/no/sweep.csv",
+        ],
+        &[
+            "bifurcation",
+            "--table",
+            table,
+            "--out",
+            kept,
+            "--plot",
+            "/proc/no/sweep.png",
+        ],
+        &["table", "generate", "--out", "/proc/no/table.dat"],
+    ];
+    for args in cases {
+        let (ok, _, stderr) = bogie(args);
+        assert!(!ok, "{args:?} should fail");
+        let lines: Vec<&str> = stderr.lines().filter(|l| !l.contains("notice:")).collect();
+        assert_eq!(lines.len(), 1, "{args:?}: one line, the error: {stderr}");
+        assert!(
+            lines[0].starts_with("bogie: error: cannot write /proc/no/"),
+            "{args:?}: {stderr}"
+        );
+    }
+    // The existing CSV the second case would have replaced is left as it was.
+    assert_eq!(std::fs::read_to_string(kept).unwrap(), "kept\n");
+}

@@ -93,3 +93,30 @@ def test_the_vehicle_bench_names_a_file_that_is_no_ssp():
     assert f"bench_vehicle: error: {readme}: not an SSP archive (File is not a zip file)" in run.stderr, \
         run.stderr
     assert "Traceback" not in run.stderr
+
+
+def test_the_plot_scripts_name_a_file_they_cannot_plot_or_write(tmp_path):
+    # Each was a traceback: IndexError for missing arguments, KeyError for a CSV that is
+    # not a sweep's, numpy's ValueError for a file that is no table, matplotlib's
+    # FileNotFoundError for a plot that cannot be written.
+    readme, table = str(ROOT / "README.md"), str(ROOT / "resources" / "rsgeo.dat")
+    sweep = tmp_path / "sweep.csv"
+    sweep.write_text("speed,sweep,derailed,front_amplitude,front_offset\n100,up,false,1e-3,0\n"
+                     "101,up,false,abc,0\n")
+    png = str(tmp_path / "plot.png")
+    for script, argv, message in [
+        ("plot_bifurcation.py", [readme, png, "1", "2", "3", "t"],
+         f"plot-bifurcation: error: {readme}: no rows with the columns speed, sweep"),
+        ("plot_bifurcation.py", [str(sweep), png, "1", "2", "3", "t"],
+         f"plot-bifurcation: error: {sweep}: line 3: front_amplitude 'abc' is no number"),
+        ("plot_bifurcation.py", [str(sweep), "/proc/no/plot.png", "1", "2", "3", "t"],
+         "plot-bifurcation: error: cannot write /proc/no/plot.png: "),
+        ("plot_tables.py", [readme, table, "--out", png], f"plot-tables: error: {readme}: line "),
+        ("plot_tables.py", [table, table, "--out", "/proc/no/plot.png"],
+         "plot-tables: error: cannot write /proc/no/plot.png: "),
+    ]:
+        run = subprocess.run([sys.executable, str(ROOT / "scripts" / script), *argv],
+                             capture_output=True, text=True, timeout=60)
+        assert run.returncode == 1, run.stderr
+        assert message in run.stderr and "Traceback" not in run.stderr, run.stderr
+        assert not (tmp_path / "plot.png").exists()

@@ -1,6 +1,6 @@
 //! `bogie`: the command line of the Cooperrider bogie engine.
 
-mod csv;
+mod output;
 mod progress;
 
 use std::path::{Path, PathBuf};
@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use clap::{Args, Parser, Subcommand};
 
-use csv::CsvWriter;
+use output::{check_writable, CsvWriter};
 
 use cooperrider_bogie::bench;
 use cooperrider_bogie::derailment::NadalWatch;
@@ -1042,6 +1042,8 @@ fn generate_table(args: GenerateArgs) -> Result<(), String> {
     if let Some(n) = args.normal_force {
         settings.normal_force = n;
     }
+    // Written after the generation's seconds (minutes at a fine --y-step).
+    check_writable(&args.out)?;
     let start = std::time::Instant::now();
     let table = generator::generate(
         wheel.as_ref(),
@@ -1192,6 +1194,11 @@ fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
     let setup = args.bogie.setup()?;
     let params = setup.params;
     let table = load_table(&args.bogie.table)?;
+    // Both files are written after the sweep's minutes.
+    check_writable(&args.out)?;
+    if let Some(plot) = &args.plot {
+        check_writable(plot)?;
+    }
     let settings = StabilitySettings::default();
     let points = cooperrider_bogie::stability::analysis::bifurcation(
         &setup,

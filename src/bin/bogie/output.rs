@@ -1,5 +1,7 @@
-//! The CSV file a run writes: `time` and the named quantities, one row per output time,
-//! refused before it is made when the rows asked for cannot fit on its file system.
+//! The files a command writes. A run's CSV: `time` and the named quantities, one row
+//! per output time, refused before it is made when the rows asked for cannot fit on its
+//! file system; and the check that a file written at the end of a long command (a
+//! bifurcation sweep's CSV and plot) can be written, made before it starts.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -55,6 +57,21 @@ impl CsvWriter {
             .flush()
             .map_err(|e| format!("writing {}: {e}", self.path.display()))
     }
+}
+
+/// Checks that `path` can be written, leaving nothing behind that was not there before:
+/// for a file a command writes after minutes of work.
+pub fn check_writable(path: &Path) -> Result<(), String> {
+    let existed = path.exists();
+    std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(path)
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    if !existed {
+        std::fs::remove_file(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    Ok(())
 }
 
 /// Refuses `rows` rows of `values` values for `path` when even their smallest size is
@@ -147,6 +164,29 @@ mod tests {
         for v in [1.0, -0.0, 1e-300, f64::NAN, 0.25] {
             assert!(format!("{v:e},").len() as u64 >= least_row_bytes(1), "{v}");
         }
+    }
+
+    #[test]
+    fn a_file_is_checked_writable_without_a_trace() {
+        let folder = std::env::temp_dir().join(format!("bogie-writable-{}", std::process::id()));
+        std::fs::create_dir_all(&folder).unwrap();
+        let new = folder.join("new.csv");
+        assert!(check_writable(&new).is_ok());
+        assert!(!new.exists(), "the check left the file behind");
+        let old = folder.join("old.csv");
+        std::fs::write(&old, "kept\n").unwrap();
+        assert!(check_writable(&old).is_ok());
+        assert_eq!(std::fs::read_to_string(&old).unwrap(), "kept\n");
+        let error = check_writable(&folder.join("no/such/x.csv")).expect_err("no folder");
+        assert!(
+            error.starts_with("cannot write ") && error.contains("no/such/x.csv"),
+            "{error}"
+        );
+        assert!(
+            check_writable(&folder).is_err(),
+            "a folder is no file to write"
+        );
+        std::fs::remove_dir_all(&folder).unwrap();
     }
 
     #[test]
