@@ -18,6 +18,7 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
 import cli_args  # noqa: E402
+import preflight  # noqa: E402
 import ramp_test  # noqa: E402
 
 BOGIE = ROOT / "target" / "release" / "bogie"
@@ -45,7 +46,10 @@ def run(command, table, hold, t_end, out, extra=()):
 
 def linear(table):
     cmd = [str(BOGIE), "vehicle", "linear", "--json"] + (["--table", str(table)] if table else [])
-    report = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise SystemExit(f"plot-wagon-ramp: vehicle linear failed: {done.stderr.strip()}")
+    report = json.loads(done.stdout)
     return report["v_H"], report["bogie_v_H"]
 
 
@@ -54,6 +58,10 @@ def main():
     p.add_argument("--table", type=pathlib.Path, help="RSGEO table (default: the project's own)")
     p.add_argument("--out", type=pathlib.Path, default=ROOT / "docs" / "wagon-ramp.png")
     args = p.parse_args()
+    try:  # written after the minute of runs
+        preflight.writable(args.out)
+    except preflight.PreflightError as e:
+        raise SystemExit(f"plot-wagon-ramp: error: {e}")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -83,7 +91,10 @@ def main():
     for (name, t, y, hold), colour in zip(traces, colours):
         speed = SPEED - DECELERATION * np.maximum(0.0, t - hold)
         ramp = t >= hold
-        collapse = ramp_test.ramp_speeds(t, y, SPEED, hold, DECELERATION)[0]
+        try:
+            collapse = ramp_test.ramp_speeds(t, y, SPEED, hold, DECELERATION)[0]
+        except ramp_test.NoCollapse as still:
+            collapse, lowest = None, still.lowest
         # The envelope over 0.25 s windows (about one hunting period at 4-5 Hz).
         n = max(1, round(0.25 / INTERVAL))
         s, top, bottom = [], [], []
@@ -92,10 +103,14 @@ def main():
             top.append(1e3 * y[k:k + n].max())
             bottom.append(1e3 * y[k:k + n].min())
         ax.fill_between(s, bottom, top, color=colour, alpha=0.25, lw=0)
-        ax.plot(s, top, color=colour, lw=1.0, label=f"{name}: collapse at {collapse:.1f} m/s")
+        if collapse is None:
+            label, line = f"{name}: still hunting at {lowest:.1f} m/s", f"{name}: none down to {lowest:.2f}"
+        else:
+            label, line = f"{name}: collapse at {collapse:.1f} m/s", f"{name}: {collapse:.2f}"
+            ax.axvline(collapse, color=colour, ls=":", lw=1.2)
+        ax.plot(s, top, color=colour, lw=1.0, label=label)
         ax.plot(s, bottom, color=colour, lw=1.0)
-        ax.axvline(collapse, color=colour, ls=":", lw=1.2)
-        lines.append(f"{name}: {collapse:.2f}")
+        lines.append(line)
     ax.axvline(v_h_wagon, color="black", ls="--", lw=1, label=f"v_H wagon {v_h_wagon:.2f} m/s")
     ax.axvline(v_h_bogie, color="grey", ls="-.", lw=1, label=f"v_H single bogie {v_h_bogie:.2f} m/s")
     ax.invert_xaxis()
@@ -105,7 +120,6 @@ def main():
     ax.set_title(f"The wagon against the single bogie: ramp from flange hunting ({table_name})")
     ax.legend(loc="lower left", fontsize=8)
     fig.tight_layout()
-    args.out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.out, dpi=110)
     print(f"plot-wagon-ramp: v_H wagon {v_h_wagon:.2f}, bogie {v_h_bogie:.2f} m/s; collapse "
           f"{'; '.join(lines)} m/s; wrote {args.out}")

@@ -59,6 +59,16 @@ class SwingTracker:
         return previous[0], 0.5 * (swing + before)
 
 
+class NoCollapse(RuntimeError):
+    """The hunting did not collapse (or not decay) before the ramp's samples end, at
+    `lowest` m/s: a fact about the run (a wagon's trailing bogie on the project's table
+    still hunts at 45 m/s), for the caller to report."""
+
+    def __init__(self, lowest):
+        super().__init__(f"the hunting did not collapse during the ramp (down to {lowest:.2f} m/s)")
+        self.lowest = lowest
+
+
 def ramp_speeds(t, y, speed, hold, deceleration, unstable_above=math.inf):
     """(v_C_ramp, v_C_ramp_decayed) from samples t, y of the front wheelset. Above
     `unstable_above` (v_H) the centred running is unstable: the ramp goes on at least to
@@ -88,7 +98,7 @@ def ramp_speeds(t, y, speed, hold, deceleration, unstable_above=math.inf):
                 decayed = None
         if collapse is not None and decayed is not None and speed_at(t[k]) < unstable_above:
             return collapse, decayed
-    raise RuntimeError("the hunting did not collapse during the ramp")
+    raise NoCollapse(speed_at(t[-1]))
 
 
 def fmu_ramp(fmu, speed=135.0, hold=15.0, deceleration=3.0, table=None, interval=0.001,

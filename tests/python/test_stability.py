@@ -3,6 +3,7 @@ the same settings): on the FMU as shipped and, skipped without ../shared/, on th
 reference table."""
 
 import numpy as np
+import pytest
 
 from conftest import load_script
 
@@ -70,3 +71,36 @@ def test_the_ramp_test_names_what_would_fail_before_or_after_its_runs(fmu_path, 
         assert run.returncode == 1, run.stderr
         assert message in run.stderr and "Traceback" not in run.stderr, run.stderr
     assert not (tmp_path / "ramp.png").exists()
+
+
+def test_a_hunting_that_never_collapses_is_reported_with_the_lowest_speed():
+    """A wagon's trailing bogie on the project's table hunts again after the others'
+    collapse and is still hunting where the ramp ends: NoCollapse says down to which
+    speed, instead of a bare RuntimeError that ended scripts/plot-wagon-ramp."""
+    ramp = load_script("ramp_test")
+    t = np.arange(0.0, 40.0, 0.002)
+    hunting = 6e-3 * np.sin(2 * np.pi * 4.0 * t)
+    with pytest.raises(ramp.NoCollapse) as e:
+        ramp.ramp_speeds(t, hunting, 135.0, 15.0, 3.0)
+    lowest = 135.0 - 3.0 * (t[-1] - 15.0)
+    assert e.value.lowest == pytest.approx(lowest)
+    assert str(e.value) == f"the hunting did not collapse during the ramp (down to {lowest:.2f} m/s)"
+    # The same cycle dying out after 25 s collapses, 30 m/s into the ramp.
+    decaying = hunting * np.where(t > 25.0, np.exp(-(t - 25.0) / 0.5), 1.0)
+    collapse, decayed = ramp.ramp_speeds(t, decaying, 135.0, 15.0, 3.0)
+    assert 103.0 < collapse < 105.0 and decayed < collapse
+
+
+def test_the_wagon_ramp_plot_names_a_table_or_plot_it_cannot_use(bogie_cli, tmp_path):
+    import subprocess
+    import sys
+    from conftest import ROOT
+    for argv, message in [
+        (["--table", "/no/such.dat", "--out", str(tmp_path / "w.png")],
+         "plot-wagon-ramp: vehicle linear failed: bogie: error: contact table /no/such.dat: cannot be read"),
+        (["--out", "/proc/no/w.png"], "plot-wagon-ramp: error: cannot write /proc/no/w.png: "),
+    ]:
+        run = subprocess.run([sys.executable, str(ROOT / "scripts" / "plot_wagon_ramp.py"), *argv],
+                             capture_output=True, text=True, timeout=120)
+        assert run.returncode == 1, run.stderr
+        assert message in run.stderr and "Traceback" not in run.stderr, run.stderr
