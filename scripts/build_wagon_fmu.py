@@ -24,6 +24,7 @@ import zipfile
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
 import cli_args  # noqa: E402
+import preflight  # noqa: E402
 import wagon_cosim  # noqa: E402
 from reproducible_zip import archive  # noqa: E402
 
@@ -125,9 +126,12 @@ def main():
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "dist" / "Wagon.fmu")
     args = parser.parse_args()
     try:
+        preflight.writable(args.out)
         build(args.ssp, args.out)
-    except wagon_cosim.WiringError as e:
+    except (wagon_cosim.WiringError, preflight.PreflightError) as e:
         raise SystemExit(f"build_wagon_fmu: error: {e}")
+    except OSError as e:  # the archive's own write: a full disk
+        raise SystemExit(f"build_wagon_fmu: error: cannot write {args.out}: {e.strerror or e}")
     print(f"build_wagon_fmu: wrote {args.out}")
 
 

@@ -12,11 +12,15 @@ def archive(out, entries):
     file so that a failed write leaves no half archive under the final name."""
     out.parent.mkdir(parents=True, exist_ok=True)
     partial = out.with_suffix(out.suffix + ".partial")
-    with zipfile.ZipFile(partial, "w") as z:
-        for name, data, mode in sorted(entries):
-            info = zipfile.ZipInfo(name, date_time=FIXED_TIME)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = (0o100000 | mode) << 16
-            info.create_system = 3  # Unix, so the permissions are read
-            z.writestr(info, data, compresslevel=9)
-    partial.replace(out)
+    try:
+        with zipfile.ZipFile(partial, "w") as z:
+            for name, data, mode in sorted(entries):
+                info = zipfile.ZipInfo(name, date_time=FIXED_TIME)
+                info.compress_type = zipfile.ZIP_DEFLATED
+                info.external_attr = (0o100000 | mode) << 16
+                info.create_system = 3  # Unix, so the permissions are read
+                z.writestr(info, data, compresslevel=9)
+        partial.replace(out)
+    except OSError:
+        partial.unlink(missing_ok=True)  # nor a half one under the partial name
+        raise

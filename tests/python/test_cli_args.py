@@ -120,3 +120,13 @@ def test_the_plot_scripts_name_a_file_they_cannot_plot_or_write(tmp_path):
         assert run.returncode == 1, run.stderr
         assert message in run.stderr and "Traceback" not in run.stderr, run.stderr
         assert not (tmp_path / "plot.png").exists()
+
+
+def test_the_container_build_names_an_archive_it_cannot_write():
+    # Checked before the SSP is read; it was FileNotFoundError's traceback at the end.
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "build_wagon_fmu.py"),
+                          "--ssp", str(ROOT / "README.md"), "--out", "/proc/no/Wagon.fmu"],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 1, run.stderr
+    assert "build_wagon_fmu: error: cannot write /proc/no/Wagon.fmu: " in run.stderr, run.stderr
+    assert "Traceback" not in run.stderr

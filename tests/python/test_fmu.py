@@ -57,6 +57,30 @@ def test_archive_layout_and_reproducible_packaging(fmu_path, tmp_path):
     assert again.read_bytes() == fmu_path.read_bytes(), "packaging is not reproducible"
 
 
+def test_packaging_refuses_a_table_the_fmu_would_refuse_and_an_unwritable_archive(fmu_path, tmp_path):
+    """A damaged table was packed as it was: the build said "wrote", and the FMU failed
+    first at fmi2ExitInitializationMode. An unwritable --out failed after the build with
+    a traceback."""
+    damaged = tmp_path / "damaged.dat"
+    lines = PROJECT_TABLE.read_text().splitlines(keepends=True)
+    del lines[1760]  # a row lost: the reader names the gap it leaves
+    damaged.write_text("".join(lines))
+    out = tmp_path / "dist"
+    for argv, message in [
+        (["--table", str(damaged), "--out", str(out / "b.fmu")],
+         f"build-fmu: error: the table to ship is refused by the engine's reader: contact table {damaged}: "
+         "line 1761: "),
+        (["--out", "/proc/no/b.fmu"], "build-fmu: error: cannot write /proc/no/b.fmu: "),
+        (["--out", str(out / "b.fmu"), "--ssp-out", "/proc/no/vehicle.ssp"],
+         "build-fmu: error: cannot write /proc/no/vehicle.ssp: "),
+    ]:
+        run = subprocess.run([str(ROOT / "scripts" / "build-fmu"), *argv], capture_output=True, text=True,
+                             timeout=600)
+        assert run.returncode == 1, run.stderr
+        assert message in run.stderr and "Traceback" not in run.stderr, run.stderr
+        assert not list(out.glob("*.*")), "an archive was written"
+
+
 def test_shipped_fmu_carries_the_project_table_and_matches_the_engine(fmu_path, tmp_path):
     with zipfile.ZipFile(fmu_path) as z:
         assert z.read("resources/rsgeo.dat") == PROJECT_TABLE.read_bytes()
