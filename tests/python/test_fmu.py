@@ -1022,3 +1022,14 @@ def test_fmu_state_carries_the_car_body_inputs_and_their_derivatives(model):
     assert all_outputs(other) == all_outputs(s)
     s.close()
     other.close()
+
+
+def test_the_resources_are_found_under_a_path_with_spaces_and_non_ascii(fmu_path, tmp_path):
+    """FMPy gives fmuResourceLocation as a percent-encoded file: URI (%20, %C3%BC): the
+    table is read from the decoded path, the same run as from a plain one."""
+    from fmpy import extract
+    plain = extract(str(fmu_path), unzipdir=str(tmp_path / "plain"))
+    odd = extract(str(fmu_path), unzipdir=str(tmp_path / "a folder ü #1"))
+    runs = [simulate_fmu(d, stop_time=0.2, output=["front.y"]) for d in (plain, odd)]
+    assert np.array_equal(runs[0]["front.y"], runs[1]["front.y"])
+    assert abs(runs[0]["front.y"]).max() > 1e-4
