@@ -3,7 +3,6 @@ its --plot): the settled amplitudes and offsets of the front wheelset on both sw
 with the analysis' v_C, v_H and v_S marked."""
 
 import csv
-import sys
 
 import cli_args
 import preflight

@@ -93,8 +93,8 @@ def main():
         ramp = t >= hold
         try:
             collapse = ramp_test.ramp_speeds(t, y, SPEED, hold, DECELERATION)[0]
-        except ramp_test.NoCollapse as still:
-            collapse, lowest = None, still.lowest
+        except ramp_test.NoCollapse as still:  # the plot needs the collapse only
+            collapse, lowest = still.collapse, still.lowest
         # The envelope over 0.25 s windows (about one hunting period at 4-5 Hz).
         n = max(1, round(0.25 / INTERVAL))
         s, top, bottom = [], [], []

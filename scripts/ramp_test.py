@@ -60,13 +60,18 @@ class SwingTracker:
 
 
 class NoCollapse(RuntimeError):
-    """The hunting did not collapse (or not decay) before the ramp's samples end, at
-    `lowest` m/s: a fact about the run (a wagon's trailing bogie on the project's table
-    still hunts at 45 m/s), for the caller to report."""
+    """The ramp's samples end, at `lowest` m/s, before the hunting has collapsed
+    (`collapse` None: a wagon's trailing bogie on the project's table still hunts at
+    45 m/s) or, after a collapse at `collapse` m/s, before the motion has decayed: a
+    fact about the run, for the caller to report."""
 
-    def __init__(self, lowest):
-        super().__init__(f"the hunting did not collapse during the ramp (down to {lowest:.2f} m/s)")
-        self.lowest = lowest
+    def __init__(self, lowest, collapse=None):
+        if collapse is None:
+            what = "the hunting did not collapse during the ramp"
+        else:
+            what = f"the hunting collapsed at {collapse:.2f} m/s but did not decay to 10 % during the ramp"
+        super().__init__(f"{what} (down to {lowest:.2f} m/s)")
+        self.lowest, self.collapse = lowest, collapse
 
 
 def ramp_speeds(t, y, speed, hold, deceleration, unstable_above=math.inf):
@@ -98,7 +103,7 @@ def ramp_speeds(t, y, speed, hold, deceleration, unstable_above=math.inf):
                 decayed = None
         if collapse is not None and decayed is not None and speed_at(t[k]) < unstable_above:
             return collapse, decayed
-    raise NoCollapse(speed_at(t[-1]))
+    raise NoCollapse(speed_at(t[-1]), collapse)
 
 
 def fmu_ramp(fmu, speed=135.0, hold=15.0, deceleration=3.0, table=None, interval=0.001,

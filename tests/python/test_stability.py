@@ -85,10 +85,17 @@ def test_a_hunting_that_never_collapses_is_reported_with_the_lowest_speed():
     lowest = 135.0 - 3.0 * (t[-1] - 15.0)
     assert e.value.lowest == pytest.approx(lowest)
     assert str(e.value) == f"the hunting did not collapse during the ramp (down to {lowest:.2f} m/s)"
+    assert e.value.collapse is None
     # The same cycle dying out after 25 s collapses, 30 m/s into the ramp.
     decaying = hunting * np.where(t > 25.0, np.exp(-(t - 25.0) / 0.5), 1.0)
     collapse, decayed = ramp.ramp_speeds(t, decaying, 135.0, 15.0, 3.0)
     assert 103.0 < collapse < 105.0 and decayed < collapse
+    # Halved at 25 s and held there: a collapse, but no decay to 10 %.
+    halved = hunting * np.where(t > 25.0, 0.3, 1.0)
+    with pytest.raises(ramp.NoCollapse) as e:
+        ramp.ramp_speeds(t, halved, 135.0, 15.0, 3.0)
+    assert e.value.collapse is not None and 104.0 < e.value.collapse <= 105.0, e.value
+    assert str(e.value).startswith(f"the hunting collapsed at {e.value.collapse:.2f} m/s but did not decay")
 
 
 def test_the_wagon_ramp_plot_names_a_table_or_plot_it_cannot_use(bogie_cli, tmp_path):
