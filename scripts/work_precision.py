@@ -37,7 +37,11 @@ def simulate(table, speed, tol, out, method="dopri5"):
     run = subprocess.run([str(ROOT / "target" / "release" / "bogie"), "simulate", "--table", str(table),
                           "--speed", str(speed), "--rtol", tol, "--atol", tol, "--method", method,
                           "--out", str(out)],
-                         capture_output=True, text=True, check=True)
+                         capture_output=True, text=True)
+    if run.returncode != 0:
+        errors = [line for line in run.stderr.splitlines() if line.startswith("bogie: error: ")]
+        raise SystemExit(f"work-precision: error: {method} at {tol} on {pathlib.Path(table).name}, {speed} m/s: "
+                         f"{errors[-1] if errors else run.stderr.strip()}")
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     last = run.stderr.strip().splitlines()[-1]
     # "... N right-hand-side evaluations[ (J finite-difference Jacobians)]"
@@ -63,11 +67,22 @@ def cycle(t, y):
     return amplitude, offset, frequency
 
 
-def study(table, name, speed, folder, methods, rows):
+def runs_of(methods):
+    """The runs of one case: the converged one and each method at each tolerance."""
+    return 1 + sum(len(TOLERANCES[m]) for m in methods)
+
+
+def study(table, name, speed, folder, methods, rows, bar):
     """Prints one case's table; appends (method, tol, evaluations, seconds, deviation) to
-    rows."""
+    rows; advances `bar` by each run (tqdm: a bar on a terminal, none in a log)."""
+    from tqdm import tqdm
+
+    def print(line):  # above the bar, and at once in a log
+        tqdm.write(line, file=sys.stdout)
+        sys.stdout.flush()
     truth_path = folder / f"{name}_{speed}_1e-11.csv"
     simulate(table, speed, "1e-11", truth_path, "dopri5")
+    bar.update()
     t0, y0 = load(truth_path)
     a0, o0, f0 = cycle(t0, y0)
     decaying = a0 < 1e-6
@@ -80,6 +95,7 @@ def study(table, name, speed, folder, methods, rows):
         for tol in TOLERANCES[method]:
             path = folder / f"{name}_{speed}_{method}_{tol}.csv"
             evaluations, seconds = simulate(table, speed, tol, path, method)
+            bar.update()
             t, y = load(path)
             n = min(int((t <= 2.0 + 1e-9).sum()), int((t0 <= 2.0 + 1e-9).sum()))
             deviation = np.abs(y[:n] - y0[:n]).max()
@@ -88,7 +104,7 @@ def study(table, name, speed, folder, methods, rows):
             if not decaying:
                 a, o, f = cycle(t, y)
                 row += f" {abs(a - a0):.1e} | {abs(o - o0):.1e} | {abs(f - f0):.1e} |"
-            print(row.replace(",", " "), flush=True)
+            print(row.replace(",", " "))
 
 
 def plot(cases, path):
@@ -141,11 +157,15 @@ def main(argv=None):
     else:
         print(f"work-precision: {REFERENCE} is absent: the reference table is not run", file=sys.stderr)
     cases = {}
+    from tqdm import tqdm
+    bar = tqdm(total=2 * len(tables) * runs_of(methods), desc="work-precision", unit="run", disable=None,
+               file=sys.stderr)
     with tempfile.TemporaryDirectory() as tmp:
         for table, name in tables:
             for speed in (135, 40):
                 rows = cases.setdefault(f"{name} table, {speed} m/s", [])
-                study(table, name, speed, pathlib.Path(tmp), methods, rows)
+                study(table, name, speed, pathlib.Path(tmp), methods, rows, bar)
+    bar.close()
     if args.plot:
         plot(cases, args.plot)
     if args.diffsol:
