@@ -12,6 +12,11 @@ pub struct Unreadable {
     pub problem: String,
 }
 
+/// The largest file read whole: above the largest table the generator writes (2 000 001
+/// rows of about 206 bytes, 0.41 GB) and any profile. A larger file is not one of
+/// these, and reading it whole could take an importer's memory with it.
+pub const LARGEST_FILE_BYTES: u64 = 1 << 30;
+
 /// The whole file as UTF-8 text.
 pub fn read(path: &Path) -> Result<String, Unreadable> {
     let cannot = |why: String| Unreadable {
@@ -20,9 +25,8 @@ pub fn read(path: &Path) -> Result<String, Unreadable> {
     };
     // A device or a pipe (/dev/zero, /dev/stdin) would be read for ever or wait for
     // ever: only a regular file, or a link to one, is a file to read whole.
-    let kind = std::fs::metadata(path)
-        .map_err(|e| cannot(e.to_string()))?
-        .file_type();
+    let metadata = std::fs::metadata(path).map_err(|e| cannot(e.to_string()))?;
+    let kind = metadata.file_type();
     if !kind.is_file() {
         let what = if kind.is_dir() {
             "a directory"
@@ -30,6 +34,13 @@ pub fn read(path: &Path) -> Result<String, Unreadable> {
             "a device, pipe or socket"
         };
         return Err(cannot(format!("it is {what}, not a regular file")));
+    }
+    if metadata.len() > LARGEST_FILE_BYTES {
+        return Err(cannot(format!(
+            "it has {} bytes, more than the {LARGEST_FILE_BYTES} (1 GiB) of the largest table \
+             the generator writes",
+            metadata.len()
+        )));
     }
     let bytes = std::fs::read(path).map_err(|e| cannot(e.to_string()))?;
     String::from_utf8(bytes).map_err(|e| not_utf8(e.as_bytes(), e.utf8_error()))
@@ -72,6 +83,26 @@ mod tests {
         let path = std::env::temp_dir().join(format!("{}-{name}", std::process::id()));
         std::fs::write(&path, bytes).expect("the temporary directory is writable");
         path
+    }
+
+    #[test]
+    fn a_file_larger_than_any_table_is_refused_unread() {
+        // Sparse: 4 GiB of length, no data written, so the test costs no disk.
+        let path = std::env::temp_dir().join(format!("{}-huge.dat", std::process::id()));
+        let file = std::fs::File::create(&path).expect("the temporary directory is writable");
+        file.set_len(4 << 30).expect("a sparse file");
+        let error = read(&path).expect_err("larger than any table");
+        assert_eq!(error.line, None);
+        assert_eq!(
+            error.problem,
+            "cannot be read: it has 4294967296 bytes, more than the 1073741824 (1 GiB) of the \
+             largest table the generator writes"
+        );
+        // One byte over the limit is refused as well: the bound is the length itself.
+        file.set_len(LARGEST_FILE_BYTES + 1).expect("a sparse file");
+        assert!(read(&path).is_err());
+        drop(file);
+        std::fs::remove_file(&path).expect("removed");
     }
 
     #[test]
