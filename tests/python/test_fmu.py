@@ -7,7 +7,6 @@ reference table and are skipped, saying why, when ../shared/ is absent."""
 
 import csv
 import math
-import os
 import pathlib
 import random
 import subprocess
