@@ -439,6 +439,17 @@ def payload_of(spec):
     return payload
 
 
+def check_table(table):
+    """The contact table as the engine's reader reads it (`bogie table compare T T`),
+    before any sample: a table it refuses failed every sample, one by one, after being
+    shipped to every worker."""
+    run = subprocess.run([str(ROOT / "target" / "release" / "bogie"), "table", "compare", str(table), str(table)],
+                         capture_output=True, text=True)
+    if run.returncode != 0:
+        errors = [line for line in run.stderr.splitlines() if line.startswith("bogie: error: ")]
+        raise SpecError(f"table: {errors[-1].removeprefix('bogie: error: ') if errors else run.stderr.strip()}")
+
+
 def check_parameter_names(spec, matrix):
     """Every parameter the SPEC varies is one the model takes, asked of what runs the
     samples (`bogie`'s --set for the critical speeds, the FMU's model description for
@@ -502,6 +513,7 @@ def run_study(spec, out, client=None, limit=None, retry_failed=False, on_result=
     if "tables" in spec:
         raise SpecError("tables: run_study takes one table; run each of study_per_table(spec, out)")
     matrix = design_matrix(spec)
+    check_table(spec["table"])
     payload = payload_of(spec)
     check_parameter_names(spec, matrix)
     out = pathlib.Path(out)
@@ -689,6 +701,11 @@ def main(argv=None):
     except SpecError as e:
         raise SystemExit(f"study: error: {e}")
     out = args.out or ROOT / "out" / f"study-{spec['name'].replace(' ', '_')}"
+    try:  # every table before the first study starts, not the second after the first
+        for sub_spec, _ in study_per_table(spec, out):
+            check_table(sub_spec["table"])
+    except SpecError as e:
+        raise SystemExit(f"study: error: {e}")
     client = cluster = None
     try:
         if args.scheduler:

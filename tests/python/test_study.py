@@ -435,3 +435,26 @@ def test_a_scheduler_that_is_no_address_or_does_not_answer_is_named(study):
         with pytest.raises(study.SpecError) as e:
             study.connect(f"tcp://127.0.0.1:{port}")
     assert str(e.value).startswith(f"--scheduler tcp://127.0.0.1:{port}: no Dask scheduler answered ("), e.value
+
+
+def test_a_table_the_engine_refuses_fails_the_study_before_any_sample(study, tmp_path):
+    # Each sample failed with the table's error, after the table had been shipped to
+    # every worker; with a list of tables, the second's fault came after the first's study.
+    damaged = tmp_path / "damaged.dat"
+    lines = (ROOT / "resources" / "rsgeo.dat").read_text().splitlines(keepends=True)
+    del lines[1760]
+    damaged.write_text("".join(lines))
+    spec = study.validate_spec({**V_H_SPEC, "table": str(damaged)})
+    with pytest.raises(study.SpecError) as e:
+        study.run_study(spec, tmp_path / "out", client=None, progress=False)
+    assert str(e.value).startswith(f"table: contact table {damaged}: line 1761: "), e.value
+    assert not (tmp_path / "out").exists()
+    listed = tmp_path / "listed.toml"
+    listed.write_text('name = "listed"\nquantities = ["v_H"]\nsamples = 2\n'
+                      f'tables = ["{ROOT / "resources" / "rsgeo.dat"}", "{damaged}"]\n'
+                      '[design]\nmethod = "full_factorial"\nlevels = 2\n[parameters.k2]\nrange = [3.0e6, 4.0e6]\n')
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), str(listed), "--workers", "0",
+                          "--out", str(tmp_path / "listed")], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 1, run.stderr
+    assert f"study: error: table: contact table {damaged}: line 1761: " in run.stderr, run.stderr
+    assert not (tmp_path / "listed").exists(), "the first table's study ran"
