@@ -20,6 +20,7 @@ import sys
 import numpy as np
 
 import cli_args
+import engine_cli
 import fmu_file
 import preflight
 
@@ -128,8 +129,7 @@ def engine_ramp(table=None):
     run = subprocess.run(cmd, capture_output=True, text=True)
     if run.returncode != 0:
         # The engine's own line says what (a table it cannot read, by name and line).
-        errors = [line for line in run.stderr.splitlines() if line.startswith("bogie: error: ")]
-        raise SystemExit(f"ramp-test: error: the engine's ramp: {errors[-1] if errors else run.stderr.strip()}")
+        raise SystemExit(f"ramp-test: error: the engine's ramp: {engine_cli.error_line(run.stderr)}")
     report = json.loads(run.stdout)
     return report["v_C_ramp"], report["v_C_ramp_decayed"], report["v_H"]
 

@@ -443,11 +443,10 @@ def check_table(table):
     """The contact table as the engine's reader reads it (`bogie table compare T T`),
     before any sample: a table it refuses failed every sample, one by one, after being
     shipped to every worker."""
-    run = subprocess.run([str(ROOT / "target" / "release" / "bogie"), "table", "compare", str(table), str(table)],
-                         capture_output=True, text=True)
-    if run.returncode != 0:
-        errors = [line for line in run.stderr.splitlines() if line.startswith("bogie: error: ")]
-        raise SpecError(f"table: {errors[-1].removeprefix('bogie: error: ') if errors else run.stderr.strip()}")
+    import engine_cli
+    fault = engine_cli.table_fault(table)
+    if fault is not None:
+        raise SpecError(f"table: {fault}")
 
 
 def check_parameter_names(spec, matrix):

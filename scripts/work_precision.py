@@ -19,6 +19,7 @@ import tempfile
 import numpy as np
 
 import cli_args
+import engine_cli
 import preflight
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -39,9 +40,8 @@ def simulate(table, speed, tol, out, method="dopri5"):
                           "--out", str(out)],
                          capture_output=True, text=True)
     if run.returncode != 0:
-        errors = [line for line in run.stderr.splitlines() if line.startswith("bogie: error: ")]
         raise SystemExit(f"work-precision: error: {method} at {tol} on {pathlib.Path(table).name}, {speed} m/s: "
-                         f"{errors[-1] if errors else run.stderr.strip()}")
+                         f"{engine_cli.error_line(run.stderr)}")
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     last = run.stderr.strip().splitlines()[-1]
     # "... N right-hand-side evaluations[ (J finite-difference Jacobians)]"
