@@ -469,6 +469,34 @@ def test_missing_or_malformed_contact_table_fails_initialization(model, tmp_path
         s.close()
 
 
+def test_a_relative_contact_table_is_the_working_directorys_and_named_in_full(model, tmp_path, monkeypatch):
+    # Masters differ in their working directory, so the log and the messages name the
+    # file that a relative contact_table meant.
+    first, second = tmp_path / "first", tmp_path / "second"
+    for folder in (first, second):
+        (folder / "tables").mkdir(parents=True)
+    (first / "tables" / "own.dat").write_bytes(PROJECT_TABLE.read_bytes())
+    narrow_table(PROJECT_TABLE, second / "tables" / "own.dat", 0.002)
+    monkeypatch.chdir(first)
+    s = Slave(model, logging=True).start(string={"contact_table": "tables/own.dat"})
+    [line] = loaded_tables(s)
+    assert line.startswith(f"loaded contact table {first / 'tables' / 'own.dat'} (3401 rows"), line
+    s.fmu.doStep(0.0, 0.01)
+    data = s.fmu.serializeFMUstate(s.fmu.getFMUstate())
+    # The same name in another directory is another file: a state of the first table is
+    # refused there, whether or not this instance has the first table in memory.
+    monkeypatch.chdir(second)
+    expect_error(s, "deSerializeFMUstate", data, fragment="the state was computed with a different contact table")
+    assert loaded_tables(s)[-1].startswith(f"loaded contact table {second / 'tables' / 'own.dat'} (401 rows")
+    s.close()
+    s = Slave(model)
+    s.set(string={"contact_table": "tables/missing.dat"})
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    expect_error(s, "exitInitializationMode",
+                 fragment=f"contact table {second / 'tables' / 'missing.dat'}: cannot be read")
+    s.close()
+
 def test_an_r0_that_does_not_fit_the_table_fails_initialization(model):
     # r0 = 4.25e11 m (a typing error for 0.425): fmi2ExitInitializationMode used to hang
     # in the search for the static equilibrium, walking 1e16 steps of qpen0.

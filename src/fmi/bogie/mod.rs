@@ -32,8 +32,9 @@ pub type TableCache = Option<(PathBuf, Arc<ContactTable>)>;
 const SPEED_SLOT: usize = 0;
 const CAR_BODY_SLOTS: usize = 1;
 
-/// The contact table the settings name: the file given in `contact_table`, or
-/// `resources/rsgeo.dat` when it is empty. Loaded once per path until fmi2Reset.
+/// The contact table the settings name: the file given in `contact_table` (a relative
+/// path from the working directory), or `resources/rsgeo.dat` when it is empty. Loaded
+/// once per path until fmi2Reset.
 fn table(services: Services<TableCache>, settings: &Settings) -> Result<Arc<ContactTable>, String> {
     let path = if settings.contact_table.is_empty() {
         let resources = services.resources.clone().map_err(|why| {
@@ -41,7 +42,16 @@ fn table(services: Services<TableCache>, settings: &Settings) -> Result<Arc<Cont
         })?;
         resources.join("rsgeo.dat")
     } else {
-        PathBuf::from(&settings.contact_table)
+        // A relative path is the master's working directory's, as the operating system
+        // would take it; made absolute here so that the log and every message say which
+        // file was meant, and so that a master changing its directory cannot be handed
+        // the table cached under the same relative name.
+        std::path::absolute(&settings.contact_table).map_err(|e| {
+            format!(
+                "contact_table {:?} is relative to the working directory, which cannot be read: {e}",
+                settings.contact_table
+            )
+        })?
     };
     if let Some((cached, table)) = services.cache.as_ref() {
         if *cached == path {
