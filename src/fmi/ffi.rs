@@ -597,14 +597,7 @@ pub unsafe extern "C" fn fmi2SetString(
                     return null_argument(h, CALL, "a string in value[]");
                 }
                 // SAFETY: a non-NULL C string from the master.
-                match CStr::from_ptr(p).to_str() {
-                    Ok(s) => strings.push(s),
-                    Err(_) => {
-                        return h
-                            .instance
-                            .report_error(format!("{CALL}: a value is not UTF-8"))
-                    }
-                }
+                strings.push(CStr::from_ptr(p));
             }
             h.instance.set_string(vrs, &strings)
         })

@@ -4,6 +4,7 @@
 //! through the master's logger.
 
 use std::any::Any;
+use std::ffi::CStr;
 use std::path::PathBuf;
 
 use crate::figure::Figure;
@@ -321,7 +322,9 @@ pub trait Slave {
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status;
     fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status;
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Status;
-    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status;
+    /// The master's C strings as it passed them: FMI 2.0's strings are UTF-8, and one that
+    /// is not is refused by the name of the variable it was meant for.
+    fn set_string(&mut self, vrs: &[u32], values: &[&CStr]) -> Status;
     fn set_real_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64])
         -> Status;
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status;
@@ -821,10 +824,33 @@ impl<M: FmuModel> Slave for Instance<M> {
         })
     }
 
-    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
-        self.set_values("fmi2SetString", Kind::String, vrs, |i| {
-            Value::String(values[i])
-        })
+    fn set_string(&mut self, vrs: &[u32], values: &[&CStr]) -> Status {
+        const CALL: &str = "fmi2SetString";
+        let mut texts = Vec::with_capacity(values.len());
+        for (&vr, value) in vrs.iter().zip(values) {
+            match value.to_str() {
+                Ok(text) => texts.push(text),
+                Err(e) => {
+                    let (variable, _) = match self.lookup(CALL, Kind::String, vr) {
+                        Ok(found) => found,
+                        Err(s) => return s,
+                    };
+                    let bytes = value.to_bytes();
+                    let at = e.valid_up_to();
+                    // An invalid sequence starts at `at`, so the byte is there.
+                    let byte = bytes.get(at).copied().unwrap_or_default();
+                    return self.error(format!(
+                        "{CALL}: {} = \"{}\" is not UTF-8, as FMI 2.0's strings must be: \
+                         byte {} (0x{:02x}) is not valid",
+                        variable.name,
+                        bytes.escape_ascii(),
+                        at + 1,
+                        byte
+                    ));
+                }
+            }
+        }
+        self.set_values(CALL, Kind::String, vrs, |i| Value::String(texts[i]))
     }
 
     /// First derivatives of the inputs, applied over the next communication step.

@@ -418,6 +418,24 @@ def test_non_finite_and_out_of_range_inputs_are_rejected(model):
     s.close()
 
 
+def test_a_string_that_is_not_utf8_is_refused_by_the_variables_name(model):
+    # FMI 2.0's strings are UTF-8; FMPy's setString encodes, so the bytes go in directly.
+    from fmpy.fmi2 import fmi2String, fmi2ValueReference
+    s = Slave(model)
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    s.set(string={"initial_state": "quasi-static"})
+    vrs = (fmi2ValueReference * 2)(s.vr["contact_table"], s.vr["initial_state"])
+    values = (fmi2String * 2)(b"", b"sp\xe9c")
+    with pytest.raises(FMICallException) as e:
+        s.fmu.fmi2SetString(s.fmu.component, vrs, 2, values)
+    assert e.value.status == ERROR
+    assert s.errors()[-1] == ("fmi2SetString: initial_state = \"sp\\xe9c\" is not UTF-8, as FMI 2.0's "
+                              "strings must be: byte 3 (0xe9) is not valid"), s.errors()
+    # Nothing of the call is written, the good value before the bad one neither.
+    assert s.fmu.getString([s.vr["initial_state"], s.vr["contact_table"]]) == [b"quasi-static", b""]
+    s.close()
+
 def test_setup_experiment_tolerance_sets_rel_tol(model):
     s = Slave(model)
     s.fmu.setupExperiment(tolerance=1e-8, startTime=0.0)

@@ -329,7 +329,7 @@ mod tests {
     fn settings_round_trip_through_the_bytes() {
         let mut instance = Instance::<BogieFmu>::new(BOGIE.guid, None, false).unwrap();
         assert_eq!(
-            instance.set_string(&[vr("initial_state")], &["quasi-static"]),
+            instance.set_string(&[vr("initial_state")], &[c"quasi-static"]),
             Status::Ok
         );
         assert_eq!(
