@@ -7,6 +7,8 @@
 
 use std::fmt;
 
+use crate::figure::{Figure, Rounded};
+
 /// Nadal's limit of Y/Q for a flange at `flange_angle` [rad] with friction `mu`.
 pub fn nadal_limit(flange_angle: f64, mu: f64) -> f64 {
     let t = flange_angle.tan();
@@ -114,17 +116,18 @@ impl fmt::Display for NadalWatch {
     /// One line: the largest quotient, then how it stands against the limit.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let limit = format!(
-            "Nadal's limit {:.2} (flange angle {:.1}°, the table's steepest; μ = {})",
-            self.limit,
+            "Nadal's limit {} (flange angle {:.1}°, the table's steepest; μ = {})",
+            Rounded(self.limit, 2),
             self.flange_angle.to_degrees(),
-            self.mu
+            Figure(self.mu)
         );
         let Some((t_max, wheel_max, q_max)) = self.largest() else {
             return write!(f, "no samples to hold against {limit}");
         };
         write!(
             f,
-            "largest |Y/Q| {q_max:.2} ({wheel_max}, t = {t_max:.6} s); "
+            "largest |Y/Q| {} ({wheel_max}, t = {t_max:.6} s); ",
+            Rounded(q_max, 2)
         )?;
         match self.longest_above() {
             None => write!(f, "below {limit}"),

@@ -15,7 +15,7 @@ use crate::Bogie;
 pub enum EquilibriumError {
     #[error("static equilibrium: {0}")]
     Table(#[from] ModelError),
-    #[error("static equilibrium: no wheelset height carries the static load {load} N (searched down to z = {lowest} m)")]
+    #[error("static equilibrium: no wheelset height carries the static load {} N (searched down to z = {} m)", Figure(*load), Figure(*lowest))]
     NoBracket { load: f64, lowest: f64 },
     /// The wheels reach the rails only far from the frame: `r0` does not fit the table.
     #[error(
@@ -76,13 +76,16 @@ pub fn static_wheelset_height(bogie: &Bogie) -> Result<f64, EquilibriumError> {
     // Height at which the wheel just touches (qpen = 0 at y = 0, φ = 0): above it there
     // is no normal force and the balance is −2 k3 z − F_wfc.
     let touch = centre.rrz - p.r0 - centre.rwz - (centre.rry - centre.rwy) * centre.delta.tan();
+    // The same height without r0, for the messages: `touch + r0` loses it to rounding
+    // where r0 is huge (r0 = 1e300 gave 0 m).
+    let table_radius = centre.rrz - centre.rwz - (centre.rry - centre.rwy) * centre.delta.tan();
     // Beyond REACH the walk up from `touch` in steps of qpen0 would take for ever
     // (r0 = 4.25e11 m: 1e16 steps), and no equilibrium there would be physical.
     if !(touch.abs() <= REACH) {
         return Err(EquilibriumError::OutOfReach {
             r0: p.r0,
             touch,
-            table_radius: touch + p.r0,
+            table_radius,
         });
     }
     let mut high = touch + centre.qpen0;
@@ -126,7 +129,7 @@ pub fn static_wheelset_height(bogie: &Bogie) -> Result<f64, EquilibriumError> {
             r0: p.r0,
             z0,
             gap: z0 - touch,
-            table_radius: touch + p.r0,
+            table_radius,
         });
     }
     Ok(z0)

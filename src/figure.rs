@@ -21,6 +21,32 @@ impl fmt::Display for Figure {
     }
 }
 
+/// `f64` with a fixed number of decimals, as a message shows a load or a quotient
+/// (`{:.1}`), but in [`Figure`]'s exponent form where the fixed one would print more
+/// than sixteen digits before the point (`{:.1}` of 1e300 is 302 characters). `{:+}`
+/// writes the sign of a positive value too, as `{:+.2}` does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rounded(pub f64, pub usize);
+
+impl fmt::Display for Rounded {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Rounded(x, decimals) = *self;
+        let plus = f.sign_plus();
+        if x.is_finite() && x.abs() < 1e16 {
+            if plus {
+                write!(f, "{x:+.decimals$}")
+            } else {
+                write!(f, "{x:.decimals$}")
+            }
+        } else {
+            if plus && x.is_sign_positive() && !x.is_nan() {
+                f.write_str("+")?;
+            }
+            Figure(x).fmt(f)
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -58,5 +84,22 @@ mod tests {
         ] {
             assert_eq!(shown(x).parse::<f64>().unwrap(), x);
         }
+    }
+
+    #[test]
+    fn rounded_keeps_its_decimals_and_takes_the_exponent_form_for_huge_values() {
+        let shown = |x: f64, d: usize| Rounded(x, d).to_string();
+        assert_eq!(shown(65.7021, 1), "65.7");
+        assert_eq!(shown(-0.0654, 4), "-0.0654");
+        assert_eq!(shown(3e-77, 2), "0.00");
+        assert_eq!(shown(9.99e15, 1), "9990000000000000.0");
+        assert_eq!(shown(1e16, 1), "1e16");
+        assert_eq!(shown(-1.357845e300, 2), "-1.357845e300");
+        assert_eq!(shown(f64::INFINITY, 2), "inf");
+        assert_eq!(shown(f64::NAN, 2), "NaN");
+        assert_eq!(format!("{:+}", Rounded(6.0512, 2)), "+6.05");
+        assert_eq!(format!("{:+}", Rounded(-1.06, 2)), "-1.06");
+        assert_eq!(format!("{:+}", Rounded(5.8e21, 2)), "+5.8e21");
+        assert_eq!(format!("{:+}", Rounded(-4.0e26, 2)), "-4e26");
     }
 }

@@ -10,7 +10,7 @@ use crate::car_body::CarBodyInput;
 use crate::equilibrium::{
     quasi_static_state, static_wheelset_height, EquilibriumError, QuasiStaticError,
 };
-use crate::figure::Figure;
+use crate::figure::{Figure, Rounded};
 use crate::integrator::{
     IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem, Solver,
     Statistics,
@@ -282,9 +282,9 @@ pub fn start_warnings(simulation: &Simulation, initial_state: InitialState) -> V
                     "the {} {} wheel starts with a vertical normal force of {:.4} MN, {:.1} times its static load of {:.4} MN{hint}",
                     wheelset.name(),
                     side.name(),
-                    load * 1e-6,
-                    load / static_load,
-                    static_load * 1e-6
+                    Rounded(load * 1e-6, 4),
+                    Rounded(load / static_load, 1),
+                    Rounded(static_load * 1e-6, 4)
                 ));
             }
         }
@@ -321,21 +321,22 @@ fn radius_warning(bogie: &Bogie, snapshot: &Snapshot, static_load: f64) -> Optio
          heights and wheel loads shift with it: the wheels start with {:.1} to {:.1} kN \
          (static {:.1} kN)",
         Figure(r0),
-        (r0 - radius).abs() * 1e3,
+        Rounded((r0 - radius).abs() * 1e3, 2),
         if r0 > radius { "larger" } else { "smaller" },
-        radius,
-        low * 1e-3,
-        high * 1e-3,
-        static_load * 1e-3
+        Rounded(radius, 5),
+        Rounded(low * 1e-3, 1),
+        Rounded(high * 1e-3, 1),
+        Rounded(static_load * 1e-3, 1)
     ))
 }
 
 /// The notice for a speed below [`LOWEST_VALID_SPEED`].
 pub fn low_speed_warning(speed: f64) -> String {
     format!(
-        "speed V = {speed} m/s is below the model's valid range (V >= {LOWEST_VALID_SPEED} m/s): \
+        "speed V = {} m/s is below the model's valid range (V >= {LOWEST_VALID_SPEED} m/s): \
          the creepages divide by V, so the creep forces act as dampers growing as 1/V and the \
-         steps shrink in proportion to V"
+         steps shrink in proportion to V",
+        Figure(speed)
     )
 }
 
@@ -724,6 +725,17 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A speed of 3e-77 m/s is shown as such in the warning, not as 77 zeros.
+    #[test]
+    fn the_low_speed_warning_names_a_tiny_speed_in_exponent_form() {
+        let warning = low_speed_warning(3e-77);
+        assert!(
+            warning.starts_with("speed V = 3e-77 m/s is below the model's valid range"),
+            "{warning}"
+        );
+        assert!(low_speed_warning(0.5).starts_with("speed V = 0.5 m/s is below"));
+    }
 
     #[test]
     fn a_grid_may_have_as_many_points_as_f64_counts_exactly() {

@@ -5,6 +5,7 @@
 use std::fmt;
 use std::path::Path;
 
+use crate::figure::Figure;
 use crate::lanes::{Lanes, Real, WHEELS};
 use crate::text_file::{self, shown};
 
@@ -241,9 +242,11 @@ fn irregular_spacing(ys: &[(usize, f64)]) -> Option<(usize, String)> {
             (
                 line_no,
                 format!(
-                    "y = {y} lies {spacing:.4e} m after the previous row's y = {previous}, \
+                    "y = {} lies {spacing:.4e} m after the previous row's y = {}, \
                      where the table's rows are {usual:.4e} m apart ({why}; tolerance \
-                     {EQUIDISTANCE_TOLERANCE} m)"
+                     {EQUIDISTANCE_TOLERANCE} m)",
+                    Figure(y),
+                    Figure(previous)
                 ),
             )
         })
@@ -1021,6 +1024,19 @@ mod tests {
             &lines.join("\n"),
             Some(26),
             "a row is misplaced or mistyped here",
+        );
+        // A y typed as 1e300 is named so, not as a line of 301 digits.
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let last = lines[lines.len() - 1]
+            .split_once(' ')
+            .unwrap_or_default()
+            .1
+            .to_string();
+        lines.push(format!("1e300 {last}"));
+        expect_error(
+            &lines.join("\n"),
+            Some(lines.len()),
+            "y = 1e300 lies 1.0000e300 m after the previous row's y = ",
         );
     }
 

@@ -119,6 +119,19 @@ fn an_r0_that_does_not_fit_the_table_is_an_error() {
         !ok && stderr.contains("bogie: error: static equilibrium: with r0 = "),
         "{stderr}"
     );
+    // At r0 = 1e300 the table's radius is still the table's, not lost to rounding (it
+    // was computed as z + r0 and came out 0 m).
+    let (ok, _, stderr) = bogie(&["stability", "--linear-only", "--set", "r0=1e300"]);
+    let radius: f64 = stderr
+        .split("touches with its centre ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(f64::NAN);
+    assert!(
+        !ok && stderr.contains("with r0 = 1e300 m") && (radius - 0.425).abs() < 1e-3,
+        "{stderr}"
+    );
 }
 
 /// An r0 larger than the table's wheel by more than the primary springs' static
@@ -1304,6 +1317,38 @@ fn cli_vehicle_linear_reports_v_h_and_the_car_body_modes() {
     assert_eq!(json["car_body_parameters"]["m_c"], 44_388.0);
     assert_eq!(json["modes_at_speed"], 40.0);
     assert!(json["table_sha256"].as_str().unwrap().len() == 64);
+}
+
+/// The summary's roll centres keep two decimals, and a huge one (a car body of roll
+/// inertia 1e300) takes the exponent form, not a line of 27 digits.
+#[test]
+fn cli_vehicle_linear_shows_a_huge_roll_centre_in_exponent_form() {
+    let (ok, stdout, stderr) = bogie(&["vehicle", "linear", "--threads", "1"]);
+    assert!(ok, "{stderr}");
+    let sway = |text: &str| -> String {
+        let row = text
+            .lines()
+            .find(|l| l.trim_start().starts_with("lower sway"));
+        row.and_then(|l| l.split_whitespace().nth(5))
+            .unwrap_or_default()
+            .to_string()
+    };
+    assert_eq!(sway(&stdout), "-1.06", "{stdout}");
+    let (ok, stdout, stderr) = bogie(&[
+        "vehicle",
+        "linear",
+        "--threads",
+        "1",
+        "--car-body-set",
+        "I_cx=1e300",
+    ]);
+    assert!(ok, "{stderr}");
+    let centre = sway(&stdout);
+    assert!(
+        centre.starts_with('-') && centre.contains("e2") && centre.len() < 24,
+        "{stdout}"
+    );
+    assert!(centre.parse::<f64>().is_ok_and(|h| h < -1e20), "{stdout}");
 }
 
 /// A run whose motion leaves the table midway ends with the reason, which bogie and

@@ -735,19 +735,23 @@ impl<M: FmuModel> Slave for Instance<M> {
         if let Some(tol) = tolerance {
             if !(tol.is_finite() && tol > 0.0) {
                 return self.error(format!(
-                    "fmi2SetupExperiment: tolerance {tol} must be finite and > 0"
+                    "fmi2SetupExperiment: tolerance {} must be finite and > 0",
+                    Figure(tol)
                 ));
             }
         }
         if !start_time.is_finite() {
             return self.error(format!(
-                "fmi2SetupExperiment: start time {start_time} is not finite"
+                "fmi2SetupExperiment: start time {} is not finite",
+                Figure(start_time)
             ));
         }
         if let Some(stop) = stop_time {
             if !(stop.is_finite() && stop >= start_time) {
                 return self.error(format!(
-                    "fmi2SetupExperiment: stop time {stop} must be finite and not before the start time {start_time}"
+                    "fmi2SetupExperiment: stop time {} must be finite and not before the start time {}",
+                    Figure(stop),
+                    Figure(start_time)
                 ));
             }
         }

@@ -51,7 +51,7 @@ impl Coupling {
         } else {
             Err(format!(
                 "communication step {} s must be positive and finite",
-                self.step
+                Figure(self.step)
             ))
         }
     }

@@ -5,6 +5,7 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
+use crate::figure::{Figure, Rounded};
 use crate::speed::SpeedProfile;
 use crate::stability::analysis::StabilitySettings;
 use crate::stability::linear::{
@@ -332,7 +333,7 @@ impl std::fmt::Display for WagonLinearReport {
             self.bogie_hopf.speed,
             self.bogie_hopf.frequency
         )?;
-        writeln!(f, "car-body modes at {} m/s:", self.speed)?;
+        writeln!(f, "car-body modes at {} m/s:", Figure(self.speed))?;
         writeln!(
             f,
             "  {:<11} {:>9} {:>9} {:>10} {:>12}",
@@ -340,7 +341,7 @@ impl std::fmt::Display for WagonLinearReport {
         )?;
         for m in &self.modes {
             let centre = if m.roll_centre_height.is_finite() {
-                format!("{:+.2} m", m.roll_centre_height)
+                format!("{:+} m", Rounded(m.roll_centre_height, 2))
             } else {
                 String::new()
             };

@@ -882,6 +882,19 @@ def test_messages_show_extreme_figures_in_exponent_form(model):
     s = Slave(model).start()
     expect_error(s, "doStep", 0.0, -1e300, fragment="communication step size -1e300 must be finite and > 0")
     s.close()
+    s = Slave(model)
+    expect_error(s, "setupExperiment", -1e300, 0.0,
+                 fragment="fmi2SetupExperiment: tolerance -1e300 must be finite and > 0")
+    expect_error(s, "setupExperiment", None, 1e300, 1e299,
+                 fragment="fmi2SetupExperiment: stop time 1e299 must be finite and not before the start time 1e300")
+    s.fmu.setupExperiment(startTime=0.0)
+    s.set(real={"V": 3e-77, "g": 1e300})
+    s.fmu.enterInitializationMode()
+    expect_error(s, "exitInitializationMode",
+                 fragment="no wheelset height carries the static load 1.357845e304 N (searched down to z = -")
+    assert any(m.startswith("fmi2SetReal: speed V = 3e-77 m/s is below") for _, _, m in s.messages), s.messages
+    assert not [m for _, _, m in s.messages if "0000000000000000000" in m], s.messages
+    s.close()
 
 
 def test_max_step_bounds_the_internal_steps(model):
