@@ -65,6 +65,77 @@ fn bad_component_pointers_and_arguments_are_errors() {
     }
 }
 
+/// A count gone below zero in the master (`(size_t)-1`) is refused before any array is
+/// made of it: a slice longer than the address space is undefined behaviour, and a
+/// buffer of that size would abort the process.
+#[test]
+fn a_count_no_array_can_have_is_an_error() {
+    let cb = callbacks();
+    let fmu = instantiate(&cb);
+    let c = fmu.c;
+    let huge = usize::MAX;
+    let vrs = [vr("k1")];
+    let mut reals = [0.0];
+    let mut ints = [0];
+    let mut strings = [null::<std::ffi::c_char>()];
+    let table = c"x.dat";
+    // SAFETY: the calls under test must refuse the count before using the arrays.
+    unsafe {
+        assert_eq!(
+            fmi2GetReal(c, vrs.as_ptr(), huge, reals.as_mut_ptr()),
+            ERROR
+        );
+        assert_eq!(
+            fmi2GetInteger(c, vrs.as_ptr(), huge, ints.as_mut_ptr()),
+            ERROR
+        );
+        assert_eq!(
+            fmi2GetBoolean(c, vrs.as_ptr(), huge, ints.as_mut_ptr()),
+            ERROR
+        );
+        assert_eq!(
+            fmi2GetString(c, vrs.as_ptr(), huge, strings.as_mut_ptr()),
+            ERROR
+        );
+        assert_eq!(fmi2SetReal(c, vrs.as_ptr(), huge, reals.as_ptr()), ERROR);
+        assert_eq!(fmi2SetInteger(c, vrs.as_ptr(), huge, ints.as_ptr()), ERROR);
+        assert_eq!(fmi2SetBoolean(c, vrs.as_ptr(), huge, ints.as_ptr()), ERROR);
+        assert_eq!(
+            fmi2SetString(
+                c,
+                [vr("contact_table")].as_ptr(),
+                huge,
+                [table.as_ptr()].as_ptr()
+            ),
+            ERROR
+        );
+        assert_eq!(
+            fmi2SetRealInputDerivatives(c, [vr("V")].as_ptr(), huge, [1].as_ptr(), reals.as_ptr()),
+            ERROR
+        );
+        assert_eq!(
+            fmi2SetDebugLogging(c, 1, huge, [c"logAll".as_ptr()].as_ptr()),
+            ERROR
+        );
+        let mut state = null_mut();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(c, table.as_ptr(), huge, &mut state),
+            ERROR
+        );
+        assert!(
+            reals == [0.0] && ints == [0] && strings[0].is_null(),
+            "nothing was written"
+        );
+        assert_eq!(
+            phase_of(c),
+            Some(Phase::Instantiated),
+            "the instance lives on"
+        );
+        assert_eq!(fmi2SetReal(c, vrs.as_ptr(), 1, [1.9e6].as_ptr()), OK);
+        fmi2FreeInstance(c);
+    }
+}
+
 #[test]
 fn instantiate_refuses_wrong_guid_type_and_null_arguments() {
     let cb = callbacks();

@@ -149,32 +149,49 @@ unsafe fn with_handle(
     status as Fmi2Status
 }
 
-/// A C array of `n` elements, or an error naming the argument when it is NULL.
-unsafe fn array<'a, T>(ptr: *const T, n: usize) -> Result<&'a [T], ()> {
+/// Why an argument of a call cannot be used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ArgumentFault {
+    Null,
+    /// An array of this many elements would not fit in the address space: a count gone
+    /// negative in the master (`(size_t)-1`), not an array.
+    TooLong(usize),
+}
+
+/// A C array of `n` elements, or why it cannot be one: NULL, or longer than memory.
+unsafe fn array<'a, T>(ptr: *const T, n: usize) -> Result<&'a [T], ArgumentFault> {
     if n == 0 {
         Ok(&[])
     } else if ptr.is_null() {
-        Err(())
+        Err(ArgumentFault::Null)
+    } else if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        Err(ArgumentFault::TooLong(n))
     } else {
-        // SAFETY: the master passes an array of n elements (FMI contract).
+        // SAFETY: the master passes an array of n elements (FMI contract), and n
+        // elements fit in the address space, as slices require.
         Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
     }
 }
 
-unsafe fn array_mut<'a, T>(ptr: *mut T, n: usize) -> Result<&'a mut [T], ()> {
-    if n == 0 {
-        Ok(&mut [])
-    } else if ptr.is_null() {
-        Err(())
-    } else {
-        // SAFETY: as for `array`.
-        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
-    }
+unsafe fn array_mut<'a, T>(ptr: *mut T, n: usize) -> Result<&'a mut [T], ArgumentFault> {
+    // SAFETY: as for `array`; the master's array is writable (FMI contract).
+    unsafe { array(ptr.cast_const(), n) }
+        .map(|a| unsafe { std::slice::from_raw_parts_mut(a.as_ptr().cast_mut(), a.len()) })
+}
+
+fn bad_argument(h: &mut Handle, call: &str, argument: &str, fault: ArgumentFault) -> Status {
+    let message = match fault {
+        ArgumentFault::Null => format!("{call}: argument {argument} is NULL"),
+        ArgumentFault::TooLong(n) => format!(
+            "{call}: argument {argument} of {n} elements cannot exist (more bytes than the \
+             address space holds; a count gone below zero?)"
+        ),
+    };
+    h.instance.report_error(message)
 }
 
 fn null_argument(h: &mut Handle, call: &str, argument: &str) -> Status {
-    h.instance
-        .report_error(format!("{call}: argument {argument} is NULL"))
+    bad_argument(h, call, argument, ArgumentFault::Null)
 }
 
 fn status_kind(kind: c_int) -> Option<StatusKind> {
@@ -316,10 +333,18 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 ) -> Fmi2Status {
     unsafe {
         with_handle(c, "fmi2SetDebugLogging", |h| {
-            let Ok(list) = array(categories, n_categories) else {
-                return null_argument(h, "fmi2SetDebugLogging", "categories[]");
+            let list = match array(categories, n_categories) {
+                Ok(list) => list,
+                Err(fault) => return bad_argument(h, "fmi2SetDebugLogging", "categories[]", fault),
             };
-            let mut names = Vec::with_capacity(list.len());
+            let mut names = match room(list.len()) {
+                Ok(names) => names,
+                Err(why) => {
+                    return h
+                        .instance
+                        .report_error(format!("fmi2SetDebugLogging: {why}"))
+                }
+            };
             for &p in list {
                 if p.is_null() {
                     return null_argument(h, "fmi2SetDebugLogging", "a category");
@@ -408,14 +433,33 @@ pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
 
 /// Runs `body` on a buffer of `n` values, all `default`: on the stack up to
 /// [`ON_STACK`] values, so that a master reading its outputs at every communication
-/// step allocates nothing, and on the heap beyond.
-fn with_buffer<T: Copy, R>(n: usize, default: T, body: impl FnOnce(&mut [T]) -> R) -> R {
+/// step allocates nothing, and on the heap beyond; why not, where the heap has no room.
+fn with_buffer<T: Copy, R>(
+    n: usize,
+    default: T,
+    body: impl FnOnce(&mut [T]) -> R,
+) -> Result<R, String> {
     if n <= ON_STACK {
         let mut buffer = [default; ON_STACK];
-        body(&mut buffer[..n])
+        Ok(body(&mut buffer[..n]))
     } else {
-        body(&mut vec![default; n])
+        let mut buffer = room(n)?;
+        buffer.resize(n, default);
+        Ok(body(&mut buffer))
     }
+}
+
+/// An empty vector with room for `n` elements, or why the heap has none: a count a
+/// master got wrong must not abort the process, as a failed allocation would.
+fn room<T>(n: usize) -> Result<Vec<T>, String> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| {
+        format!(
+            "no memory for {n} values ({e} bytes each)",
+            e = std::mem::size_of::<T>()
+        )
+    })?;
+    Ok(v)
 }
 
 /// Values a getter's buffer holds on the stack: more than either FMU has variables of
@@ -437,13 +481,15 @@ macro_rules! getter {
         ) -> Fmi2Status {
             unsafe {
                 with_handle(c, $call, |h| {
-                    let Ok(vrs) = array(vr, nvr) else {
-                        return null_argument(h, $call, "vr[]");
+                    let vrs = match array(vr, nvr) {
+                        Ok(vrs) => vrs,
+                        Err(fault) => return bad_argument(h, $call, "vr[]", fault),
                     };
-                    let Ok(out) = array_mut(value, nvr) else {
-                        return null_argument(h, $call, "value[]");
+                    let out = match array_mut(value, nvr) {
+                        Ok(out) => out,
+                        Err(fault) => return bad_argument(h, $call, "value[]", fault),
                     };
-                    with_buffer(nvr, $default, |buffer: &mut [$rust]| {
+                    let done = with_buffer(nvr, $default, |buffer: &mut [$rust]| {
                         let status = h.instance.$method(vrs, buffer);
                         if status <= Status::Warning {
                             for (o, &v) in out.iter_mut().zip(buffer.iter()) {
@@ -451,7 +497,8 @@ macro_rules! getter {
                             }
                         }
                         status
-                    })
+                    });
+                    done.unwrap_or_else(|why| h.instance.report_error(format!("{}: {why}", $call)))
                 })
             }
         }
@@ -498,11 +545,13 @@ pub unsafe extern "C" fn fmi2GetString(
     const CALL: &str = "fmi2GetString";
     unsafe {
         with_handle(c, CALL, |h| {
-            let Ok(vrs) = array(vr, nvr) else {
-                return null_argument(h, CALL, "vr[]");
+            let vrs = match array(vr, nvr) {
+                Ok(vrs) => vrs,
+                Err(fault) => return bad_argument(h, CALL, "vr[]", fault),
             };
-            let Ok(out) = array_mut(value, nvr) else {
-                return null_argument(h, CALL, "value[]");
+            let out = match array_mut(value, nvr) {
+                Ok(out) => out,
+                Err(fault) => return bad_argument(h, CALL, "value[]", fault),
             };
             match h.instance.get_string(vrs) {
                 Ok(strings) => {
@@ -529,8 +578,9 @@ pub unsafe extern "C" fn fmi2SetReal(
 ) -> Fmi2Status {
     unsafe {
         with_handle(c, "fmi2SetReal", |h| {
-            let (Ok(vrs), Ok(values)) = (array(vr, nvr), array(value, nvr)) else {
-                return null_argument(h, "fmi2SetReal", "vr[] or value[]");
+            let (vrs, values) = match array(vr, nvr).and_then(|vrs| Ok((vrs, array(value, nvr)?))) {
+                Ok(arrays) => arrays,
+                Err(fault) => return bad_argument(h, "fmi2SetReal", "vr[] or value[]", fault),
             };
             h.instance.set_real(vrs, values)
         })
@@ -548,8 +598,9 @@ pub unsafe extern "C" fn fmi2SetInteger(
 ) -> Fmi2Status {
     unsafe {
         with_handle(c, "fmi2SetInteger", |h| {
-            let (Ok(vrs), Ok(values)) = (array(vr, nvr), array(value, nvr)) else {
-                return null_argument(h, "fmi2SetInteger", "vr[] or value[]");
+            let (vrs, values) = match array(vr, nvr).and_then(|vrs| Ok((vrs, array(value, nvr)?))) {
+                Ok(arrays) => arrays,
+                Err(fault) => return bad_argument(h, "fmi2SetInteger", "vr[] or value[]", fault),
             };
             h.instance.set_integer(vrs, values)
         })
@@ -567,8 +618,9 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 ) -> Fmi2Status {
     unsafe {
         with_handle(c, "fmi2SetBoolean", |h| {
-            let (Ok(vrs), Ok(values)) = (array(vr, nvr), array(value, nvr)) else {
-                return null_argument(h, "fmi2SetBoolean", "vr[] or value[]");
+            let (vrs, values) = match array(vr, nvr).and_then(|vrs| Ok((vrs, array(value, nvr)?))) {
+                Ok(arrays) => arrays,
+                Err(fault) => return bad_argument(h, "fmi2SetBoolean", "vr[] or value[]", fault),
             };
             let values: Vec<bool> = values.iter().map(|&v| v != 0).collect();
             h.instance.set_boolean(vrs, &values)
@@ -588,10 +640,14 @@ pub unsafe extern "C" fn fmi2SetString(
     const CALL: &str = "fmi2SetString";
     unsafe {
         with_handle(c, CALL, |h| {
-            let (Ok(vrs), Ok(values)) = (array(vr, nvr), array(value, nvr)) else {
-                return null_argument(h, CALL, "vr[] or value[]");
+            let (vrs, values) = match array(vr, nvr).and_then(|vrs| Ok((vrs, array(value, nvr)?))) {
+                Ok(arrays) => arrays,
+                Err(fault) => return bad_argument(h, CALL, "vr[] or value[]", fault),
             };
-            let mut strings = Vec::with_capacity(nvr);
+            let mut strings = match room(nvr) {
+                Ok(strings) => strings,
+                Err(why) => return h.instance.report_error(format!("{CALL}: {why}")),
+            };
             for &p in values {
                 if p.is_null() {
                     return null_argument(h, CALL, "a string in value[]");
@@ -747,8 +803,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
                     data.len()
                 ));
             }
-            let Ok(out) = array_mut(bytes as *mut u8, data.len()) else {
-                return null_argument(h, CALL, "serializedState[]");
+            let out = match array_mut(bytes as *mut u8, data.len()) {
+                Ok(out) => out,
+                Err(fault) => return bad_argument(h, CALL, "serializedState[]", fault),
             };
             out.copy_from_slice(&data);
             Status::Ok
@@ -771,8 +828,9 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
             if state.is_null() {
                 return null_argument(h, CALL, "FMUstate");
             }
-            let Ok(data) = array(bytes as *const u8, size) else {
-                return null_argument(h, CALL, "serializedState[]");
+            let data = match array(bytes as *const u8, size) {
+                Ok(data) => data,
+                Err(fault) => return bad_argument(h, CALL, "serializedState[]", fault),
             };
             match h.instance.deserialize(data) {
                 Ok(core) => {
@@ -824,10 +882,12 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     const CALL: &str = "fmi2SetRealInputDerivatives";
     unsafe {
         with_handle(c, CALL, |h| {
-            let (Ok(vrs), Ok(orders), Ok(values)) =
-                (array(vr, nvr), array(order, nvr), array(value, nvr))
-            else {
-                return null_argument(h, CALL, "vr[], order[] or value[]");
+            let arrays = array(vr, nvr)
+                .and_then(|vrs| Ok((vrs, array(order, nvr)?)))
+                .and_then(|(vrs, orders)| Ok((vrs, orders, array(value, nvr)?)));
+            let (vrs, orders, values) = match arrays {
+                Ok(arrays) => arrays,
+                Err(fault) => return bad_argument(h, CALL, "vr[], order[] or value[]", fault),
             };
             h.instance.set_real_input_derivatives(vrs, orders, values)
         })

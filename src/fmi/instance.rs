@@ -830,7 +830,8 @@ impl<M: FmuModel> Slave for Instance<M> {
 
     fn set_string(&mut self, vrs: &[u32], values: &[&CStr]) -> Status {
         const CALL: &str = "fmi2SetString";
-        let mut texts = Vec::with_capacity(values.len());
+        // Grown, not reserved: `values` has the length the master claimed.
+        let mut texts = Vec::new();
         for (&vr, value) in vrs.iter().zip(values) {
             match value.to_str() {
                 Ok(text) => texts.push(text),
@@ -1009,7 +1010,8 @@ impl<M: FmuModel> Slave for Instance<M> {
     fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, Status> {
         const CALL: &str = "fmi2GetString";
         self.check_gettable(CALL)?;
-        let mut out = Vec::with_capacity(vrs.len());
+        // Grown, not reserved: `vrs` has the length the master claimed.
+        let mut out = Vec::new();
         for &vr in vrs {
             let (variable, binding) = self.lookup(CALL, Kind::String, vr)?;
             match self.setting(CALL, variable, binding)? {
