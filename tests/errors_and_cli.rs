@@ -1319,6 +1319,40 @@ fn cli_vehicle_linear_reports_v_h_and_the_car_body_modes() {
     assert!(json["table_sha256"].as_str().unwrap().len() == 64);
 }
 
+/// Output into a pipe whose reader has gone ends the command as SIGPIPE ends `cat`:
+/// quietly. Rust ignores SIGPIPE, and `println!` into the closed pipe panicked with a
+/// backtrace (exit status 101); a CSV into it was an error after the run's first rows.
+#[cfg(unix)]
+#[test]
+fn output_into_a_closed_pipe_ends_the_command_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::{Command, Stdio};
+    for args in [
+        &["vehicle", "linear", "--threads", "1"][..],
+        &["simulate", "--t-end", "2", "--out", "/dev/stdout"][..],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_bogie"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("bogie runs");
+        // The reader goes before the first line is written.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().expect("bogie ends");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(
+            out.status.signal(),
+            Some(libc::SIGPIPE),
+            "{args:?}: {stderr}"
+        );
+        assert!(
+            !stderr.contains("panicked") && !stderr.contains("error"),
+            "{args:?}: {stderr}"
+        );
+    }
+}
+
 /// The summary's roll centres keep two decimals, and a huge one (a car body of roll
 /// inertia 1e300) takes the exponent form, not a line of 27 digits.
 #[test]

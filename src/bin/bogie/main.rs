@@ -526,7 +526,21 @@ fn parse_body(text: &str) -> Result<Body, String> {
         .ok_or_else(|| format!("unknown body '{text}' (front, rear, frame)"))
 }
 
+/// Output into a pipe whose reader has gone (`bogie vehicle linear | head -1`) ends the
+/// command quietly, as it ends `cat` or `grep`. Rust ignores SIGPIPE, so every such
+/// write failed, and `println!` panicked with a backtrace. Only the command line does
+/// this: the FMU, a library in its master's process, leaves the master's signals alone.
+fn end_quietly_on_a_closed_pipe() {
+    #[cfg(unix)]
+    // SAFETY: called first in main, before any thread exists; SIG_DFL is always a
+    // valid disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    end_quietly_on_a_closed_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(args) => simulate(args),
