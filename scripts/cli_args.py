@@ -6,7 +6,10 @@ argument" instead of the FMU's own check of the value."""
 
 import argparse
 import math
+import os
 import re
+import select
+import sys
 
 # What float() accepts after a leading minus, and no option name does.
 NEGATIVE_NUMBER = re.compile(
@@ -46,3 +49,36 @@ def positive_seconds(text):
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"{value:g} s must be finite and > 0")
     return value
+
+
+# The status a shell shows for a command that SIGPIPE ended (128 + 13), as the engine's
+# command line ends then.
+CLOSED_PIPE_STATUS = 141
+
+
+def stdout_reader_gone():
+    """Whether standard output is a pipe whose reader has closed it (poll reports an
+    error condition on the writing end then)."""
+    try:
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(event & select.POLLERR for _, event in poller.poll(0))
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def run(main):
+    """Runs a script's `main`. Where the reader of its standard output goes early
+    (`scripts/simulate | head -1`), the script ends quietly with CLOSED_PIPE_STATUS
+    instead of a BrokenPipeError traceback. A broken pipe elsewhere (a child's input)
+    is an error as before."""
+    try:
+        main()
+        sys.stdout.flush()
+    except BrokenPipeError:
+        if not stdout_reader_gone():
+            raise
+        # Python flushes standard output once more at exit; point it at /dev/null so
+        # that this flush has nowhere to fail (the Python documentation's recipe).
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(CLOSED_PIPE_STATUS)

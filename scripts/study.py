@@ -744,4 +744,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    cli_args.run(main)

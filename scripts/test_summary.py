@@ -6,6 +6,8 @@ import re
 import sys
 import xml.etree.ElementTree as ET
 
+import cli_args
+
 SHARED = "../shared/"
 
 
@@ -61,4 +63,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli_args.run(main)

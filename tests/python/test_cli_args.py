@@ -130,3 +130,27 @@ def test_the_container_build_names_an_archive_it_cannot_write():
     assert run.returncode == 1, run.stderr
     assert "build_wagon_fmu: error: cannot write /proc/no/Wagon.fmu: " in run.stderr, run.stderr
     assert "Traceback" not in run.stderr
+
+
+def test_a_script_whose_reader_goes_ends_quietly(tmp_path):
+    # `scripts/simulate | head -1`: the reader goes before the script writes. Every
+    # script's main runs under cli_args.run; test_summary is the quickest to print.
+    log = tmp_path / "rust.log"
+    log.write_text("test result: ok. 3 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out\n")
+    child = subprocess.Popen([sys.executable, str(ROOT / "scripts" / "test_summary.py"), str(log),
+                              str(tmp_path / "none.xml")], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    child.stdout.close()
+    stderr = child.stderr.read().decode()
+    assert child.wait(timeout=60) == 141, stderr
+    assert stderr == "", stderr
+
+
+def test_a_broken_pipe_other_than_standard_output_is_still_an_error():
+    # Here standard output is pytest's capture, whose reader has not gone.
+    cli_args = load_script("cli_args")
+
+    def main():
+        raise BrokenPipeError(32, "a child's input")
+
+    with pytest.raises(BrokenPipeError, match="a child's input"):
+        cli_args.run(main)
