@@ -67,14 +67,23 @@ def stdout_reader_gone():
         return False
 
 
+# The status a shell shows for a command that SIGINT (Ctrl-C) ended (128 + 2).
+INTERRUPTED_STATUS = 130
+
+
 def run(main):
     """Runs a script's `main`. Where the reader of its standard output goes early
     (`scripts/simulate | head -1`), the script ends quietly with CLOSED_PIPE_STATUS
-    instead of a BrokenPipeError traceback. A broken pipe elsewhere (a child's input)
-    is an error as before."""
+    instead of a BrokenPipeError traceback; a broken pipe elsewhere (a child's input)
+    is an error as before. Ctrl-C ends it with one line, "NAME: interrupted", and
+    INTERRUPTED_STATUS instead of the traceback of wherever it was."""
     try:
         main()
         sys.stdout.flush()
+    except KeyboardInterrupt:
+        name = os.path.splitext(os.path.basename(sys.argv[0]))[0].replace("_", "-")
+        print(f"{name}: interrupted", file=sys.stderr)
+        sys.exit(INTERRUPTED_STATUS)
     except BrokenPipeError:
         if not stdout_reader_gone():
             raise

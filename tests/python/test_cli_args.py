@@ -154,3 +154,18 @@ def test_a_broken_pipe_other_than_standard_output_is_still_an_error():
 
     with pytest.raises(BrokenPipeError, match="a child's input"):
         cli_args.run(main)
+
+
+def test_ctrl_c_ends_a_script_with_one_line(capsys, monkeypatch):
+    cli_args = load_script("cli_args")
+    monkeypatch.setattr(sys, "argv", ["/x/scripts/work_precision.py", "--runs", "3"])
+
+    def main():
+        print("row 1")
+        raise KeyboardInterrupt
+
+    with pytest.raises(SystemExit) as e:
+        cli_args.run(main)
+    assert e.value.code == 130
+    out, err = capsys.readouterr()
+    assert (out, err) == ("row 1\n", "work-precision: interrupted\n")
