@@ -158,25 +158,36 @@ enum ArgumentFault {
     TooLong(usize),
 }
 
-/// A C array of `n` elements, or why it cannot be one: NULL, or longer than memory.
-unsafe fn array<'a, T>(ptr: *const T, n: usize) -> Result<&'a [T], ArgumentFault> {
-    if n == 0 {
-        Ok(&[])
-    } else if ptr.is_null() {
+/// Whether `n` elements at `ptr` can be a C array: not NULL (unless empty), and no
+/// longer than the address space, as slices require.
+fn check_array<T>(ptr: *const T, n: usize) -> Result<(), ArgumentFault> {
+    if n > 0 && ptr.is_null() {
         Err(ArgumentFault::Null)
     } else if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
         Err(ArgumentFault::TooLong(n))
     } else {
-        // SAFETY: the master passes an array of n elements (FMI contract), and n
-        // elements fit in the address space, as slices require.
-        Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+        Ok(())
     }
 }
 
+/// A C array of `n` elements, or why it cannot be one: NULL, or longer than memory.
+unsafe fn array<'a, T>(ptr: *const T, n: usize) -> Result<&'a [T], ArgumentFault> {
+    check_array(ptr, n)?;
+    if n == 0 {
+        return Ok(&[]);
+    }
+    // SAFETY: the master passes an array of n elements (FMI contract), checked above to
+    // be non-NULL and to fit in the address space.
+    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+}
+
 unsafe fn array_mut<'a, T>(ptr: *mut T, n: usize) -> Result<&'a mut [T], ArgumentFault> {
+    check_array(ptr.cast_const(), n)?;
+    if n == 0 {
+        return Ok(&mut []);
+    }
     // SAFETY: as for `array`; the master's array is writable (FMI contract).
-    unsafe { array(ptr.cast_const(), n) }
-        .map(|a| unsafe { std::slice::from_raw_parts_mut(a.as_ptr().cast_mut(), a.len()) })
+    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
 }
 
 fn bad_argument(h: &mut Handle, call: &str, argument: &str, fault: ArgumentFault) -> Status {
