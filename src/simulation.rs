@@ -279,7 +279,7 @@ pub fn start_warnings(simulation: &Simulation, initial_state: InitialState) -> V
                     InitialState::QuasiStatic => "",
                 };
                 warnings.push(format!(
-                    "the {} {} wheel starts with a vertical normal force of {:.4} MN, {:.1} times its static load of {:.4} MN{hint}",
+                    "the {} {} wheel starts with a vertical normal force of {} MN, {} times its static load of {} MN{hint}",
                     wheelset.name(),
                     side.name(),
                     Rounded(load * 1e-6, 4),
@@ -316,10 +316,10 @@ fn radius_warning(bogie: &Bogie, snapshot: &Snapshot, static_load: f64) -> Optio
         (lo.min(n), hi.max(n))
     });
     Some(format!(
-        "r0 = {} m is {:.2} mm {} than the contact table's rolling radius at the centre, {:.5} m; \
+        "r0 = {} m is {} mm {} than the contact table's rolling radius at the centre, {} m; \
          r0 is also the height of the wheelset's centre in the contact geometry, so the static \
-         heights and wheel loads shift with it: the wheels start with {:.1} to {:.1} kN \
-         (static {:.1} kN)",
+         heights and wheel loads shift with it: the wheels start with {} to {} kN \
+         (static {} kN)",
         Figure(r0),
         Rounded((r0 - radius).abs() * 1e3, 2),
         if r0 > radius { "larger" } else { "smaller" },
