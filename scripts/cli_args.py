@@ -1,5 +1,7 @@
-"""The scripts' argument parser: argparse, except that a negative number in any form
-Python's float() reads (-1e2, -.5, -inf) is a value, not an option.
+"""The scripts' command line: their argument parser, argparse except that a negative
+number in any form Python's float() reads (-1e2, -.5, -inf) is a value, not an option;
+argument types for counts and times; and `run`, which ends a script's main quietly on
+a closed pipe and with one line on Ctrl-C.
 
 argparse itself takes only -100 and -1.5 for numbers; `--speed -1e2` got "expected one
 argument" instead of the FMU's own check of the value."""
