@@ -436,6 +436,7 @@ def test_a_string_that_is_not_utf8_is_refused_by_the_variables_name(model):
     assert s.fmu.getString([s.vr["initial_state"], s.vr["contact_table"]]) == [b"quasi-static", b""]
     s.close()
 
+
 def test_setup_experiment_tolerance_sets_rel_tol(model):
     s = Slave(model)
     s.fmu.setupExperiment(tolerance=1e-8, startTime=0.0)
@@ -514,6 +515,7 @@ def test_a_relative_contact_table_is_the_working_directorys_and_named_in_full(mo
     expect_error(s, "exitInitializationMode",
                  fragment=f"contact table {second / 'tables' / 'missing.dat'}: cannot be read")
     s.close()
+
 
 def test_an_r0_that_does_not_fit_the_table_fails_initialization(model):
     # r0 = 4.25e11 m (a typing error for 0.425): fmi2ExitInitializationMode used to hang
