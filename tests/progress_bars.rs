@@ -3,10 +3,8 @@
 
 mod common;
 
-use std::io::Read;
-use std::os::fd::{FromRawFd, OwnedFd};
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 fn scratch(name: &str) -> PathBuf {
     common::scratch_dir("progress_bars").join(name)
@@ -15,47 +13,9 @@ fn scratch(name: &str) -> PathBuf {
 /// Runs `bogie args` with its standard error on a new pseudo-terminal: whether it
 /// succeeded and everything it wrote there.
 fn bogie_on_a_terminal(args: &[&str]) -> (bool, String) {
-    let (mut master, mut slave) = (-1, -1);
-    // SAFETY: openpty writes the two descriptors it opens; the name, termios and window
-    // size pointers may be null.
-    let opened = unsafe {
-        libc::openpty(
-            &mut master,
-            &mut slave,
-            std::ptr::null_mut(),
-            std::ptr::null(),
-            std::ptr::null(),
-        )
-    };
-    assert_eq!(opened, 0, "openpty: {}", std::io::Error::last_os_error());
-    // SAFETY: both descriptors were just opened by openpty and are owned here alone.
-    let (master, slave) = unsafe { (OwnedFd::from_raw_fd(master), OwnedFd::from_raw_fd(slave)) };
-    let mut child = Command::new(env!("CARGO_BIN_EXE_bogie"))
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::from(slave))
-        .spawn()
-        .expect("bogie runs");
-    // The terminal's output is read while the command runs (a full buffer would stop
-    // it), until the terminal closes with the command's end (EIO on Linux).
-    let reader = std::thread::spawn(move || {
-        let mut terminal = std::fs::File::from(master);
-        let mut text = Vec::new();
-        let mut buffer = [0u8; 4096];
-        while let Ok(n) = terminal.read(&mut buffer) {
-            if n == 0 {
-                break;
-            }
-            text.extend_from_slice(&buffer[..n]);
-        }
-        text
-    });
-    let status = child.wait().expect("bogie ends");
-    let text = reader.join().expect("the terminal reader ends");
-    (
-        status.success(),
-        String::from_utf8_lossy(&text).into_owned(),
-    )
+    let mut command = Command::new(env!("CARGO_BIN_EXE_bogie"));
+    command.args(args);
+    common::on_a_terminal(command)
 }
 
 fn bogie_piped(args: &[&str]) -> (bool, String) {

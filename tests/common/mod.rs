@@ -3,7 +3,10 @@
 
 pub mod fmi;
 
+use std::io::Read;
+use std::os::fd::{FromRawFd, OwnedFd};
 use std::path::PathBuf;
+use std::process::{Command, Stdio};
 use std::sync::{Arc, OnceLock};
 
 use cooperrider_bogie::report::Snapshot;
@@ -28,6 +31,54 @@ pub fn bogie(args: &[&str]) -> (bool, String, String) {
         out.status.success(),
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Runs `command` with its standard error on a new pseudo-terminal, its standard output
+/// discarded: whether it succeeded and everything it wrote there.
+pub fn on_a_terminal(mut command: Command) -> (bool, String) {
+    let (mut master, mut slave) = (-1, -1);
+    // SAFETY: openpty writes the two descriptors it opens; the name, termios and window
+    // size pointers may be null.
+    let opened = unsafe {
+        libc::openpty(
+            &mut master,
+            &mut slave,
+            std::ptr::null_mut(),
+            std::ptr::null(),
+            std::ptr::null(),
+        )
+    };
+    assert_eq!(opened, 0, "openpty: {}", std::io::Error::last_os_error());
+    // SAFETY: both descriptors were just opened by openpty and are owned here alone.
+    let (master, slave) = unsafe { (OwnedFd::from_raw_fd(master), OwnedFd::from_raw_fd(slave)) };
+    let mut child = command
+        .stdout(Stdio::null())
+        .stderr(Stdio::from(slave))
+        .spawn()
+        .expect("bogie runs");
+    // The command keeps its copy of the terminal's end open: dropped, only the child's
+    // is left, and the terminal closes when the child ends.
+    drop(command);
+    // The terminal's output is read while the command runs (a full buffer would stop
+    // it), until the terminal closes with the command's end (EIO on Linux).
+    let reader = std::thread::spawn(move || {
+        let mut terminal = std::fs::File::from(master);
+        let mut text = Vec::new();
+        let mut buffer = [0u8; 4096];
+        while let Ok(n) = terminal.read(&mut buffer) {
+            if n == 0 {
+                break;
+            }
+            text.extend_from_slice(&buffer[..n]);
+        }
+        text
+    });
+    let status = child.wait().expect("bogie ends");
+    let text = reader.join().expect("the terminal reader ends");
+    (
+        status.success(),
+        String::from_utf8_lossy(&text).into_owned(),
     )
 }
 
