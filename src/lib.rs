@@ -35,6 +35,7 @@ pub mod suspension;
 pub mod table;
 pub mod text_file;
 pub mod vehicle;
+pub mod workers;
 
 pub use model::{Bogie, ModelError, ModelOptions};
 pub use params::Parameters;

@@ -218,7 +218,7 @@ pub fn generate(
             .chunks(chunk)
             .map(|part| {
                 let geometry = &geometry;
-                scope.spawn(move || {
+                crate::workers::beside(scope, move || {
                     part.iter()
                         .map(|&y| {
                             let p = geometry

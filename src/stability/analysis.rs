@@ -11,6 +11,7 @@ use crate::progress::Progress;
 use crate::simulation::Setup;
 use crate::speed::SpeedProfile;
 use crate::table::ContactTable;
+use crate::workers;
 
 use super::cycles::{
     critical_speed, growth_rate, ramp_estimate, settle, symmetry_breaking_speed, CriticalSpeed,
@@ -236,9 +237,9 @@ pub fn analyse(
     // v_C, the ramp and the growth rates in parallel with v_S, or each in turn.
     let (critical, ramp, growth, symmetry) = if s.threads > 1 {
         std::thread::scope(|scope| {
-            let c = scope.spawn(critical_part);
-            let r = scope.spawn(ramp_part);
-            let g = scope.spawn(growth_part);
+            let c = workers::beside(scope, critical_part);
+            let r = workers::beside(scope, ramp_part);
+            let g = workers::beside(scope, growth_part);
             let sym = symmetry_part();
             let failed = |_| "an analysis thread failed".to_string();
             Ok::<_, String>((
@@ -487,7 +488,7 @@ pub fn bifurcation(
     let up_speeds = speeds.to_vec();
     let down_speeds: Vec<f64> = speeds.iter().rev().copied().collect();
     let (up, down) = std::thread::scope(|scope| {
-        let u = scope.spawn(|| sweep(up_speeds, true));
+        let u = workers::beside(scope, || sweep(up_speeds, true));
         let d = sweep(down_speeds, false);
         (
             u.join()

@@ -366,7 +366,7 @@ pub fn hopf_speed<M: Linearisable>(
         let handles: Vec<_> = speeds
             .chunks(chunk)
             .map(|part| {
-                scope.spawn(move || {
+                crate::workers::beside(scope, move || {
                     part.iter()
                         .map(|&v| least_damped_mode(bogie, v))
                         .collect::<Result<Vec<_>, _>>()

@@ -28,6 +28,7 @@ use cooperrider_bogie::vehicle::cosimulation::{CoSimulation, Coupling};
 use cooperrider_bogie::vehicle::modes::linear_report;
 use cooperrider_bogie::vehicle::simulation::{wagon_quantities, wagon_quantity_names};
 use cooperrider_bogie::vehicle::{CarBodyParameters, WagonDisturbance, WagonRunError, WagonSetup};
+use cooperrider_bogie::workers;
 use cooperrider_bogie::{
     ContactTable, Disturbance, Parameters, Setup, SimulationError, SpeedProfile,
 };
@@ -554,6 +555,14 @@ fn main() -> ExitCode {
         Command::Vehicle(VehicleCommand::Stability(args)) => vehicle_stability(args),
         Command::Vehicle(VehicleCommand::Bench(args)) => vehicle_bench(args),
     };
+    if let Some((count, reason)) = workers::refusals() {
+        eprintln!(
+            "bogie: notice: the operating system refused {count} thread{}: {reason}. That \
+             work ran on the calling thread, to the same figures, in more time (is the \
+             process limit, `ulimit -u`, low?)",
+            if count == 1 { "" } else { "s" }
+        );
+    }
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
@@ -871,7 +880,7 @@ fn vehicle_stability(args: VehicleStabilityArgs) -> Result<(), String> {
     };
     let [leading, trailing] = if settings.threads > 1 {
         std::thread::scope(|scope| {
-            let handles = BogiePosition::BOTH.map(|p| scope.spawn(move || search(p)));
+            let handles = BogiePosition::BOTH.map(|p| workers::beside(scope, move || search(p)));
             handles.map(|h| {
                 h.join()
                     .unwrap_or_else(|_| Err("a search thread panicked".to_string()))

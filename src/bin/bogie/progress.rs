@@ -27,7 +27,11 @@ impl Bar {
         if let Ok(style) = ProgressStyle::with_template(template) {
             bar.set_style(style.progress_chars("=> "));
         }
-        bar.enable_steady_tick(TICK);
+        // indicatif starts the clock's thread with std's `thread::spawn`, which panics
+        // when the OS refuses it; without the clock the bar redraws as the work moves.
+        if cooperrider_bogie::workers::can_start_a_thread() {
+            bar.enable_steady_tick(TICK);
+        }
         Self(Some(bar))
     }
 
