@@ -1,15 +1,18 @@
 //! The 34 functions of the FMI 2.0 Co-Simulation C ABI (`fmi2Functions.h`), unprefixed.
 //!
 //! Each is a thin, defensive translation to [`Instance`]: the component pointer is
-//! checked against the live instances, NULL arrays and strings are errors, nothing
-//! unwinds into the host (a panic becomes fmi2Error and a log line), and the instance's
-//! messages go to the master's logger as data behind a `"%s"` format.
+//! checked against the live instances, one call at a time is admitted per instance,
+//! NULL arrays and strings are errors, nothing unwinds into the host (a panic becomes
+//! fmi2Error and a log line), and the instance's messages go to the master's logger as
+//! data behind a `"%s"` format.
 
 #![allow(non_snake_case)]
 
+use std::cell::UnsafeCell;
 use std::collections::HashSet;
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
 use super::instance::{instantiate, LogRecord, Phase, SavedState, Slave, Status, StatusKind};
@@ -46,30 +49,52 @@ pub struct Fmi2CallbackFunctions {
 const FMI2_COSIMULATION: c_int = 1;
 const ERROR: Fmi2Status = Status::Error as Fmi2Status;
 
-/// What an `fmi2Component` points to.
-struct Handle {
-    instance: Box<dyn Slave>,
-    logger: Fmi2CallbackLogger,
+/// Where an instance's messages go, fixed by fmi2Instantiate: the master's logger, its
+/// environment pointer and the instance's name.
+#[derive(Clone)]
+struct Logger {
+    callback: Fmi2CallbackLogger,
     environment: Fmi2ComponentEnvironment,
     name: CString,
+}
+
+impl Logger {
+    fn send(&self, record: &LogRecord) {
+        // SAFETY: the callback and environment are the ones the master gave us.
+        unsafe { send(self.callback, self.environment, &self.name, record) };
+    }
+}
+
+/// What an `fmi2Component` points to.
+struct Entry {
+    /// Set while a call runs on the instance. FMI 2.0 admits one call at a time per
+    /// instance; another call meanwhile (from a second thread, or from the master's
+    /// logger while the instance logs) is refused instead of racing the first for the
+    /// instance, or freeing it under the first's feet.
+    busy: AtomicBool,
+    logger: Logger,
+    handle: UnsafeCell<Handle>,
+}
+
+/// The instance and what the calls on it keep.
+struct Handle {
+    instance: Box<dyn Slave>,
+    logger: Logger,
     /// Strings handed out by the last fmi2GetString (valid until the next call).
     strings: Vec<CString>,
     /// FMU states created for this instance and not yet freed.
     states: HashSet<usize>,
 }
 
-/// Addresses of the live handles: a pointer that is not one of them is refused instead
-/// of being dereferenced. A constant static (no lazy allocation) whose buffer is freed
+/// Addresses of the live entries: a pointer that is not one of them is refused instead
+/// of being dereferenced. A call marks its entry busy under this lock and fmi2FreeInstance
+/// frees only an entry that is not busy, under this lock too. A constant static (no lazy allocation) whose buffer is freed
 /// when the last instance is: a host that unloads the library after freeing its
 /// instances finds nothing of ours left on its heap.
 static LIVE: Mutex<Vec<usize>> = Mutex::new(Vec::new());
 
 fn live() -> std::sync::MutexGuard<'static, Vec<usize>> {
     LIVE.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-fn is_live(c: Fmi2Component) -> bool {
-    live().contains(&(c as usize))
 }
 
 /// Bytes the registry of live instances holds on the heap (0 when none is live).
@@ -108,10 +133,50 @@ unsafe fn send(
 impl Handle {
     fn flush(&mut self) {
         for record in self.instance.take_records() {
-            // SAFETY: logger and environment are the ones the master gave us.
-            unsafe { send(self.logger, self.environment, &self.name, &record) };
+            self.logger.send(&record);
         }
     }
+}
+
+/// Why an instance cannot be had for a call.
+enum Unavailable {
+    /// NULL, never instantiated here, or freed.
+    NotLive,
+    /// Another call on it is running; its logger, to tell the master.
+    Busy(Logger),
+}
+
+/// Marks the live entry behind `c` busy, and returns it.
+///
+/// # Safety
+/// `c` is any pointer.
+unsafe fn occupy<'a>(c: Fmi2Component) -> Result<&'a Entry, Unavailable> {
+    let live = live();
+    if c.is_null() || !live.contains(&(c as usize)) {
+        return Err(Unavailable::NotLive);
+    }
+    // SAFETY: `c` is a live entry made by fmi2Instantiate. It stays valid while the
+    // registry's lock is held, and after that while it is busy: fmi2FreeInstance frees
+    // no busy entry.
+    let entry = unsafe { &*(c as *const Entry) };
+    if entry.busy.swap(true, Ordering::Acquire) {
+        // A copy: once the lock is released the other call may end and the entry be freed.
+        return Err(Unavailable::Busy(entry.logger.clone()));
+    }
+    Ok(entry)
+}
+
+/// The master's message for a call refused because another runs on the instance.
+fn refuse_concurrent_call(logger: &Logger, call: &str, consequence: &str) {
+    logger.send(&LogRecord {
+        status: Status::Error,
+        category: "logStatusError",
+        message: format!(
+            "{call}: refused{consequence}: another call on this instance is still running. \
+             FMI 2.0 admits one call at a time per instance: from one thread at a time, and \
+             none from within the logger while the instance logs"
+        ),
+    });
 }
 
 /// Runs `body` on the instance behind `c`, catching panics and flushing the log.
@@ -120,12 +185,18 @@ unsafe fn with_handle(
     call: &str,
     body: impl FnOnce(&mut Handle) -> Status,
 ) -> Fmi2Status {
-    if c.is_null() || !is_live(c) {
-        return ERROR;
-    }
-    // SAFETY: `c` is a live handle created by fmi2Instantiate (checked above); the
-    // standard forbids concurrent calls on one instance.
-    let handle = unsafe { &mut *(c as *mut Handle) };
+    // SAFETY: any pointer may be passed to `occupy`.
+    let entry = match unsafe { occupy(c) } {
+        Ok(entry) => entry,
+        Err(Unavailable::NotLive) => return ERROR,
+        Err(Unavailable::Busy(logger)) => {
+            refuse_concurrent_call(&logger, call, "");
+            return ERROR;
+        }
+    };
+    // SAFETY: this call has marked the entry busy, so no other reference to the handle
+    // exists until it clears the mark.
+    let handle = unsafe { &mut *entry.handle.get() };
     let status = match catch_unwind(AssertUnwindSafe(|| body(&mut *handle))) {
         Ok(status) => status,
         Err(panic) => {
@@ -140,12 +211,13 @@ unsafe fn with_handle(
                 message: format!("{call}: internal error ({what}); the instance must be reset"),
             };
             handle.instance.force_error();
-            // SAFETY: as in `flush`.
-            unsafe { send(handle.logger, handle.environment, &handle.name, &record) };
+            handle.logger.send(&record);
             Status::Error
         }
     };
     handle.flush();
+    // The last touch of the entry: from here it may be freed.
+    entry.busy.store(false, Ordering::Release);
     status as Fmi2Status
 }
 
@@ -264,7 +336,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         unsafe { send(logger, environment, &name_c, &record) };
         std::ptr::null_mut()
     };
-    let result = catch_unwind(AssertUnwindSafe(|| -> Result<Handle, String> {
+    let result = catch_unwind(AssertUnwindSafe(|| -> Result<Entry, String> {
         let name = text(instance_name)
             .ok_or("fmi2Instantiate: instanceName is NULL")?
             .to_str()
@@ -287,18 +359,25 @@ pub unsafe extern "C" fn fmi2Instantiate(
             None => None,
         };
         let instance = instantiate(guid, location, logging_on != 0)?;
-        Ok(Handle {
-            instance,
-            logger,
+        let logger = Logger {
+            callback: logger,
             environment,
             name: c_string(name),
-            strings: Vec::new(),
-            states: HashSet::new(),
+        };
+        Ok(Entry {
+            busy: AtomicBool::new(false),
+            logger: logger.clone(),
+            handle: UnsafeCell::new(Handle {
+                instance,
+                logger,
+                strings: Vec::new(),
+                states: HashSet::new(),
+            }),
         })
     }));
     match result {
-        Ok(Ok(handle)) => {
-            let ptr = Box::into_raw(Box::new(handle));
+        Ok(Ok(entry)) => {
+            let ptr = Box::into_raw(Box::new(entry));
             live().push(ptr as usize);
             ptr as Fmi2Component
         }
@@ -311,26 +390,34 @@ pub unsafe extern "C" fn fmi2Instantiate(
 /// `c` from fmi2Instantiate (or NULL); not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
-    let removed = {
+    {
         let mut set = live();
-        let position = set.iter().position(|&p| !c.is_null() && p == c as usize);
-        if let Some(i) = position {
-            set.swap_remove(i);
-            if set.is_empty() {
-                *set = Vec::new();
-            }
+        let Some(i) = set.iter().position(|&p| !c.is_null() && p == c as usize) else {
+            return;
+        };
+        // SAFETY: `c` is a live entry (found above, the lock held).
+        let entry = unsafe { &*(c as *const Entry) };
+        if entry.busy.load(Ordering::Acquire) {
+            let logger = entry.logger.clone();
+            drop(set);
+            refuse_concurrent_call(&logger, "fmi2FreeInstance", " (the instance is not freed)");
+            return;
         }
-        position.is_some()
-    };
-    if removed {
-        // SAFETY: `c` was created by Box::into_raw in fmi2Instantiate and was live.
-        let handle = unsafe { Box::from_raw(c as *mut Handle) };
-        for state in &handle.states {
-            // SAFETY: every registered state is a Box<SavedState> made by this module.
-            drop(unsafe { Box::from_raw(*state as *mut SavedState) });
+        set.swap_remove(i);
+        if set.is_empty() {
+            *set = Vec::new();
         }
-        let _ = catch_unwind(AssertUnwindSafe(|| drop(handle)));
     }
+    // SAFETY: `c` was created by Box::into_raw in fmi2Instantiate, was live and not busy,
+    // and is live no more: no call can reach it now.
+    let handle = unsafe { Box::from_raw(c as *mut Entry) }
+        .handle
+        .into_inner();
+    for state in &handle.states {
+        // SAFETY: every registered state is a Box<SavedState> made by this module.
+        drop(unsafe { Box::from_raw(*state as *mut SavedState) });
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| drop(handle)));
 }
 
 /// # Safety
@@ -1074,9 +1161,10 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
 /// # Safety
 /// `c` from fmi2Instantiate or NULL.
 pub unsafe fn phase_of(c: Fmi2Component) -> Option<Phase> {
-    if c.is_null() || !is_live(c) {
-        return None;
-    }
-    // SAFETY: live handle.
-    Some(unsafe { &*(c as *const Handle) }.instance.phase())
+    // SAFETY: any pointer may be passed to `occupy`.
+    let entry = unsafe { occupy(c) }.ok()?;
+    // SAFETY: marked busy by this call.
+    let phase = unsafe { &*entry.handle.get() }.instance.phase();
+    entry.busy.store(false, Ordering::Release);
+    Some(phase)
 }
