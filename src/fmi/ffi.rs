@@ -79,7 +79,6 @@ struct Entry {
 /// The instance and what the calls on it keep.
 struct Handle {
     instance: Box<dyn Slave>,
-    logger: Logger,
     /// Strings handed out by the last fmi2GetString (valid until the next call).
     strings: Vec<CString>,
     /// FMU states created for this instance and not yet freed.
@@ -87,10 +86,11 @@ struct Handle {
 }
 
 /// Addresses of the live entries: a pointer that is not one of them is refused instead
-/// of being dereferenced. A call marks its entry busy under this lock and fmi2FreeInstance
-/// frees only an entry that is not busy, under this lock too. A constant static (no lazy allocation) whose buffer is freed
-/// when the last instance is: a host that unloads the library after freeing its
-/// instances finds nothing of ours left on its heap.
+/// of being dereferenced. A call marks its entry busy under this lock, and
+/// fmi2FreeInstance frees only an entry that is not busy, under this lock too. A
+/// constant static (no lazy allocation) whose buffer is freed when the last instance is:
+/// a host that unloads the library after freeing its instances finds nothing of ours
+/// left on its heap.
 static LIVE: Mutex<Vec<usize>> = Mutex::new(Vec::new());
 
 fn live() -> std::sync::MutexGuard<'static, Vec<usize>> {
@@ -131,9 +131,9 @@ unsafe fn send(
 }
 
 impl Handle {
-    fn flush(&mut self) {
+    fn flush(&mut self, logger: &Logger) {
         for record in self.instance.take_records() {
-            self.logger.send(&record);
+            logger.send(&record);
         }
     }
 }
@@ -211,11 +211,11 @@ unsafe fn with_handle(
                 message: format!("{call}: internal error ({what}); the instance must be reset"),
             };
             handle.instance.force_error();
-            handle.logger.send(&record);
+            entry.logger.send(&record);
             Status::Error
         }
     };
-    handle.flush();
+    handle.flush(&entry.logger);
     // The last touch of the entry: from here it may be freed.
     entry.busy.store(false, Ordering::Release);
     status as Fmi2Status
@@ -359,17 +359,15 @@ pub unsafe extern "C" fn fmi2Instantiate(
             None => None,
         };
         let instance = instantiate(guid, location, logging_on != 0)?;
-        let logger = Logger {
-            callback: logger,
-            environment,
-            name: c_string(name),
-        };
         Ok(Entry {
             busy: AtomicBool::new(false),
-            logger: logger.clone(),
+            logger: Logger {
+                callback: logger,
+                environment,
+                name: c_string(name),
+            },
             handle: UnsafeCell::new(Handle {
                 instance,
-                logger,
                 strings: Vec::new(),
                 states: HashSet::new(),
             }),
