@@ -695,16 +695,7 @@ fn speed_below_the_valid_range_warns() {
 #[test]
 fn generated_table_reads_back_and_matches_the_shipped_rows() {
     let out = scratch("coarse.dat");
-    let (ok, _, stderr) = bogie(&[
-        "table",
-        "generate",
-        "--y-max",
-        "8",
-        "--y-step",
-        "0.1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (ok, _, stderr) = bogie(&common::generate_args("8", &out));
     assert!(ok, "{stderr}");
     let table = ContactTable::from_file(&out).unwrap();
     assert_eq!(table.len(), 161);

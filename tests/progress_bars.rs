@@ -12,32 +12,21 @@ fn scratch(name: &str) -> PathBuf {
 
 /// Runs `bogie args` with its standard error on a new pseudo-terminal: whether it
 /// succeeded and everything it wrote there.
-fn bogie_on_a_terminal(args: &[&str]) -> (bool, String) {
+fn bogie_on_a_terminal<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (bool, String) {
     let mut command = Command::new(env!("CARGO_BIN_EXE_bogie"));
     command.args(args);
     common::on_a_terminal(command)
 }
 
-fn bogie_piped(args: &[&str]) -> (bool, String) {
+fn bogie_piped<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (bool, String) {
     let (ok, _, stderr) = common::bogie(args);
     (ok, stderr)
-}
-
-fn generate_args(out: &std::path::Path) -> Vec<String> {
-    [
-        "table", "generate", "--y-max", "8", "--y-step", "0.1", "--out",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .chain([out.to_string_lossy().into_owned()])
-    .collect()
 }
 
 #[test]
 fn table_generation_shows_its_rows_on_a_terminal_and_nothing_in_a_log() {
     let (on_terminal, in_log) = (scratch("terminal.dat"), scratch("log.dat"));
-    let args = generate_args(&on_terminal);
-    let (ok, terminal) = bogie_on_a_terminal(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let (ok, terminal) = bogie_on_a_terminal(&common::generate_args("8", &on_terminal));
     assert!(ok, "{terminal}");
     // The bar counts the 161 rows of ±8 mm in 0.1 mm steps, and is drawn over itself.
     assert!(terminal.contains("generating the table ["), "{terminal:?}");
@@ -49,8 +38,7 @@ fn table_generation_shows_its_rows_on_a_terminal_and_nothing_in_a_log() {
     // The summary line follows the cleared bar.
     assert!(terminal.contains("bogie: wrote"), "{terminal:?}");
 
-    let args = generate_args(&in_log);
-    let (ok, log) = bogie_piped(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let (ok, log) = bogie_piped(&common::generate_args("8", &in_log));
     assert!(ok, "{log}");
     assert!(!log.contains("generating the table"), "{log}");
     assert!(!log.contains('\r') && !log.contains('\x1b'), "{log:?}");

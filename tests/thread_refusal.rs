@@ -16,7 +16,7 @@ const UNUSED_USER: libc::uid_t = 3_999_999_999;
 
 /// `bogie args` as a process whose user may run this one process and no more threads.
 /// The binary and the project's table are readable by any user.
-fn without_threads(args: &[&str]) -> Command {
+fn without_threads<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Command {
     let mut command = Command::new(env!("CARGO_BIN_EXE_bogie"));
     command.args(args);
     // SAFETY: between fork and exec the closure makes only system calls, which are
@@ -104,23 +104,10 @@ fn the_linear_scan_without_threads_finds_the_same_v_h_and_says_so() {
 #[test]
 fn a_table_generated_without_threads_is_the_same_file() {
     let dir = open_scratch();
-    let generate = |out: &std::path::Path| {
-        [
-            "table", "generate", "--y-max", "2", "--y-step", "0.1", "--out",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .chain([out.to_string_lossy().into_owned()])
-        .collect::<Vec<_>>()
-    };
     let (threaded, single) = (dir.join("threaded.dat"), dir.join("single.dat"));
-    let args = generate(&threaded);
-    let (ok, _, stderr) = common::bogie(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let (ok, _, stderr) = common::bogie(&common::generate_args("2", &threaded));
     assert!(ok, "{stderr}");
-    let args = generate(&single);
-    let (ok, _, stderr) = output(without_threads(
-        &args.iter().map(String::as_str).collect::<Vec<_>>(),
-    ));
+    let (ok, _, stderr) = output(without_threads(&common::generate_args("2", &single)));
     assert!(ok, "{stderr}");
     assert_refusal_told(&stderr);
     let (a, b) = (
@@ -134,17 +121,7 @@ fn a_table_generated_without_threads_is_the_same_file() {
 #[test]
 fn a_progress_bar_without_its_clock_still_counts_on_a_terminal() {
     let out = open_scratch().join("terminal.dat");
-    let command = without_threads(&[
-        "table",
-        "generate",
-        "--y-max",
-        "8",
-        "--y-step",
-        "0.1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let (ok, terminal) = common::on_a_terminal(command);
+    let (ok, terminal) = common::on_a_terminal(without_threads(&common::generate_args("8", &out)));
     assert!(ok, "{terminal}");
     assert!(terminal.contains("/161 rows"), "{terminal:?}");
     assert!(terminal.contains("bogie: wrote"), "{terminal:?}");

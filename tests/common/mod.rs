@@ -22,7 +22,7 @@ pub fn scratch_dir(name: &str) -> PathBuf {
 
 /// Runs the command line `bogie args`: whether it succeeded, its standard output and
 /// its standard error (a pipe, as in a log).
-pub fn bogie(args: &[&str]) -> (bool, String, String) {
+pub fn bogie<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (bool, String, String) {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_bogie"))
         .args(args)
         .output()
@@ -80,6 +80,18 @@ pub fn on_a_terminal(mut command: Command) -> (bool, String) {
         status.success(),
         String::from_utf8_lossy(&text).into_owned(),
     )
+}
+
+/// The arguments of `bogie table generate` (the project's profiles) over ±`y_max` mm in
+/// 0.1 mm steps, into `out`.
+pub fn generate_args(y_max: &str, out: &std::path::Path) -> Vec<std::ffi::OsString> {
+    [
+        "table", "generate", "--y-max", y_max, "--y-step", "0.1", "--out",
+    ]
+    .iter()
+    .map(std::ffi::OsString::from)
+    .chain([out.as_os_str().to_owned()])
+    .collect()
 }
 
 /// A plausible synthetic table text (values near the reference table's centre row,
