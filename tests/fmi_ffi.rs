@@ -415,3 +415,119 @@ fn contact_outputs_computed_on_demand_agree_with_one_call_for_all() {
         fmi2FreeInstance(by_parts.c);
     }
 }
+
+/// The master's floating-point environment (x86-64's MXCSR), for the test of a master that
+/// runs in its own.
+#[cfg(target_arch = "x86_64")]
+mod master_environment {
+    use std::arch::asm;
+
+    /// Traps on invalid operations, division by zero and overflow (their mask bits 7, 9
+    /// and 10 clear), rounding upward, flush-to-zero, denormals-are-zero, and an inexact
+    /// flag of the master's own raised.
+    pub const TRAPS_UPWARD_FLUSHING: u32 = 0x1900 | 0x4000 | 0x8000 | 0x0040 | 0x0020;
+    pub const DEFAULT: u32 = 0x1F80;
+
+    pub fn read() -> u32 {
+        let mut value: u32 = 0;
+        // SAFETY: stmxcsr stores the register into the u32 it is given.
+        unsafe { asm!("stmxcsr [{}]", in(reg) &mut value, options(nostack)) };
+        value
+    }
+
+    pub fn write(value: u32) {
+        // SAFETY: both values above are valid MXCSR contents.
+        unsafe { asm!("ldmxcsr [{}]", in(reg) &value, options(nostack, readonly)) };
+    }
+
+    /// `call` entered in `environment`; asserts that it is what the call leaves, and
+    /// comes back to the default for the test's own code.
+    pub fn within<R>(environment: u32, call: impl FnOnce() -> R) -> R {
+        write(environment);
+        let result = call();
+        let after = read();
+        write(DEFAULT);
+        assert_eq!(after, environment, "MXCSR after the call: {after:#x}");
+        result
+    }
+}
+
+/// Under traps a lane's arithmetic for a lifted wheel (0/0, then a select) would end the
+/// master's process with SIGFPE, on the project's table at 135 m/s within 0.2 s; under
+/// upward rounding and flush-to-zero the results would drift from the engine's.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn calls_run_in_the_default_floating_point_environment_whatever_the_masters() {
+    use master_environment::{within, DEFAULT, TRAPS_UPWARD_FLUSHING};
+    let table = CString::new(common::project_table_path().to_str().unwrap()).unwrap();
+    let names: Vec<String> = ["front", "rear", "frame"]
+        .iter()
+        .flat_map(|body| {
+            [
+                "y", "y_dot", "z", "z_dot", "psi", "psi_dot", "phi", "phi_dot",
+            ]
+            .iter()
+            .map(move |q| format!("{body}.{q}"))
+        })
+        .chain(
+            [
+                "front.beta_dot",
+                "rear.beta_dot",
+                "front.left.qpen",
+                "rear.right.xi_y",
+            ]
+            .map(String::from),
+        )
+        .collect();
+    let outputs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+    let run = |environment: u32| -> Vec<f64> {
+        let fmu = within(environment, || instantiate(&callbacks()));
+        let c = fmu.c;
+        let mut samples = Vec::new();
+        // SAFETY: a live instance, valid arrays.
+        unsafe {
+            let call = |f: &dyn Fn() -> i32| within(environment, f);
+            assert_eq!(
+                call(&|| fmi2SetString(
+                    c,
+                    [vr("contact_table")].as_ptr(),
+                    1,
+                    [table.as_ptr()].as_ptr()
+                )),
+                OK
+            );
+            assert_eq!(call(&|| fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0)), OK);
+            assert_eq!(call(&|| fmi2EnterInitializationMode(c)), OK);
+            assert_eq!(call(&|| fmi2ExitInitializationMode(c)), OK);
+            for k in 0..50 {
+                // Reckoned outside the calls: the test's own arithmetic raises flags too.
+                let t = k as f64 * 0.01;
+                assert_eq!(call(&|| fmi2DoStep(c, t, 0.01, 1)), OK);
+                let mut values = vec![0.0; outputs.len()];
+                let into = values.as_mut_ptr();
+                assert_eq!(
+                    call(&|| fmi2GetReal(c, outputs.as_ptr(), outputs.len(), into)),
+                    OK
+                );
+                samples.extend(values);
+            }
+            within(environment, || fmi2FreeInstance(c));
+        }
+        samples
+    };
+    // The synthetic table of the instances' resources is written (and its figures
+    // formatted) before any call runs within an environment.
+    resources();
+    let default = run(DEFAULT);
+    let masters = run(TRAPS_UPWARD_FLUSHING);
+    assert!(default.iter().all(|v| v.is_finite()));
+    // The front wheelset moves (the run is not trivially the same).
+    assert!(default.iter().step_by(names.len()).any(|y| y.abs() > 1e-4));
+    assert!(
+        default
+            .iter()
+            .map(|v| v.to_bits())
+            .eq(masters.iter().map(|v| v.to_bits())),
+        "the master's environment changed the results"
+    );
+}

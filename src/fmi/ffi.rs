@@ -1,8 +1,8 @@
 //! The 34 functions of the FMI 2.0 Co-Simulation C ABI (`fmi2Functions.h`), unprefixed.
 //!
 //! Each is a thin, defensive translation to [`Instance`]: the component pointer is
-//! checked against the live instances, one call at a time is admitted per instance,
-//! NULL arrays and strings are errors, nothing unwinds into the host (a panic becomes
+//! checked against the live instances, one call at a time is admitted per instance, it
+//! runs in the default floating-point environment whatever the master's, NULL arrays and strings are errors, nothing unwinds into the host (a panic becomes
 //! fmi2Error and a log line), and the instance's messages go to the master's logger as
 //! data behind a `"%s"` format.
 
@@ -15,6 +15,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
+use super::float_env::DefaultFloatingPoint;
 use super::instance::{instantiate, LogRecord, Phase, SavedState, Slave, Status, StatusKind};
 
 pub type Fmi2Component = *mut c_void;
@@ -185,6 +186,7 @@ unsafe fn with_handle(
     call: &str,
     body: impl FnOnce(&mut Handle) -> Status,
 ) -> Fmi2Status {
+    let _environment = DefaultFloatingPoint::enter();
     // SAFETY: any pointer may be passed to `occupy`.
     let entry = match unsafe { occupy(c) } {
         Ok(entry) => entry,
@@ -320,6 +322,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     if functions.is_null() {
         return std::ptr::null_mut();
     }
+    let _environment = DefaultFloatingPoint::enter();
     // SAFETY: non-NULL, and the master passes a valid callback struct.
     let functions = unsafe { &*functions };
     let (logger, environment) = (functions.logger, functions.component_environment);
@@ -388,6 +391,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 /// `c` from fmi2Instantiate (or NULL); not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+    let _environment = DefaultFloatingPoint::enter();
     {
         let mut set = live();
         let Some(i) = set.iter().position(|&p| !c.is_null() && p == c as usize) else {

@@ -2,13 +2,15 @@
 //! engine, for each FMU the crate builds. `description` is generated from the model
 //! descriptions; `model` is what a model supplies to become an FMU; `instance` the state
 //! machine they share; `fmu_state` the serialized states; `ffi` the exported C
-//! functions, one binary for every FMU (`fmi2Instantiate` picks the model by its GUID).
+//! functions, one binary for every FMU (`fmi2Instantiate` picks the model by its GUID),
+//! each run in the floating-point environment the model is compiled for (`float_env`).
 //! `bogie` is `CooperriderBogie.fmu`, `car_body` is `CarBody.fmu`.
 
 pub mod bogie;
 pub mod car_body;
 pub mod description;
 pub mod ffi;
+mod float_env;
 pub mod fmu_state;
 pub mod instance;
 pub mod model;
