@@ -33,7 +33,8 @@ impl<T> Beside<'_, T> {
 
 /// Starts `work` on a thread of `scope`; when the OS refuses the thread, does it here and
 /// now. `work` is cloned for the thread so that it is still at hand for the refusal:
-/// closures over references, as the analyses' are, clone for nothing.
+/// a closure over references clones for nothing (the bifurcation's up-sweep clones its
+/// list of speeds once).
 pub fn beside<'scope, T, F>(scope: &'scope Scope<'scope, '_>, work: F) -> Beside<'scope, T>
 where
     F: FnOnce() -> T + Send + Clone + 'scope,

@@ -521,8 +521,13 @@ fn calls_run_in_the_default_floating_point_environment_whatever_the_masters() {
     let default = run(DEFAULT);
     let masters = run(TRAPS_UPWARD_FLUSHING);
     assert!(default.iter().all(|v| v.is_finite()));
-    // The front wheelset moves (the run is not trivially the same).
-    assert!(default.iter().step_by(names.len()).any(|y| y.abs() > 1e-4));
+    // The bogie moves: the front wheelset's lateral displacement of the last sample is
+    // not its first's (the comparison below is of a run, not of a state at rest).
+    let front_y: Vec<f64> = default.iter().step_by(names.len()).copied().collect();
+    assert!(
+        (front_y[front_y.len() - 1] - front_y[0]).abs() > 1e-6,
+        "{front_y:?}"
+    );
     assert!(
         default
             .iter()
