@@ -118,13 +118,14 @@ where
             Some(JacobianSnapshot {
                 valid: self.jacobian_valid,
                 age: self.jacobian_age,
-                matrix: self.jacobian.transpose().as_slice().to_vec(),
+                // Row by row, without a transposed copy on the stack.
+                matrix: self.jacobian.row_iter().flatten().copied().collect(),
                 time_derivative: self.time_derivative.to_vec(),
             }),
         )
     }
 
-    pub fn from_snapshot(s: &IntegratorSnapshot<N>) -> Result<Self, String> {
+    pub fn from_snapshot(s: &IntegratorSnapshot<N>) -> Result<Box<Self>, String> {
         let jacobian = match (&s.method, &s.jacobian) {
             (Method::Ros34pw2, Some(j)) => j,
             _ => {
@@ -142,16 +143,21 @@ where
                 jacobian.time_derivative.len()
             ));
         }
-        let mut time_derivative = [0.0; N];
-        time_derivative.copy_from_slice(&jacobian.time_derivative);
-        Ok(Self {
-            course: Course::from_snapshot(s),
-            jacobian: SMatrix::from_row_slice(&jacobian.matrix),
-            time_derivative,
-            jacobian_valid: jacobian.valid,
-            jacobian_age: jacobian.age,
-            ..Self::new(s.options)
-        })
+        // Filled in the box: a Jacobian of N × N built on the stack and moved would
+        // take that much of the master's stack twice over.
+        let mut restored = Box::new(Self::new(s.options));
+        restored.course = Course::from_snapshot(s);
+        for (i, row) in jacobian.matrix.chunks_exact(N).enumerate() {
+            for (j, &value) in row.iter().enumerate() {
+                restored.jacobian[(i, j)] = value;
+            }
+        }
+        restored
+            .time_derivative
+            .copy_from_slice(&jacobian.time_derivative);
+        restored.jacobian_valid = jacobian.valid;
+        restored.jacobian_age = jacobian.age;
+        Ok(restored)
     }
 
     pub fn options(&self) -> &IntegratorOptions {

@@ -8,11 +8,15 @@ use super::{
 };
 
 /// One of the methods, dispatched per step (not per evaluation).
+///
+/// The Rosenbrock method is boxed: its N × N Jacobian would make every solver that
+/// large (8.5 KB for the bogie, 38 KB for the wagon), and every move of a run, into an
+/// FMU instance or an FMU state, a copy of it on the stack of a master's thread.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Solver<const N: usize> {
     Dopri5(Dopri5<N>),
     Tsit5(Tsit5<N>),
-    Ros34pw2(Ros34pw2<N>),
+    Ros34pw2(Box<Ros34pw2<N>>),
 }
 
 /// `$body` with `$s` bound to the method's integrator.
@@ -35,7 +39,7 @@ where
         match method {
             Method::Dopri5 => Solver::Dopri5(Dopri5::new(options)),
             Method::Tsit5 => Solver::Tsit5(Tsit5::new(options)),
-            Method::Ros34pw2 => Solver::Ros34pw2(Ros34pw2::new(options)),
+            Method::Ros34pw2 => Solver::Ros34pw2(Box::new(Ros34pw2::new(options))),
         }
     }
 
