@@ -102,6 +102,11 @@ impl<'a> Reader<'a> {
         }
         Ok(out)
     }
+    /// `n` values into the heap: a Jacobian's N × N would take that much of the
+    /// master's stack as an array.
+    pub fn f64_vec(&mut self, n: usize) -> Result<Vec<f64>, String> {
+        (0..n).map(|_| self.f64()).collect()
+    }
     pub fn str(&mut self) -> Result<String, String> {
         let n = self.u32()? as usize;
         let bytes = self.take(n)?;

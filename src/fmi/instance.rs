@@ -158,8 +158,11 @@ pub struct Core<M: FmuModel> {
 ///
 /// The costly outputs ([`FmuModel::costly_output`]) are computed only once a call asks
 /// for one of them; the flag beside the outputs says whether they are in.
+///
+/// The run is boxed so that an instance, and an FMU state, stays small: each is moved
+/// by value on the stack of the master's thread, which a master may have made small.
 pub struct RunSlot<M: FmuModel> {
-    run: Option<M::Run>,
+    run: Option<Box<M::Run>>,
     outputs: Option<(M::Outputs, bool)>,
 }
 
@@ -181,18 +184,18 @@ impl<M: FmuModel> RunSlot<M> {
     }
 
     pub(super) fn get(&self) -> Option<&M::Run> {
-        self.run.as_ref()
+        self.run.as_deref()
     }
 
     /// The run for changing it; its outputs are forgotten.
     pub(super) fn get_mut(&mut self) -> Option<&mut M::Run> {
         self.outputs = None;
-        self.run.as_mut()
+        self.run.as_deref_mut()
     }
 
     pub(super) fn set(&mut self, run: Option<M::Run>) {
         self.outputs = None;
-        self.run = run;
+        self.run = run.map(Box::new);
     }
 
     pub(super) fn is_some(&self) -> bool {
@@ -203,7 +206,7 @@ impl<M: FmuModel> RunSlot<M> {
     /// not since its last change); `None` without a run. A failure is not kept: the next
     /// call tries again.
     fn outputs(&mut self, costly: bool) -> Option<Result<&M::Outputs, String>> {
-        let run = self.run.as_ref()?;
+        let run = self.run.as_deref()?;
         let missing = match &self.outputs {
             None => true,
             Some((_, with_costly)) => costly && !with_costly,

@@ -210,8 +210,8 @@ fn read_integrator(r: &mut Reader) -> Result<IntegratorSnapshot<STATES>, String>
     let jacobian = if r.bool()? {
         let valid = r.bool()?;
         let age = r.u64()?;
-        let matrix = r.f64s::<{ STATES * STATES }>()?.to_vec();
-        let time_derivative = r.f64s::<STATES>()?.to_vec();
+        let matrix = r.f64_vec(STATES * STATES)?;
+        let time_derivative = r.f64_vec(STATES)?;
         if !matrix.iter().chain(&time_derivative).all(|v| v.is_finite()) {
             return Err("the stored Jacobian is not finite".into());
         }
