@@ -337,6 +337,10 @@ def run_bogie(binary, args, timeout):
             report = None
         if isinstance(report, dict) and report.get("errors"):
             return report
+        # Not engine_cli.error_line: this runs on the workers, which get the study's own
+        # functions from the client (pickled by value, as __main__'s are) but not
+        # scripts/ to import from on a remote machine. "error:" also keeps clap's
+        # one-line "error: unexpected argument …" without its usage text.
         lines = [line for line in run.stderr.splitlines() if "error:" in line] or run.stderr.splitlines()[-1:]
         raise RuntimeError(lines[-1] if lines else f"bogie exited with {run.returncode}")
     return json.loads(run.stdout)
