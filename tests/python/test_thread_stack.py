@@ -1,7 +1,8 @@
 """Both FMUs as shipped run on a master's thread with a small stack: 64 KiB holds every
 call of their whole life, with each integration method, the FMU states and the master's
-logger called back on that thread. The deepest call needs about 36 KiB; a master that
-gives its threads 64 KiB (or musl's default 128 KiB) must not see the process end by a
+logger called back on that thread. The deepest call, fmi2ExitInitializationMode, takes
+about 36 KiB of it in the release build. The FMUs of before needed more than 64 KiB here
+(80 KiB was enough): a master that gave its threads 64 KiB saw its process end by a
 stack overflow.
 
 Each life runs in a child process, so that an overflow, which ends the process by
