@@ -8,6 +8,7 @@ stack overflow.
 Each life runs in a child process, so that an overflow, which ends the process by
 SIGSEGV, is this test's failure with the child's output rather than the end of pytest."""
 
+import json
 import subprocess
 import sys
 
@@ -16,7 +17,7 @@ STACK = 64 * 1024
 # The child: FMPy's FMU2Slave with its default callbacks and every log category on, so
 # that FMPy's logger, a Python function, runs on the small thread inside the FMU's calls.
 LIFE = r"""
-import sys, threading
+import json, sys, threading
 from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave
 
@@ -88,7 +89,7 @@ threading.stack_size(stack)
 thread = threading.Thread(target=life)
 thread.start()
 thread.join()
-print(sorted(done.items()))
+print(json.dumps(done))
 sys.exit(0 if len(done) == 4 else 1)
 """
 
@@ -100,5 +101,9 @@ def test_both_fmus_live_on_a_64_kib_thread_stack(model, car_body_model):
     assert child.returncode == 0, (
         f"the FMUs' life on a {STACK // 1024} KiB thread ended with status {child.returncode}"
         f" (-11: SIGSEGV, a stack overflow)\n{child.stdout}\n{child.stderr[-3000:]}")
-    # Every life ran to its end and read every Real variable.
-    assert "('car_body'," in child.stdout and "('ros34pw2'," in child.stdout, child.stdout
+    # Every life ran to its end and read every Real variable (the child's last line).
+    done = json.loads(child.stdout.splitlines()[-1])
+    reals = {name: sum(v.type == "Real" for v in md.modelVariables)
+             for name, (md, _) in (("bogie", model), ("car_body", car_body_model))}
+    assert done == {"dopri5": reals["bogie"], "tsit5": reals["bogie"], "ros34pw2": reals["bogie"],
+                    "car_body": reals["car_body"]}, child.stdout[-2000:]
