@@ -8,7 +8,7 @@ use std::os::unix::fs::PermissionsExt;
 use std::os::unix::process::CommandExt;
 use std::process::Command;
 
-use common::project_table_path;
+use common::{output, project_table_path};
 
 /// A user id no process has. Root's process limit is not enforced, so as root the
 /// child first becomes this user, whose only process it then is.
@@ -39,15 +39,6 @@ fn without_threads<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Command {
         });
     }
     command
-}
-
-fn output(mut command: Command) -> (bool, String, String) {
-    let out = command.output().expect("bogie runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 /// A scratch folder that the unused user may write in.

@@ -23,10 +23,15 @@ pub fn scratch_dir(name: &str) -> PathBuf {
 /// Runs the command line `bogie args`: whether it succeeded, its standard output and
 /// its standard error (a pipe, as in a log).
 pub fn bogie<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (bool, String, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bogie"))
-        .args(args)
-        .output()
-        .expect("bogie runs");
+    let mut command = Command::new(env!("CARGO_BIN_EXE_bogie"));
+    command.args(args);
+    output(command)
+}
+
+/// Runs `command` to its end: whether it succeeded, its standard output and its
+/// standard error.
+pub fn output(mut command: Command) -> (bool, String, String) {
+    let out = command.output().expect("bogie runs");
     (
         out.status.success(),
         String::from_utf8_lossy(&out.stdout).into_owned(),
