@@ -2,9 +2,10 @@
 //!
 //! Each is a thin, defensive translation to [`Instance`]: the component pointer is
 //! checked against the live instances, one call at a time is admitted per instance, it
-//! runs in the default floating-point environment whatever the master's, NULL arrays and strings are errors, nothing unwinds into the host (a panic becomes
-//! fmi2Error and a log line), and the instance's messages go to the master's logger as
-//! data behind a `"%s"` format.
+//! runs in the default floating-point environment whatever the master's, NULL arrays
+//! and strings are errors, nothing unwinds into the host (a panic becomes fmi2Error and
+//! a log line), and the instance's messages go to the master's logger as data behind a
+//! `"%s"` format.
 
 #![allow(non_snake_case)]
 
