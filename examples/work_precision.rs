@@ -17,8 +17,8 @@ use std::cell::Cell;
 use std::sync::Arc;
 
 use cooperrider_bogie::bench::thread_cpu_seconds;
+use cooperrider_bogie::bogie::state::{position_index, Body, Coordinate, STATES};
 use cooperrider_bogie::integrator::IntegratorOptions;
-use cooperrider_bogie::state::{position_index, Body, Coordinate, STATES};
 use cooperrider_bogie::{Bogie, ContactTable, Setup, SpeedProfile};
 use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod};
 

@@ -6,10 +6,10 @@ use std::fmt;
 use std::hint::black_box;
 use std::sync::Arc;
 
+use crate::bogie::speed::SpeedProfile;
+use crate::bogie::state::STATES;
 use crate::integrator::{Method, Statistics};
 use crate::simulation::{Setup, SimulationError};
-use crate::speed::SpeedProfile;
-use crate::state::STATES;
 use crate::table::ContactTable;
 use crate::vehicle::{WagonRunError, WagonSetup};
 

@@ -9,36 +9,26 @@
 // `!(x > 0.0)` is the deliberate way to reject NaN together with the out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod angles;
 pub mod bench;
-pub mod car_body;
-pub mod contact;
-pub mod creep_force;
+pub mod bogie;
 pub mod derailment;
-pub mod equilibrium;
 pub mod figure;
 pub mod fmi;
 pub mod generator;
 pub mod integrator;
 pub mod lanes;
-pub mod model;
-pub mod normal_force;
-pub mod params;
 pub mod profiles;
 pub mod progress;
 pub mod report;
 pub mod simulation;
-pub mod speed;
 pub mod stability;
-pub mod state;
-pub mod suspension;
 pub mod table;
 pub mod text_file;
 pub mod vehicle;
 pub mod workers;
 
-pub use model::{Bogie, ModelError, ModelOptions};
-pub use params::Parameters;
+pub use bogie::model::{Bogie, ModelError, ModelOptions};
+pub use bogie::params::Parameters;
+pub use bogie::speed::SpeedProfile;
 pub use simulation::{Disturbance, Setup, Simulation, SimulationError};
-pub use speed::SpeedProfile;
 pub use table::ContactTable;

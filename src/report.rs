@@ -2,10 +2,10 @@
 //! contact quantities of the Names list, and the secondary suspension's loads on
 //! the car body. Names are shared by the CSV writer and the FMU.
 
-use crate::car_body::{CarBodyLoads, CarBodyMotion};
-use crate::contact::WheelContact;
-use crate::model::{Bogie, ModelError};
-use crate::state::{state_names, Body, STATES};
+use crate::bogie::car_body::{CarBodyLoads, CarBodyMotion};
+use crate::bogie::contact::WheelContact;
+use crate::bogie::model::{Bogie, ModelError};
+use crate::bogie::state::{state_names, Body, STATES};
 use crate::table::Side;
 
 /// Quantities reported per wheel, in output order.

@@ -6,20 +6,20 @@ use std::sync::Arc;
 
 use nalgebra::{Const, DimMin};
 
-use crate::car_body::CarBodyInput;
-use crate::equilibrium::{
+use crate::bogie::car_body::CarBodyInput;
+use crate::bogie::equilibrium::{
     quasi_static_state, static_wheelset_height, EquilibriumError, QuasiStaticError,
 };
+use crate::bogie::model::{Bogie, ModelError, ModelOptions};
+use crate::bogie::params::{ParameterError, Parameters};
+use crate::bogie::speed::{SpeedProfile, LOWEST_VALID_SPEED};
+use crate::bogie::state::{position_index, Body, Coordinate, STATES};
 use crate::figure::{Figure, Rounded};
 use crate::integrator::{
     IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem, Solver,
     Statistics,
 };
-use crate::model::{Bogie, ModelError, ModelOptions};
-use crate::params::{ParameterError, Parameters};
 use crate::report::Snapshot;
-use crate::speed::{SpeedProfile, LOWEST_VALID_SPEED};
-use crate::state::{position_index, Body, Coordinate, STATES};
 use crate::table::ContactTable;
 
 impl OdeSystem<STATES> for Bogie {
@@ -168,7 +168,7 @@ pub enum SimulationError {
 /// The integrator's error with a non-finite state component named as the CSV and the
 /// FMU name it.
 fn named(error: &IntegrationError<ModelError>) -> String {
-    error.describe(|i| crate::state::state_names().get(i).cloned())
+    error.describe(|i| crate::bogie::state::state_names().get(i).cloned())
 }
 
 impl SimulationError {

@@ -10,13 +10,13 @@ mod common;
 use std::sync::Arc;
 
 use common::{project_table, reference_table, run};
-use cooperrider_bogie::equilibrium::{static_wheelset_height, vertical_force_balance};
-use cooperrider_bogie::model::ModelOptions;
+use cooperrider_bogie::bogie::equilibrium::{static_wheelset_height, vertical_force_balance};
+use cooperrider_bogie::bogie::model::ModelOptions;
+use cooperrider_bogie::bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
 use cooperrider_bogie::report::Snapshot;
 use cooperrider_bogie::stability::linear::{
     eigenvalues, jacobian, least_damped_mode, steady_state,
 };
-use cooperrider_bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
 use cooperrider_bogie::table::Side;
 use cooperrider_bogie::{Bogie, ContactTable, Disturbance, Parameters, Setup, SpeedProfile};
 

@@ -5,9 +5,9 @@
 mod common;
 
 use common::project_table;
-use cooperrider_bogie::car_body::{CarBodyInput, CarBodyMotion};
-use cooperrider_bogie::model::ModelOptions;
-use cooperrider_bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
+use cooperrider_bogie::bogie::car_body::{CarBodyInput, CarBodyMotion};
+use cooperrider_bogie::bogie::model::ModelOptions;
+use cooperrider_bogie::bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
 use cooperrider_bogie::{Bogie, Parameters, Setup, SpeedProfile};
 
 /// A state with every body moving: positions and velocities of a few millimetres and

@@ -7,8 +7,8 @@
 mod common;
 
 use common::project_table;
+use cooperrider_bogie::bogie::state::{position_index, Body, Coordinate};
 use cooperrider_bogie::integrator::IntegratorOptions;
-use cooperrider_bogie::state::{position_index, Body, Coordinate};
 use cooperrider_bogie::vehicle::cosimulation::{CoSimulation, Coupling};
 use cooperrider_bogie::vehicle::wagon::bogie_offset;
 use cooperrider_bogie::vehicle::{BogiePosition, WagonSetup, WAGON_STATES};

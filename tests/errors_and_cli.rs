@@ -7,10 +7,10 @@ use std::process::Command;
 use std::sync::Arc;
 
 use common::{bogie, project_table, project_table_path, synthetic_table_text};
+use cooperrider_bogie::bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
 use cooperrider_bogie::integrator::IntegrationError;
 use cooperrider_bogie::report::Snapshot;
 use cooperrider_bogie::simulation::{start_warnings, InitialState};
-use cooperrider_bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
 use cooperrider_bogie::table::sha256_hex;
 use cooperrider_bogie::table::Side;
 use cooperrider_bogie::{

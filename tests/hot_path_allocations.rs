@@ -7,8 +7,8 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::Arc;
 
+use cooperrider_bogie::bogie::state::STATES;
 use cooperrider_bogie::integrator::{Integrator, IntegratorOptions, Method, Solver};
-use cooperrider_bogie::state::STATES;
 use cooperrider_bogie::{ContactTable, Setup, SpeedProfile};
 
 struct CountingAllocator;

@@ -6,6 +6,7 @@ mod common;
 use std::sync::Arc;
 
 use common::{project_table, reference_table};
+use cooperrider_bogie::bogie::state::STATES;
 use cooperrider_bogie::progress::Silent;
 use cooperrider_bogie::stability::analysis::StabilityReport;
 use cooperrider_bogie::stability::analysis::{
@@ -16,7 +17,6 @@ use cooperrider_bogie::stability::cycles::{
     SymmetryBreaking,
 };
 use cooperrider_bogie::stability::linear::{hopf_speed, jacobian, least_damped_mode, steady_state};
-use cooperrider_bogie::state::STATES;
 use cooperrider_bogie::{Bogie, ContactTable, ModelOptions, Parameters, Setup, SpeedProfile};
 
 fn bogie_at(speed: f64) -> Bogie {
@@ -578,9 +578,9 @@ fn v_h_is_refused_where_the_linearisation_does_not_resolve_it() {
 /// wheels.
 #[test]
 fn an_r0_off_the_tables_radius_has_a_rolling_steady_state_and_a_v_h() {
-    use cooperrider_bogie::equilibrium::rolling_spin;
+    use cooperrider_bogie::bogie::equilibrium::rolling_spin;
+    use cooperrider_bogie::bogie::state::Body;
     use cooperrider_bogie::report::Snapshot;
-    use cooperrider_bogie::state::Body;
     use cooperrider_bogie::table::Side;
     let mut v_h = Vec::new();
     for r0 in [0.42, 0.425, 0.43] {

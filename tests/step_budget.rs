@@ -9,9 +9,9 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use common::{bogie, project_table, scratch_dir};
+use cooperrider_bogie::bogie::state::STATES;
 use cooperrider_bogie::integrator::IntegratorOptions;
 use cooperrider_bogie::simulation::StepBudget;
-use cooperrider_bogie::state::STATES;
 use cooperrider_bogie::vehicle::cosimulation::{CoSimulation, Coupling};
 use cooperrider_bogie::vehicle::{WagonRunError, WagonSetup};
 use cooperrider_bogie::{Setup, SimulationError};

@@ -8,8 +8,8 @@ mod common;
 use std::sync::Arc;
 
 use common::project_table;
+use cooperrider_bogie::bogie::state::{position_index, velocity_index, Body, Coordinate};
 use cooperrider_bogie::integrator::IntegratorOptions;
-use cooperrider_bogie::state::{position_index, velocity_index, Body, Coordinate};
 use cooperrider_bogie::vehicle::simulation::{
     wagon_position_index, wagon_quantities, wagon_quantity_names, WAGON_QUANTITY_COUNT,
 };

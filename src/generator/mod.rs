@@ -10,8 +10,8 @@ pub mod kalker;
 
 use std::fmt::Write as _;
 
+use crate::bogie::params::Parameters;
 use crate::figure::Figure;
-use crate::params::Parameters;
 use crate::profiles::Profile;
 use crate::progress::Progress;
 use crate::table::check_row;

@@ -4,12 +4,12 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use crate::bogie::model::Bogie;
+use crate::bogie::params::{Parameters, PARAMETERS};
+use crate::bogie::speed::SpeedProfile;
 use crate::integrator::{IntegratorOptions, Method};
-use crate::model::Bogie;
-use crate::params::{Parameters, PARAMETERS};
 use crate::progress::Progress;
 use crate::simulation::Setup;
-use crate::speed::SpeedProfile;
 use crate::table::ContactTable;
 use crate::workers;
 
@@ -472,9 +472,9 @@ pub fn bifurcation(
                 // The up-sweep continues the stable state; a decayed state is centred to
                 // rounding, so it gets a small lateral nudge that an unstable centred
                 // running amplifies.
-                next[crate::state::position_index(
-                    crate::state::Body::Front,
-                    crate::state::Coordinate::Lateral,
+                next[crate::bogie::state::position_index(
+                    crate::bogie::state::Body::Front,
+                    crate::bogie::state::Coordinate::Lateral,
                 )] += UP_SWEEP_NUDGE;
             }
             state = Some(Start {

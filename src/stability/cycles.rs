@@ -7,9 +7,9 @@
 
 use std::sync::Arc;
 
+use crate::bogie::speed::SpeedProfile;
+use crate::bogie::state::{position_index, Body, Coordinate, STATES};
 use crate::simulation::{Setup, SimulationError};
-use crate::speed::SpeedProfile;
-use crate::state::{position_index, Body, Coordinate, STATES};
 use crate::table::ContactTable;
 
 /// The indices, in a bogie's state, of the lateral displacements a cycle is watched by:

@@ -5,12 +5,12 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::equilibrium::rolling_spin;
+use crate::bogie::equilibrium::rolling_spin;
+use crate::bogie::model::Bogie;
+use crate::bogie::speed::SpeedProfile;
+use crate::bogie::state::{Body, STATES};
 use crate::figure::Figure;
-use crate::model::Bogie;
 use crate::simulation::initial_state;
-use crate::speed::SpeedProfile;
-use crate::state::{Body, STATES};
 
 /// A model the linear analysis can linearise about its centred steady state: the bogie,
 /// and the whole wagon built of two.

@@ -3,7 +3,7 @@
 //! The bogies' secondary suspensions act on it at their reference points P, h_c below
 //! its centre of mass.
 
-use crate::car_body::{CarBodyLoads, CarBodyMotion};
+use crate::bogie::car_body::{CarBodyLoads, CarBodyMotion};
 use crate::figure::Figure;
 
 /// Number of first-order states of the car body.

@@ -16,10 +16,10 @@
 
 use std::sync::Arc;
 
-use crate::car_body::{CarBodyInput, CarBodyLoads, CarBodyMotion};
+use crate::bogie::car_body::{CarBodyInput, CarBodyLoads, CarBodyMotion};
+use crate::bogie::state::STATES;
 use crate::figure::Figure;
 use crate::simulation::{check_point_count, Setup, Simulation, SimulationError};
-use crate::state::STATES;
 use crate::table::ContactTable;
 
 use super::car_body::{

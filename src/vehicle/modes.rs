@@ -5,14 +5,14 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
+use crate::bogie::speed::SpeedProfile;
+use crate::bogie::state::{Body, Coordinate, STATES};
 use crate::figure::{Figure, Rounded};
-use crate::speed::SpeedProfile;
 use crate::stability::analysis::StabilitySettings;
 use crate::stability::linear::{
     bogie_fd_step, hopf_speed, jacobian_of, state_size, steady_state_of, try_eigenvalues,
     Linearisable, Mode,
 };
-use crate::state::{Body, Coordinate, STATES};
 
 use super::car_body::{BogiePosition, CAR_BODY_STATES};
 use super::wagon::{bogie_offset, Wagon, CAR_BODY_OFFSET, WAGON_STATES};
@@ -151,7 +151,7 @@ fn kinetic_weights(wagon: &Wagon) -> [f64; WAGON_STATES] {
                 _ => (p.m_w, p.i_wx, p.i_wz),
             };
             for (c, inertia) in Coordinate::ALL.into_iter().zip([mass, mass, i_z, i_x]) {
-                w[offset + crate::state::velocity_index(body, c)] = inertia;
+                w[offset + crate::bogie::state::velocity_index(body, c)] = inertia;
             }
             if let Some(spin) = body.spin_index() {
                 w[offset + spin] = p.i_wy;

@@ -6,19 +6,19 @@
 use std::fmt;
 use std::sync::Arc;
 
+use crate::bogie::model::{Bogie, ModelOptions};
+use crate::bogie::params::Parameters;
+use crate::bogie::speed::SpeedProfile;
+use crate::bogie::state::{Body, Coordinate, STATES};
 use crate::figure::Figure;
 use crate::integrator::{
     IntegrationError, Integrator, IntegratorOptions, Method, OdeSystem, Solver, Statistics,
 };
-use crate::model::{Bogie, ModelOptions};
-use crate::params::Parameters;
 use crate::report::{quantity_names, Snapshot, QUANTITY_COUNT};
 use crate::simulation::{
     advance_within, initial_state, integrate_on_grid, Disturbance, GridError, OutputGrid,
     SimulationError, StepBudget,
 };
-use crate::speed::SpeedProfile;
-use crate::state::{Body, Coordinate, STATES};
 use crate::table::ContactTable;
 
 use super::car_body::{
@@ -308,5 +308,5 @@ pub fn wagon_quantities(
 
 /// The state index of `coordinate`'s position of `body` of the bogie at `position`.
 pub fn wagon_position_index(position: BogiePosition, body: Body, coordinate: Coordinate) -> usize {
-    bogie_offset(position) + crate::state::position_index(body, coordinate)
+    bogie_offset(position) + crate::bogie::state::position_index(body, coordinate)
 }

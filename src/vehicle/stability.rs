@@ -6,8 +6,8 @@
 
 use std::sync::Arc;
 
+use crate::bogie::model::ModelError;
 use crate::integrator::IntegrationError;
-use crate::model::ModelError;
 use crate::stability::cycles::{
     critical_speed_of, settle_model, CriticalSpeed, LeavesTable, SettleOptions, Settling,
     SettlingRun, Start, LATERAL,

@@ -2,9 +2,9 @@
 //! body and two bogies, 26 + 26 + 10 = 62 first-order states, for the engine's own
 //! integrators. It is the reference the co-simulation is proved against.
 
-use crate::car_body::CarBodyLoads;
-use crate::model::{Bogie, ModelError};
-use crate::state::STATES;
+use crate::bogie::car_body::CarBodyLoads;
+use crate::bogie::model::{Bogie, ModelError};
+use crate::bogie::state::STATES;
 
 use super::car_body::{
     derivatives as car_body_derivatives, motion_at, BogiePosition, CarBodyParameterError,
@@ -26,7 +26,7 @@ pub const CAR_BODY_OFFSET: usize = 2 * STATES;
 pub fn wagon_state_name(index: usize) -> Option<String> {
     if index < CAR_BODY_OFFSET {
         let position = BogiePosition::BOTH[index / STATES];
-        let names = crate::state::state_names();
+        let names = crate::bogie::state::state_names();
         Some(format!("{position}.{}", names[index % STATES]))
     } else {
         CAR_BODY_STATE_NAMES

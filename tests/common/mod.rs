@@ -9,8 +9,8 @@ use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::sync::{Arc, OnceLock};
 
+use cooperrider_bogie::bogie::state::STATES;
 use cooperrider_bogie::report::Snapshot;
-use cooperrider_bogie::state::STATES;
 use cooperrider_bogie::{ContactTable, Parameters, Setup};
 
 /// A folder of this test crate's own under cargo's scratch directory, created.

@@ -15,7 +15,8 @@ ERROR = 3
 # spec's parameter table (bogie-model.md, "Parameters").
 FMU_SETTINGS = {"ramp_acceleration", "ramp_start_time", "rel_tol", "abs_tol", "max_step"}
 # Constants that may be zero (a distance, an absent damper, an unloaded frame); the
-# others are masses, inertias, stiffnesses and moduli, which must be > 0 (spec: params.rs).
+# others are masses, inertias, stiffnesses and moduli, which must be > 0 (spec:
+# src/bogie/params.rs).
 MAY_BE_ZERO = {"d1", "d2", "h1", "h2", "m_c", "D1", "D2", "D3", "Dm"}
 SPEC_PARAMETERS = ["a", "b", "r0", "d1", "d2", "h1", "h2", "m_w", "I_wx", "I_wy", "I_wz", "m_f",
                    "I_fx", "I_fz", "m_c", "k1", "k2", "k3", "k4", "k5", "k6", "D1", "D2", "D3",

@@ -12,6 +12,8 @@ use clap::{Args, Parser, Subcommand};
 use output::{check_writable, CsvWriter};
 
 use cooperrider_bogie::bench;
+use cooperrider_bogie::bogie::speed::LOWEST_VALID_SPEED;
+use cooperrider_bogie::bogie::state::Body;
 use cooperrider_bogie::derailment::NadalWatch;
 use cooperrider_bogie::figure::Figure;
 use cooperrider_bogie::generator::{self, geometry::TrackLayout, TableSettings};
@@ -19,11 +21,9 @@ use cooperrider_bogie::integrator::{IntegratorOptions, Method, Statistics, DEFAU
 use cooperrider_bogie::profiles::{read_point_file, PointAxes, Profile, Uic60Head, S1002};
 use cooperrider_bogie::report::{quantity_names, Snapshot};
 use cooperrider_bogie::simulation::{low_speed_warning, start_warnings, InitialState, StepBudget};
-use cooperrider_bogie::speed::LOWEST_VALID_SPEED;
 use cooperrider_bogie::stability::analysis::{
     analyse, linear_analysis, linear_json, parameter_values, StabilityReport, StabilitySettings,
 };
-use cooperrider_bogie::state::Body;
 use cooperrider_bogie::vehicle::cosimulation::{CoSimulation, Coupling};
 use cooperrider_bogie::vehicle::modes::linear_report;
 use cooperrider_bogie::vehicle::simulation::{wagon_quantities, wagon_quantity_names};

@@ -1,12 +1,12 @@
 //! What each variable of the bogie's `modelDescription.xml` means to the engine, and the
 //! settings the FMU's parameters and inputs write to.
 
-use crate::car_body::{CarBodyInput, CarBodyMotion};
+use crate::bogie::car_body::{CarBodyInput, CarBodyMotion};
+use crate::bogie::params::{Parameters, PARAMETERS};
+use crate::bogie::state::{Body, Coordinate};
 use crate::integrator::Method;
-use crate::params::{Parameters, PARAMETERS};
 use crate::report::quantity_names;
 use crate::simulation::InitialState;
-use crate::state::{Body, Coordinate};
 use crate::{Disturbance, ModelOptions, Setup, SpeedProfile};
 
 use crate::fmi::description::{Causality, Kind, Variability, Variable};

@@ -8,13 +8,13 @@ pub mod state;
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use crate::bogie::model::{Bogie, ModelError};
+use crate::bogie::params::PARAMETERS;
+use crate::bogie::speed::LOWEST_VALID_SPEED;
 use crate::figure::Figure;
 use crate::integrator::IntegrationError;
-use crate::model::{Bogie, ModelError};
-use crate::params::PARAMETERS;
 use crate::report::{Snapshot, CONTACT_QUANTITIES, QUANTITY_COUNT};
 use crate::simulation::{low_speed_warning, start_warnings, Simulation, SimulationError};
-use crate::speed::LOWEST_VALID_SPEED;
 use crate::table::{rounded_metres, ContactTable};
 
 use super::description::{ModelDescription, Variable, BOGIE};

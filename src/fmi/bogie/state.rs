@@ -3,16 +3,16 @@
 //! contact table is not stored, only its fingerprint: the state names the table (the
 //! `contact_table` setting) and is refused if the table found there differs.
 
-use crate::car_body::{CarBodyInput, CarBodyMotion};
+use crate::bogie::car_body::{CarBodyInput, CarBodyMotion};
+use crate::bogie::model::ModelOptions;
+use crate::bogie::params::{Parameters, PARAMETERS};
+use crate::bogie::speed::SpeedProfile;
+use crate::bogie::state::{Body, STATES};
 use crate::fmi::fmu_state::{Reader, Writer};
 use crate::integrator::{
     IntegratorOptions, IntegratorSnapshot, JacobianSnapshot, Method, Statistics,
 };
-use crate::model::ModelOptions;
-use crate::params::{Parameters, PARAMETERS};
 use crate::simulation::{InitialState, Simulation};
-use crate::speed::SpeedProfile;
-use crate::state::{Body, STATES};
 
 use super::bindings::Settings;
 

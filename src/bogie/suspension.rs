@@ -3,9 +3,9 @@
 //! (A9–A12, DL, DV, DY, DR) act on the motion of the frame relative to the car body
 //! (`docs/vehicle.md`); with the spec's car body fixed in space that is the frame's own.
 
-use crate::car_body::{CarBodyLoads, CarBodyMotion};
-use crate::params::Parameters;
-use crate::state::STATES;
+use crate::bogie::car_body::{CarBodyLoads, CarBodyMotion};
+use crate::bogie::params::Parameters;
+use crate::bogie::state::STATES;
 
 /// The generalised spring forces A1..A14 and damper forces of the spec.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -2,11 +2,11 @@
 //! wheelset height z0 at which the two normal forces minus the primary vertical springs
 //! carry the static load F_wfc, derived from the contact table in use.
 
-use crate::contact::{ContactAngles, WheelsetMotion};
+use crate::bogie::contact::{ContactAngles, WheelsetMotion};
+use crate::bogie::model::ModelError;
+use crate::bogie::normal_force::normal_force;
+use crate::bogie::state::Body;
 use crate::figure::Figure;
-use crate::model::ModelError;
-use crate::normal_force::normal_force;
-use crate::state::Body;
 use crate::table::Side;
 use crate::Bogie;
 
@@ -168,9 +168,9 @@ pub enum QuasiStaticError {
 /// as they are (they set the motion off).
 pub fn quasi_static_state(
     bogie: &Bogie,
-    x: &[f64; crate::state::STATES],
-) -> Result<[f64; crate::state::STATES], QuasiStaticError> {
-    use crate::state::{position_index, velocity_index, Coordinate};
+    x: &[f64; crate::bogie::state::STATES],
+) -> Result<[f64; crate::bogie::state::STATES], QuasiStaticError> {
+    use crate::bogie::state::{position_index, velocity_index, Coordinate};
     use nalgebra::{DMatrix, DVector};
     if !bogie.options().contact_forces {
         return Err(QuasiStaticError::NoContact);
@@ -185,8 +185,8 @@ pub fn quasi_static_state(
         .collect();
     let n = unknowns.len();
     let mut state = *x;
-    let residual = |s: &[f64; crate::state::STATES]| -> Result<DVector<f64>, ModelError> {
-        let mut dx = [0.0; crate::state::STATES];
+    let residual = |s: &[f64; crate::bogie::state::STATES]| -> Result<DVector<f64>, ModelError> {
+        let mut dx = [0.0; crate::bogie::state::STATES];
         bogie.derivatives(0.0, s, &mut dx)?;
         Ok(DVector::from_iterator(
             n,

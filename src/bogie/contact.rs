@@ -3,9 +3,9 @@
 //! once over [`Real`]: `f64` evaluates one wheel, [`Lanes`] the bogie's four side by
 //! side (the right-hand side's path).
 
-use crate::creep_force::{creep_force, creepages, Creepages};
+use crate::bogie::creep_force::{creep_force, creepages, Creepages};
+use crate::bogie::normal_force::normal_force;
 use crate::lanes::{Lanes, Real};
-use crate::normal_force::normal_force;
 use crate::table::WheelGeometry;
 
 /// Positions and velocities of one wheelset, as the contact formulas use them.
@@ -248,7 +248,7 @@ mod tests {
                 let one = evaluate_wheel(
                     geometry[lane],
                     m,
-                    crate::angles::sin_cos(m.phi),
+                    crate::bogie::angles::sin_cos(m.phi),
                     speed,
                     &constants,
                 );
@@ -284,7 +284,7 @@ mod tests {
                     scalar.iter().map(|&x| bits(x)).collect::<Vec<_>>(),
                     "lane {lane}: {lane_values:?} against {scalar:?}"
                 );
-                if one.geometry.delta.abs() >= crate::angles::SMALL_ANGLE {
+                if one.geometry.delta.abs() >= crate::bogie::angles::SMALL_ANGLE {
                     flange += 1;
                 }
                 if one.normal_magnitude == 0.0 {

@@ -2,7 +2,7 @@
 //! exactly as specified; in `f64` for one wheel or in [`crate::lanes::Wheels`] for the
 //! four at once.
 
-use crate::contact::{ContactAngles, WheelsetMotion};
+use crate::bogie::contact::{ContactAngles, WheelsetMotion};
 use crate::lanes::Real;
 use crate::table::WheelGeometry;
 
