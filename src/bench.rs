@@ -13,7 +13,7 @@ use crate::simulation::{Setup, SimulationError};
 use crate::table::ContactTable;
 use crate::vehicle::{WagonRunError, WagonSetup};
 
-/// CPU time consumed by the calling thread [s].
+/// CPU time consumed by the calling thread \[s\].
 pub fn thread_cpu_seconds() -> f64 {
     let mut ts = libc::timespec {
         tv_sec: 0,

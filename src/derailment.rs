@@ -9,7 +9,7 @@ use std::fmt;
 
 use crate::figure::{Figure, Rounded};
 
-/// Nadal's limit of Y/Q for a flange at `flange_angle` [rad] with friction `mu`.
+/// Nadal's limit of Y/Q for a flange at `flange_angle` \[rad\] with friction `mu`.
 pub fn nadal_limit(flange_angle: f64, mu: f64) -> f64 {
     let t = flange_angle.tan();
     (t - mu) / (1.0 + mu * t)
@@ -50,7 +50,7 @@ pub struct Stretch {
 }
 
 impl NadalWatch {
-    /// A watch over the wheels named `wheels`, for a flange at `flange_angle` [rad]
+    /// A watch over the wheels named `wheels`, for a flange at `flange_angle` \[rad\]
     /// with friction `mu`.
     pub fn new(wheels: Vec<String>, flange_angle: f64, mu: f64) -> Self {
         let current = vec![None; wheels.len()];

@@ -26,23 +26,23 @@ pub const CONTACT_QUANTITIES: std::ops::Range<usize> =
 /// One wheel's reported contact quantities.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct WheelReport {
-    /// Normal force, track system [N].
+    /// Normal force, track system \[N\].
     pub normal: [f64; 3],
-    /// Creep force, track system [N].
+    /// Creep force, track system \[N\].
     pub creep: [f64; 3],
-    /// Penetration [m].
+    /// Penetration \[m\].
     pub qpen: f64,
     pub xi_x: f64,
     pub xi_y: f64,
     /// Spin creepage [1/m].
     pub xi_sp: f64,
-    /// Contact angle, signed [rad].
+    /// Contact angle, signed \[rad\].
     pub delta: f64,
-    /// Rolling radius [m].
+    /// Rolling radius \[m\].
     pub r: f64,
-    /// Lateral wheel/rail force Y = N_y + F_y [N].
+    /// Lateral wheel/rail force Y = N_y + F_y \[N\].
     pub lateral: f64,
-    /// Vertical wheel/rail force Q = N_z + F_z [N].
+    /// Vertical wheel/rail force Q = N_z + F_z \[N\].
     pub vertical: f64,
     /// Y/Q; 0 when the wheel carries no load (Y and Q both vanish without contact).
     pub derailment_quotient: f64,
@@ -96,7 +96,7 @@ pub struct Snapshot {
     /// `wheels[w][s]`: wheelset w (front, rear), side s (left, right). With the contact
     /// forces switched off every quantity is zero.
     pub wheels: [[WheelReport; 2]; 2],
-    /// Total lateral wheel/rail force per wheelset, Σ Y [N].
+    /// Total lateral wheel/rail force per wheelset, Σ Y \[N\].
     pub sum_y: [f64; 2],
     /// What the secondary suspension exerts on the car body.
     pub car_body: CarBodyLoads,

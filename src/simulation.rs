@@ -292,7 +292,7 @@ pub fn start_warnings(simulation: &Simulation, initial_state: InitialState) -> V
     warnings
 }
 
-/// An r0 further than this from the table's rolling radius at the centre [m] is
+/// An r0 further than this from the table's rolling radius at the centre \[m\] is
 /// reported: the spec's r0 (0.425 m) is within 0.12 mm of both the project's and the
 /// reference table's.
 pub const RADIUS_WARNING: f64 = 1e-3;
@@ -562,7 +562,7 @@ pub struct StepBudget {
 }
 
 impl StepBudget {
-    /// The mean accepted step [s] of the budget taken.
+    /// The mean accepted step \[s\] of the budget taken.
     pub fn mean_step(&self) -> f64 {
         (self.reached - self.from) / self.steps.max(1) as f64
     }

@@ -13,7 +13,7 @@ use crate::text_file::{self, shown};
 pub const COLUMNS: usize = 13;
 /// Number of quantities a row stores besides y.
 const QUANTITIES: usize = COLUMNS - 1;
-/// Grid rows must sit within this distance of the equidistant grid [m] (spec: ~1e-9 m).
+/// Grid rows must sit within this distance of the equidistant grid \[m\] (spec: ~1e-9 m).
 pub const EQUIDISTANCE_TOLERANCE: f64 = 1e-9;
 /// A lookup this close to either end of the table (in grid steps) is the end row: it
 /// absorbs the rounding of `y_min + i·step`, a few 1e-16 m, and is far below the
@@ -70,7 +70,7 @@ impl fmt::Display for TableError {
 /// model is valid (flange climbing, derailment).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OutOfTable {
-    /// The displacement the table was asked for (s·y for a wheel of side sign s) [m].
+    /// The displacement the table was asked for (s·y for a wheel of side sign s) \[m\].
     pub lookup_y: f64,
     pub y_min: f64,
     pub y_max: f64,
@@ -106,26 +106,26 @@ impl Side {
 /// One row of the table, the left wheel's values at one displacement y.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TableRow {
-    /// Static normal force [N].
+    /// Static normal force \[N\].
     pub n0: f64,
-    /// Contact angle [rad].
+    /// Contact angle \[rad\].
     pub delta: f64,
-    /// Semi-axis in the rolling direction [m].
+    /// Semi-axis in the rolling direction \[m\].
     pub a0: f64,
-    /// Semi-axis in the lateral direction [m].
+    /// Semi-axis in the lateral direction \[m\].
     pub b0: f64,
-    /// Lateral contact position on the wheel, wheelset system [m].
+    /// Lateral contact position on the wheel, wheelset system \[m\].
     pub rwy: f64,
-    /// Rolling radius (positive) [m].
+    /// Rolling radius (positive) \[m\].
     pub r: f64,
     pub c11: f64,
     pub c22: f64,
     pub c23: f64,
-    /// Vertical contact position on the rail, track system [m].
+    /// Vertical contact position on the rail, track system \[m\].
     pub rrz: f64,
-    /// Static penetration belonging to N0 [m].
+    /// Static penetration belonging to N0 \[m\].
     pub qpen0: f64,
-    /// Lateral contact position on the rail, track system [m].
+    /// Lateral contact position on the rail, track system \[m\].
     pub rry: f64,
 }
 
@@ -154,20 +154,20 @@ impl TableRow {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct WheelGeometry<T = f64> {
     pub n0: T,
-    /// δ = s·δ_table [rad].
+    /// δ = s·δ_table \[rad\].
     pub delta: T,
     pub a0: T,
     pub b0: T,
-    /// Rwy = s·Rwy_table [m].
+    /// Rwy = s·Rwy_table \[m\].
     pub rwy: T,
-    /// Rwz = −r_table (negative) [m].
+    /// Rwz = −r_table (negative) \[m\].
     pub rwz: T,
     pub c11: T,
     pub c22: T,
     pub c23: T,
     pub rrz: T,
     pub qpen0: T,
-    /// Rry = s·Rry_table [m].
+    /// Rry = s·Rry_table \[m\].
     pub rry: T,
 }
 
@@ -480,7 +480,7 @@ impl ContactTable {
         self.rows.len()
     }
 
-    /// The steepest contact angle of any row, |δ| [rad]: the flange flank the profiles
+    /// The steepest contact angle of any row, |δ| \[rad\]: the flange flank the profiles
     /// reach, at which Nadal's criterion is taken.
     pub fn steepest_contact_angle(&self) -> f64 {
         self.rows.iter().map(|q| q[DELTA].abs()).fold(0.0, f64::max)

@@ -6,7 +6,7 @@
 
 use crate::lanes::Real;
 
-/// |x| below which the series are used [rad]. The first term left out, x¹³/13! for the
+/// |x| below which the series are used \[rad\]. The first term left out, x¹³/13! for the
 /// sine and x¹⁴/14! for the cosine, is below 3e-22 there: under a thousandth of an ulp
 /// of the result. What remains is the rounding of nine operations, within 2 ulp of
 /// the correctly rounded value (tested against libm).

@@ -64,7 +64,7 @@ pub struct CarBodyInput {
     pub at_origin: CarBodyMotion,
     /// d/dt of each component of `at_origin`.
     pub rates: [f64; 8],
-    /// t0 [s].
+    /// t0 \[s\].
     pub origin: f64,
 }
 
@@ -141,7 +141,7 @@ impl CarBodyInput {
 }
 
 /// What the secondary suspension exerts on the car body at the reference point:
-/// lateral and vertical force [N], yaw and roll moment [N·m], perturbations about the
+/// lateral and vertical force \[N\], yaw and roll moment [N·m], perturbations about the
 /// static equilibrium, in the frame's coordinates.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CarBodyLoads {

@@ -58,13 +58,13 @@ impl<T: Real> ContactAngles<T> {
 pub struct WheelContact<T = f64> {
     pub geometry: WheelGeometry<T>,
     pub creepages: Creepages<T>,
-    /// Penetration qpen [m].
+    /// Penetration qpen \[m\].
     pub penetration: T,
-    /// Normal force magnitude N [N].
+    /// Normal force magnitude N \[N\].
     pub normal_magnitude: T,
-    /// Normal force, track system [N].
+    /// Normal force, track system \[N\].
     pub normal: [T; 3],
-    /// Creep force, track system [N].
+    /// Creep force, track system \[N\].
     pub creep: [T; 3],
 }
 

@@ -17,9 +17,9 @@ pub struct Creepages<T = f64> {
 /// The creep force of one wheel.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CreepForce<T = f64> {
-    /// Saturated force in the contact plane, (Fx, Fy) [N].
+    /// Saturated force in the contact plane, (Fx, Fy) \[N\].
     pub contact: [T; 2],
-    /// F in the track system [N].
+    /// F in the track system \[N\].
     pub track: [T; 3],
 }
 

@@ -45,7 +45,7 @@ pub enum EquilibriumError {
     },
 }
 
-/// How far from the frame's height [m] the wheelset's equilibrium is searched for: the
+/// How far from the frame's height \[m\] the wheelset's equilibrium is searched for: the
 /// primary springs' static deflection is about 18 mm.
 pub const REACH: f64 = 1.0;
 

@@ -285,7 +285,7 @@ impl Bogie {
         }
     }
 
-    /// The static load per wheelset F_wfc [N].
+    /// The static load per wheelset F_wfc \[N\].
     pub fn static_load(&self) -> f64 {
         self.static_load
     }

@@ -9,13 +9,13 @@ use crate::table::WheelGeometry;
 /// The normal contact of one wheel.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NormalForce<T = f64> {
-    /// Penetration (Hertz approach) qpen [m]; ≤ 0 means no contact.
+    /// Penetration (Hertz approach) qpen \[m\]; ≤ 0 means no contact.
     pub penetration: T,
     /// Penetration velocity vpen [m/s].
     pub penetration_velocity: T,
-    /// Magnitude N ≥ 0 [N].
+    /// Magnitude N ≥ 0 \[N\].
     pub magnitude: T,
-    /// N in the track system [N].
+    /// N in the track system \[N\].
     pub track: [T; 3],
 }
 

@@ -20,21 +20,21 @@ pub struct ParameterError {
 /// The constants of the model, SI units throughout.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Parameters {
-    /// Half track gauge (nominal contact point lateral distance) [m].
+    /// Half track gauge (nominal contact point lateral distance) \[m\].
     pub a: f64,
-    /// Half wheelbase [m].
+    /// Half wheelbase \[m\].
     pub b: f64,
-    /// Nominal rolling radius [m].
+    /// Nominal rolling radius \[m\].
     pub r0: f64,
-    /// Lateral distance of the primary springs k2, k3 from the centre of gravity [m].
+    /// Lateral distance of the primary springs k2, k3 from the centre of gravity \[m\].
     pub d1: f64,
-    /// Lateral distance of the secondary vertical spring k5 and damper D1 [m].
+    /// Lateral distance of the secondary vertical spring k5 and damper D1 \[m\].
     pub d2: f64,
-    /// Vertical distance of the primary lateral spring k1 [m].
+    /// Vertical distance of the primary lateral spring k1 \[m\].
     pub h1: f64,
-    /// Vertical distance of the secondary lateral spring k4 and damper D2 [m].
+    /// Vertical distance of the secondary lateral spring k4 and damper D2 \[m\].
     pub h2: f64,
-    /// Wheelset mass [kg].
+    /// Wheelset mass \[kg\].
     pub m_w: f64,
     /// Wheelset roll inertia [kg m²].
     pub i_wx: f64,
@@ -42,13 +42,13 @@ pub struct Parameters {
     pub i_wy: f64,
     /// Wheelset yaw inertia [kg m²].
     pub i_wz: f64,
-    /// Frame mass [kg].
+    /// Frame mass \[kg\].
     pub m_f: f64,
     /// Frame roll inertia [kg m²].
     pub i_fx: f64,
     /// Frame yaw inertia [kg m²].
     pub i_fz: f64,
-    /// Car body mass, static load only [kg].
+    /// Car body mass, static load only \[kg\].
     pub m_c: f64,
     /// Primary lateral spring, wheelset–frame [N/m].
     pub k1: f64,
@@ -70,7 +70,7 @@ pub struct Parameters {
     pub d_3: f64,
     /// Wheel/rail material damping in the normal direction [N s/m].
     pub d_m: f64,
-    /// Young's modulus [Pa].
+    /// Young's modulus \[Pa\].
     pub e: f64,
     /// Poisson's ratio [-].
     pub nu: f64,

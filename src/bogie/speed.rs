@@ -20,11 +20,11 @@ pub struct SpeedProfile {
     pub initial: f64,
     /// V̇0 [m/s²], applied from `rate_origin` on.
     pub rate: f64,
-    /// t0 [s].
+    /// t0 \[s\].
     pub rate_origin: f64,
     /// a_ramp [m/s²].
     pub ramp_acceleration: f64,
-    /// t_ramp [s].
+    /// t_ramp \[s\].
     pub ramp_start: f64,
 }
 

@@ -60,13 +60,13 @@ impl Body {
 /// The four positional coordinates of a body, in state-vector order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Coordinate {
-    /// Lateral displacement y [m].
+    /// Lateral displacement y \[m\].
     Lateral,
-    /// Vertical displacement z [m].
+    /// Vertical displacement z \[m\].
     Vertical,
-    /// Yaw angle ψ [rad].
+    /// Yaw angle ψ \[rad\].
     Yaw,
-    /// Roll angle φ [rad].
+    /// Roll angle φ \[rad\].
     Roll,
 }
 

@@ -1,11 +1,11 @@
 //! The 34 functions of the FMI 2.0 Co-Simulation C ABI (`fmi2Functions.h`), unprefixed.
 //!
-//! Each is a thin, defensive translation to [`Instance`]: the component pointer is
-//! checked against the live instances, one call at a time is admitted per instance, it
-//! runs in the default floating-point environment whatever the master's, NULL arrays
-//! and strings are errors, nothing unwinds into the host (a panic becomes fmi2Error and
-//! a log line), and the instance's messages go to the master's logger as data behind a
-//! `"%s"` format.
+//! Each is a thin, defensive translation to [`Instance`](super::instance::Instance): the
+//! component pointer is checked against the live instances, one call at a time is
+//! admitted per instance, it runs in the default floating-point environment whatever the
+//! master's, NULL arrays and strings are errors, nothing unwinds into the host (a panic
+//! becomes fmi2Error and a log line), and the instance's messages go to the master's
+//! logger as data behind a `"%s"` format.
 
 #![allow(non_snake_case)]
 

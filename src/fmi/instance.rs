@@ -154,7 +154,7 @@ pub struct Core<M: FmuModel> {
 /// of the run alone ([`FmuModel::outputs`]), so they are computed once per state of the
 /// run: a master that reads its outputs in several fmi2GetReal calls per step (one per
 /// variable, say) pays for one evaluation, not one per call. Every change of the run
-/// goes through [`RunSlot::get_mut`] or [`RunSlot::set`], which forget the outputs.
+/// goes through `RunSlot::get_mut` or `RunSlot::set`, which forget the outputs.
 ///
 /// The costly outputs ([`FmuModel::costly_output`]) are computed only once a call asks
 /// for one of them; the flag beside the outputs says whether they are in.

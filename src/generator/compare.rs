@@ -5,7 +5,7 @@ use std::fmt;
 
 use crate::table::{ContactTable, TableRow, COLUMN_NAMES};
 
-/// Lateral half-width of the tread region [m].
+/// Lateral half-width of the tread region \[m\].
 pub const TREAD: f64 = 0.005;
 
 /// Max and RMS of |A − B| for one column over one region.
@@ -13,23 +13,23 @@ pub const TREAD: f64 = 0.005;
 pub struct Deviation {
     pub max: f64,
     pub rms: f64,
-    /// y of the largest deviation [m].
+    /// y of the largest deviation \[m\].
     pub at: f64,
 }
 
-/// Contact jumps as (y before, y after) [m].
+/// Contact jumps as (y before, y after) \[m\].
 pub type Jumps = Vec<(f64, f64)>;
 
 #[derive(Debug, Clone)]
 pub struct Comparison {
     pub names: (String, String),
-    /// Common range of the two tables [m].
+    /// Common range of the two tables \[m\].
     pub range: (f64, f64),
     /// Per quantity column (12, file order without y): tread region and whole range.
     pub tread: [Deviation; 12],
     pub whole: [Deviation; 12],
     /// Jumps of the contact point on the wheel (Rwy changes by more than 1 mm between
-    /// rows), as (y before, y after) [m], for A and for B.
+    /// rows), as (y before, y after) \[m\], for A and for B.
     pub jumps: (Jumps, Jumps),
 }
 

@@ -5,7 +5,7 @@
 use crate::figure::Figure;
 use crate::profiles::{Profile, ProfilePoint};
 
-/// Track and wheelset dimensions [mm] (inclination as a slope, e.g. 1/40).
+/// Track and wheelset dimensions \[mm\] (inclination as a slope, e.g. 1/40).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackLayout {
     /// Gauge, between the gauge faces at `gauge_depth` below the top of the rails.
@@ -72,7 +72,7 @@ impl TrackLayout {
         Ok(())
     }
 
-    /// Lateral position of the tape circle from the wheelset centre [mm].
+    /// Lateral position of the tape circle from the wheelset centre \[mm\].
     pub fn tape_circle(&self) -> f64 {
         self.flange_back_spacing / 2.0 + self.nominal_circle_offset
     }
@@ -164,7 +164,7 @@ impl<'a> PlacedRail<'a> {
         }
     }
 
-    /// Lateral range [mm] of the placed rail in the track.
+    /// Lateral range \[mm\] of the placed rail in the track.
     pub fn track_range(&self) -> (f64, f64) {
         let (u0, u1) = self.profile.domain();
         let at = |u: f64| self.profile.at(u).map(|p| self.place(u, p).y);
@@ -207,7 +207,7 @@ impl<'a> PlacedRail<'a> {
     }
 }
 
-/// A wheelset pose: lateral displacement [mm], roll and yaw [rad].
+/// A wheelset pose: lateral displacement \[mm\], roll and yaw \[rad\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {
     pub y: f64,
@@ -246,7 +246,7 @@ pub struct WheelContact {
     pub s: f64,
     pub wheel: ProfilePoint,
     pub rail: RailPoint,
-    /// Height of the wheelset centre at which this wheel just touches [mm].
+    /// Height of the wheelset centre at which this wheel just touches \[mm\].
     pub centre_height: f64,
 }
 
@@ -386,7 +386,7 @@ impl<'a> WheelOnRail<'a> {
         self.rigid_position_yawed(y, 0.0)
     }
 
-    /// The same for a wheelset yawed by `yaw` [rad] (the right wheel is the left one of
+    /// The same for a wheelset yawed by `yaw` \[rad\] (the right wheel is the left one of
     /// the mirrored pose: lateral, roll and yaw change sign).
     pub fn rigid_position_yawed(&self, y: f64, yaw: f64) -> Result<RigidPosition, String> {
         let at = |y: f64, roll: f64, yaw: f64| self.left_contact_at(Pose { y, roll, yaw });

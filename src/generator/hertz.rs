@@ -41,17 +41,17 @@ pub fn curvature_ratio(g: f64) -> f64 {
 /// A Hertzian contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Hertz {
-    /// Semi-axis in the direction of the first curvature [m].
+    /// Semi-axis in the direction of the first curvature \[m\].
     pub axis_1: f64,
-    /// Semi-axis in the direction of the second curvature [m].
+    /// Semi-axis in the direction of the second curvature \[m\].
     pub axis_2: f64,
-    /// Approach of distant points (penetration) [m].
+    /// Approach of distant points (penetration) \[m\].
     pub approach: f64,
 }
 
 /// The contact of two bodies with relative principal curvatures `kappa_1`, `kappa_2`
-/// (sums of both bodies' curvatures, convex positive) [1/m], pressed with `force` [N];
-/// `e_star` is the contact modulus, 1/E* = (1 − ν1²)/E1 + (1 − ν2²)/E2 [Pa].
+/// (sums of both bodies' curvatures, convex positive) [1/m], pressed with `force` \[N\];
+/// `e_star` is the contact modulus, 1/E* = (1 − ν1²)/E1 + (1 − ν2²)/E2 \[Pa\].
 pub fn hertz(kappa_1: f64, kappa_2: f64, force: f64, e_star: f64) -> Result<Hertz, String> {
     if !(kappa_1 > 0.0 && kappa_2 > 0.0) {
         return Err(format!(

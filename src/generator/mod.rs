@@ -21,14 +21,14 @@ use geometry::{RigidPosition, TrackLayout, WheelOnRail};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TableSettings {
     pub layout: TrackLayout,
-    /// Largest |y| [mm]; the table spans −y_max … +y_max.
+    /// Largest |y| \[mm\]; the table spans −y_max … +y_max.
     pub y_max: f64,
-    /// Row spacing [mm].
+    /// Row spacing \[mm\].
     pub y_step: f64,
-    /// Young's modulus [Pa] and Poisson's ratio of both bodies.
+    /// Young's modulus \[Pa\] and Poisson's ratio of both bodies.
     pub youngs_modulus: f64,
     pub poisson: f64,
-    /// The static normal force N0 of every row [N].
+    /// The static normal force N0 of every row \[N\].
     pub normal_force: f64,
 }
 
@@ -102,7 +102,7 @@ impl TableSettings {
 pub struct Row {
     /// The 13 columns in file order: y, N0, δ, a0, b0, Rwy, r, C11, C22, C23, Rrz, qpen0, Rry.
     pub columns: [f64; 13],
-    /// Wheelset roll [rad] and centre height [mm] of the rigid position.
+    /// Wheelset roll \[rad\] and centre height \[mm\] of the rigid position.
     pub roll: f64,
     pub centre_height: f64,
     /// Contact on the wheel profile [mm from the tape circle] and on the rail profile.
@@ -117,7 +117,7 @@ pub struct Row {
 /// Where the left wheel's contact point jumps between two rows.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Jump {
-    /// Wheelset displacements of the two rows [mm].
+    /// Wheelset displacements of the two rows \[mm\].
     pub from_y: f64,
     pub to_y: f64,
     /// Contact on the wheel before and after [mm from the tape circle].

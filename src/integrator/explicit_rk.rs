@@ -17,7 +17,7 @@ use super::{
 };
 
 /// A seven-stage explicit 5(4) pair whose last stage is f at the new solution (FSAL).
-/// Stage s (2..=6) starts from y + h Σ_j A_s[j] k_j; the solution is y + h Σ_j B[j] k_j.
+/// Stage s (2..=6) starts from y + h Σ_j A_s\[j\] k_j; the solution is y + h Σ_j B\[j\] k_j.
 pub trait EmbeddedPair: fmt::Debug + Clone + PartialEq {
     const METHOD: Method;
     /// Nodes c_2 ... c_6 (c_7 = 1).
@@ -29,7 +29,7 @@ pub trait EmbeddedPair: fmt::Debug + Clone + PartialEq {
     const A6: [f64; 5];
     /// Weights of the solution (stage 7 has weight 0).
     const B: [f64; 6];
-    /// Weights of the error estimate: h Σ_j E[j] k_j is the difference of the two
+    /// Weights of the error estimate: h Σ_j E\[j\] k_j is the difference of the two
     /// members, stage 7 (f at the new solution) included.
     const E: [f64; 7];
 

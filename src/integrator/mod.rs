@@ -354,7 +354,7 @@ pub struct IntegratorOptions {
     pub rtol: f64,
     /// Absolute tolerance atol.
     pub atol: f64,
-    /// Largest step allowed [s] (infinite: none).
+    /// Largest step allowed \[s\] (infinite: none).
     pub max_step: f64,
     /// First step; `None` chooses it automatically.
     pub initial_step: Option<f64>,

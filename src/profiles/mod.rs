@@ -16,7 +16,7 @@ pub use points::{read_point_file, PointAxes, SplineProfile};
 pub use s1002::S1002;
 pub use uic60::Uic60Head;
 
-/// Height, slope and second derivative of a profile at one lateral position [mm].
+/// Height, slope and second derivative of a profile at one lateral position \[mm\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProfilePoint {
     pub height: f64,
@@ -35,9 +35,9 @@ impl ProfilePoint {
 
 /// A profile curve height(lateral) on a lateral interval.
 pub trait Profile: Send + Sync {
-    /// Lateral range [mm] on which the profile is defined.
+    /// Lateral range \[mm\] on which the profile is defined.
     fn domain(&self) -> (f64, f64);
-    /// The profile at `lateral` [mm]; `None` outside the domain.
+    /// The profile at `lateral` \[mm\]; `None` outside the domain.
     fn at(&self, lateral: f64) -> Option<ProfilePoint>;
     /// What the profile is, for table headers.
     fn describe(&self) -> String;

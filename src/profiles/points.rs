@@ -82,7 +82,7 @@ pub struct SplineProfile {
 }
 
 impl SplineProfile {
-    /// Through `points` (lateral, height) [mm], which must be strictly monotone in
+    /// Through `points` (lateral, height) \[mm\], which must be strictly monotone in
     /// lateral after sorting (a profile is a graph over its lateral coordinate).
     pub fn new(name: &str, mut points: Vec<(f64, f64)>) -> Result<Self, String> {
         if points.len() < 4 {

@@ -80,7 +80,7 @@ pub struct StabilityReport {
     pub upper_fold: Option<(f64, f64)>,
     pub ramp: Result<RampEstimate, String>,
     pub symmetry: Result<SymmetryBreaking, String>,
-    /// Wall times [s]: linear analysis, v_C, ramp, v_S, total.
+    /// Wall times \[s\]: linear analysis, v_C, ramp, v_S, total.
     pub seconds: [f64; 5],
     /// The integration method and its options of every simulation of the analysis.
     pub method: Method,
@@ -414,7 +414,7 @@ pub struct DiagramPoint {
     pub derailed: bool,
 }
 
-/// Lateral nudge of the front wheelset at each speed of the up-sweep [m].
+/// Lateral nudge of the front wheelset at each speed of the up-sweep \[m\].
 pub const UP_SWEEP_NUDGE: f64 = 1e-5;
 
 /// Settled amplitudes at `speeds` (ascending) on an up-sweep from the disturbed centred

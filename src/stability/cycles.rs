@@ -27,19 +27,19 @@ const FLAT: f64 = 5e-5;
 /// How settling is detected.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SettleOptions {
-    /// Length of the windows compared with each other [s].
+    /// Length of the windows compared with each other \[s\].
     pub window: f64,
     /// Settled when the amplitude and offset of three successive windows differ by less
     /// than this fraction of the amplitude (twice in a row: a slow transient near a fold
     /// must not pass for a cycle).
     pub relative_change: f64,
-    /// Decayed when the front wheelset's amplitude falls below this [m].
+    /// Decayed when the front wheelset's amplitude falls below this \[m\].
     pub decayed: f64,
-    /// A cycle counts as hunting above this amplitude [m].
+    /// A cycle counts as hunting above this amplitude \[m\].
     pub hunting: f64,
-    /// Give up after this simulated time [s].
+    /// Give up after this simulated time \[s\].
     pub max_time: f64,
-    /// Sampling interval of the lateral motion [s].
+    /// Sampling interval of the lateral motion \[s\].
     pub sample: f64,
 }
 
@@ -59,11 +59,11 @@ impl Default for SettleOptions {
 /// One settled (or last) window of motion.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cycle {
-    /// (max − min)/2 of the lateral displacement: front, rear, frame [m].
+    /// (max − min)/2 of the lateral displacement: front, rear, frame \[m\].
     pub amplitude: [f64; 3],
-    /// (max + min)/2: the offset of the oscillation [m].
+    /// (max + min)/2: the offset of the oscillation \[m\].
     pub offset: [f64; 3],
-    /// Period of the front wheelset's motion [s] (0 if none is found).
+    /// Period of the front wheelset's motion \[s\] (0 if none is found).
     pub period: f64,
     /// max |x(t + T/2) + x(t)| / amplitude of the front wheelset, x about the centre: 0
     /// for a cycle symmetric about the track centre.
@@ -87,7 +87,7 @@ pub enum Outcome {
     /// Neither within the time limit; the last window, whether its amplitude grew,
     /// whether its changes were still shrinking (converging to a cycle), and whether the
     /// recent windows' amplitudes rose and fell by turns (irregular flange motion: bursts
-    /// that collapse and grow again), with the largest of them [m].
+    /// that collapse and grow again), with the largest of them \[m\].
     Unsettled {
         last: Cycle,
         growing: bool,
@@ -464,7 +464,7 @@ pub struct CriticalSpeed<const N: usize = STATES> {
     /// the motion there left the contact table [m/s].
     pub start: f64,
     pub derailed_starts: Vec<f64>,
-    /// Every settling run: speed, hunting, amplitude of the front wheelset [m].
+    /// Every settling run: speed, hunting, amplitude of the front wheelset \[m\].
     pub runs: Vec<(f64, bool, f64)>,
     /// A state on the hunting cycle at `high`, and its time.
     pub cycle_at_high: Start<N>,
@@ -954,7 +954,7 @@ fn ramp_from(
     }
 }
 
-/// Growth rate [1/s] of a small lateral disturbance `amplitude` [m] of the front
+/// Growth rate [1/s] of a small lateral disturbance `amplitude` \[m\] of the front
 /// wheelset at `speed`: the slope of log(peak |y|) over time, fitted by least squares to
 /// the peaks of the last two thirds of `duration` (> 0: growing, < 0: decaying).
 pub fn growth_rate(

@@ -304,7 +304,7 @@ pub struct Mode {
     pub speed: f64,
     /// Real part [1/s] (> 0: the centred running is unstable).
     pub real: f64,
-    /// Frequency [Hz].
+    /// Frequency \[Hz\].
     pub frequency: f64,
 }
 

@@ -81,7 +81,7 @@ pub struct CarBodyParameterError {
 /// (`CooperriderOrthogonalModel`), as issue 9 gives them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CarBodyParameters {
-    /// Mass m_c [kg].
+    /// Mass m_c \[kg\].
     pub mass: f64,
     /// Roll inertia I_cx [kg·m²].
     pub i_x: f64,
@@ -89,9 +89,9 @@ pub struct CarBodyParameters {
     pub i_y: f64,
     /// Yaw inertia I_cz [kg·m²].
     pub i_z: f64,
-    /// Half the bogie distance l [m]: the bogies' reference points are at x = ±l.
+    /// Half the bogie distance l \[m\]: the bogies' reference points are at x = ±l.
     pub l: f64,
-    /// Height h_c of the centre of mass above the bogies' reference points P [m] (1.5584 m
+    /// Height h_c of the centre of mass above the bogies' reference points P \[m\] (1.5584 m
     /// above the frames' centres of mass less h2 = 0.6584 m).
     pub h_c: f64,
 }

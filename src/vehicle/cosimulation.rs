@@ -31,7 +31,7 @@ use super::wagon::{bogie_offset, bogie_state, car_body_state, CAR_BODY_OFFSET, W
 /// How the master passes values between communication points.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coupling {
-    /// The communication step h [s].
+    /// The communication step h \[s\].
     pub step: f64,
     /// Inputs extrapolated linearly from their last two values (the FMUs'
     /// fmi2SetRealInputDerivatives), else held over the step (as libcosim does).

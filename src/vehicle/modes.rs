@@ -126,13 +126,13 @@ pub struct CarBodyMode {
     pub kind: CarBodyModeKind,
     /// Eigenvalue λ = re + i im [1/s], im > 0.
     pub eigenvalue: (f64, f64),
-    /// Damped frequency im / 2π [Hz].
+    /// Damped frequency im / 2π \[Hz\].
     pub frequency: f64,
     /// Damping ratio ζ = −re / |λ|.
     pub damping_ratio: f64,
     /// The car body's share of the mode's kinetic energy (0..1).
     pub car_body_share: f64,
-    /// Height of the roll centre above the car body's centre of mass [m], Re(y_c / φ_c):
+    /// Height of the roll centre above the car body's centre of mass \[m\], Re(y_c / φ_c):
     /// the height at which the mode moves the car body in roll alone. For the sway
     /// modes; NaN for the others.
     pub roll_centre_height: f64,

@@ -42,7 +42,7 @@ impl LeavesTable for WagonRunError {
 }
 
 /// Told of each settling run: the watched bogie, the speed, whether it hunts, the
-/// front wheelset's amplitude [m].
+/// front wheelset's amplitude \[m\].
 pub type Progress = Arc<dyn Fn(BogiePosition, f64, bool, f64) + Send + Sync>;
 
 /// The wagon of `setup` on `table`, watched at the bogie `watched`: integrated as one
@@ -158,7 +158,7 @@ impl SettlingRun<WAGON_STATES> for WatchedWagon {
 }
 
 /// How long the wagon runs at the start speed to reach the flange cycle before the
-/// sweep [s]: the leading bogie's 1 mm grows to flange hunting within about 15 s, and
+/// sweep \[s\]: the leading bogie's 1 mm grows to flange hunting within about 15 s, and
 /// settling there (up to the 120 s of [`SettleOptions::max_time`]) is no option: the
 /// flange hunting at 135 m/s is chaotic near derailment and may leave the table
 /// (docs/vehicle.md).

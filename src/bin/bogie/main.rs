@@ -1,5 +1,10 @@
 //! `bogie`: the command line of the Cooperrider bogie engine.
 
+// The arguments' doc comments are clap's help text, printed as written: a unit in
+// brackets (`[mm]`) reads as a unit there, and escaping it for rustdoc would print the
+// backslashes.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 mod output;
 mod progress;
 

@@ -43,7 +43,7 @@ impl Bar {
         )
     }
 
-    /// A run over the simulated time to `t_end` [s], moved by [`Bar::simulated_to`].
+    /// A run over the simulated time to `t_end` \[s\], moved by [`Bar::simulated_to`].
     pub fn simulated_time(t_end: f64) -> Self {
         Self::drawn(
             ProgressBar::new(SIMULATED_TIME_STEPS),
