@@ -1,0 +1,247 @@
+//! `bogie stability` (the characteristic speeds v_C < v_H < v_S and the ramp estimate,
+//! docs/stability.md) and `bogie bifurcation` (the settled amplitude over a sweep of
+//! speeds).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use clap::Args;
+
+use cooperrider_bogie::stability::analysis::{
+    analyse, linear_analysis, linear_json, parameter_values, StabilityReport, StabilitySettings,
+};
+use cooperrider_bogie::{ContactTable, Setup};
+
+use super::output::check_writable;
+use super::progress::Bar;
+use super::{load_table, stability_settings, BogieArgs};
+
+#[derive(Args)]
+pub(super) struct StabilityArgs {
+    #[command(flatten)]
+    bogie: BogieArgs,
+    /// Print one JSON object instead of a summary.
+    #[arg(long)]
+    json: bool,
+    /// Only the linear analysis: v_H and the hunting frequency (milliseconds).
+    #[arg(long)]
+    linear_only: bool,
+    /// Threads to use [default: all cores]; 1 runs each part in turn (a study running
+    /// its samples in parallel). The figures do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+}
+
+#[derive(Args)]
+pub(super) struct BifurcationArgs {
+    #[command(flatten)]
+    bogie: BogieArgs,
+    /// Speeds FROM:TO:STEP [m/s].
+    #[arg(long, default_value = "20:160:1")]
+    speeds: String,
+    /// CSV output.
+    #[arg(long, value_name = "FILE.csv")]
+    out: PathBuf,
+    /// PNG plot (made by scripts/plot-bifurcation in the project's venv), with the three
+    /// speeds of `bogie stability` marked.
+    #[arg(long, value_name = "FILE.png")]
+    plot: Option<PathBuf>,
+    /// Also print the diagram as JSON on standard output (with the table's name and
+    /// SHA-256).
+    #[arg(long)]
+    json: bool,
+}
+
+/// The stability analysis, with a spinner on a terminal (it takes seconds to minutes).
+fn analyse_showing_progress(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    settings: &StabilitySettings,
+) -> Result<StabilityReport, String> {
+    let _bar = Bar::spinner("the characteristic speeds: v_H, then v_C, the ramp and v_S");
+    analyse(setup, table, settings)
+}
+
+pub(super) fn characteristic_speeds(args: StabilityArgs) -> Result<(), String> {
+    let setup = args.bogie.setup()?;
+    let params = setup.params;
+    let table = load_table(&args.bogie.table)?;
+    let settings = stability_settings(args.threads);
+    if args.linear_only {
+        let start = std::time::Instant::now();
+        let (hopf, modes) = linear_analysis(&setup, &table, &settings)?;
+        let seconds = start.elapsed().as_secs_f64();
+        if args.json {
+            println!(
+                "{}",
+                linear_json(&hopf, &modes, &table, &settings, &params, seconds)
+            );
+        } else {
+            println!("table: {}", table.source_name());
+            println!(
+                "v_H = {:.2} m/s (hunting frequency {:.3} Hz); {seconds:.3} s",
+                hopf.speed, hopf.frequency
+            );
+        }
+        return Ok(());
+    }
+    let report = analyse_showing_progress(&setup, &table, &settings)?;
+    if args.json {
+        println!("{}", report.to_json(&table, &settings, &params));
+    } else {
+        println!(
+            "table: {}; simulations by {} at rtol = atol = {:e}",
+            table.source_name(),
+            report.method,
+            report.integrator.rtol
+        );
+        let failed = |e: &String| format!("failed: {e}");
+        println!(
+            "v_H = {:.2} m/s (hunting frequency {:.3} Hz); {}",
+            report.hopf.speed,
+            report.hopf.frequency,
+            report.growth.as_ref().map_or_else(failed, |g| format!(
+                "growth rate of a 1e-5 m disturbance {:.3}/s at v_H - 1, {:.3}/s at v_H + 1",
+                g.0, g.1
+            ))
+        );
+        println!(
+            "v_C: {}",
+            report.critical.as_ref().map_or_else(failed, |c| format!(
+                "in [{:.3}, {:.3}] m/s (down-sweep from {} m/s)",
+                c.low, c.high, c.start
+            ))
+        );
+        println!(
+            "ramp from {} m/s: {}",
+            report
+                .ramp
+                .as_ref()
+                .map_or(settings.ramp_speed, |r| r.speed),
+            report.ramp.as_ref().map_or_else(failed, |r| format!(
+                "the hunting collapses at {:.2} m/s, has decayed to 10 % at {:.2} m/s",
+                r.collapse, r.decayed
+            ))
+        );
+        println!(
+            "v_S: {}",
+            report
+                .symmetry
+                .as_ref()
+                .map_or_else(failed, |v| format!("in [{:.3}, {:.3}] m/s", v.low, v.high))
+        );
+        println!("{:.1} s wall", report.seconds[4]);
+    }
+    let errors = report.errors();
+    if !errors.is_empty() {
+        // The parts that worked are printed above; the exit status says that some failed.
+        let names: Vec<&str> = errors.iter().map(|e| e.0).collect();
+        return Err(format!(
+            "the analysis is incomplete: {} failed ({})",
+            names.join(", "),
+            errors
+                .iter()
+                .map(|(q, e)| format!("{q}: {e}"))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ));
+    }
+    Ok(())
+}
+
+fn parse_speeds(text: &str) -> Result<Vec<f64>, String> {
+    let parts: Vec<f64> = text
+        .split(':')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("--speeds '{text}' is not FROM:TO:STEP"))?;
+    let [from, to, step] = parts[..] else {
+        return Err(format!("--speeds '{text}' is not FROM:TO:STEP"));
+    };
+    if !(from > 0.0 && to > from && step > 0.0 && (to - from) / step <= 10_000.0) {
+        return Err(format!(
+            "--speeds '{text}': need 0 < FROM < TO and 0 < STEP (at most 10000 speeds)"
+        ));
+    }
+    let n = ((to - from) / step + 1e-9).floor() as usize;
+    Ok((0..=n).map(|k| from + k as f64 * step).collect())
+}
+
+pub(super) fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
+    let speeds = parse_speeds(&args.speeds)?;
+    let setup = args.bogie.setup()?;
+    let params = setup.params;
+    let table = load_table(&args.bogie.table)?;
+    // Both files are written after the sweep's minutes.
+    check_writable(&args.out)?;
+    if let Some(plot) = &args.plot {
+        check_writable(plot)?;
+    }
+    let settings = StabilitySettings::default();
+    let points = cooperrider_bogie::stability::analysis::bifurcation(
+        &setup,
+        &table,
+        &speeds,
+        &settings.settle,
+        &Bar::counting("up- and down-sweep", "speeds"),
+    )?;
+    let mut out = String::from("speed,sweep,derailed,front_amplitude,rear_amplitude,frame_amplitude,front_offset,rear_offset,frame_offset\n");
+    for p in &points {
+        out.push_str(&format!(
+            "{},{},{},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+            p.speed,
+            if p.up { "up" } else { "down" },
+            p.derailed,
+            p.amplitude[0],
+            p.amplitude[1],
+            p.amplitude[2],
+            p.offset[0],
+            p.offset[1],
+            p.offset[2]
+        ));
+    }
+    std::fs::write(&args.out, out)
+        .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
+    eprintln!(
+        "bogie: wrote {} ({} points)",
+        args.out.display(),
+        points.len()
+    );
+    if args.json {
+        let json = serde_json::json!({
+            "table": table.source_name(),
+            "table_sha256": table.sha256(),
+            "parameters": parameter_values(&params),
+            "speeds": speeds,
+            "points": points.iter().map(|p| serde_json::json!({
+                "V": p.speed, "sweep": if p.up { "up" } else { "down" }, "derailed": p.derailed,
+                "amplitude": p.amplitude, "offset": p.offset,
+            })).collect::<Vec<_>>(),
+        });
+        println!("{json}");
+    }
+    if let Some(plot) = &args.plot {
+        let report = analyse_showing_progress(&setup, &table, &settings)?;
+        let middle = |r: Result<(f64, f64), &String>, name: &str| {
+            r.map(|(low, high)| 0.5 * (low + high))
+                .map_err(|e| format!("the plot marks {name}, which failed: {e}"))
+        };
+        let v_c = middle(report.critical.as_ref().map(|c| (c.low, c.high)), "v_C")?;
+        let v_s = middle(report.symmetry.as_ref().map(|v| (v.low, v.high)), "v_S")?;
+        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/plot-bifurcation");
+        let status = std::process::Command::new(&script)
+            .arg(&args.out)
+            .arg(plot)
+            .arg(format!("{v_c}"))
+            .arg(format!("{}", report.hopf.speed))
+            .arg(format!("{v_s}"))
+            .arg(table.source_name())
+            .status()
+            .map_err(|e| format!("cannot run {}: {e}", script.display()))?;
+        if !status.success() {
+            return Err(format!("{} failed", script.display()));
+        }
+        eprintln!("bogie: wrote {}", plot.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,468 @@
+//! `bogie vehicle …`: the whole wagon's commands (docs/vehicle.md), on the options the
+//! single bogie's commands share.
+
+use std::sync::Arc;
+
+use clap::{Args, Subcommand};
+
+use cooperrider_bogie::bench;
+use cooperrider_bogie::bogie::speed::LOWEST_VALID_SPEED;
+use cooperrider_bogie::figure::Figure;
+use cooperrider_bogie::simulation::{low_speed_warning, StepBudget};
+use cooperrider_bogie::stability::analysis::parameter_values;
+use cooperrider_bogie::vehicle::cosimulation::{CoSimulation, Coupling};
+use cooperrider_bogie::vehicle::modes::linear_report;
+use cooperrider_bogie::vehicle::simulation::{wagon_quantities, wagon_quantity_names};
+use cooperrider_bogie::vehicle::{CarBodyParameters, WagonDisturbance, WagonRunError, WagonSetup};
+use cooperrider_bogie::workers;
+use cooperrider_bogie::{ContactTable, Parameters, SimulationError, SpeedProfile};
+
+use super::output::CsvWriter;
+use super::progress::Bar;
+use super::{
+    budget_hint, load_table, nadal_watch, parse_assignment, print_nadal, print_statistics,
+    run_outcome, stability_settings, BenchArgs, BudgetArg, MethodArg, ParamsArg, RunArgs, TableArg,
+};
+
+/// Runs a `bogie vehicle` command.
+pub(super) fn run(command: VehicleCommand) -> Result<(), String> {
+    match command {
+        VehicleCommand::Simulate(args) => simulate(args),
+        VehicleCommand::Linear(args) => linear(args),
+        VehicleCommand::Stability(args) => stability(args),
+        VehicleCommand::Bench(args) => bench(args),
+    }
+}
+
+#[derive(Subcommand)]
+pub(super) enum VehicleCommand {
+    /// Simulate the whole wagon (car body and two bogies, 62 states, one system) and
+    /// write every reported quantity to a CSV file.
+    #[command(allow_hyphen_values = true)]
+    Simulate(VehicleSimulateArgs),
+    /// The wagon's linear analysis: its v_H beside the single bogie's, and the car
+    /// body's modes (lower and upper sway, bounce, pitch, yaw) at a speed.
+    #[command(allow_hyphen_values = true)]
+    Linear(VehicleLinearArgs),
+    /// The wagon's v_C from settled cycles, at each bogie: the single bogie's search
+    /// (from the hunting cycle at 135 m/s down in 5 m/s steps, then bisection to
+    /// 0.05 m/s), run on the whole wagon; a line per settling run on standard error.
+    /// With --cosim-step the sweep runs on the co-simulated wagon, from the end of the
+    /// same (chaotic) approach at 135 m/s as the monolithic search.
+    #[command(allow_hyphen_values = true)]
+    Stability(VehicleStabilityArgs),
+    /// Measure whole wagon runs: 25 s at 135 and 40 m/s (single thread).
+    #[command(allow_hyphen_values = true)]
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+pub(super) struct VehicleLinearArgs {
+    #[command(flatten)]
+    wagon: WagonArgs,
+    /// Speed of the mode analysis [m/s] (below v_H: about the centred running).
+    #[arg(long, default_value_t = 40.0)]
+    speed: f64,
+    /// Print one JSON object instead of a summary.
+    #[arg(long)]
+    json: bool,
+    /// Threads for the v_H scans [default: all cores].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+}
+
+#[derive(Args)]
+pub(super) struct VehicleStabilityArgs {
+    #[command(flatten)]
+    wagon: WagonArgs,
+    #[command(flatten)]
+    budget: BudgetArg,
+    /// Print one JSON object instead of a summary.
+    #[arg(long)]
+    json: bool,
+    /// Threads [default: all cores]; the two bogies' searches run in parallel.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    #[command(flatten)]
+    coupling: CouplingArg,
+}
+
+/// The table and parameters every wagon command takes.
+#[derive(Args)]
+struct WagonArgs {
+    #[command(flatten)]
+    table: TableArg,
+    /// Bogie parameters, the same for both bogies.
+    #[command(flatten)]
+    params: ParamsArg,
+    #[command(flatten)]
+    car_body: CarBodyArg,
+}
+
+impl WagonArgs {
+    /// The table, the bogies' and the car body's parameters (see [`wagon_parameters`]).
+    fn load(&self) -> Result<(Arc<ContactTable>, Parameters, CarBodyParameters), String> {
+        let table = load_table(&self.table)?;
+        let (params, car_body) = wagon_parameters(&self.params, &self.car_body)?;
+        Ok((table, params, car_body))
+    }
+}
+
+#[derive(Args)]
+struct CarBodyArg {
+    /// Set a car-body parameter: m_c [kg], I_cx, I_cy, I_cz [kg m^2], l (half the bogie
+    /// distance) [m], h_c (centre of mass above the secondary lateral springs) [m];
+    /// repeatable.
+    #[arg(long = "car-body-set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+    car_body_set: Vec<(String, f64)>,
+}
+
+/// The bogies' and the car body's parameters of a wagon. The car body has one mass: its
+/// m_c is also the bogies' m_c, the mass whose weight the wheelsets carry, so it is set
+/// with --car-body-set only.
+fn wagon_parameters(
+    bogie: &ParamsArg,
+    car_body: &CarBodyArg,
+) -> Result<(Parameters, CarBodyParameters), String> {
+    if bogie.set.iter().any(|(name, _)| name == "m_c") {
+        return Err(
+            "--set m_c: in a wagon the car body's mass is --car-body-set m_c (it is both its \
+             inertia and the static load the bogies carry)"
+                .to_string(),
+        );
+    }
+    let mut params = bogie.parameters()?;
+    let mut body = CarBodyParameters::default();
+    for (name, value) in &car_body.car_body_set {
+        body.assign(name, *value)
+            .map_err(|e| format!("--car-body-set {name}={}: {e}", Figure(*value)))?;
+    }
+    params
+        .assign("m_c", body.mass)
+        .map_err(|e| format!("--car-body-set m_c={}: {e}", body.mass))?;
+    Ok((params, body))
+}
+
+#[derive(Args)]
+pub(super) struct VehicleSimulateArgs {
+    #[command(flatten)]
+    wagon: WagonArgs,
+    #[command(flatten)]
+    method: MethodArg,
+    #[command(flatten)]
+    budget: BudgetArg,
+    #[command(flatten)]
+    run: RunArgs,
+    /// Initial disturbance bogie.body.coordinate=value, bogie leading|trailing, body
+    /// front|rear|frame, coordinate y|psi|phi; repeatable. Given at all, it replaces the
+    /// default leading.front.y=1e-3.
+    #[arg(long, value_name = "BOGIE.BODY.COORD=VALUE", value_parser = WagonDisturbance::parse)]
+    disturb: Vec<WagonDisturbance>,
+    #[command(flatten)]
+    coupling: CouplingArg,
+}
+
+/// How the wagon is solved: as one system, or as a co-simulation of its parts.
+#[derive(Args)]
+struct CouplingArg {
+    /// Co-simulate the wagon at this communication step [s] instead of integrating it
+    /// as one system: the Jacobi master of scripts/wagon_cosim.py over the same bogie
+    /// and car-body steps as the FMUs, inputs extrapolated linearly from their last two
+    /// values.
+    #[arg(long, value_name = "SECONDS")]
+    cosim_step: Option<f64>,
+    /// With --cosim-step: hold the inputs over each communication step (as libcosim)
+    /// instead of extrapolating them.
+    #[arg(long, requires = "cosim_step")]
+    held_inputs: bool,
+}
+
+impl CouplingArg {
+    fn coupling(&self) -> Result<Option<Coupling>, String> {
+        let Some(step) = self.cosim_step else {
+            return Ok(None);
+        };
+        let coupling = Coupling {
+            step,
+            extrapolate: !self.held_inputs,
+        };
+        coupling
+            .validate()
+            .map_err(|e| format!("--cosim-step: {e}"))?;
+        Ok(Some(coupling))
+    }
+}
+
+fn simulate(args: VehicleSimulateArgs) -> Result<(), String> {
+    let (table, params, car_body) = args.wagon.load()?;
+    let coupling = args.coupling.coupling()?;
+    let mut setup = WagonSetup {
+        params,
+        car_body,
+        speed: args.run.speed_profile(),
+        integrator: args.run.integrator(&args.budget),
+        method: args.method.method,
+        ..WagonSetup::default()
+    };
+    if !args.disturb.is_empty() {
+        setup.disturbances = args.disturb.clone();
+    }
+    setup.model.contact_forces = !args.run.no_contact;
+    let speed = setup.speed.at(setup.start_time);
+    if speed < LOWEST_VALID_SPEED {
+        eprintln!("bogie: warning: {}", low_speed_warning(speed));
+    }
+    if let Some(coupling) = coupling {
+        return cosimulate(&setup, table, coupling, &args.run);
+    }
+    let names = wagon_quantity_names();
+    let (mut nadal, quotients) = nadal_watch(&names, &table, setup.params.mu);
+    let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
+    let wagon = simulation.wagon().clone();
+    let t_end = args.run.t_end;
+    let rows = simulation
+        .output_points(t_end, args.run.output_interval)
+        .map_err(|e| e.to_string())?;
+    let mut csv = CsvWriter::create(&args.run.out, &names, rows)?;
+    let bar = Bar::simulated_time(t_end);
+    let result = simulation.run(t_end, args.run.output_interval, |t, x| {
+        bar.simulated_to(t, t_end);
+        let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
+        nadal.sample(t, quotients.iter().map(|&i| values[i]));
+        csv.row(t, &values)
+    });
+    drop(bar);
+    csv.finish()?;
+    print_nadal(&nadal);
+    print_statistics(simulation.time(), setup.method, &simulation.statistics());
+    let midway = matches!(
+        result,
+        Err(WagonRunError::Integration { .. } | WagonRunError::StepBudget(_))
+    );
+    let hint = budget_hint(wagon_budget(&result), args.budget.max_steps);
+    run_outcome(result, midway, &args.run.out, &hint)
+}
+
+/// `bogie vehicle simulate --cosim-step`: the rows at every output interval (a
+/// multiple of the communication step), reported from the parts' states as the
+/// monolithic run's are.
+fn cosimulate(
+    setup: &WagonSetup,
+    table: Arc<ContactTable>,
+    coupling: Coupling,
+    run: &RunArgs,
+) -> Result<(), String> {
+    let wagon = setup.wagon(table.clone()).map_err(|e| e.to_string())?;
+    let names = wagon_quantity_names();
+    let (mut nadal, quotients) = nadal_watch(&names, &table, setup.params.mu);
+    let mut cosimulation = CoSimulation::new(setup, table, coupling).map_err(|e| e.to_string())?;
+    let rows = cosimulation
+        .output_points(run.t_end, run.output_interval)
+        .map_err(|e| e.to_string())?;
+    let mut csv = CsvWriter::create(&run.out, &names, rows)?;
+    let bar = Bar::simulated_time(run.t_end);
+    let result = cosimulation.run(run.t_end, run.output_interval, |t, x| {
+        bar.simulated_to(t, run.t_end);
+        let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
+        nadal.sample(t, quotients.iter().map(|&i| values[i]));
+        csv.row(t, &values)
+    });
+    drop(bar);
+    csv.finish()?;
+    print_nadal(&nadal);
+    eprintln!(
+        "bogie: co-simulated to t = {} s ({coupling})",
+        cosimulation.time()
+    );
+    let midway = matches!(
+        result,
+        Err(WagonRunError::CoSimulation { .. } | WagonRunError::CarBody { .. })
+    );
+    let hint = budget_hint(wagon_budget(&result), setup.integrator.max_steps);
+    run_outcome(result, midway, &run.out, &hint)
+}
+
+/// The step budget a wagon run took, its own or one of its co-simulated bogies'.
+fn wagon_budget(result: &Result<(), WagonRunError>) -> Option<&StepBudget> {
+    match result {
+        Err(WagonRunError::StepBudget(budget)) => Some(budget),
+        Err(WagonRunError::CoSimulation { error, .. }) => match error.as_ref() {
+            SimulationError::StepBudget(budget) => Some(budget),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+fn bench(args: BenchArgs) -> Result<(), String> {
+    let table = load_table(&args.table)?;
+    let runs = args.runs as usize;
+    let figures = bench::wagon_runs(table.clone(), runs, args.method.method, args.tol)
+        .map_err(|e| e.to_string())?;
+    println!("table: {}", table.source_name());
+    println!(
+        "the whole wagon (62 states): medians of {runs} runs, thread CPU time, one thread, {} at rtol = atol = {:e}",
+        args.method.method, args.tol
+    );
+    for r in figures {
+        println!("{r}");
+    }
+    Ok(())
+}
+
+fn stability(args: VehicleStabilityArgs) -> Result<(), String> {
+    use cooperrider_bogie::vehicle::stability::{wagon_critical_speed, Progress};
+    use cooperrider_bogie::vehicle::BogiePosition;
+    let (table, params, car_body) = args.wagon.load()?;
+    let coupling = args.coupling.coupling()?;
+    let settings = stability_settings(args.threads);
+    let setup = WagonSetup {
+        params,
+        car_body,
+        speed: SpeedProfile::constant(settings.sweep_start),
+        integrator: args.budget.integrator(),
+        ..WagonSetup::default()
+    };
+    let start = std::time::Instant::now();
+    let linear = linear_report(
+        &setup.wagon(table.clone()).map_err(|e| e.to_string())?,
+        40.0,
+        &settings,
+    )?;
+    let v_h = linear.wagon_hopf.speed;
+    let lowest_start = cooperrider_bogie::stability::cycles::lowest_sweep_start(v_h);
+    let bar = Arc::new(Bar::spinner("the wagon's v_C at each bogie"));
+    let lines = bar.clone();
+    let progress: Progress = Arc::new(move |bogie, speed, hunting, amplitude| {
+        lines.println(&format!(
+            "bogie: {bogie} bogie at {speed:.3} m/s: {} (front wheelset amplitude {:.3} mm)",
+            if hunting { "hunts" } else { "no hunting" },
+            amplitude * 1e3
+        ));
+    });
+    let search = |position| {
+        wagon_critical_speed(
+            &setup,
+            &table,
+            position,
+            coupling,
+            settings.sweep_start,
+            lowest_start,
+            settings.sweep_step,
+            settings.bracket,
+            &settings.settle,
+            Some(progress.clone()),
+        )
+    };
+    let [leading, trailing] = if settings.threads > 1 {
+        std::thread::scope(|scope| {
+            let handles = BogiePosition::BOTH.map(|p| workers::beside(scope, move || search(p)));
+            handles.map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err("a search thread panicked".to_string()))
+            })
+        })
+    } else {
+        BogiePosition::BOTH.map(search)
+    };
+    bar.clear();
+    let seconds = start.elapsed().as_secs_f64();
+    let results = [leading, trailing];
+    if args.json {
+        let mut json = serde_json::json!({
+            "v_H": v_h,
+            "bogie_v_H": linear.bogie_hopf.speed,
+            "table": table.source_name(),
+            "table_sha256": table.sha256(),
+            "parameters": parameter_values(&setup.params),
+            "co_simulation": coupling.map(|c| serde_json::json!({
+                "communication_step": c.step,
+                "extrapolated_inputs": c.extrapolate,
+            })),
+            "seconds": seconds,
+        });
+        for (position, result) in BogiePosition::BOTH.iter().zip(&results) {
+            json[format!("v_C_{position}")] = match result {
+                Ok(r) => serde_json::json!({
+                    "bracket": [r.low, r.high],
+                    "start": r.start,
+                    "derailed_starts": r.derailed_starts,
+                    "runs": r.runs.len(),
+                }),
+                Err(e) => serde_json::json!({ "error": e }),
+            };
+        }
+        println!("{json}");
+    } else {
+        println!(
+            "v_H wagon {:.2} m/s (single bogie {:.2} m/s)",
+            v_h, linear.bogie_hopf.speed
+        );
+        if let Some(c) = coupling {
+            println!("v_C of the co-simulated wagon: {c}");
+        }
+        for (position, result) in BogiePosition::BOTH.iter().zip(&results) {
+            match result {
+                Ok(r) => println!(
+                    "v_C at the {position} bogie: in [{:.3}, {:.3}] m/s ({} settling runs from {} m/s{})",
+                    r.low,
+                    r.high,
+                    r.runs.len(),
+                    r.start,
+                    if r.derailed_starts.is_empty() {
+                        String::new()
+                    } else {
+                        format!("; starts left the table at {:?} m/s", r.derailed_starts)
+                    }
+                ),
+                Err(e) => println!("v_C at the {position} bogie: failed: {e}"),
+            }
+        }
+        eprintln!("bogie: wagon stability in {seconds:.1} s");
+    }
+    if results.iter().any(Result::is_err) {
+        return Err("a v_C search failed (above)".into());
+    }
+    Ok(())
+}
+
+fn linear(args: VehicleLinearArgs) -> Result<(), String> {
+    // A bad table is reported first, then a bad speed, then bad parameters.
+    let table = load_table(&args.wagon.table)?;
+    if !(args.speed.is_finite() && args.speed >= LOWEST_VALID_SPEED) {
+        return Err(format!(
+            "--speed {} m/s: the modes need a finite speed >= {LOWEST_VALID_SPEED} m/s",
+            args.speed
+        ));
+    }
+    let (params, car_body) = wagon_parameters(&args.wagon.params, &args.wagon.car_body)?;
+    let setup = WagonSetup {
+        params,
+        car_body,
+        speed: SpeedProfile::constant(args.speed),
+        ..WagonSetup::default()
+    };
+    let wagon = setup.wagon(table.clone()).map_err(|e| e.to_string())?;
+    let settings = stability_settings(args.threads);
+    let start = std::time::Instant::now();
+    let report = linear_report(&wagon, args.speed, &settings)?;
+    let seconds = start.elapsed().as_secs_f64();
+    if args.json {
+        let mut json = report.to_json();
+        json["table"] = table.source_name().into();
+        json["table_sha256"] = table.sha256().into();
+        json["parameters"] = parameter_values(&setup.params);
+        json["car_body_parameters"] = CarBodyParameters::NAMES
+            .iter()
+            .zip(setup.car_body.values())
+            .map(|(n, v)| (n.to_string(), serde_json::json!(v)))
+            .collect::<serde_json::Map<_, _>>()
+            .into();
+        json["seconds"] = seconds.into();
+        println!("{json}");
+    } else {
+        print!("{report}");
+        eprintln!("bogie: linear analysis in {seconds:.2} s");
+    }
+    Ok(())
+}
