@@ -30,7 +30,7 @@ pub(super) fn run(command: VehicleCommand) -> Result<(), String> {
         VehicleCommand::Simulate(args) => simulate(args),
         VehicleCommand::Linear(args) => linear(args),
         VehicleCommand::Stability(args) => stability(args),
-        VehicleCommand::Bench(args) => bench(args),
+        VehicleCommand::Bench(args) => benchmark(args),
     }
 }
 
@@ -294,7 +294,7 @@ fn wagon_budget(result: &Result<(), WagonRunError>) -> Option<&StepBudget> {
     }
 }
 
-fn bench(args: BenchArgs) -> Result<(), String> {
+fn benchmark(args: BenchArgs) -> Result<(), String> {
     let table = load_table(&args.table)?;
     let runs = args.runs as usize;
     let figures = bench::wagon_runs(table.clone(), runs, args.method.method, args.tol)
