@@ -5,19 +5,28 @@
 //! admitted per instance, it runs in the default floating-point environment whatever the
 //! master's, NULL arrays and strings are errors, nothing unwinds into the host (a panic
 //! becomes fmi2Error and a log line), and the instance's messages go to the master's
-//! logger as data behind a `"%s"` format.
+//! logger as data behind a `"%s"` format. How a call gets at its instance is
+//! `registry`'s; how it reads the master's arrays, `arguments`'.
 
 #![allow(non_snake_case)]
 
+mod arguments;
+mod registry;
+
 use std::cell::UnsafeCell;
 use std::collections::HashSet;
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Mutex;
 
 use super::float_env::DefaultFloatingPoint;
 use super::instance::{instantiate, LogRecord, Phase, SavedState, Slave, Status, StatusKind};
+
+use arguments::{array, array_mut, bad_argument, null_argument, room, status_kind, with_buffer};
+pub use registry::registry_heap_bytes;
+use registry::{
+    c_string, live, occupy, refuse_concurrent_call, send, with_handle, Entry, Handle, Logger,
+};
 
 pub type Fmi2Component = *mut c_void;
 pub type Fmi2ComponentEnvironment = *mut c_void;
@@ -49,246 +58,6 @@ pub struct Fmi2CallbackFunctions {
 }
 
 const FMI2_COSIMULATION: c_int = 1;
-const ERROR: Fmi2Status = Status::Error as Fmi2Status;
-
-/// Where an instance's messages go, fixed by fmi2Instantiate: the master's logger, its
-/// environment pointer and the instance's name.
-#[derive(Clone)]
-struct Logger {
-    callback: Fmi2CallbackLogger,
-    environment: Fmi2ComponentEnvironment,
-    name: CString,
-}
-
-impl Logger {
-    fn send(&self, record: &LogRecord) {
-        // SAFETY: the callback and environment are the ones the master gave us.
-        unsafe { send(self.callback, self.environment, &self.name, record) };
-    }
-}
-
-/// What an `fmi2Component` points to.
-struct Entry {
-    /// Set while a call runs on the instance. FMI 2.0 admits one call at a time per
-    /// instance; another call meanwhile (from a second thread, or from the master's
-    /// logger while the instance logs) is refused instead of racing the first for the
-    /// instance, or freeing it under the first's feet.
-    busy: AtomicBool,
-    logger: Logger,
-    handle: UnsafeCell<Handle>,
-}
-
-/// The instance and what the calls on it keep.
-struct Handle {
-    instance: Box<dyn Slave>,
-    /// Strings handed out by the last fmi2GetString (valid until the next call).
-    strings: Vec<CString>,
-    /// FMU states created for this instance and not yet freed.
-    states: HashSet<usize>,
-}
-
-/// Addresses of the live entries: a pointer that is not one of them is refused instead
-/// of being dereferenced. A call marks its entry busy under this lock, and
-/// fmi2FreeInstance frees only an entry that is not busy, under this lock too. A
-/// constant static (no lazy allocation) whose buffer is freed when the last instance is:
-/// a host that unloads the library after freeing its instances finds nothing of ours
-/// left on its heap.
-static LIVE: Mutex<Vec<usize>> = Mutex::new(Vec::new());
-
-fn live() -> std::sync::MutexGuard<'static, Vec<usize>> {
-    LIVE.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// Bytes the registry of live instances holds on the heap (0 when none is live).
-pub fn registry_heap_bytes() -> usize {
-    live().capacity() * std::mem::size_of::<usize>()
-}
-
-fn c_string(text: &str) -> CString {
-    CString::new(text.replace('\0', "\\0")).unwrap_or_default()
-}
-
-/// Sends one message through the master's logger as data behind "%s".
-unsafe fn send(
-    logger: Fmi2CallbackLogger,
-    environment: Fmi2ComponentEnvironment,
-    name: &CStr,
-    record: &LogRecord,
-) {
-    let Some(logger) = logger else { return };
-    let category = c_string(record.category);
-    let message = c_string(&record.message);
-    // SAFETY: the master promised a printf-like logger; every pointer passed is a valid
-    // NUL-terminated string that outlives the call, and "%s" consumes exactly one.
-    unsafe {
-        logger(
-            environment,
-            name.as_ptr(),
-            record.status as Fmi2Status,
-            category.as_ptr(),
-            c"%s".as_ptr(),
-            message.as_ptr(),
-        );
-    }
-}
-
-impl Handle {
-    fn flush(&mut self, logger: &Logger) {
-        for record in self.instance.take_records() {
-            logger.send(&record);
-        }
-    }
-}
-
-/// Why an instance cannot be had for a call.
-enum Unavailable {
-    /// NULL, never instantiated here, or freed.
-    NotLive,
-    /// Another call on it is running; its logger, to tell the master.
-    Busy(Logger),
-}
-
-/// Marks the live entry behind `c` busy, and returns it.
-///
-/// # Safety
-/// `c` is any pointer.
-unsafe fn occupy<'a>(c: Fmi2Component) -> Result<&'a Entry, Unavailable> {
-    let live = live();
-    if c.is_null() || !live.contains(&(c as usize)) {
-        return Err(Unavailable::NotLive);
-    }
-    // SAFETY: `c` is a live entry made by fmi2Instantiate. It stays valid while the
-    // registry's lock is held, and after that while it is busy: fmi2FreeInstance frees
-    // no busy entry.
-    let entry = unsafe { &*(c as *const Entry) };
-    if entry.busy.swap(true, Ordering::Acquire) {
-        // A copy: once the lock is released the other call may end and the entry be freed.
-        return Err(Unavailable::Busy(entry.logger.clone()));
-    }
-    Ok(entry)
-}
-
-/// The master's message for a call refused because another runs on the instance.
-fn refuse_concurrent_call(logger: &Logger, call: &str, consequence: &str) {
-    logger.send(&LogRecord {
-        status: Status::Error,
-        category: "logStatusError",
-        message: format!(
-            "{call}: refused{consequence}: another call on this instance is still running. \
-             FMI 2.0 admits one call at a time per instance: from one thread at a time, and \
-             none from within the logger while the instance logs"
-        ),
-    });
-}
-
-/// Runs `body` on the instance behind `c`, catching panics and flushing the log.
-unsafe fn with_handle(
-    c: Fmi2Component,
-    call: &str,
-    body: impl FnOnce(&mut Handle) -> Status,
-) -> Fmi2Status {
-    let _environment = DefaultFloatingPoint::enter();
-    // SAFETY: any pointer may be passed to `occupy`.
-    let entry = match unsafe { occupy(c) } {
-        Ok(entry) => entry,
-        Err(Unavailable::NotLive) => return ERROR,
-        Err(Unavailable::Busy(logger)) => {
-            refuse_concurrent_call(&logger, call, "");
-            return ERROR;
-        }
-    };
-    // SAFETY: this call has marked the entry busy, so no other reference to the handle
-    // exists until it clears the mark.
-    let handle = unsafe { &mut *entry.handle.get() };
-    let status = match catch_unwind(AssertUnwindSafe(|| body(&mut *handle))) {
-        Ok(status) => status,
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".to_string());
-            let record = LogRecord {
-                status: Status::Error,
-                category: "logStatusError",
-                message: format!("{call}: internal error ({what}); the instance must be reset"),
-            };
-            handle.instance.force_error();
-            entry.logger.send(&record);
-            Status::Error
-        }
-    };
-    handle.flush(&entry.logger);
-    // The last touch of the entry: from here it may be freed.
-    entry.busy.store(false, Ordering::Release);
-    status as Fmi2Status
-}
-
-/// Why an argument of a call cannot be used.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum ArgumentFault {
-    Null,
-    /// An array of this many elements would not fit in the address space: a count gone
-    /// negative in the master (`(size_t)-1`), not an array.
-    TooLong(usize),
-}
-
-/// Whether `n` elements at `ptr` can be a C array: not NULL (unless empty), and no
-/// longer than the address space, as slices require.
-fn check_array<T>(ptr: *const T, n: usize) -> Result<(), ArgumentFault> {
-    if n > 0 && ptr.is_null() {
-        Err(ArgumentFault::Null)
-    } else if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        Err(ArgumentFault::TooLong(n))
-    } else {
-        Ok(())
-    }
-}
-
-/// A C array of `n` elements, or why it cannot be one: NULL, or longer than memory.
-unsafe fn array<'a, T>(ptr: *const T, n: usize) -> Result<&'a [T], ArgumentFault> {
-    check_array(ptr, n)?;
-    if n == 0 {
-        return Ok(&[]);
-    }
-    // SAFETY: the master passes an array of n elements (FMI contract), checked above to
-    // be non-NULL and to fit in the address space.
-    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
-}
-
-unsafe fn array_mut<'a, T>(ptr: *mut T, n: usize) -> Result<&'a mut [T], ArgumentFault> {
-    check_array(ptr.cast_const(), n)?;
-    if n == 0 {
-        return Ok(&mut []);
-    }
-    // SAFETY: as for `array`; the master's array is writable (FMI contract).
-    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
-}
-
-fn bad_argument(h: &mut Handle, call: &str, argument: &str, fault: ArgumentFault) -> Status {
-    let message = match fault {
-        ArgumentFault::Null => format!("{call}: argument {argument} is NULL"),
-        ArgumentFault::TooLong(n) => format!(
-            "{call}: argument {argument} of {n} elements cannot exist (more bytes than the \
-             address space holds; a count gone below zero?)"
-        ),
-    };
-    h.instance.report_error(message)
-}
-
-fn null_argument(h: &mut Handle, call: &str, argument: &str) -> Status {
-    bad_argument(h, call, argument, ArgumentFault::Null)
-}
-
-fn status_kind(kind: c_int) -> Option<StatusKind> {
-    Some(match kind {
-        0 => StatusKind::DoStepStatus,
-        1 => StatusKind::PendingStatus,
-        2 => StatusKind::LastSuccessfulTime,
-        3 => StatusKind::Terminated,
-        _ => return None,
-    })
-}
 
 // ---------------------------------------------------------------------------------
 // Inquire platform and version
@@ -531,41 +300,6 @@ pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
 // ---------------------------------------------------------------------------------
 // Getting and setting variables
 // ---------------------------------------------------------------------------------
-
-/// Runs `body` on a buffer of `n` values, all `default`: on the stack up to
-/// [`ON_STACK`] values, so that a master reading its outputs at every communication
-/// step allocates nothing, and on the heap beyond; why not, where the heap has no room.
-fn with_buffer<T: Copy, R>(
-    n: usize,
-    default: T,
-    body: impl FnOnce(&mut [T]) -> R,
-) -> Result<R, String> {
-    if n <= ON_STACK {
-        let mut buffer = [default; ON_STACK];
-        Ok(body(&mut buffer[..n]))
-    } else {
-        let mut buffer = room(n)?;
-        buffer.resize(n, default);
-        Ok(body(&mut buffer))
-    }
-}
-
-/// An empty vector with room for `n` elements, or why the heap has none: a count a
-/// master got wrong must not abort the process, as a failed allocation would.
-fn room<T>(n: usize) -> Result<Vec<T>, String> {
-    let mut v = Vec::new();
-    v.try_reserve_exact(n).map_err(|_| {
-        format!(
-            "no memory for {n} values ({e} bytes each)",
-            e = std::mem::size_of::<T>()
-        )
-    })?;
-    Ok(v)
-}
-
-/// Values a getter's buffer holds on the stack: more than either FMU has variables of
-/// one type (2 KiB of Reals).
-const ON_STACK: usize = 256;
 
 // The getters fill a buffer first and copy it out only on success, so that a failed
 // call leaves the master's array as it was.
