@@ -368,6 +368,55 @@ fn print_nadal(nadal: &NadalWatch) {
     eprintln!("bogie: notice: Y/Q: {nadal}");
 }
 
+/// What a run leaves as it goes: its CSV rows, Nadal's watch over its wheels, and a bar
+/// of the simulated time on a terminal.
+struct RunRecord {
+    csv: CsvWriter,
+    nadal: NadalWatch,
+    /// Where each watched wheel's Y/Q is in a row.
+    quotients: Vec<usize>,
+    bar: Bar,
+    t_end: f64,
+}
+
+impl RunRecord {
+    /// The CSV file `out` for `rows` rows of `names` (refused before it is made when they
+    /// cannot fit), the watch of [`nadal_watch`], and the bar up to `t_end`.
+    fn create(
+        out: &Path,
+        names: &[String],
+        rows: u64,
+        (nadal, quotients): (NadalWatch, Vec<usize>),
+        t_end: f64,
+    ) -> Result<Self, String> {
+        let csv = CsvWriter::create(out, names, rows)?;
+        Ok(RunRecord {
+            csv,
+            nadal,
+            quotients,
+            bar: Bar::simulated_time(t_end),
+            t_end,
+        })
+    }
+
+    /// The row of `values` at time `t`.
+    fn row(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
+        self.bar.simulated_to(t, self.t_end);
+        self.nadal
+            .sample(t, self.quotients.iter().map(|&i| values[i]));
+        self.csv.row(t, values)
+    }
+
+    /// The bar gone, the CSV file complete, and Nadal's verdict printed: after a run that
+    /// failed midway too, whose rows are kept.
+    fn finish(self) -> Result<(), String> {
+        drop(self.bar);
+        self.csv.finish()?;
+        print_nadal(&self.nadal);
+        Ok(())
+    }
+}
+
 fn parse_initial_state(text: &str) -> Result<InitialState, String> {
     InitialState::from_name(text).ok_or_else(|| {
         format!(
@@ -402,7 +451,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         setup.model.set_fixed(*body, true);
     }
     let names = quantity_names();
-    let (mut nadal, quotients) = nadal_watch(&names, &table, setup.params.mu);
+    let watch = nadal_watch(&names, &table, setup.params.mu);
     let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     for warning in start_warnings(&simulation, args.initial_state) {
         eprintln!("bogie: warning: {warning}");
@@ -412,19 +461,14 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     let rows = simulation
         .output_points(t_end, args.run.output_interval)
         .map_err(|e| e.to_string())?;
-    let mut csv = CsvWriter::create(&args.run.out, &names, rows)?;
-    let bar = Bar::simulated_time(t_end);
+    let mut record = RunRecord::create(&args.run.out, &names, rows, watch, t_end)?;
     let result = simulation.run(t_end, args.run.output_interval, |t, x| {
-        bar.simulated_to(t, t_end);
         let values = Snapshot::evaluate(&bogie, t, x)
             .map_err(|e| e.to_string())?
             .values();
-        nadal.sample(t, quotients.iter().map(|&i| values[i]));
-        csv.row(t, &values)
+        record.row(t, &values)
     });
-    drop(bar);
-    csv.finish()?;
-    print_nadal(&nadal);
+    record.finish()?;
     print_statistics(simulation.time(), setup.method, &simulation.statistics());
     let midway = matches!(
         result,

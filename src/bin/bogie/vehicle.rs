@@ -17,11 +17,10 @@ use cooperrider_bogie::vehicle::{CarBodyParameters, WagonDisturbance, WagonRunEr
 use cooperrider_bogie::workers;
 use cooperrider_bogie::{ContactTable, Parameters, SimulationError, SpeedProfile};
 
-use super::output::CsvWriter;
 use super::progress::Bar;
 use super::{
-    budget_hint, load_table, nadal_watch, parse_assignment, print_nadal, print_statistics,
-    run_outcome, stability_settings, BenchArgs, BudgetArg, MethodArg, ParamsArg, RunArgs, TableArg,
+    budget_hint, load_table, nadal_watch, parse_assignment, print_statistics, run_outcome,
+    stability_settings, BenchArgs, BudgetArg, MethodArg, ParamsArg, RunArgs, RunRecord, TableArg,
 };
 
 /// Runs a `bogie vehicle` command.
@@ -216,24 +215,19 @@ fn simulate(args: VehicleSimulateArgs) -> Result<(), String> {
         return cosimulate(&setup, table, coupling, &args.run);
     }
     let names = wagon_quantity_names();
-    let (mut nadal, quotients) = nadal_watch(&names, &table, setup.params.mu);
+    let watch = nadal_watch(&names, &table, setup.params.mu);
     let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     let wagon = simulation.wagon().clone();
     let t_end = args.run.t_end;
     let rows = simulation
         .output_points(t_end, args.run.output_interval)
         .map_err(|e| e.to_string())?;
-    let mut csv = CsvWriter::create(&args.run.out, &names, rows)?;
-    let bar = Bar::simulated_time(t_end);
+    let mut record = RunRecord::create(&args.run.out, &names, rows, watch, t_end)?;
     let result = simulation.run(t_end, args.run.output_interval, |t, x| {
-        bar.simulated_to(t, t_end);
         let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
-        nadal.sample(t, quotients.iter().map(|&i| values[i]));
-        csv.row(t, &values)
+        record.row(t, &values)
     });
-    drop(bar);
-    csv.finish()?;
-    print_nadal(&nadal);
+    record.finish()?;
     print_statistics(simulation.time(), setup.method, &simulation.statistics());
     let midway = matches!(
         result,
@@ -254,22 +248,17 @@ fn cosimulate(
 ) -> Result<(), String> {
     let wagon = setup.wagon(table.clone()).map_err(|e| e.to_string())?;
     let names = wagon_quantity_names();
-    let (mut nadal, quotients) = nadal_watch(&names, &table, setup.params.mu);
+    let watch = nadal_watch(&names, &table, setup.params.mu);
     let mut cosimulation = CoSimulation::new(setup, table, coupling).map_err(|e| e.to_string())?;
     let rows = cosimulation
         .output_points(run.t_end, run.output_interval)
         .map_err(|e| e.to_string())?;
-    let mut csv = CsvWriter::create(&run.out, &names, rows)?;
-    let bar = Bar::simulated_time(run.t_end);
+    let mut record = RunRecord::create(&run.out, &names, rows, watch, run.t_end)?;
     let result = cosimulation.run(run.t_end, run.output_interval, |t, x| {
-        bar.simulated_to(t, run.t_end);
         let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
-        nadal.sample(t, quotients.iter().map(|&i| values[i]));
-        csv.row(t, &values)
+        record.row(t, &values)
     });
-    drop(bar);
-    csv.finish()?;
-    print_nadal(&nadal);
+    record.finish()?;
     eprintln!(
         "bogie: co-simulated to t = {} s ({coupling})",
         cosimulation.time()
