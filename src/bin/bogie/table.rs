@@ -12,6 +12,14 @@ use cooperrider_bogie::ContactTable;
 use super::output::check_writable;
 use super::progress::Bar;
 
+/// Runs a `bogie table` command.
+pub(super) fn run(command: TableCommand) -> Result<(), String> {
+    match command {
+        TableCommand::Generate(args) => generate_table(args),
+        TableCommand::Compare { a, b } => compare_tables(&a, &b),
+    }
+}
+
 #[derive(Subcommand)]
 pub(super) enum TableCommand {
     /// Generate an RSGEO contact table from a wheel and a rail profile.
@@ -145,12 +153,4 @@ fn compare_tables(a: &Path, b: &Path) -> Result<(), String> {
     let comparison = generator::compare::compare(&load(a)?, &load(b)?)?;
     print!("{comparison}");
     Ok(())
-}
-
-/// Runs a `bogie table` command.
-pub(super) fn run(command: TableCommand) -> Result<(), String> {
-    match command {
-        TableCommand::Generate(args) => generate_table(args),
-        TableCommand::Compare { a, b } => compare_tables(&a, &b),
-    }
 }
