@@ -12,11 +12,12 @@ use cooperrider_bogie::stability::analysis::StabilityReport;
 use cooperrider_bogie::stability::analysis::{
     analyse, bifurcation, on_the_ramps_branch, StabilitySettings, BRANCH_GAP,
 };
-use cooperrider_bogie::stability::cycles::{
-    critical_speed, ramp_estimate, settle, CriticalSpeed, Outcome, RampEstimate, SettleOptions,
-    SymmetryBreaking,
+use cooperrider_bogie::stability::critical_speeds::{
+    critical_speed, CriticalSpeed, SymmetryBreaking,
 };
+use cooperrider_bogie::stability::cycles::{settle, Outcome, SettleOptions};
 use cooperrider_bogie::stability::linear::{hopf_speed, jacobian, least_damped_mode, steady_state};
+use cooperrider_bogie::stability::ramp::{ramp_estimate, RampEstimate};
 use cooperrider_bogie::{Bogie, ContactTable, ModelOptions, Parameters, Setup, SpeedProfile};
 
 fn bogie_at(speed: f64) -> Bogie {

@@ -403,7 +403,7 @@ fn on_the_reference_table_both_bogies_hunt_at_135_and_all_decays_at_40() {
 )]
 fn under_a_heavy_car_body_the_leading_bogies_v_c_is_the_single_bogies() {
     use cooperrider_bogie::stability::analysis::{linear_analysis, StabilitySettings};
-    use cooperrider_bogie::stability::cycles::{critical_speed, lowest_sweep_start};
+    use cooperrider_bogie::stability::critical_speeds::{critical_speed, lowest_sweep_start};
     let table = common::reference_table();
     let s = StabilitySettings::default();
     // The lowest start as `bogie stability` sets it.

@@ -13,11 +13,12 @@ use crate::simulation::Setup;
 use crate::table::ContactTable;
 use crate::workers;
 
-use super::cycles::{
-    critical_speed, growth_rate, ramp_estimate, settle, symmetry_breaking_speed, CriticalSpeed,
-    Outcome, RampEstimate, SettleOptions, Start, SymmetryBreaking, RAMP_STATE_SPACING,
+use super::critical_speeds::{
+    critical_speed, lowest_sweep_start, symmetry_breaking_speed, CriticalSpeed, SymmetryBreaking,
 };
+use super::cycles::{growth_rate, settle, Outcome, SettleOptions, Start};
 use super::linear::{hopf_speed, Mode};
+use super::ramp::{ramp_estimate, RampEstimate, RAMP_STATE_SPACING};
 
 /// Settings of the analysis.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -213,7 +214,7 @@ pub fn analyse(
             )
         })
     };
-    let lowest_start = super::cycles::lowest_sweep_start(hopf.speed);
+    let lowest_start = lowest_sweep_start(hopf.speed);
     let critical_part = || critical_from(s.sweep_start, lowest_start);
     let ramp_part = || ramp_from(s.ramp_speed, lowest_start);
     let growth_part = || -> Result<(f64, f64), String> {

@@ -2,5 +2,7 @@
 //! `bogie-model.md` ("Expected behaviour") and the bifurcation diagram.
 
 pub mod analysis;
+pub mod critical_speeds;
 pub mod cycles;
 pub mod linear;
+pub mod ramp;

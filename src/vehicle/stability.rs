@@ -8,9 +8,9 @@ use std::sync::Arc;
 
 use crate::bogie::model::ModelError;
 use crate::integrator::IntegrationError;
+use crate::stability::critical_speeds::{critical_speed_of, CriticalSpeed};
 use crate::stability::cycles::{
-    critical_speed_of, settle_model, CriticalSpeed, LeavesTable, SettleOptions, Settling,
-    SettlingRun, Start, LATERAL,
+    settle_model, LeavesTable, SettleOptions, Settling, SettlingRun, Start, LATERAL,
 };
 use crate::table::ContactTable;
 use crate::SpeedProfile;

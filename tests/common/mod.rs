@@ -230,8 +230,9 @@ pub fn reference_wagon_v_c(
     setup: &cooperrider_bogie::vehicle::WagonSetup,
     watched: cooperrider_bogie::vehicle::BogiePosition,
     coupling: Option<cooperrider_bogie::vehicle::cosimulation::Coupling>,
-) -> cooperrider_bogie::stability::cycles::CriticalSpeed<{ cooperrider_bogie::vehicle::WAGON_STATES }>
-{
+) -> cooperrider_bogie::stability::critical_speeds::CriticalSpeed<
+    { cooperrider_bogie::vehicle::WAGON_STATES },
+> {
     let s = cooperrider_bogie::stability::analysis::StabilitySettings::default();
     let table = reference_table();
     let wagon = setup.wagon(table.clone()).expect("the wagon");
@@ -245,7 +246,7 @@ pub fn reference_wagon_v_c(
         watched,
         coupling,
         s.sweep_start,
-        cooperrider_bogie::stability::cycles::lowest_sweep_start(v_h),
+        cooperrider_bogie::stability::critical_speeds::lowest_sweep_start(v_h),
         s.sweep_step,
         s.bracket,
         &s.settle,

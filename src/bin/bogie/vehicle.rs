@@ -319,7 +319,7 @@ fn stability(args: VehicleStabilityArgs) -> Result<(), String> {
         &settings,
     )?;
     let v_h = linear.wagon_hopf.speed;
-    let lowest_start = cooperrider_bogie::stability::cycles::lowest_sweep_start(v_h);
+    let lowest_start = cooperrider_bogie::stability::critical_speeds::lowest_sweep_start(v_h);
     let bar = Arc::new(Bar::spinner("the wagon's v_C at each bogie"));
     let lines = bar.clone();
     let progress: Progress = Arc::new(move |bogie, speed, hunting, amplitude| {
