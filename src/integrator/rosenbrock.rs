@@ -147,11 +147,10 @@ where
         // take that much of the master's stack twice over.
         let mut restored = Box::new(Self::new(s.options));
         restored.course = Course::from_snapshot(s);
-        for (i, row) in jacobian.matrix.chunks_exact(N).enumerate() {
-            for (j, &value) in row.iter().enumerate() {
-                restored.jacobian[(i, j)] = value;
-            }
-        }
+        // The snapshot holds it row by row, nalgebra column by column (lengths checked
+        // above).
+        restored.jacobian.copy_from_slice(&jacobian.matrix);
+        restored.jacobian.transpose_mut();
         restored
             .time_derivative
             .copy_from_slice(&jacobian.time_derivative);
