@@ -21,6 +21,9 @@ pub struct WheelsetMotion<T = f64> {
     pub phi_dot: T,
     /// Spin perturbation β̇ [rad/s].
     pub beta_dot: T,
+    /// The track's curvature κ at the wheelset \[1/m\] (`docs/track.md`, eq. (T4)); 0 on
+    /// the straight.
+    pub curvature: T,
 }
 
 /// The trigonometric values every contact formula needs, computed once per wheel.
@@ -148,6 +151,7 @@ pub fn gather_motion<L: Lanes>(front: &WheelsetMotion, rear: &WheelsetMotion) ->
         phi: lanes(|m| m.phi),
         phi_dot: lanes(|m| m.phi_dot),
         beta_dot: lanes(|m| m.beta_dot),
+        curvature: lanes(|m| m.curvature),
     }
 }
 
@@ -218,6 +222,7 @@ mod tests {
                 phi: r.between(-5e-3, 5e-3) * f64::from(u8::from(r.next() > 0.05)),
                 phi_dot: r.between(-0.1, 0.1),
                 beta_dot: r.between(-1.0, 1.0),
+                curvature: r.between(-1e-3, 1e-3) * f64::from(u8::from(r.next() > 0.3)),
             };
             let mut motions = [motion(&mut r), motion(&mut r)];
             let mut geometry = [WheelGeometry::default(); 4];

@@ -36,13 +36,17 @@ pub fn creepages<T: Real>(
     let m = motion;
     let spin = T::splat(nominal_spin) + m.beta_dot;
     let inv_speed = T::splat(1.0 / speed);
+    // On a curve the wheelset's yaw rate over the rails is its own plus the track's,
+    // V κ, and the rail under a point at lateral position y runs at V (1 − κ y)
+    // (docs/track.md, eq. (T4)); with κ = 0 both leave the spec's values bit for bit.
+    let yaw_rate = m.psi_dot + T::splat(speed) * m.curvature;
     Creepages {
-        longitudinal: T::splat(1.0)
-            + (m.psi * m.y_dot + g.rwz * spin - g.rwy * m.psi_dot) * inv_speed,
+        longitudinal: T::splat(1.0) - m.curvature * m.y
+            + (m.psi * m.y_dot + g.rwz * spin - g.rwy * yaw_rate) * inv_speed,
         lateral: (m.y_dot - m.psi * T::splat(speed) + m.phi * m.z_dot - m.phi_dot * g.rwz)
             * inv_speed
             / angles.cos_delta,
-        spin: (-angles.sin_delta * spin + angles.cos_delta * m.psi_dot) * inv_speed,
+        spin: (-angles.sin_delta * spin + angles.cos_delta * yaw_rate) * inv_speed,
     }
 }
 
@@ -115,6 +119,7 @@ mod tests {
             phi: 1e-4,
             phi_dot: 0.004,
             beta_dot: 0.3,
+            curvature: 0.0,
         }
     }
 

@@ -239,3 +239,96 @@ pub fn quasi_static_state(
         iterations: ITERATIONS,
     })
 }
+
+/// The quasi-static curving state (`docs/track.md`, "Quasi-static curving"): every
+/// position of the free bodies (lateral, vertical, yaw, roll) and both wheelsets' spin
+/// perturbations at which, with every velocity zero, every acceleration vanishes, the
+/// track frozen at `time`. On a constant curve this is the steady state the bogie rolls
+/// in; on the straight, the centred static state. Newton's method from `x` (its velocities
+/// set to zero) with a central-difference Jacobian, damped as [`quasi_static_state`].
+pub fn curving_state(
+    bogie: &Bogie,
+    time: f64,
+    x: &[f64; crate::bogie::state::STATES],
+) -> Result<[f64; crate::bogie::state::STATES], QuasiStaticError> {
+    use crate::bogie::state::{position_index, velocity_index, Coordinate};
+    use nalgebra::{DMatrix, DVector};
+    if !bogie.options().contact_forces {
+        return Err(QuasiStaticError::NoContact);
+    }
+    let free: Vec<Body> = Body::ALL
+        .into_iter()
+        .filter(|b| !bogie.options().is_fixed(*b))
+        .collect();
+    // (the unknown's index, the index of the rate that must vanish)
+    let unknowns: Vec<(usize, usize)> = free
+        .iter()
+        .flat_map(|&b| Coordinate::ALL.map(|c| (position_index(b, c), velocity_index(b, c))))
+        .chain(free.iter().filter_map(|b| b.spin_index().map(|i| (i, i))))
+        .collect();
+    let n = unknowns.len();
+    let mut state = *x;
+    for body in Body::ALL {
+        for c in Coordinate::ALL {
+            state[velocity_index(body, c)] = 0.0;
+        }
+    }
+    let residual = |s: &[f64; crate::bogie::state::STATES]| -> Result<DVector<f64>, ModelError> {
+        let mut dx = [0.0; crate::bogie::state::STATES];
+        bogie.derivatives(time, s, &mut dx)?;
+        Ok(DVector::from_iterator(
+            n,
+            unknowns.iter().map(|&(_, r)| dx[r]),
+        ))
+    };
+    const ITERATIONS: usize = 100;
+    // As quasi_static_state's: micro-newtons on the wheelsets.
+    const TOLERANCE: f64 = 1e-9;
+    let mut r = residual(&state)?;
+    for iteration in 0..ITERATIONS {
+        if r.amax() < TOLERANCE {
+            return Ok(state);
+        }
+        let mut j = DMatrix::zeros(n, n);
+        for (col, &(unknown, _)) in unknowns.iter().enumerate() {
+            let h = 1e-9;
+            let (mut plus, mut minus) = (state, state);
+            plus[unknown] += h;
+            minus[unknown] -= h;
+            j.set_column(col, &((residual(&plus)? - residual(&minus)?) / (2.0 * h)));
+        }
+        let step = j
+            .lu()
+            .solve(&(-&r))
+            .ok_or(QuasiStaticError::Singular(iteration))?;
+        let mut scale = 1.0;
+        loop {
+            let mut trial = state;
+            for (k, &(unknown, _)) in unknowns.iter().enumerate() {
+                trial[unknown] += scale * step[k];
+            }
+            // A trial off the table is too long a step, not the end.
+            let r_trial = match residual(&trial) {
+                Ok(r) => r,
+                Err(ModelError::LeftTable { .. }) if scale >= 1e-3 => {
+                    scale *= 0.5;
+                    continue;
+                }
+                Err(e) => return Err(e.into()),
+            };
+            if r_trial.amax() < r.amax() || scale < 1e-3 {
+                state = trial;
+                r = r_trial;
+                break;
+            }
+            scale *= 0.5;
+        }
+    }
+    if r.amax() < TOLERANCE {
+        return Ok(state);
+    }
+    Err(QuasiStaticError::NotConverged {
+        residual: r.amax(),
+        iterations: ITERATIONS,
+    })
+}

@@ -16,3 +16,4 @@ pub mod report;
 pub mod speed;
 pub mod state;
 pub mod suspension;
+pub mod track_following;

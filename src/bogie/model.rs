@@ -11,6 +11,7 @@ use crate::bogie::params::{ParameterError, Parameters};
 use crate::bogie::speed::SpeedProfile;
 use crate::bogie::state::{Body, STATES};
 use crate::bogie::suspension::{car_body_loads, suspension_forces, SuspensionForces};
+use crate::bogie::track_following::{TrackFollowing, TrackTerms};
 use crate::lanes::{Lanes, Real};
 use crate::support::figure::Figure;
 use crate::table::{rounded_metres, ContactTable, OutOfTable, Side, WheelGeometry};
@@ -117,6 +118,9 @@ pub struct Bogie {
     speed: SpeedProfile,
     car_body: CarBodyInput,
     options: ModelOptions,
+    /// The track when it is not the spec's straight one (`None`: the spec's equations,
+    /// untouched).
+    track: Option<TrackFollowing>,
     constants: ContactConstants,
     static_load: f64,
     inverse_inertia: InverseInertia,
@@ -212,6 +216,7 @@ impl Bogie {
             speed: SpeedProfile::constant(1.0),
             car_body: CarBodyInput::FIXED,
             options,
+            track: None,
             constants: contact_constants(&params),
             static_load: params.wheelset_static_load(),
             inverse_inertia: InverseInertia::of(&params),
@@ -246,6 +251,41 @@ impl Bogie {
         })?;
         self.speed = speed;
         Ok(())
+    }
+
+    pub fn track(&self) -> Option<&TrackFollowing> {
+        self.track.as_ref()
+    }
+
+    /// Runs the bogie on `track` (`None`: the spec's straight, perfect track).
+    pub fn set_track(&mut self, track: Option<TrackFollowing>) -> Result<(), ParameterError> {
+        if let Some(t) = &track {
+            for (name, value) in [
+                ("track start distance", t.origin_distance),
+                ("track start time", t.origin_time),
+            ] {
+                if !value.is_finite() {
+                    return Err(ParameterError {
+                        name,
+                        value,
+                        reason: "must be finite",
+                    });
+                }
+            }
+        }
+        self.track = track;
+        Ok(())
+    }
+
+    /// The track's terms at `time` (`None` on the spec's track).
+    pub fn track_terms(&self, time: f64) -> Result<Option<TrackTerms>, ModelError> {
+        match &self.track {
+            None => Ok(None),
+            Some(track) => {
+                let speed = self.speed_at(time)?;
+                Ok(Some(track.terms(&self.speed, time, speed, &self.params)))
+            }
+        }
     }
 
     pub fn car_body(&self) -> &CarBodyInput {
@@ -352,19 +392,27 @@ impl Bogie {
         Ok(loads)
     }
 
-    /// Contacts of both wheels of `wheelset` at state `x` and speed `speed` (left,
+    /// Contacts of both wheels of `wheelset` at (time, x) and speed `speed` (left,
     /// right); `None` when the contact forces are switched off: then there is no contact
     /// and no table lookup.
     pub fn wheelset_contacts(
         &self,
         wheelset: Body,
+        time: f64,
         x: &[f64; STATES],
         speed: f64,
     ) -> Result<Option<WheelsetContacts>, ModelError> {
         if !self.options.contact_forces {
             return Ok(None);
         }
-        let motion = wheelset_motion(wheelset, x);
+        let mut motion = wheelset_motion(wheelset, x);
+        if let Some(track) = &self.track {
+            let w = usize::from(wheelset == Body::Rear);
+            motion.curvature = track
+                .terms(&self.speed, time, speed, &self.params)
+                .wheelsets[w]
+                .curvature;
+        }
         let roll = crate::lanes::angles::sin_cos(motion.phi);
         Ok(Some([
             self.wheel_contact(wheelset, Side::Left, &motion, roll, speed)?,
@@ -450,12 +498,24 @@ impl Bogie {
         dx: &mut [f64; STATES],
     ) -> Result<SuspensionForces, ModelError> {
         let speed = self.speed_at(time)?;
-        let s = suspension_forces(&self.params, x, car_body);
+        let track = self
+            .track
+            .as_ref()
+            .map(|t| t.terms(&self.speed, time, speed, &self.params));
+        let s = match &track {
+            None => suspension_forces(&self.params, x, car_body),
+            Some(track) => suspension_forces(&self.params, &track.primary_view(x), car_body),
+        };
         // Kinematic rows: d(position)/dt = velocity.
         for i in (0..24).step_by(2) {
             dx[i] = x[i + 1];
         }
-        let motions = Body::WHEELSETS.map(|wheelset| wheelset_motion(wheelset, x));
+        let mut motions = Body::WHEELSETS.map(|wheelset| wheelset_motion(wheelset, x));
+        if let Some(track) = &track {
+            for (motion, point) in motions.iter_mut().zip(&track.wheelsets) {
+                motion.curvature = point.curvature;
+            }
+        }
         let loads = if self.options.contact_forces {
             self.wheel_loads::<L>(&motions, speed)?
         } else {
@@ -468,6 +528,9 @@ impl Bogie {
             self.wheelset_accelerations(wheelset, &s, springs, loads, dx);
         }
         self.frame_accelerations(&s, dx);
+        if let Some(track) = &track {
+            self.add_track_accelerations(track, dx);
+        }
         if self.options.fixed.iter().any(|&f| f) {
             for body in Body::ALL {
                 if self.options.is_fixed(body) {
@@ -501,6 +564,19 @@ impl Bogie {
         dx[base + 7] = (-roll_spring + loads.roll) * inv.i_wx;
         if let Some(spin_index) = wheelset.spin_index() {
             dx[spin_index] = (-spin_spring + loads.spin) * inv.i_wy;
+        }
+    }
+
+    /// The track's terms of every body's equations (`docs/track.md`, eq. (T1)–(T3), (T8)).
+    #[inline]
+    fn add_track_accelerations(&self, track: &TrackTerms, dx: &mut [f64; STATES]) {
+        let p = &self.params;
+        track.add_frame_accelerations(p.g, dx);
+        if self.track.as_ref().is_some_and(|t| t.car_body_share) {
+            let share = track.car_body_share(p);
+            let base = Body::Frame.base();
+            dx[base + 1] += share * self.inverse_inertia.m_f;
+            dx[base + 7] -= p.h2 * share * self.inverse_inertia.i_fx;
         }
     }
 
@@ -543,6 +619,7 @@ pub fn wheelset_motion(wheelset: Body, x: &[f64; STATES]) -> WheelsetMotion {
         phi: x[base + 6],
         phi_dot: x[base + 7],
         beta_dot: wheelset.spin_index().map_or(0.0, |i| x[i]),
+        curvature: 0.0,
     }
 }
 

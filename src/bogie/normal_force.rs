@@ -76,6 +76,7 @@ mod tests {
             phi: 2e-5,
             phi_dot: 0.003,
             beta_dot: 0.0,
+            curvature: 0.0,
         };
         let angles = ContactAngles::new(g.delta, m.phi);
         let n = normal_force(&g, &m, &angles, 0.425, 1.5e5);

@@ -120,7 +120,7 @@ impl Snapshot {
         let speed = snapshot.speed;
         let (wheels, sum_y) = (&mut snapshot.wheels, &mut snapshot.sum_y);
         for (w, wheelset) in Body::WHEELSETS.into_iter().enumerate() {
-            if let Some(contacts) = bogie.wheelset_contacts(wheelset, x, speed)? {
+            if let Some(contacts) = bogie.wheelset_contacts(wheelset, time, x, speed)? {
                 for (s, c) in contacts.iter().enumerate() {
                     wheels[w][s] = WheelReport::from_contact(c);
                 }

@@ -56,6 +56,27 @@ impl SpeedProfile {
             + self.ramp_acceleration * (t - self.ramp_start).max(0.0)
     }
 
+    /// dV/dt at `t` (the ramp's kink counted from its start on).
+    #[inline]
+    pub fn rate_at(&self, t: f64) -> f64 {
+        self.rate
+            + if t > self.ramp_start {
+                self.ramp_acceleration
+            } else {
+                0.0
+            }
+    }
+
+    /// The distance run from `from` to `to`, ∫ V dt, exactly for the piecewise-linear V.
+    #[inline]
+    pub fn distance(&self, from: f64, to: f64) -> f64 {
+        let ramp = |t: f64| (t - self.ramp_start).max(0.0).powi(2);
+        let rate = |t: f64| (t - self.rate_origin).powi(2);
+        self.initial * (to - from)
+            + 0.5 * self.rate * (rate(to) - rate(from))
+            + 0.5 * self.ramp_acceleration * (ramp(to) - ramp(from))
+    }
+
     /// The first time in (from, to] at which V(t) ≤ 0, if any: V(t) is piecewise linear
     /// (kinks at `ramp_start`), so each piece is checked at its ends.
     pub fn first_non_positive(&self, from: f64, to: f64) -> Option<f64> {
@@ -105,6 +126,23 @@ impl SpeedProfile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The distance is the integral of the speed (the trapezoidal rule, exact on each
+    /// linear piece, with the kink at the ramp's start as a node), and the rate its slope.
+    #[test]
+    fn the_distance_integrates_the_speed() {
+        let profile = SpeedProfile {
+            rate: 0.3,
+            rate_origin: 0.5,
+            ..SpeedProfile::ramp(40.0, 2.0, 1.5)
+        };
+        let trapezoid = |a: f64, b: f64| 0.5 * (b - a) * (profile.at(a) + profile.at(b));
+        let whole = trapezoid(0.25, 1.5) + trapezoid(1.5, 3.0);
+        assert!((profile.distance(0.25, 3.0) - whole).abs() < 1e-12 * whole);
+        assert_eq!(SpeedProfile::constant(135.0).distance(1.0, 3.0), 270.0);
+        assert_eq!(profile.rate_at(1.0), 0.3);
+        assert_eq!(profile.rate_at(2.0), 2.3);
+    }
 
     #[test]
     fn ramp_follows_the_spec_formula() {

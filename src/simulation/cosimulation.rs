@@ -128,6 +128,7 @@ impl CoSimulation {
             method: setup.method,
             start_time: setup.start_time,
             initial_state: setup.initial_state,
+            track: None,
         }
     }
 

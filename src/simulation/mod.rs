@@ -15,13 +15,14 @@ use nalgebra::{Const, DimMin};
 
 use crate::bogie::car_body_port::CarBodyInput;
 use crate::bogie::equilibrium::{
-    quasi_static_state, static_wheelset_height, EquilibriumError, QuasiStaticError,
+    curving_state, quasi_static_state, static_wheelset_height, EquilibriumError, QuasiStaticError,
 };
 use crate::bogie::model::{Bogie, ModelError, ModelOptions};
 use crate::bogie::params::{ParameterError, Parameters};
 use crate::bogie::report::Snapshot;
 use crate::bogie::speed::{SpeedProfile, LOWEST_VALID_SPEED};
 use crate::bogie::state::{position_index, Body, Coordinate, STATES};
+use crate::bogie::track_following::TrackFollowing;
 use crate::integrator::{
     IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem, Solver,
     Statistics,
@@ -115,15 +116,21 @@ pub enum InitialState {
     /// ([`quasi_static_state`]): a large disturbance then starts on loaded, not
     /// overloaded, wheels.
     QuasiStatic,
+    /// The quasi-static curving state at the start ([`curving_state`]): every position
+    /// and spin in equilibrium with the track there (on a constant curve the bogie's
+    /// steady curving), then the disturbances added. On the straight, the centred
+    /// static state.
+    Curving,
 }
 
 impl InitialState {
-    pub const NAMES: [&'static str; 2] = ["spec", "quasi-static"];
+    pub const NAMES: [&'static str; 3] = ["spec", "quasi-static", "curving"];
 
     pub fn name(self) -> &'static str {
         match self {
             Self::Spec => Self::NAMES[0],
             Self::QuasiStatic => Self::NAMES[1],
+            Self::Curving => Self::NAMES[2],
         }
     }
 
@@ -131,6 +138,7 @@ impl InitialState {
         match name {
             "spec" => Some(Self::Spec),
             "quasi-static" => Some(Self::QuasiStatic),
+            "curving" => Some(Self::Curving),
             _ => None,
         }
     }
@@ -149,6 +157,10 @@ pub enum SimulationError {
     Equilibrium(#[from] EquilibriumError),
     #[error(transparent)]
     QuasiStatic(#[from] QuasiStaticError),
+    /// The curving state was not found (its error's text names the quasi-static
+    /// solve; this says which).
+    #[error("the curving initial state: {0}")]
+    Curving(QuasiStaticError),
     #[error("{0}")]
     Setup(String),
     /// Integration failed; the simulation holds the last accepted state at
@@ -235,6 +247,8 @@ pub struct Setup {
     pub initial_state: InitialState,
     /// The car body's motion at the secondary suspension; fixed in space by default.
     pub car_body: CarBodyInput,
+    /// The track when it is not the spec's straight, perfect one.
+    pub track: Option<TrackFollowing>,
 }
 
 impl Default for Setup {
@@ -251,6 +265,7 @@ impl Default for Setup {
             start_time: 0.0,
             initial_state: InitialState::default(),
             car_body: CarBodyInput::FIXED,
+            track: None,
         }
     }
 }
@@ -259,10 +274,12 @@ impl Setup {
     /// Builds the model and its initial state and starts the integrator.
     pub fn build(&self, table: Arc<ContactTable>) -> Result<Simulation, SimulationError> {
         let bogie = self.bogie(table)?;
-        let mut x0 = initial_state(&bogie, &self.disturbances)?;
-        if self.initial_state == InitialState::QuasiStatic {
-            x0 = quasi_static_state(&bogie, &x0)?;
-        }
+        let x0 = start_state(
+            &bogie,
+            self.initial_state,
+            self.start_time,
+            &self.disturbances,
+        )?;
         // A start whose wheel is off the table is the start's fault, said so, not an
         // integration failure at its first step.
         if let Err(error @ ModelError::LeftTable { .. }) =
@@ -290,6 +307,7 @@ impl Setup {
         bogie
             .set_car_body(self.car_body)
             .map_err(SimulationError::Setup)?;
+        bogie.set_track(self.track.clone())?;
         Ok(bogie)
     }
 }
@@ -318,7 +336,7 @@ pub fn start_warnings(simulation: &Simulation, initial_state: InitialState) -> V
                     InitialState::Spec => {
                         "; the quasi-static initial state starts the disturbed bodies in equilibrium"
                     }
-                    InitialState::QuasiStatic => "",
+                    InitialState::QuasiStatic | InitialState::Curving => "",
                 };
                 warnings.push(format!(
                     "the {} {} wheel starts with a vertical normal force of {} MN, {} times its static load of {} MN{hint}",
@@ -393,6 +411,37 @@ pub fn initial_state(
     for wheelset in Body::WHEELSETS {
         x[position_index(wheelset, Coordinate::Vertical)] = z0;
     }
+    add_disturbances(&mut x, disturbances)?;
+    Ok(x)
+}
+
+/// The initial state of `bogie` at `time` by `rule`, with `disturbances`.
+pub(crate) fn start_state(
+    bogie: &Bogie,
+    rule: InitialState,
+    time: f64,
+    disturbances: &[Disturbance],
+) -> Result<[f64; STATES], SimulationError> {
+    match rule {
+        InitialState::Spec => initial_state(bogie, disturbances),
+        InitialState::QuasiStatic => Ok(quasi_static_state(
+            bogie,
+            &initial_state(bogie, disturbances)?,
+        )?),
+        InitialState::Curving => {
+            let mut x = curving_state(bogie, time, &initial_state(bogie, &[])?)
+                .map_err(SimulationError::Curving)?;
+            add_disturbances(&mut x, disturbances)?;
+            Ok(x)
+        }
+    }
+}
+
+/// Adds each disturbance to its coordinate of `x`.
+fn add_disturbances(
+    x: &mut [f64; STATES],
+    disturbances: &[Disturbance],
+) -> Result<(), SimulationError> {
     for d in disturbances {
         if d.coordinate == Coordinate::Vertical || !d.value.is_finite() {
             return Err(SimulationError::Setup(format!(
@@ -401,7 +450,7 @@ pub fn initial_state(
         }
         x[position_index(d.body, d.coordinate)] += d.value;
     }
-    Ok(x)
+    Ok(())
 }
 
 /// A running simulation: the model and its integrator.

@@ -6,7 +6,6 @@
 use std::fmt;
 use std::sync::Arc;
 
-use crate::bogie::equilibrium::quasi_static_state;
 use crate::bogie::model::{Bogie, ModelOptions};
 use crate::bogie::params::Parameters;
 use crate::bogie::report::{quantity_names, Snapshot, QUANTITY_COUNT};
@@ -16,7 +15,7 @@ use crate::integrator::{
     IntegrationError, Integrator, IntegratorOptions, Method, OdeSystem, Solver, Statistics,
 };
 use crate::simulation::{
-    advance_within, initial_state, integrate_on_grid, Disturbance, GridError, InitialState,
+    advance_within, integrate_on_grid, start_state, Disturbance, GridError, InitialState,
     OutputGrid, OutputStop, SimulationError, StepBudget,
 };
 use crate::support::figure::Figure;
@@ -182,10 +181,8 @@ impl WagonSetup {
             let bogie = wagon.bogie(position);
             let failed =
                 |e: &dyn fmt::Display| WagonRunError::Setup(format!("{position} bogie: {e}"));
-            let mut x_bogie = initial_state(bogie, &own).map_err(|e| failed(&e))?;
-            if self.initial_state == InitialState::QuasiStatic {
-                x_bogie = quasi_static_state(bogie, &x_bogie).map_err(|e| failed(&e))?;
-            }
+            let x_bogie = start_state(bogie, self.initial_state, self.start_time, &own)
+                .map_err(|e| failed(&e))?;
             let offset = bogie_offset(position);
             x[offset..offset + STATES].copy_from_slice(&x_bogie);
         }

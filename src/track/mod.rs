@@ -8,8 +8,8 @@
 //! φ_t > 0 raises the outer rail of such a curve, the right one, so that gravity's share
 //! along the track plane points towards the curve's centre.
 //!
-//! This module is the geometry alone. The equations of motion in the track-following
-//! frame do not use it yet: on the straight, perfect track they are the spec's.
+//! This module is the geometry alone; the bodies' equations in the track-following frame
+//! are in `bogie::track_following`.
 
 pub mod description;
 pub mod irregularities;
@@ -48,6 +48,17 @@ pub struct TrackPoint {
     pub curvature_rate: f64,
     /// dφ_t/ds \[rad/m\].
     pub cant_rate: f64,
+}
+
+/// Where the centreline at distance d from a point lies in that point's tangent frame
+/// (small angles): its heading relative to the point's tangent and its lateral offset
+/// from the tangent line, towards +y.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Chord {
+    /// Δθ = ∫₀ᵈ κ(s + u) du \[rad\].
+    pub heading: f64,
+    /// e = ∫₀ᵈ (d − u) κ(s + u) du \[m\]: κ d²/2 on a constant curve, on either side.
+    pub offset: f64,
 }
 
 /// An alignment that cannot be run: which section, which field, which value.
@@ -239,6 +250,44 @@ impl Alignment {
         }
     }
 
+    /// The centreline at `s + d` seen from the tangent frame at `s` (d of either sign),
+    /// exactly for the piecewise-linear κ: each piece between two corners is integrated
+    /// by Simpson's rule, exact for its quadratic integrand (d − u) κ(u).
+    pub fn chord(&self, s: f64, d: f64) -> Chord {
+        let (low, high) = if d < 0.0 { (d, 0.0) } else { (0.0, d) };
+        let (mut heading, mut offset) = (0.0, 0.0);
+        let mut piece = |a: f64, b: f64| {
+            let mid = 0.5 * (a + b);
+            let kappa = |u: f64| self.at(s + u).curvature;
+            let (ka, km, kb) = (kappa(a), kappa(mid), kappa(b));
+            let width = b - a;
+            heading += 0.5 * width * (ka + kb);
+            offset += width / 6.0 * ((d - a) * ka + 4.0 * (d - mid) * km + (d - b) * kb);
+        };
+        let mut start = low;
+        let first = self.corners.partition_point(|c| c[0] - s <= low);
+        for corner in &self.corners[first..] {
+            let u = corner[0] - s;
+            if u >= high {
+                break;
+            }
+            piece(start, u);
+            start = u;
+        }
+        piece(start, high);
+        // Integrated from low to high; from 0 to d < 0 the orientation turns.
+        let sign = if d < 0.0 { -1.0 } else { 1.0 };
+        Chord {
+            heading: sign * heading,
+            offset: sign * offset,
+        }
+    }
+
+    /// κ = φ_t = 0 everywhere.
+    pub fn is_straight(&self) -> bool {
+        self.corners.iter().all(|c| c[1] == 0.0 && c[2] == 0.0)
+    }
+
     /// The mirror image: the same track turning the other way.
     pub fn mirrored(&self) -> Self {
         Self {
@@ -313,6 +362,55 @@ mod tests {
             assert_eq!(l.cant, -r.cant, "{s}");
             assert_eq!(l.curvature_rate, -r.curvature_rate, "{s}");
         }
+    }
+
+    /// The chord against the integrals by brute force (the midpoint rule on 10⁵
+    /// pieces: 1e-8 of the integral covers its error at a kink of κ and its rounding), across corners of the clothoid, on either side; on a constant curve
+    /// κ d²/2 and κ d, the same for front and rear to the bit.
+    #[test]
+    fn chords_are_the_integrals_of_the_curvature() {
+        let a = sample();
+        for (s, d) in [
+            (99.5, 1.074),
+            (149.0, -1.074),
+            (150.3, 1.074),
+            (100.2, -1.074),
+            (349.0, 2.5),
+            (120.0, 60.0),
+            (10.0, -30.0),
+        ] {
+            let n = 100_000;
+            let (mut heading, mut offset) = (0.0, 0.0);
+            for k in 0..n {
+                let u = d * (k as f64 + 0.5) / n as f64;
+                let kappa = a.at(s + u).curvature;
+                heading += kappa * d / n as f64;
+                offset += (d - u) * kappa * d / n as f64;
+            }
+            let c = a.chord(s, d);
+            let close = |x: f64, reference: f64| (x - reference).abs() <= 1e-8 * reference.abs();
+            assert!(close(c.heading, heading), "{s} {d}: {c:?} {heading}");
+            assert!(close(c.offset, offset), "{s} {d}: {c:?} {offset}");
+        }
+        // Into the clothoid (κ' = 1/(1600 · 50) from s = 100): over the last L = 0.574 m
+        // the heading is κ' L²/2 and the offset κ' L³/6, to the precision of L, whose
+        // end s = 100.574 carries an ulp of 1.4e-14 m (2.5e-14 of L).
+        let (rate, l) = (1.0 / 80_000.0, 100.574 - 100.0);
+        let c = a.chord(99.5, 1.074);
+        assert!((c.heading - rate * l * l / 2.0).abs() < 1e-13 * c.heading);
+        assert!((c.offset - rate * l * l * l / 6.0).abs() < 1e-13 * c.offset);
+        let (front, rear) = (a.chord(250.0, 1.074), a.chord(250.0, -1.074));
+        assert_eq!(front.offset.to_bits(), rear.offset.to_bits());
+        assert_eq!(front.heading, -rear.heading);
+        assert!((front.offset - 1.074f64.powi(2) / 3200.0).abs() < 1e-18);
+        assert!((front.heading - 1.074 / 1600.0).abs() < 1e-18);
+        assert_eq!(a.chord(20.0, 1.074), Chord::default());
+        assert!(!a.is_straight());
+        assert!(
+            Alignment::new(&[Section::Straight { length: 5.0 }], WHEELBASE)
+                .unwrap()
+                .is_straight()
+        );
     }
 
     #[test]

@@ -1,0 +1,388 @@
+//! The bogie on curved and canted track (`docs/track.md`): the straight track gives the
+//! spec's runs bit for bit; the quasi-static curving state balances every force; a free
+//! wheelset rolls where its radii match the curve; a right curve mirrors a left one; a
+//! run through a transition settles into the curving state.
+
+mod common;
+
+use std::sync::Arc;
+
+use common::{project_table, reference_table};
+use cooperrider_bogie::bogie::car_body_port::CarBodyMotion;
+use cooperrider_bogie::bogie::equilibrium::curving_state;
+use cooperrider_bogie::bogie::report::Snapshot;
+use cooperrider_bogie::bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
+use cooperrider_bogie::bogie::suspension::suspension_forces;
+use cooperrider_bogie::bogie::track_following::TrackFollowing;
+use cooperrider_bogie::integrator::IntegratorOptions;
+use cooperrider_bogie::simulation::InitialState;
+use cooperrider_bogie::table::Side;
+use cooperrider_bogie::track::{Alignment, Section};
+use cooperrider_bogie::{Bogie, ContactTable, ModelOptions, Parameters, Setup, SpeedProfile};
+
+fn on(alignment: Alignment) -> Option<TrackFollowing> {
+    Some(TrackFollowing {
+        alignment: Arc::new(alignment),
+        origin_distance: 0.0,
+        origin_time: 0.0,
+        car_body_share: true,
+    })
+}
+
+/// A constant curve from s = 0 on.
+fn curve(radius: f64, cant: f64) -> Option<TrackFollowing> {
+    on(Alignment::curve(0.0, 0.0, radius, cant, 2.0 * Parameters::default().b).unwrap())
+}
+
+/// The primary lateral and longitudinal springs at 1 N/m: the wheelsets steer freely.
+fn soft_primary() -> Parameters {
+    Parameters {
+        k1: 1.0,
+        k2: 1.0,
+        ..Parameters::default()
+    }
+}
+
+/// The curving state of `setup` (its track, speed, parameters) and the model.
+fn curving(setup: &Setup, table: &Arc<ContactTable>) -> (Bogie, [f64; STATES]) {
+    let setup = Setup {
+        initial_state: InitialState::Curving,
+        disturbances: vec![],
+        ..setup.clone()
+    };
+    let simulation = setup.build(table.clone()).expect("the curving state");
+    (simulation.bogie().clone(), *simulation.state())
+}
+
+/// Every state of two runs of `setup`, one on the spec's track and one on `track`, every
+/// millisecond over `t_end`, as bits.
+fn runs_as_bits(
+    setup: &Setup,
+    track: Option<TrackFollowing>,
+    table: &Arc<ContactTable>,
+    t_end: f64,
+) -> [Vec<[u64; STATES]>; 2] {
+    [None, track].map(|track| {
+        let mut simulation = Setup {
+            track,
+            ..setup.clone()
+        }
+        .build(table.clone())
+        .expect("set-up");
+        let mut rows = Vec::new();
+        simulation
+            .run(t_end, 1e-3, |_, x| {
+                rows.push(x.map(f64::to_bits));
+                Ok(())
+            })
+            .expect("the run");
+        rows
+    })
+}
+
+fn straight_is_the_spec(table: &Arc<ContactTable>) {
+    let straight = on(Alignment::new(&[Section::Straight { length: 100.0 }], 2.148).unwrap());
+    // The published run (flange hunting on the project's table: the most sensitive
+    // case) and a quasi-static start at 40 m/s.
+    for setup in [
+        Setup::default(),
+        Setup {
+            speed: SpeedProfile::constant(40.0),
+            initial_state: InitialState::QuasiStatic,
+            ..Setup::default()
+        },
+    ] {
+        let [spec, on_straight] = runs_as_bits(&setup, straight.clone(), table, 2.0);
+        assert_eq!(spec.len(), 2001);
+        let first = spec.iter().zip(&on_straight).position(|(a, b)| a != b);
+        assert_eq!(first, None, "the runs part at row {first:?}");
+    }
+}
+
+/// With κ = φ_t = 0 the track-following terms leave every state of the spec's run as it
+/// was, bit for bit, on the project's table.
+#[test]
+fn a_straight_track_gives_the_specs_run_bit_for_bit() {
+    straight_is_the_spec(&project_table());
+}
+
+/// The same on the reference table.
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/"
+)]
+fn a_straight_track_gives_the_specs_run_bit_for_bit_on_the_reference_table() {
+    straight_is_the_spec(&reference_table());
+}
+
+/// In the curving state every force on the bogie balances: the lateral wheel/rail
+/// forces of both wheelsets carry the unbalanced lateral acceleration of the wheelsets,
+/// the frame and the car body's half, less what the secondary spring passes to the held
+/// car body: Σ Y = (2 m_w + m_f + m_c/2)(V² κ − g φ_t) − A9. For curves with and without
+/// cant, deficient and in excess, on the tread and at the flange, turning either way.
+#[test]
+fn the_curving_state_balances_the_lateral_forces() {
+    let table = project_table();
+    let p = Parameters::default();
+    for (radius, cant, speed) in [
+        (3000.0, 0.0, 40.0),
+        (1000.0, 0.0, 30.0),
+        (600.0, 0.0, 20.0),
+        (1600.0, 0.0733, 30.0),
+        (-1600.0, -0.0733, 45.0),
+    ] {
+        let setup = Setup {
+            speed: SpeedProfile::constant(speed),
+            track: curve(radius, cant),
+            ..Setup::default()
+        };
+        let (bogie, x) = curving(&setup, &table);
+        let snapshot = Snapshot::evaluate(&bogie, 0.0, &x).unwrap();
+        let a9 = suspension_forces(&p, &x, &CarBodyMotion::FIXED).spring(9);
+        let unbalanced = speed * speed / radius - p.g * cant;
+        let carried = (2.0 * p.m_w + p.m_f + p.m_c / 2.0) * unbalanced - a9;
+        let sum_y = snapshot.sum_y[0] + snapshot.sum_y[1];
+        // The root find leaves accelerations below 1e-9: forces of micro-newtons.
+        assert!(
+            (sum_y - carried).abs() < 1e-4,
+            "R = {radius}: Σ Y = {sum_y} N against {carried} N"
+        );
+        assert!(carried.abs() > 1000.0, "R = {radius}: {carried} N");
+        // The frame is carried off the wheelsets' line towards the inertial load −a_u
+        // (outwards with a deficient cant, inwards with an excess), and the wheels on
+        // that side carry more than the others.
+        let towards = -unbalanced.signum();
+        let y = |body: Body| x[position_index(body, Coordinate::Lateral)];
+        let frame_off = y(Body::Frame) - 0.5 * (y(Body::Front) + y(Body::Rear));
+        assert!(
+            frame_off * towards > 0.0,
+            "R = {radius}: the frame at {frame_off} m"
+        );
+        let loaded = if towards < 0.0 { 1 } else { 0 };
+        for w in 0..2 {
+            let q = |s: usize| snapshot.wheels[w][s].vertical;
+            assert!(
+                q(loaded) > q(1 - loaded),
+                "R = {radius}: Q {} {}",
+                q(0),
+                q(1)
+            );
+        }
+    }
+}
+
+/// A free wheelset (frame and rear wheelset held, the primary springs 1 N/m, the cant
+/// balanced) settles where its wheels roll without slip: where each wheel's rolling
+/// radius is in proportion to its rail's radius, r_l / r_r = (1 − κ (y + Rwy_l)) /
+/// (1 − κ (y + Rwy_r)) (to first order the pure-rolling offset y = a r0 κ / λ of the
+/// table's conicity λ), found here by bisection in the table. What holds it off exactly
+/// is the yaw moment of ψ times the lateral forces (the outer wheel's lateral creep force
+/// from its spin is kilonewtons, ψ about 6e-5 rad): a longitudinal creepage of a few
+/// 1e-8, 2e-5 of the 2 a κ in the rails' lengths, and an offset 9e-5 of itself at
+/// R = 1000 m. Allowed: 1e-4 and 2e-4.
+#[test]
+fn a_free_wheelset_settles_at_the_pure_rolling_offset() {
+    let table = project_table();
+    let params = soft_primary();
+    let speed = 30.0;
+    for radius in [3000.0, 1000.0, -1000.0] {
+        let kappa = 1.0 / radius;
+        let cant = speed * speed * kappa / params.g;
+        let mut model = ModelOptions::default();
+        model.set_fixed(Body::Rear, true);
+        model.set_fixed(Body::Frame, true);
+        let setup = Setup {
+            params,
+            model,
+            speed: SpeedProfile::constant(speed),
+            track: curve(radius, cant),
+            ..Setup::default()
+        };
+        let (bogie, x) = curving(&setup, &table);
+        let snapshot = Snapshot::evaluate(&bogie, 0.0, &x).unwrap();
+        // Against the 2 a κ the rails' lengths differ by.
+        for wheel in &snapshot.wheels[0] {
+            assert!(
+                wheel.xi_x.abs() < 1e-4 * 2.0 * params.a * kappa.abs(),
+                "R = {radius}: ξx = {}",
+                wheel.xi_x
+            );
+        }
+        let y = x[position_index(Body::Front, Coordinate::Lateral)];
+        let mismatch = |y: f64| {
+            let l = table.wheel(Side::Left, y).unwrap();
+            let r = table.wheel(Side::Right, y).unwrap();
+            // Rwz = −r.
+            l.rwz * (1.0 - kappa * (y + r.rwy)) - r.rwz * (1.0 - kappa * (y + l.rwy))
+        };
+        let (mut low, mut high) = (-5e-3, 5e-3);
+        assert!(mismatch(low) * mismatch(high) < 0.0);
+        for _ in 0..100 {
+            let mid = 0.5 * (low + high);
+            if mismatch(mid) * mismatch(low) > 0.0 {
+                low = mid;
+            } else {
+                high = mid;
+            }
+        }
+        let pure_rolling = 0.5 * (low + high);
+        assert!(
+            (y - pure_rolling).abs() < 2e-4 * pure_rolling.abs(),
+            "R = {radius}: y = {y} m, pure rolling at {pure_rolling} m"
+        );
+        // Outwards, and the lateral forces of the two wheels cancel.
+        assert!(y * radius < 0.0);
+    }
+}
+
+/// With the cant balanced and soft primary springs each wheelset carries no net lateral
+/// load: Σ Y of each vanishes, to 1e-5 of each wheel's Y (the inclined contacts'
+/// gravitational stiffness, hundreds of newtons, opposite on the two wheels).
+#[test]
+fn balanced_cant_and_a_soft_suspension_leave_no_net_lateral_load() {
+    let table = project_table();
+    let params = soft_primary();
+    let (speed, radius) = (30.0, 1000.0);
+    let setup = Setup {
+        params,
+        speed: SpeedProfile::constant(speed),
+        track: curve(radius, speed * speed / radius / params.g),
+        ..Setup::default()
+    };
+    let (bogie, x) = curving(&setup, &table);
+    let snapshot = Snapshot::evaluate(&bogie, 0.0, &x).unwrap();
+    for w in 0..2 {
+        let wheel_y = snapshot.wheels[w][0].lateral;
+        assert!(
+            snapshot.sum_y[w].abs() < 1e-5 * wheel_y.abs(),
+            "Σ Y = {} N, Y = {wheel_y} N",
+            snapshot.sum_y[w]
+        );
+    }
+}
+
+/// A right curve is a left curve's mirror image: its curving state and a run through its
+/// transition are the left one's with every lateral, yaw and roll coordinate negated,
+/// bit for bit (the equations are symmetric, and each wheel's sum of two terms is the
+/// same either way round).
+#[test]
+fn a_right_curve_mirrors_a_left_curve_bit_for_bit() {
+    let table = project_table();
+    let b = Parameters::default().b;
+    let track = |sign: f64| {
+        on(Alignment::new(
+            &[
+                Section::Straight { length: 5.0 },
+                Section::Transition { length: 30.0 },
+                Section::Curve {
+                    length: 100.0,
+                    radius: sign * 600.0,
+                    cant: sign * 0.1,
+                },
+            ],
+            2.0 * b,
+        )
+        .unwrap())
+    };
+    let odd = |i: usize| {
+        Body::ALL.iter().any(|&body| {
+            [Coordinate::Lateral, Coordinate::Yaw, Coordinate::Roll]
+                .iter()
+                .any(|&c| i == position_index(body, c) || i == velocity_index(body, c))
+        })
+    };
+    // Compared as values: equal bits, but for a zero's sign.
+    let mirrored = |x: &[f64; STATES]| {
+        let mut m = *x;
+        for (i, v) in m.iter_mut().enumerate() {
+            if odd(i) {
+                *v = -*v;
+            }
+        }
+        m
+    };
+    let setup = |sign: f64| Setup {
+        speed: SpeedProfile::constant(30.0),
+        track: track(sign),
+        disturbances: vec![cooperrider_bogie::Disturbance {
+            value: sign * 1e-3,
+            ..cooperrider_bogie::Disturbance::DEFAULT
+        }],
+        ..Setup::default()
+    };
+    let run = |sign: f64| {
+        let mut simulation = setup(sign).build(table.clone()).expect("set-up");
+        let mut rows = Vec::new();
+        simulation
+            .run(2.0, 1e-3, |_, x| {
+                rows.push(*x);
+                Ok(())
+            })
+            .expect("the run");
+        rows
+    };
+    let (left, right) = (run(1.0), run(-1.0));
+    let first = left.iter().zip(&right).position(|(l, r)| mirrored(l) != *r);
+    assert_eq!(first, None, "the runs part at row {first:?}");
+    // The run reached the curve (the frame at 60 m), far from the centre line.
+    assert!(left.last().unwrap()[0] < -1e-3);
+    let state = |sign: f64| {
+        let (bogie, x) = curving(&setup(sign), &table);
+        curving_state(&bogie, 2.0, &x).expect("in the curve")
+    };
+    assert_eq!(mirrored(&state(1.0)), state(-1.0));
+}
+
+/// A run through a transition into a constant curve settles into the curving state the
+/// root find gives there: two independent computations of the same steady state.
+#[test]
+fn a_run_into_a_curve_settles_into_the_curving_state() {
+    let table = project_table();
+    let b = Parameters::default().b;
+    let (speed, t_end) = (30.0, 8.0);
+    let setup = Setup {
+        speed: SpeedProfile::constant(speed),
+        track: on(Alignment::new(
+            &[
+                Section::Straight { length: 10.0 },
+                Section::Transition { length: 40.0 },
+                Section::Curve {
+                    length: 1000.0,
+                    radius: 1000.0,
+                    cant: 0.05,
+                },
+            ],
+            2.0 * b,
+        )
+        .unwrap()),
+        disturbances: vec![],
+        integrator: IntegratorOptions {
+            rtol: 1e-10,
+            atol: 1e-10,
+            ..Default::default()
+        },
+        ..Setup::default()
+    };
+    let mut simulation = setup.build(table.clone()).expect("set-up");
+    simulation
+        .run(t_end, t_end, |_, _| Ok(()))
+        .expect("the run");
+    let reached = *simulation.state();
+    let steady = curving_state(simulation.bogie(), t_end, &reached).expect("the curving state");
+    for body in Body::ALL {
+        for c in Coordinate::ALL {
+            let i = position_index(body, c);
+            assert!(
+                (reached[i] - steady[i]).abs() < 1e-8,
+                "{}.{}: {} against {}",
+                body.name(),
+                c.symbol(),
+                reached[i],
+                steady[i]
+            );
+        }
+    }
+    // In the curve, displaced outwards by millimetres.
+    assert!(steady[0] < -1e-4, "{}", steady[0]);
+}
