@@ -386,3 +386,157 @@ fn a_run_into_a_curve_settles_into_the_curving_state() {
     // In the curve, displaced outwards by millimetres.
     assert!(steady[0] < -1e-4, "{}", steady[0]);
 }
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    common::scratch_dir("curving").join(name)
+}
+
+/// The CSV at `path` as its header and its rows of numbers.
+fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+/// `bogie simulate` into a curve: the CSV gains each body's s, κ and cant, the run
+/// reaches the curve where it should, and a right curve mirrors the left one; without a
+/// track option the CSV has the spec's columns alone.
+#[test]
+fn the_command_line_runs_into_a_curve_and_out_of_it_mirrored() {
+    let run = |name: &str, radius: &str| {
+        let out = scratch(name);
+        let mut args = vec![
+            "simulate",
+            "--speed",
+            "30",
+            "--t-end",
+            "3",
+            "--disturb",
+            "front.y=0",
+            "--output-interval",
+            "0.01",
+            "--out",
+        ];
+        args.push(out.to_str().unwrap());
+        if !radius.is_empty() {
+            args.extend([
+                "--straight",
+                "10",
+                "--transition",
+                "40",
+                "--curve-radius",
+                radius,
+                "--cant",
+                "0.1",
+            ]);
+        }
+        let (ok, _, stderr) = common::bogie(&args);
+        assert!(ok, "{stderr}");
+        read_csv(&out)
+    };
+    let (header, left) = run("left.csv", "600");
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let last = left.last().unwrap();
+    // 3 s at 30 m/s: the frame at s = 90 m, 40 m into the curve.
+    assert_eq!(last[column("frame.s")], 90.0);
+    assert_eq!(last[column("front.s")], 90.0 + Parameters::default().b);
+    assert_eq!(last[column("frame.kappa")], 1.0 / 600.0);
+    assert_eq!(last[column("frame.cant")], 0.1);
+    let y = column("front.y");
+    assert!(last[y] < -1e-3, "{}", last[y]);
+    let (right_header, right) = run("right.csv", "-600");
+    assert_eq!(right_header, header);
+    assert_eq!(right.last().unwrap()[column("frame.cant")], -0.1);
+    for (l, r) in left.iter().zip(&right) {
+        assert_eq!(l[y], -r[y]);
+    }
+    let (spec_header, _) = run("straight.csv", "");
+    assert_eq!(spec_header.len() + 9, header.len());
+    assert!(!spec_header.iter().any(|h| h.ends_with(".kappa")));
+}
+
+/// Every track option's fault is named with its value and the rule it breaks; a track
+/// file's fault names its field; what the engine cannot use yet is refused, not ignored.
+#[test]
+fn bad_track_options_are_named() {
+    let irregular = scratch("irregular.json");
+    std::fs::write(
+        &irregular,
+        r#"{"sections": [{"straight": 100}], "irregularities": "m.csv"}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        scratch("m.csv"),
+        "s,lateral,vertical,cross_level,gauge\n0,0,0,0,0\n10,0,0,0,0\n",
+    )
+    .unwrap();
+    let bad_radius = scratch("bad_radius.json");
+    std::fs::write(
+        &bad_radius,
+        r#"{"sections": [{"straight": 10}, {"curve": {"length": 50, "radius": 0.5}}]}"#,
+    )
+    .unwrap();
+    let irregular = irregular.to_str().unwrap();
+    let bad_radius = bad_radius.to_str().unwrap();
+    for (args, message) in [
+        (
+            vec!["--curve-radius", "0"],
+            "--curve-radius 0: must be finite and at least 1 m in size",
+        ),
+        (
+            vec!["--curve-radius", "NaN"],
+            "--curve-radius NaN: must be finite",
+        ),
+        (
+            vec!["--curve-radius", "600", "--cant", "0.3"],
+            "--cant 0.3: must be finite and within ±0.2 rad",
+        ),
+        (
+            vec![
+                "--curve-radius",
+                "600",
+                "--straight",
+                "5",
+                "--transition",
+                "1",
+            ],
+            "--transition 1: is shorter than the wheelbase 2b = 2.148 m",
+        ),
+        (
+            vec!["--curve-radius", "600", "--transition", "40"],
+            "--transition 40: needs a --straight",
+        ),
+        (
+            vec!["--curve-radius", "600", "--straight", "-1"],
+            "--straight -1: must be finite and >= 0 m",
+        ),
+        (
+            vec!["--track-start", "5"],
+            "--track-start 5: there is no track to start on",
+        ),
+        (vec!["--cant", "0.1"], "--curve-radius"),
+        (
+            vec!["--track", irregular, "--curve-radius", "600"],
+            "cannot be used with",
+        ),
+        (
+            vec!["--track", irregular],
+            "its irregularities are read, but the contact does not use",
+        ),
+        (
+            vec!["--track", bad_radius],
+            "sections[1].curve.radius: 0.5 is below 1 m in size",
+        ),
+    ] {
+        let out = scratch("refused.csv");
+        let mut all = vec!["simulate", "--t-end", "0.1", "--out", out.to_str().unwrap()];
+        all.extend(args.iter().copied());
+        let (ok, _, stderr) = common::bogie(&all);
+        assert!(!ok, "{args:?} was accepted");
+        assert!(stderr.contains(message), "{args:?}: {stderr}");
+    }
+}

@@ -35,6 +35,8 @@ pub struct TrackTerms {
     pub frame: TrackPoint,
     /// The alignment at the front and rear wheelsets, s_f ± b.
     pub wheelsets: [TrackPoint; 2],
+    /// The front and rear wheelsets' distances along the track, s_f ± b \[m\].
+    pub wheelset_distances: [f64; 2],
     /// Each wheelset's lateral position, yaw and roll in the frame's track system less
     /// its own, eq. (T6): [e − r0 Δφ_t, Δθ, Δφ_t].
     pub primary: [[f64; 3]; 2],
@@ -56,8 +58,9 @@ impl TrackFollowing {
         let frame = self.alignment.at(distance);
         let mut wheelsets = [frame; 2];
         let mut primary = [[0.0; 3]; 2];
+        let wheelset_distances = [distance + p.b, distance - p.b];
         for (k, d) in [p.b, -p.b].into_iter().enumerate() {
-            let point = self.alignment.at(distance + d);
+            let point = self.alignment.at(wheelset_distances[k]);
             let chord = self.alignment.chord(distance, d);
             let roll = point.cant - frame.cant;
             wheelsets[k] = point;
@@ -67,6 +70,7 @@ impl TrackFollowing {
             distance,
             frame,
             wheelsets,
+            wheelset_distances,
             primary,
             speed: v,
             acceleration: speed.rate_at(time),
@@ -74,7 +78,37 @@ impl TrackFollowing {
     }
 }
 
+/// The track's quantities of a run's output, per body: its distance along the track,
+/// the curvature and the cant there.
+pub const TRACK_QUANTITIES: [&str; 3] = ["s", "kappa", "cant"];
+
+/// `front.s`, `front.kappa`, `front.cant`, then the rear wheelset's and the frame's.
+pub fn track_quantity_names() -> Vec<String> {
+    Body::ALL
+        .iter()
+        .flat_map(|b| TRACK_QUANTITIES.map(|q| format!("{}.{q}", b.name())))
+        .collect()
+}
+
 impl TrackTerms {
+    /// The values of [`track_quantity_names`].
+    pub fn values(&self) -> [f64; 9] {
+        let [front, rear] = self.wheelset_distances;
+        let [f, r] = &self.wheelsets;
+        let m = &self.frame;
+        [
+            front,
+            f.curvature,
+            f.cant,
+            rear,
+            r.curvature,
+            r.cant,
+            self.distance,
+            m.curvature,
+            m.cant,
+        ]
+    }
+
     /// The unbalanced lateral acceleration V² κ − g φ_t at `point`, eq. (T1): what a body
     /// needs towards the curve's centre beyond what gravity gives it in the track plane.
     #[inline]

@@ -10,6 +10,7 @@ mod parent;
 mod progress;
 mod stability;
 mod table;
+mod track;
 mod vehicle;
 
 use std::path::{Path, PathBuf};
@@ -23,6 +24,7 @@ use output::CsvWriter;
 use cooperrider_bogie::bench;
 use cooperrider_bogie::bogie::report::{quantity_names, Snapshot};
 use cooperrider_bogie::bogie::state::Body;
+use cooperrider_bogie::bogie::track_following::track_quantity_names;
 use cooperrider_bogie::derailment::NadalWatch;
 use cooperrider_bogie::integrator::{IntegratorOptions, Method, Statistics, DEFAULT_MAX_STEPS};
 use cooperrider_bogie::simulation::{start_warnings, InitialState, StepBudget};
@@ -253,11 +255,14 @@ struct SimulateArgs {
     #[arg(long, value_delimiter = ',', value_name = "BODIES", value_parser = parse_body)]
     fix: Vec<Body>,
     /// Initial state: `spec` (the spec's rule: wheelsets at the centred static height,
-    /// the rest zero, plus the disturbances; the published runs) or `quasi-static`
+    /// the rest zero, plus the disturbances; the published runs), `quasi-static`
     /// (heights and rolls in equilibrium at the disturbed positions; for large
-    /// disturbances).
+    /// disturbances) or `curving` (every position and spin in equilibrium with the
+    /// track at the start, the steady curving state in a curve, plus the disturbances).
     #[arg(long, default_value = "spec", value_name = "RULE", value_parser = parse_initial_state)]
     initial_state: InitialState,
+    #[command(flatten)]
+    track: track::TrackArgs,
 }
 
 #[derive(Args)]
@@ -455,7 +460,13 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     for body in &args.fix {
         setup.model.set_fixed(*body, true);
     }
-    let names = quantity_names();
+    setup.track = args.track.track(&setup.params, setup.start_time)?;
+    // On a track, each body's distance along it, curvature and cant follow the spec's
+    // quantities; without one the CSV is the spec's.
+    let mut names = quantity_names();
+    if setup.track.is_some() {
+        names.extend(track_quantity_names());
+    }
     let watch = nadal_watch(&names, &table, setup.params.mu);
     let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     for warning in start_warnings(&simulation, args.initial_state) {
@@ -467,10 +478,17 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         .output_points(t_end, args.run.output_interval)
         .map_err(|e| e.to_string())?;
     let mut record = RunRecord::create(&args.run.out, &names, rows, watch, t_end)?;
+    let mut values = Vec::with_capacity(names.len());
     let result = simulation.run(t_end, args.run.output_interval, |t, x| {
-        let values = Snapshot::evaluate(&bogie, t, x)
-            .map_err(|e| e.to_string())?
-            .values();
+        values.clear();
+        values.extend(
+            Snapshot::evaluate(&bogie, t, x)
+                .map_err(|e| e.to_string())?
+                .values(),
+        );
+        if let Some(track) = bogie.track_terms(t).map_err(|e| e.to_string())? {
+            values.extend(track.values());
+        }
         Ok(record.row(t, &values)?)
     });
     record.finish()?;
