@@ -119,8 +119,10 @@ fn a_straight_track_gives_the_specs_run_bit_for_bit_on_the_reference_table() {
 /// In the curving state every force on the bogie balances: the lateral wheel/rail
 /// forces of both wheelsets carry the unbalanced lateral acceleration of the wheelsets,
 /// the frame and the car body's half, less what the secondary spring passes to the held
-/// car body: Σ Y = (2 m_w + m_f + m_c/2)(V² κ − g φ_t) − A9. For curves with and without
-/// cant, deficient and in excess, on the tread and at the flange, turning either way.
+/// car body: Σ Y = (2 m_w + m_f + m_c/2)(V² κ − g φ_t) − A9, and the frame's springs
+/// carry its own and the car body's share. For curves with and without
+/// cant, deficient and in excess, on the tread and at the flange root (150 m, where
+/// Newton's method alone fails and the motion is let settle first), turning either way.
 #[test]
 fn the_curving_state_balances_the_lateral_forces() {
     let table = project_table();
@@ -131,6 +133,7 @@ fn the_curving_state_balances_the_lateral_forces() {
         (600.0, 0.0, 20.0),
         (1600.0, 0.0733, 30.0),
         (-1600.0, -0.0733, 45.0),
+        (150.0, 0.0, 10.0),
     ] {
         let setup = Setup {
             speed: SpeedProfile::constant(speed),
@@ -149,16 +152,19 @@ fn the_curving_state_balances_the_lateral_forces() {
             "R = {radius}: Σ Y = {sum_y} N against {carried} N"
         );
         assert!(carried.abs() > 1000.0, "R = {radius}: {carried} N");
-        // The frame is carried off the wheelsets' line towards the inertial load −a_u
-        // (outwards with a deficient cant, inwards with an excess), and the wheels on
-        // that side carry more than the others.
-        let towards = -unbalanced.signum();
-        let y = |body: Body| x[position_index(body, Coordinate::Lateral)];
-        let frame_off = y(Body::Frame) - 0.5 * (y(Body::Front) + y(Body::Rear));
+        // The frame's own balance: the primary springs, as they see the wheelsets
+        // (eq. (T6)), and the secondary one carry its and the car body's share.
+        let terms = bogie.track_terms(0.0).unwrap().expect("on the track");
+        let primary = suspension_forces(&p, &terms.primary_view(&x), &CarBodyMotion::FIXED);
+        let springs = primary.spring(1) + primary.spring(5) + a9;
+        let frame_load = (p.m_f + p.m_c / 2.0) * unbalanced;
         assert!(
-            frame_off * towards > 0.0,
-            "R = {radius}: the frame at {frame_off} m"
+            (springs - frame_load).abs() < 1e-4,
+            "R = {radius}: the springs carry {springs} N of the frame's {frame_load} N"
         );
+        // The wheels on the side of the inertial load −a_u (the outer ones with a
+        // deficient cant, the inner ones with an excess) carry more than the others.
+        let towards = -unbalanced.signum();
         let loaded = if towards < 0.0 { 1 } else { 0 };
         for w in 0..2 {
             let q = |s: usize| snapshot.wheels[w][s].vertical;
@@ -539,4 +545,69 @@ fn bad_track_options_are_named() {
         assert!(!ok, "{args:?} was accepted");
         assert!(stderr.contains(message), "{args:?}: {stderr}");
     }
+}
+
+/// At the flange root of a 100 m curve at 6 m/s Newton's method from the centred state
+/// fails; the
+/// motion let settle on the same curve gives the start from which it converges, and the
+/// result is a state of rest: every rate of the equations vanishes.
+#[test]
+fn where_newton_alone_fails_the_settled_motion_gives_the_curving_state() {
+    let table = project_table();
+    let setup = Setup {
+        speed: SpeedProfile::constant(6.0),
+        track: curve(100.0, 0.0),
+        initial_state: InitialState::Spec,
+        disturbances: vec![],
+        ..Setup::default()
+    };
+    let simulation = setup.build(table.clone()).expect("set-up");
+    let (bogie, centred) = (simulation.bogie(), simulation.state());
+    assert!(curving_state(bogie, 0.0, centred).is_err());
+    let x = cooperrider_bogie::simulation::curving::steady_curving(bogie, 0.0, centred)
+        .expect("the settled start");
+    let mut dx = [0.0; STATES];
+    bogie.derivatives(0.0, &x, &mut dx).unwrap();
+    let largest = dx.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(largest < 1e-9, "a rate of {largest}");
+    // At the flange root: the outer wheel's contact angle beyond 20°.
+    let snapshot = Snapshot::evaluate(bogie, 0.0, &x).unwrap();
+    assert!(snapshot.wheels[0][1].delta < -20f64.to_radians());
+}
+
+/// `bogie curving` prints the report and writes the state's one row; both are the curving
+/// state of the library.
+#[test]
+fn the_curving_command_reports_the_curving_state() {
+    let out = scratch("curving.csv");
+    let (ok, stdout, stderr) = common::bogie(&[
+        "curving",
+        "--speed",
+        "30",
+        "--curve-radius",
+        "600",
+        "--cant",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.starts_with("quasi-static curving at V = 30.000 m/s, R = 600.0 m, cant 0.10000 rad"),
+        "{stdout}"
+    );
+    let setup = Setup {
+        speed: SpeedProfile::constant(30.0),
+        track: curve(600.0, 0.1),
+        ..Setup::default()
+    };
+    let (_, x) = curving(&setup, &project_table());
+    let (header, rows) = read_csv(&out);
+    assert_eq!(rows.len(), 1);
+    let y = header.iter().position(|h| h == "front.y").unwrap();
+    assert_eq!(rows[0][y], x[0]);
+    let front_y = format!("front {:>9.4}", x[0] * 1e3);
+    assert!(stdout.contains(&front_y), "{front_y} in {stdout}");
+    let (ok, _, stderr) = common::bogie(&["curving", "--speed", "30"]);
+    assert!(!ok && stderr.contains("give the track"), "{stderr}");
 }

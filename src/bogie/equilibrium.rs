@@ -301,7 +301,21 @@ pub fn curving_state(
             .lu()
             .solve(&(-&r))
             .ok_or(QuasiStaticError::Singular(iteration))?;
-        let mut scale = 1.0;
+        // No position moves more than STRIDE in one iteration: beyond it the flange's
+        // stiffening makes the linearisation meaningless (a step of metres at a
+        // near-singular Jacobian).
+        const STRIDE: f64 = 1e-3;
+        let longest = unknowns
+            .iter()
+            .zip(step.iter())
+            .filter(|((unknown, rate), _)| unknown != rate)
+            .fold(0.0f64, |m, (_, s)| m.max(s.abs()));
+        let first = if longest > STRIDE {
+            STRIDE / longest
+        } else {
+            1.0
+        };
+        let mut scale = first;
         loop {
             let mut trial = state;
             for (k, &(unknown, _)) in unknowns.iter().enumerate() {
@@ -310,13 +324,13 @@ pub fn curving_state(
             // A trial off the table is too long a step, not the end.
             let r_trial = match residual(&trial) {
                 Ok(r) => r,
-                Err(ModelError::LeftTable { .. }) if scale >= 1e-3 => {
+                Err(ModelError::LeftTable { .. }) if scale >= 1e-3 * first => {
                     scale *= 0.5;
                     continue;
                 }
                 Err(e) => return Err(e.into()),
             };
-            if r_trial.amax() < r.amax() || scale < 1e-3 {
+            if r_trial.amax() < r.amax() || scale < 1e-3 * first {
                 state = trial;
                 r = r_trial;
                 break;

@@ -4,6 +4,7 @@
 //! `cosimulation`.
 
 pub mod cosimulation;
+pub mod curving;
 pub mod wagon;
 
 pub use wagon::{WagonDisturbance, WagonRunError, WagonSetup, WagonSimulation};
@@ -15,7 +16,7 @@ use nalgebra::{Const, DimMin};
 
 use crate::bogie::car_body_port::CarBodyInput;
 use crate::bogie::equilibrium::{
-    curving_state, quasi_static_state, static_wheelset_height, EquilibriumError, QuasiStaticError,
+    quasi_static_state, static_wheelset_height, EquilibriumError, QuasiStaticError,
 };
 use crate::bogie::model::{Bogie, ModelError, ModelOptions};
 use crate::bogie::params::{ParameterError, Parameters};
@@ -157,10 +158,9 @@ pub enum SimulationError {
     Equilibrium(#[from] EquilibriumError),
     #[error(transparent)]
     QuasiStatic(#[from] QuasiStaticError),
-    /// The curving state was not found (its error's text names the quasi-static
-    /// solve; this says which).
+    /// The curving state was not found.
     #[error("the curving initial state: {0}")]
-    Curving(QuasiStaticError),
+    Curving(#[from] curving::CurvingError),
     #[error("{0}")]
     Setup(String),
     /// Integration failed; the simulation holds the last accepted state at
@@ -429,8 +429,7 @@ pub(crate) fn start_state(
             &initial_state(bogie, disturbances)?,
         )?),
         InitialState::Curving => {
-            let mut x = curving_state(bogie, time, &initial_state(bogie, &[])?)
-                .map_err(SimulationError::Curving)?;
+            let mut x = curving::steady_curving(bogie, time, &initial_state(bogie, &[])?)?;
             add_disturbances(&mut x, disturbances)?;
             Ok(x)
         }

@@ -22,6 +22,7 @@ use clap::{Args, Parser, Subcommand};
 use output::CsvWriter;
 
 use cooperrider_bogie::bench;
+use cooperrider_bogie::bogie::curving::CurvingReport;
 use cooperrider_bogie::bogie::report::{quantity_names, Snapshot};
 use cooperrider_bogie::bogie::state::Body;
 use cooperrider_bogie::bogie::track_following::track_quantity_names;
@@ -56,6 +57,10 @@ enum Command {
     /// Simulate the bogie and write every reported quantity to a CSV file.
     #[command(allow_hyphen_values = true)]
     Simulate(SimulateArgs),
+    /// The bogie's quasi-static curving state on a track: offsets, yaw, angles of attack,
+    /// Y and Q per wheel.
+    #[command(allow_hyphen_values = true)]
+    Curving(CurvingArgs),
     /// Measure the right-hand side and whole runs (single thread).
     #[command(allow_hyphen_values = true)]
     Bench(BenchArgs),
@@ -266,6 +271,20 @@ struct SimulateArgs {
 }
 
 #[derive(Args)]
+struct CurvingArgs {
+    #[command(flatten)]
+    bogie: BogieArgs,
+    /// Speed V [m/s].
+    #[arg(long, default_value_t = 135.0)]
+    speed: f64,
+    #[command(flatten)]
+    track: track::TrackArgs,
+    /// Also write the state's every quantity, as `simulate` does, in one row to FILE.csv.
+    #[arg(long, value_name = "FILE.csv")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args)]
 struct BenchArgs {
     #[command(flatten)]
     table: TableArg,
@@ -306,6 +325,7 @@ fn main() -> ExitCode {
     }
     let result = match cli.command {
         Command::Simulate(args) => simulate(args),
+        Command::Curving(args) => curving(args),
         Command::Bench(args) => run_bench(args),
         Command::Table(command) => table::run(command),
         Command::Stability(args) => stability::characteristic_speeds(args),
@@ -503,6 +523,40 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     };
     let hint = budget_hint(budget, args.bogie.budget.max_steps);
     run_outcome(result, midway, &args.run.out, &hint)
+}
+
+/// `bogie curving`: the curving state at the start of the track options' track.
+fn curving(args: CurvingArgs) -> Result<(), String> {
+    let table = load_table(&args.bogie.table)?;
+    let mut setup = Setup {
+        speed: SpeedProfile::constant(args.speed),
+        initial_state: InitialState::Curving,
+        disturbances: Vec::new(),
+        ..args.bogie.setup()?
+    };
+    setup.track = args.track.track(&setup.params, setup.start_time)?;
+    if setup.track.is_none() {
+        return Err("give the track: --track FILE.json or --curve-radius R".to_string());
+    }
+    let simulation = setup.build(table).map_err(|e| e.to_string())?;
+    let (bogie, t, x) = (simulation.bogie(), simulation.time(), simulation.state());
+    let report = CurvingReport::evaluate(bogie, t, x).map_err(|e| e.to_string())?;
+    println!("{report}");
+    if let Some(out) = &args.out {
+        let mut names = quantity_names();
+        names.extend(track_quantity_names());
+        let mut values: Vec<f64> = Snapshot::evaluate(bogie, t, x)
+            .map_err(|e| e.to_string())?
+            .values()
+            .to_vec();
+        if let Some(track) = bogie.track_terms(t).map_err(|e| e.to_string())? {
+            values.extend(track.values());
+        }
+        let mut csv = CsvWriter::create(out, &names, 1)?;
+        csv.row(t, &values)?;
+        csv.finish()?;
+    }
+    Ok(())
 }
 
 /// A run's result for the command line, its error followed by `hint`: a failure

@@ -1,0 +1,144 @@
+//! The steady curving state (`docs/track.md`, "Quasi-static curving"): Newton's method on
+//! the equations with every rate zero, and where it fails (flange contact in a tight
+//! curve, whose stiffening and kinks defeat the linearisation), the motion itself let
+//! settle on the same curve and Newton's method finishing from there.
+
+use std::sync::Arc;
+
+use crate::bogie::equilibrium::{curving_state, QuasiStaticError};
+use crate::bogie::model::{Bogie, ModelError};
+use crate::bogie::state::{velocity_index, Body, Coordinate, STATES};
+use crate::bogie::track_following::TrackFollowing;
+use crate::integrator::{IntegratorOptions, Method};
+use crate::simulation::{OutputStop, Simulation, SimulationError};
+use crate::support::figure::Figure;
+use crate::track::{Alignment, Section};
+
+/// How long the motion may take to settle \[s\].
+pub const SETTLING_TIME: f64 = 30.0;
+/// Settled: every velocity below this (m/s, rad/s).
+const SETTLED_RATE: f64 = 1e-6;
+
+/// Why there is no steady curving state.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CurvingError {
+    /// Newton's method failed and the bodies are not on one constant curve, the only
+    /// place where the motion can settle to compare.
+    #[error("{newton}; the bogie is not on one constant curve at t = {} s (a transition or a section's end lies under it), where a steady curving state would exist", Figure(*time))]
+    NotOnOneCurve { newton: QuasiStaticError, time: f64 },
+    /// The motion did not settle: the bogie hunts, or creeps on, at this speed in
+    /// this curve.
+    #[error("quasi-static curving state: none found, and the motion did not settle within {} s on this curve (largest velocity {} at the end): the bogie hunts at this speed here, it has no steady curving state", Figure(SETTLING_TIME), Figure(*largest_rate))]
+    NotSettled { largest_rate: f64 },
+    /// A wheel left the table while the motion settled: the curve is too tight for the
+    /// table, or the speed too high for it.
+    #[error("quasi-static curving state: none found, and while the motion settled {0}")]
+    Derailed(String),
+    /// Newton's method failed from the settled state too.
+    #[error("quasi-static curving state, from the settled motion: {0}")]
+    Newton(QuasiStaticError),
+}
+
+/// The steady curving state of `bogie` on the track at `time`, from `x`.
+pub fn steady_curving(
+    bogie: &Bogie,
+    time: f64,
+    x: &[f64; STATES],
+) -> Result<[f64; STATES], CurvingError> {
+    let newton = match curving_state(bogie, time, x) {
+        Ok(state) => return Ok(state),
+        Err(QuasiStaticError::NoContact) => {
+            return Err(CurvingError::Newton(QuasiStaticError::NoContact))
+        }
+        Err(e) => e,
+    };
+    let frozen = frozen_curve(bogie, time).ok_or(CurvingError::NotOnOneCurve { newton, time })?;
+    let settled = settle(frozen, x, time)?;
+    curving_state(bogie, time, &settled).map_err(CurvingError::Newton)
+}
+
+/// `bogie` on a constant curve that goes on for ever, the one it is on at `time`; `None`
+/// when its bodies are not all on one constant curve (or on one straight).
+fn frozen_curve(bogie: &Bogie, time: f64) -> Option<Bogie> {
+    let terms = bogie.track_terms(time).ok()??;
+    let points = [terms.frame, terms.wheelsets[0], terms.wheelsets[1]];
+    let constant = points.iter().all(|p| {
+        p.curvature == terms.frame.curvature
+            && p.cant == terms.frame.cant
+            && p.curvature_rate == 0.0
+            && p.cant_rate == 0.0
+    });
+    if !constant {
+        return None;
+    }
+    let section = if terms.frame.curvature == 0.0 {
+        Section::Straight { length: 1.0 }
+    } else {
+        Section::Curve {
+            length: 1.0,
+            radius: 1.0 / terms.frame.curvature,
+            cant: terms.frame.cant,
+        }
+    };
+    let alignment = Alignment::new(&[section], 2.0 * bogie.params().b).ok()?;
+    let track = bogie.track()?;
+    let mut frozen = bogie.clone();
+    frozen
+        .set_track(Some(TrackFollowing {
+            alignment: Arc::new(alignment),
+            ..track.clone()
+        }))
+        .ok()?;
+    Some(frozen)
+}
+
+/// Integrates `bogie` from `x` at `time` until every velocity is below [`SETTLED_RATE`].
+fn settle(bogie: Bogie, x: &[f64; STATES], time: f64) -> Result<[f64; STATES], CurvingError> {
+    let mut simulation = Simulation::new(
+        bogie,
+        *x,
+        time,
+        Method::default(),
+        IntegratorOptions {
+            rtol: 1e-9,
+            atol: 1e-9,
+            ..IntegratorOptions::default()
+        },
+    )
+    .map_err(|e| CurvingError::Derailed(e.to_string()))?;
+    let largest = |x: &[f64; STATES]| {
+        Body::ALL
+            .iter()
+            .flat_map(|&b| Coordinate::ALL.map(|c| x[velocity_index(b, c)].abs()))
+            .fold(0.0f64, f64::max)
+    };
+    let mut last = f64::INFINITY;
+    // The start is at rest: settled once at rest again after the motion has had a
+    // second, over a whole second of samples.
+    let mut quiet = 0;
+    let result = simulation.run(time + SETTLING_TIME, 0.1, |t, x| {
+        last = largest(x);
+        quiet = if last < SETTLED_RATE && t > time + 1.0 {
+            quiet + 1
+        } else {
+            0
+        };
+        if quiet > 10 {
+            Err(OutputStop::Done)
+        } else {
+            Ok(())
+        }
+    });
+    match result {
+        Err(SimulationError::Stopped { .. }) => Ok(*simulation.state()),
+        Ok(()) => Err(CurvingError::NotSettled { largest_rate: last }),
+        Err(e) => Err(CurvingError::Derailed(e.to_string())),
+    }
+}
+
+/// The model's error when the curving state is asked for where a wheel is off the table.
+impl From<ModelError> for CurvingError {
+    fn from(e: ModelError) -> Self {
+        CurvingError::Newton(QuasiStaticError::Model(e))
+    }
+}
