@@ -1,5 +1,6 @@
-//! Benchmarks of the engine: cost of one right-hand side, and whole runs at 135 m/s
-//! (asymmetric hunting) and 40 m/s (decay), rtol = atol = 1e-6, one thread. Reported as
+//! Benchmarks of the engine: cost of one right-hand side, on straight track and on a
+//! curve, and whole runs at 135 m/s (asymmetric hunting) and 40 m/s (decay) and at
+//! 135 m/s on a curve with balanced cant, rtol = atol = 1e-6, one thread. Reported as
 //! medians over repeated runs of thread CPU time.
 
 use std::fmt;
@@ -8,10 +9,12 @@ use std::sync::Arc;
 
 use crate::bogie::speed::SpeedProfile;
 use crate::bogie::state::STATES;
+use crate::bogie::track_following::TrackFollowing;
 use crate::integrator::{Method, Statistics};
 use crate::simulation::{Setup, SimulationError};
 use crate::simulation::{WagonRunError, WagonSetup};
 use crate::table::ContactTable;
+use crate::track::Alignment;
 
 /// CPU time consumed by the calling thread \[s\].
 pub fn thread_cpu_seconds() -> f64 {
@@ -62,8 +65,36 @@ pub struct BenchReport {
     pub method: Method,
     pub tolerance: f64,
     pub rhs_nanoseconds: f64,
+    /// The same state's right-hand side on [`RHS_CURVE`], measured in turn with the
+    /// straight one.
+    pub rhs_curve_nanoseconds: f64,
     pub rhs_evaluations_timed: u64,
     pub runs_figures: Vec<RunFigures>,
+    /// 135 m/s on [`BALANCED_CURVE`], and its evaluations' cost against the straight
+    /// hunting run's.
+    pub curved: RunFigures,
+}
+
+/// The curve of the right-hand side's measurement: radius \[m\], cant \[rad\].
+pub const RHS_CURVE: (f64, f64) = (1000.0, 0.1);
+/// The curve of the whole curved run, [radius \[m\], cant \[rad\]]: the cant balances
+/// 135 m/s (V² κ = g φ_t), so the bogie hunts as on the straight and the run's cost per
+/// second compares with the straight's at the same speed and amplitude.
+pub const BALANCED_CURVE: (f64, f64) = (135.0 * 135.0 / (9.81 * 0.15), 0.15);
+
+/// A constant curve from the start, for the bogie of `setup`.
+fn on_curve(setup: &Setup, (radius, cant): (f64, f64)) -> Setup {
+    let alignment = Alignment::curve(0.0, 0.0, radius, cant, 2.0 * setup.params.b)
+        .expect("the benchmark's curve is valid");
+    Setup {
+        track: Some(TrackFollowing {
+            alignment: Arc::new(alignment),
+            origin_distance: 0.0,
+            origin_time: setup.start_time,
+            car_body_share: true,
+        }),
+        ..setup.clone()
+    }
 }
 
 impl fmt::Display for BenchReport {
@@ -79,10 +110,28 @@ impl fmt::Display for BenchReport {
             "right-hand side: {:.1} ns per evaluation ({} evaluations per run, hunting state at 135 m/s)",
             self.rhs_nanoseconds, self.rhs_evaluations_timed
         )?;
+        writeln!(
+            f,
+            "right-hand side on a curve (R = {} m, cant {} rad): {:.1} ns per evaluation, {:.3} of the straight's (measured in turn)",
+            RHS_CURVE.0,
+            RHS_CURVE.1,
+            self.rhs_curve_nanoseconds,
+            self.rhs_curve_nanoseconds / self.rhs_nanoseconds
+        )?;
         for r in &self.runs_figures {
             writeln!(f, "{r}")?;
         }
-        Ok(())
+        let straight = &self.runs_figures[0];
+        let per_evaluation = |r: &RunFigures| r.median_cpu_seconds / r.stats.rhs_evaluations as f64;
+        writeln!(
+            f,
+            "on a curve with balanced cant (R = {:.0} m, cant {} rad), {}; per evaluation {:.3} and per second of motion {:.3} of the straight run's (run in turn with it)",
+            BALANCED_CURVE.0,
+            BALANCED_CURVE.1,
+            self.curved,
+            per_evaluation(&self.curved) / per_evaluation(straight),
+            self.curved.median_cpu_seconds / straight.median_cpu_seconds
+        )
     }
 }
 
@@ -126,6 +175,16 @@ fn timed_runs<E>(
         min_cpu_seconds: min,
         stats,
     })
+}
+
+/// Single runs' figures as one: the median and least CPU time (the runs are alike).
+fn merged(single: &mut [RunFigures]) -> RunFigures {
+    let mut times: Vec<f64> = single.iter().map(|r| r.median_cpu_seconds).collect();
+    RunFigures {
+        median_cpu_seconds: median(&mut times),
+        min_cpu_seconds: times.iter().copied().fold(f64::INFINITY, f64::min),
+        ..single[0]
+    }
 }
 
 fn whole_run(
@@ -193,37 +252,57 @@ pub fn run(
     };
     base.integrator.rtol = tolerance;
     base.integrator.atol = tolerance;
-    let (hunting, hunting_state) = whole_run(&base, &table, 135.0, 25.0, runs)?;
+    // The straight and the curved hunting runs one after the other in each repetition:
+    // their ratio is then free of the machine's changing speed.
+    let curved_base = on_curve(&base, BALANCED_CURVE);
+    let (mut hunting, mut curved) = (Vec::with_capacity(runs), Vec::with_capacity(runs));
+    let mut hunting_state = [0.0; STATES];
+    for _ in 0..runs.max(1) {
+        let (figures, state) = whole_run(&base, &table, 135.0, 25.0, 1)?;
+        hunting.push(figures);
+        hunting_state = state;
+        curved.push(whole_run(&curved_base, &table, 135.0, 25.0, 1)?.0);
+    }
+    let (hunting, curved) = (merged(&mut hunting), merged(&mut curved));
     let (decay, _) = whole_run(&base, &table, 40.0, 25.0, runs)?;
     // The right-hand side at the end state of the hunting run: wheels off centre, every
-    // force element active.
+    // force element active; on the straight and on a curve in turn, so that the machine's
+    // changing speed falls on both alike.
     let setup = Setup::default();
-    let simulation = setup.build(table.clone())?;
-    let bogie = simulation.bogie();
+    let straight = setup.build(table.clone())?.bogie().clone();
+    let curve = on_curve(&setup, RHS_CURVE)
+        .build(table.clone())?
+        .bogie()
+        .clone();
     const EVALUATIONS: u64 = 200_000;
-    let mut per_eval = Vec::with_capacity(runs);
+    let mut per_eval = [Vec::with_capacity(runs), Vec::with_capacity(runs)];
     let mut dx = [0.0; STATES];
     for _ in 0..runs {
-        let start = thread_cpu_seconds();
-        for k in 0..EVALUATIONS {
-            let t = black_box(25.0 + k as f64 * 1e-9);
-            bogie
-                .derivatives(t, black_box(&hunting_state), &mut dx)
-                .map_err(|error| SimulationError::Integration {
-                    error: crate::integrator::IntegrationError::System { time: t, error },
-                    last_accepted_time: 25.0,
-                })?;
-            black_box(&dx);
+        for (bogie, times) in [&straight, &curve].into_iter().zip(per_eval.iter_mut()) {
+            let start = thread_cpu_seconds();
+            for k in 0..EVALUATIONS {
+                let t = black_box(25.0 + k as f64 * 1e-9);
+                bogie
+                    .derivatives(t, black_box(&hunting_state), &mut dx)
+                    .map_err(|error| SimulationError::Integration {
+                        error: crate::integrator::IntegrationError::System { time: t, error },
+                        last_accepted_time: 25.0,
+                    })?;
+                black_box(&dx);
+            }
+            times.push((thread_cpu_seconds() - start) * 1e9 / EVALUATIONS as f64);
         }
-        per_eval.push((thread_cpu_seconds() - start) * 1e9 / EVALUATIONS as f64);
     }
+    let [mut straight_times, mut curve_times] = per_eval;
     Ok(BenchReport {
         table: table.source_name().to_string(),
         runs,
         method,
         tolerance,
-        rhs_nanoseconds: median(&mut per_eval),
+        rhs_nanoseconds: median(&mut straight_times),
+        rhs_curve_nanoseconds: median(&mut curve_times),
         rhs_evaluations_timed: EVALUATIONS,
         runs_figures: vec![hunting, decay],
+        curved,
     })
 }

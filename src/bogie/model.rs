@@ -10,7 +10,9 @@ use crate::bogie::contact::{
 use crate::bogie::params::{ParameterError, Parameters};
 use crate::bogie::speed::SpeedProfile;
 use crate::bogie::state::{Body, STATES};
-use crate::bogie::suspension::{car_body_loads, suspension_forces, SuspensionForces};
+use crate::bogie::suspension::{
+    car_body_loads, suspension_forces, suspension_forces_on_track, SuspensionForces,
+};
 use crate::bogie::track_following::{TrackFollowing, TrackTerms};
 use crate::lanes::{Lanes, Real};
 use crate::support::figure::Figure;
@@ -504,7 +506,7 @@ impl Bogie {
             .map(|t| t.terms(&self.speed, time, speed, &self.params));
         let s = match &track {
             None => suspension_forces(&self.params, x, car_body),
-            Some(track) => suspension_forces(&self.params, &track.primary_view(x), car_body),
+            Some(track) => suspension_forces_on_track(&self.params, x, &track.primary, car_body),
         };
         // Kinematic rows: d(position)/dt = velocity.
         for i in (0..24).step_by(2) {

@@ -70,6 +70,9 @@ impl SpeedProfile {
     /// The distance run from `from` to `to`, ∫ V dt, exactly for the piecewise-linear V.
     #[inline]
     pub fn distance(&self, from: f64, to: f64) -> f64 {
+        if self.rate == 0.0 && self.ramp_acceleration == 0.0 {
+            return self.initial * (to - from);
+        }
         let ramp = |t: f64| (t - self.ramp_start).max(0.0).powi(2);
         let rate = |t: f64| (t - self.rate_origin).powi(2);
         self.initial * (to - from)

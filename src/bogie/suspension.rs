@@ -42,11 +42,41 @@ pub fn suspension_forces(
     x: &[f64; STATES],
     car_body: &CarBodyMotion,
 ) -> SuspensionForces {
+    forces(p, x, None, car_body)
+}
+
+/// The same on a curved track: each wheelset's lateral position, yaw and roll as the
+/// frame sees it, its own plus `primary` (`docs/track.md`, eq. (T6)).
+#[inline]
+pub fn suspension_forces_on_track(
+    p: &Parameters,
+    x: &[f64; STATES],
+    primary: &[[f64; 3]; 2],
+    car_body: &CarBodyMotion,
+) -> SuspensionForces {
+    forces(p, x, Some(primary), car_body)
+}
+
+#[inline(always)]
+fn forces(
+    p: &Parameters,
+    x: &[f64; STATES],
+    primary: Option<&[[f64; 3]; 2]>,
+    car_body: &CarBodyMotion,
+) -> SuspensionForces {
     // The spec's generalised positions q1..q12 (positions only) and the velocities used.
     let q = |k: usize| x[2 * (k - 1)];
     let qd = |k: usize| x[2 * (k - 1) + 1];
-    let (q1, q2, q3, q4) = (q(1), q(2), q(3), q(4));
-    let (q5, q6, q7, q8) = (q(5), q(6), q(7), q(8));
+    let (mut q1, q2, mut q3, mut q4) = (q(1), q(2), q(3), q(4));
+    let (mut q5, q6, mut q7, mut q8) = (q(5), q(6), q(7), q(8));
+    if let Some([front, rear]) = primary {
+        q1 += front[0];
+        q3 += front[1];
+        q4 += front[2];
+        q5 += rear[0];
+        q7 += rear[1];
+        q8 += rear[2];
+    }
     let (q9, q10, q11, q12) = (q(9), q(10), q(11), q(12));
     let k2d1 = 2.0 * p.k2 * p.d1 * p.d1;
     let k3d1 = 2.0 * p.k3 * p.d1 * p.d1;

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use crate::bogie::params::Parameters;
 use crate::bogie::speed::SpeedProfile;
 use crate::bogie::state::{position_index, Body, Coordinate, STATES};
-use crate::track::{Alignment, TrackPoint};
+use crate::track::{Alignment, Chord, TrackPoint};
 
 /// Where the bogie runs: the alignment and the frame's place on it.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,6 +44,9 @@ pub struct TrackTerms {
     acceleration: f64,
 }
 
+/// 1/6, multiplied: on the hot path a division costs several multiplications.
+const SIXTH: f64 = 1.0 / 6.0;
+
 impl TrackFollowing {
     /// The frame's distance along the track at `time` under `speed`.
     #[inline]
@@ -52,16 +55,36 @@ impl TrackFollowing {
     }
 
     /// The terms at `time`, where the speed is `v` (already checked).
-    #[inline]
+    #[inline(always)]
     pub fn terms(&self, speed: &SpeedProfile, time: f64, v: f64, p: &Parameters) -> TrackTerms {
         let distance = self.distance_at(speed, time);
-        let frame = self.alignment.at(distance);
+        let piece = self.alignment.piece(distance);
+        let frame = piece.point;
         let mut wheelsets = [frame; 2];
         let mut primary = [[0.0; 3]; 2];
         let wheelset_distances = [distance + p.b, distance - p.b];
+        // The common case, the whole bogie on one linear piece: κ and φ_t linear over
+        // it, the chord of (T5) in closed form, no search.
+        let one_piece = piece.start <= wheelset_distances[1] && wheelset_distances[0] <= piece.end;
         for (k, d) in [p.b, -p.b].into_iter().enumerate() {
-            let point = self.alignment.at(wheelset_distances[k]);
-            let chord = self.alignment.chord(distance, d);
+            let (point, chord) = if one_piece {
+                let (kappa, rate) = (frame.curvature, frame.curvature_rate);
+                let point = TrackPoint {
+                    curvature: kappa + rate * d,
+                    cant: frame.cant + frame.cant_rate * d,
+                    ..frame
+                };
+                let chord = Chord {
+                    heading: kappa * d + 0.5 * rate * d * d,
+                    offset: 0.5 * kappa * d * d + SIXTH * rate * d * d * d,
+                };
+                (point, chord)
+            } else {
+                (
+                    self.alignment.at(wheelset_distances[k]),
+                    self.alignment.chord(distance, d),
+                )
+            };
             let roll = point.cant - frame.cant;
             wheelsets[k] = point;
             primary[k] = [chord.offset - p.r0 * roll, chord.heading, roll];

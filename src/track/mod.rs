@@ -94,6 +94,17 @@ pub struct Alignment {
     /// (s, κ, φ_t) at each section boundary, s ascending from 0; a constant section
     /// contributes its two ends, a transition none of its own.
     corners: Vec<[f64; 3]>,
+    /// (dκ/ds, dφ_t/ds) between corners k and k + 1: the right-hand side multiplies.
+    rates: Vec<[f64; 2]>,
+}
+
+/// The linear piece of the alignment that holds a point: its bounds (infinite before
+/// the first corner and after the last) and the point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Piece {
+    pub start: f64,
+    pub end: f64,
+    pub point: TrackPoint,
 }
 
 fn check(
@@ -192,7 +203,18 @@ impl Alignment {
             }
             s += length;
         }
-        Ok(Self { corners })
+        Ok(Self::from_corners(corners))
+    }
+
+    fn from_corners(corners: Vec<[f64; 3]>) -> Self {
+        let rates = corners
+            .windows(2)
+            .map(|w| {
+                let span = w[1][0] - w[0][0];
+                [(w[1][1] - w[0][1]) / span, (w[1][2] - w[0][2]) / span]
+            })
+            .collect();
+        Self { corners, rates }
     }
 
     /// A straight of `straight` m (none if 0), a transition of `transition` m (none if
@@ -222,31 +244,45 @@ impl Alignment {
     }
 
     /// The alignment at distance `s` \[m\].
+    #[inline]
     pub fn at(&self, s: f64) -> TrackPoint {
+        self.piece(s).point
+    }
+
+    /// The linear piece holding `s`, and the alignment there.
+    #[inline(always)]
+    pub fn piece(&self, s: f64) -> Piece {
         let corners = &self.corners;
         let last = corners.len() - 1;
-        let flat = |c: &[f64; 3]| TrackPoint {
-            curvature: c[1],
-            cant: c[2],
-            curvature_rate: 0.0,
-            cant_rate: 0.0,
+        let flat = |c: &[f64; 3], start: f64, end: f64| Piece {
+            start,
+            end,
+            point: TrackPoint {
+                curvature: c[1],
+                cant: c[2],
+                curvature_rate: 0.0,
+                cant_rate: 0.0,
+            },
         };
         if !(s > corners[0][0]) {
-            return flat(&corners[0]);
+            return flat(&corners[0], f64::NEG_INFINITY, corners[0][0]);
         }
         if s >= corners[last][0] {
-            return flat(&corners[last]);
+            return flat(&corners[last], corners[last][0], f64::INFINITY);
         }
         // The segment [corners[k], corners[k + 1]] holding s.
         let k = corners.partition_point(|c| c[0] <= s) - 1;
-        let (a, b) = (&corners[k], &corners[k + 1]);
-        let span = b[0] - a[0];
-        let f = (s - a[0]) / span;
-        TrackPoint {
-            curvature: a[1] + f * (b[1] - a[1]),
-            cant: a[2] + f * (b[2] - a[2]),
-            curvature_rate: (b[1] - a[1]) / span,
-            cant_rate: (b[2] - a[2]) / span,
+        let (a, [curvature_rate, cant_rate]) = (&corners[k], self.rates[k]);
+        let from = s - a[0];
+        Piece {
+            start: a[0],
+            end: corners[k + 1][0],
+            point: TrackPoint {
+                curvature: a[1] + from * curvature_rate,
+                cant: a[2] + from * cant_rate,
+                curvature_rate,
+                cant_rate,
+            },
         }
     }
 
@@ -290,9 +326,7 @@ impl Alignment {
 
     /// The mirror image: the same track turning the other way.
     pub fn mirrored(&self) -> Self {
-        Self {
-            corners: self.corners.iter().map(|c| [c[0], -c[1], -c[2]]).collect(),
-        }
+        Self::from_corners(self.corners.iter().map(|c| [c[0], -c[1], -c[2]]).collect())
     }
 }
 
