@@ -615,7 +615,7 @@ fn large_disturbance_warns_and_the_quasi_static_start_carries_it() {
             "--out",
             out.to_str().unwrap(),
         ],
-        "'centred' is not an initial-state rule (spec, quasi-static)",
+        "'centred' is not an initial-state rule (spec, quasi-static, curving)",
     );
 }
 

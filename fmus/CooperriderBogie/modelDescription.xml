@@ -612,7 +612,7 @@
       <Integer min="1" start="500000"/>
     </ScalarVariable>
     <!-- 143 -->
-    <ScalarVariable name="initial_state" valueReference="1" causality="parameter" variability="fixed" description="initial state rule: 'spec' (wheelsets at the centred static height z0, all else zero, plus the disturbances; the published runs) or 'quasi-static' (heights and rolls of wheelsets and frame in quasi-static equilibrium at the disturbed lateral positions and yaws)">
+    <ScalarVariable name="initial_state" valueReference="1" causality="parameter" variability="fixed" description="initial state rule: 'spec' (wheelsets at the centred static height z0, all else zero, plus the disturbances; the published runs), 'quasi-static' (heights and rolls of wheelsets and frame in quasi-static equilibrium at the disturbed lateral positions and yaws) or 'curving' (every position and spin in equilibrium with the track at the start, the steady curving state in a curve, plus the disturbances)">
       <String start="spec"/>
     </ScalarVariable>
     <!-- 144 -->
@@ -666,6 +666,66 @@
     <!-- 156 -->
     <ScalarVariable name="car_body.M_x" valueReference="200" causality="output" variability="continuous" description="roll moment the secondary suspension exerts on the car body at the reference point (perturbation about static equilibrium; docs/vehicle.md)">
       <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- 157 -->
+    <ScalarVariable name="track" valueReference="3" causality="parameter" variability="fixed" description="path of a track file (JSON: straights, transitions, curves with cant; docs/track.md), absolute or relative to the working directory; empty: no track file">
+      <String start=""/>
+    </ScalarVariable>
+    <!-- 158 -->
+    <ScalarVariable name="curve_radius" valueReference="201" causality="parameter" variability="fixed" description="the common case of a track: a curve of this radius that goes on, after straight and transition; positive turns left (+y), negative right; 0: none, the straight track of the spec">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 159 -->
+    <ScalarVariable name="cant" valueReference="202" causality="parameter" variability="fixed" description="the curve's cant, positive raising the outer rail whichever way it turns (110 mm over the 1.5 m between the rails: 0.0733)">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- 160 -->
+    <ScalarVariable name="transition" valueReference="203" causality="parameter" variability="fixed" description="a transition (clothoid with a linear cant ramp) of this length before the curve, after the straight; at least the wheelbase 2b; 0: none">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 161 -->
+    <ScalarVariable name="straight" valueReference="204" causality="parameter" variability="fixed" description="a straight of this length before the transition or the curve; 0: none">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 162 -->
+    <ScalarVariable name="track_start" valueReference="205" causality="parameter" variability="fixed" description="the frame's distance along the track at the start time">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 163 -->
+    <ScalarVariable name="front.s" valueReference="206" causality="output" variability="continuous" description="front wheelset: distance along the track (0 without a track)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 164 -->
+    <ScalarVariable name="front.kappa" valueReference="207" causality="output" variability="continuous" description="front wheelset: the track's curvature there, positive turning left (0 without a track)">
+      <Real unit="1/m"/>
+    </ScalarVariable>
+    <!-- 165 -->
+    <ScalarVariable name="front.cant" valueReference="208" causality="output" variability="continuous" description="front wheelset: the track's cant there (0 without a track)">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 166 -->
+    <ScalarVariable name="rear.s" valueReference="209" causality="output" variability="continuous" description="rear wheelset: distance along the track (0 without a track)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 167 -->
+    <ScalarVariable name="rear.kappa" valueReference="210" causality="output" variability="continuous" description="rear wheelset: the track's curvature there, positive turning left (0 without a track)">
+      <Real unit="1/m"/>
+    </ScalarVariable>
+    <!-- 168 -->
+    <ScalarVariable name="rear.cant" valueReference="211" causality="output" variability="continuous" description="rear wheelset: the track's cant there (0 without a track)">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 169 -->
+    <ScalarVariable name="frame.s" valueReference="212" causality="output" variability="continuous" description="bogie frame: distance along the track (0 without a track)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 170 -->
+    <ScalarVariable name="frame.kappa" valueReference="213" causality="output" variability="continuous" description="bogie frame: the track's curvature there, positive turning left (0 without a track)">
+      <Real unit="1/m"/>
+    </ScalarVariable>
+    <!-- 171 -->
+    <ScalarVariable name="frame.cant" valueReference="214" causality="output" variability="continuous" description="bogie frame: the track's cant there (0 without a track)">
+      <Real unit="rad"/>
     </ScalarVariable>
   </ModelVariables>
   <!-- Outputs: none depends on an input within zero time. Each is the state at the
@@ -772,6 +832,15 @@
       <Unknown index="154" dependencies=""/>
       <Unknown index="155" dependencies=""/>
       <Unknown index="156" dependencies=""/>
+      <Unknown index="163" dependencies=""/>
+      <Unknown index="164" dependencies=""/>
+      <Unknown index="165" dependencies=""/>
+      <Unknown index="166" dependencies=""/>
+      <Unknown index="167" dependencies=""/>
+      <Unknown index="168" dependencies=""/>
+      <Unknown index="169" dependencies=""/>
+      <Unknown index="170" dependencies=""/>
+      <Unknown index="171" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="45"/>
@@ -870,6 +939,15 @@
       <Unknown index="154"/>
       <Unknown index="155"/>
       <Unknown index="156"/>
+      <Unknown index="163"/>
+      <Unknown index="164"/>
+      <Unknown index="165"/>
+      <Unknown index="166"/>
+      <Unknown index="167"/>
+      <Unknown index="168"/>
+      <Unknown index="169"/>
+      <Unknown index="170"/>
+      <Unknown index="171"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

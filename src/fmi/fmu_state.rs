@@ -128,6 +128,10 @@ impl<'a> Reader<'a> {
     pub fn u8(&mut self) -> Result<u8, StateError> {
         Ok(self.take(1)?[0])
     }
+    /// The bytes not read yet.
+    pub fn remaining(&self) -> usize {
+        self.bytes.len() - self.at
+    }
     pub fn bool(&mut self) -> Result<bool, StateError> {
         match self.u8()? {
             0 => Ok(false),

@@ -5,6 +5,7 @@
 
 pub mod cosimulation;
 pub mod curving;
+pub mod track_setup;
 pub mod wagon;
 
 pub use wagon::{WagonDisturbance, WagonRunError, WagonSetup, WagonSimulation};
@@ -511,6 +512,17 @@ impl Simulation {
     pub fn set_speed(&mut self, speed: SpeedProfile) -> Result<(), SimulationError> {
         if *self.bogie.speed() == speed {
             return Ok(());
+        }
+        // On a track the distance run so far is the old profile's: the new one counts on
+        // from here.
+        if let Some(track) = self.bogie.track() {
+            let now = self.time();
+            let moved = TrackFollowing {
+                origin_distance: track.distance_at(self.bogie.speed(), now),
+                origin_time: now,
+                ..track.clone()
+            };
+            self.bogie.set_track(Some(moved))?;
         }
         self.bogie.set_speed(speed)?;
         self.solver.refresh(&self.bogie).map_err(|e| self.failed(e))

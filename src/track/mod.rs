@@ -206,6 +206,32 @@ impl Alignment {
         Ok(Self::from_corners(corners))
     }
 
+    /// The corners (s, κ, φ_t) at the sections' boundaries, as a saved state keeps them.
+    pub fn corners(&self) -> &[[f64; 3]] {
+        &self.corners
+    }
+
+    /// The alignment of saved `corners`, checked as [`Alignment::new`] leaves them: at
+    /// least one, every value finite, s never decreasing, curvatures and cants within the
+    /// bounds of a section.
+    pub fn from_saved(corners: Vec<[f64; 3]>) -> Result<Self, String> {
+        if corners.is_empty() {
+            return Err("the saved track has no corner".into());
+        }
+        for (k, c) in corners.iter().enumerate() {
+            let fine = c.iter().all(|v| v.is_finite())
+                && c[1].abs() <= 1.0 / MIN_RADIUS
+                && c[2].abs() <= MAX_CANT
+                && (k == 0 || c[0] >= corners[k - 1][0]);
+            if !fine {
+                return Err(format!(
+                    "the saved track's corner {k} is not a track's: {c:?}"
+                ));
+            }
+        }
+        Ok(Self::from_corners(corners))
+    }
+
     fn from_corners(corners: Vec<[f64; 3]>) -> Self {
         let rates = corners
             .windows(2)

@@ -30,8 +30,12 @@ class Point:
     unchanged: tuple = ()
 
 
+# Without a curve the curve's other parameters have no valid value but 0 (a cant with no
+# curve is refused), and a track file excludes the curve's parameters.
+NO_CURVE = ("cant", "transition", "straight", "track_start")
+
 BOGIE_POINTS = [
-    Point("defaults"),
+    Point("defaults", unchanged=NO_CURVE),
     Point("generic", start_time=1.0, real={
         "front.y_start": 1e-3, "front.psi_start": 2e-4, "front.phi_start": 1e-4,
         "rear.y_start": -5e-4, "rear.psi_start": -1e-4, "rear.phi_start": 5e-5,
@@ -39,10 +43,14 @@ BOGIE_POINTS = [
         "car_body.y": 1e-4, "car_body.y_dot": 1e-3, "car_body.z": -1e-4, "car_body.z_dot": 2e-3,
         "car_body.psi": 1e-5, "car_body.psi_dot": -1e-4, "car_body.phi": 2e-5, "car_body.phi_dot": 1e-4,
         "V": 120.0, "ramp_acceleration": -2.0, "ramp_start_time": 0.5,
-    }),
+    }, unchanged=NO_CURVE),
     # The quasi-static start solves for the heights and rolls: other parameters enter.
     Point("quasi-static", real={"front.psi_start": 2e-4, "rear.y_start": -5e-4},
-          string={"initial_state": "quasi-static"}, unchanged=("contact_forces",)),
+          string={"initial_state": "quasi-static"}, unchanged=("contact_forces",) + NO_CURVE),
+    # In the transition into a curve, where every track parameter moves the start and
+    # the track's outputs.
+    Point("curve", real={"V": 30.0, "curve_radius": 600.0, "cant": 0.05, "straight": 10.0,
+                         "transition": 40.0, "track_start": 30.0}, unchanged=("track",)),
 ]
 
 CAR_BODY_POINTS = [
@@ -85,17 +93,27 @@ def value_at(variable, point):
     return variable.start or ""
 
 
+def track_file(folder):
+    """A track file: a straight, then a curve."""
+    path = pathlib.Path(folder) / "track.json"
+    path.write_text('{"sections": [{"straight": 10}, {"curve": {"length": 100, "radius": 800}}]}')
+    return path
+
+
 def another_value(variable, point, folder):
     """A value of `variable` other than its value at `point`, valid for the model."""
     value = value_at(variable, point)
+    if variable.name == "curve_radius" and value == 0.0:
+        return 600.0
     if variable.type == "Real":
         return value + max(abs(value), 1.0) * 1e-3
     if variable.type == "Integer":
         return value + 1
     if variable.type == "Boolean":
         return not value
-    return {  # the bogie's three strings
+    return {  # the bogie's four strings
         "contact_table": str(other_table(folder)),
+        "track": str(track_file(folder)),
         "initial_state": "quasi-static",
         "integration_method": "tsit5",
     }[variable.name]

@@ -721,7 +721,7 @@ def test_large_disturbance_warns_under_the_spec_rule_and_starts_loaded_quasi_sta
     quasi.close()
     bad = Slave(model)
     expect_error(bad, "setString", [bad.vr["initial_state"]], ["centred"],
-                 fragment="initial_state = 'centred' is not one of spec, quasi-static")
+                 fragment="initial_state = 'centred' is not one of spec, quasi-static, curving")
     bad.close()
 
 

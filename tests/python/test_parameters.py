@@ -13,7 +13,8 @@ from conftest import Slave
 ERROR = 3
 # The FMU's own settings; everything else that is a Real parameter is a constant of the
 # spec's parameter table (bogie-model.md, "Parameters").
-FMU_SETTINGS = {"ramp_acceleration", "ramp_start_time", "rel_tol", "abs_tol", "max_step"}
+FMU_SETTINGS = {"ramp_acceleration", "ramp_start_time", "rel_tol", "abs_tol", "max_step",
+                "curve_radius", "cant", "transition", "straight", "track_start"}
 # Constants that may be zero (a distance, an absent damper, an unloaded frame); the
 # others are masses, inertias, stiffnesses and moduli, which must be > 0 (spec:
 # src/bogie/params.rs).

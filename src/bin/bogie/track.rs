@@ -1,15 +1,13 @@
 //! The track options of the commands that run the bogie: a track file, or the common
-//! case of a straight, a transition and a curve that goes on (`docs/track.md`).
+//! case of a straight, a transition and a curve that goes on (`docs/track.md`); checked
+//! by the engine's [`TrackOptions`], as the FMU's parameters are.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use clap::Args;
 
 use cooperrider_bogie::bogie::track_following::TrackFollowing;
-use cooperrider_bogie::support::figure::Figure;
-use cooperrider_bogie::track::description::Track;
-use cooperrider_bogie::track::{Alignment, MAX_CANT, MIN_RADIUS};
+use cooperrider_bogie::simulation::track_setup::{TrackOptions, COMMAND_LINE};
 use cooperrider_bogie::Parameters;
 
 #[derive(Args)]
@@ -51,89 +49,14 @@ impl TrackArgs {
         params: &Parameters,
         start_time: f64,
     ) -> Result<Option<TrackFollowing>, String> {
-        let wheelbase = 2.0 * params.b;
-        let alignment = match (&self.track, self.curve_radius) {
-            (Some(path), _) => {
-                let track = Track::from_file(path, wheelbase).map_err(|e| e.to_string())?;
-                if track.irregularities.is_some() {
-                    return Err(format!(
-                        "track {}: its irregularities are read, but the contact does not use \
-                         measured irregularities yet; remove the \"irregularities\" field to run \
-                         on its alignment alone",
-                        path.display()
-                    ));
-                }
-                track.alignment
-            }
-            (None, Some(radius)) => self.curve(radius, wheelbase)?,
-            (None, None) => {
-                if let Some(start) = self.track_start {
-                    return Err(format!(
-                        "--track-start {}: there is no track to start on; give --track or \
-                         --curve-radius",
-                        Figure(start)
-                    ));
-                }
-                return Ok(None);
-            }
-        };
-        let start = self.track_start.unwrap_or(0.0);
-        if !start.is_finite() {
-            return Err(format!("--track-start {}: must be finite", Figure(start)));
+        TrackOptions {
+            file: self.track.clone(),
+            curve_radius: self.curve_radius,
+            cant: self.cant.unwrap_or(0.0),
+            transition: self.transition.unwrap_or(0.0),
+            straight: self.straight.unwrap_or(0.0),
+            start: self.track_start,
         }
-        Ok(Some(TrackFollowing {
-            alignment: Arc::new(alignment),
-            origin_distance: start,
-            origin_time: start_time,
-            car_body_share: true,
-        }))
-    }
-
-    /// --straight, --transition, then the curve of `radius` and --cant.
-    fn curve(&self, radius: f64, wheelbase: f64) -> Result<Alignment, String> {
-        let cant = self.cant.unwrap_or(0.0);
-        let transition = self.transition.unwrap_or(0.0);
-        let straight = self.straight.unwrap_or(0.0);
-        let refuse = |option: &str, value: f64, why: &str| {
-            Err(format!("--{option} {}: {why}", Figure(value)))
-        };
-        if !(radius.is_finite() && radius.abs() >= MIN_RADIUS) {
-            return refuse(
-                "curve-radius",
-                radius,
-                "must be finite and at least 1 m in size (a straight track needs no option)",
-            );
-        }
-        if !(cant.is_finite() && cant.abs() <= MAX_CANT) {
-            return refuse("cant", cant, "must be finite and within ±0.2 rad");
-        }
-        for (option, value) in [("transition", transition), ("straight", straight)] {
-            if !(value.is_finite() && value >= 0.0) {
-                return refuse(option, value, "must be finite and >= 0 m");
-            }
-        }
-        if transition > 0.0 && transition < wheelbase {
-            return refuse(
-                "transition",
-                transition,
-                &format!("is shorter than the wheelbase 2b = {} m", Figure(wheelbase)),
-            );
-        }
-        if transition > 0.0 && straight == 0.0 {
-            return refuse(
-                "transition",
-                transition,
-                "needs a --straight before it (its curvature and cant start from a straight's)",
-            );
-        }
-        // The cant leans into the curve: φ_t takes κ's sign (docs/track.md, "Signs").
-        Alignment::curve(
-            straight,
-            transition,
-            radius,
-            radius.signum() * cant,
-            wheelbase,
-        )
-        .map_err(|e| format!("the track of --curve-radius: {e}"))
+        .following(&COMMAND_LINE, params, start_time)
     }
 }

@@ -1,11 +1,15 @@
 //! What each variable of `fmus/CooperriderBogie/modelDescription.xml` means to the engine, and the
 //! settings the FMU's parameters and inputs write to.
 
+use std::path::PathBuf;
+
 use crate::bogie::car_body_port::{CarBodyInput, CarBodyMotion};
 use crate::bogie::params::{Parameters, PARAMETERS};
-use crate::bogie::report::quantity_names;
+use crate::bogie::report::{quantity_names, QUANTITY_COUNT};
 use crate::bogie::state::{Body, Coordinate};
+use crate::bogie::track_following::track_quantity_names;
 use crate::integrator::Method;
+use crate::simulation::track_setup::{TrackOptions, FMU_PARAMETERS};
 use crate::simulation::InitialState;
 use crate::support::figure::Figure;
 use crate::{Disturbance, ModelOptions, Setup, SpeedProfile};
@@ -53,6 +57,21 @@ pub enum BogieBinding {
     MaxInternalSteps,
     InitialState,
     IntegrationMethod,
+    /// A track file, or one of the common case's parameters.
+    TrackFile,
+    Track(TrackParameter),
+    /// A track quantity: index into [`track_quantity_names`].
+    TrackOutput(usize),
+}
+
+/// The common case's track parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrackParameter {
+    CurveRadius,
+    Cant,
+    Transition,
+    Straight,
+    Start,
 }
 
 /// The three coordinates that can be disturbed, in `BogieSettings::disturbances` order.
@@ -63,12 +82,15 @@ impl BogieBinding {
     fn declaration(self) -> (Kind, Causality) {
         match self {
             BogieBinding::Speed | BogieBinding::CarBody(_) => (Kind::Real, Causality::Input),
-            BogieBinding::Output(_) => (Kind::Real, Causality::Output),
+            BogieBinding::Output(_) | BogieBinding::TrackOutput(_) => {
+                (Kind::Real, Causality::Output)
+            }
             BogieBinding::Statistic(_) => (Kind::Integer, Causality::Output),
             BogieBinding::ContactForces | BogieBinding::Fixed(_) => {
                 (Kind::Boolean, Causality::Parameter)
             }
             BogieBinding::ContactTable
+            | BogieBinding::TrackFile
             | BogieBinding::InitialState
             | BogieBinding::IntegrationMethod => (Kind::String, Causality::Parameter),
             BogieBinding::MaxInternalSteps => (Kind::Integer, Causality::Parameter),
@@ -123,7 +145,16 @@ fn resolve(name: &str) -> Option<BogieBinding> {
         "max_internal_steps" => return Some(BogieBinding::MaxInternalSteps),
         "initial_state" => return Some(BogieBinding::InitialState),
         "integration_method" => return Some(BogieBinding::IntegrationMethod),
+        "track" => return Some(BogieBinding::TrackFile),
+        "curve_radius" => return Some(BogieBinding::Track(TrackParameter::CurveRadius)),
+        "cant" => return Some(BogieBinding::Track(TrackParameter::Cant)),
+        "transition" => return Some(BogieBinding::Track(TrackParameter::Transition)),
+        "straight" => return Some(BogieBinding::Track(TrackParameter::Straight)),
+        "track_start" => return Some(BogieBinding::Track(TrackParameter::Start)),
         _ => {}
+    }
+    if let Some(k) = track_quantity_names().iter().position(|n| n == name) {
+        return Some(BogieBinding::TrackOutput(k));
     }
     let engine_name = if name == ACTUAL_SPEED { "V" } else { name };
     quantity_names()
@@ -154,6 +185,10 @@ pub struct BogieSettings {
     pub method: Method,
     /// The car body's motion at the secondary suspension (the inputs `car_body.*`).
     pub car_body: CarBodyMotion,
+    /// The parameter `track`: a track file; empty, none.
+    pub track_file: String,
+    /// `curve_radius` (0: none), `cant`, `transition`, `straight`, `track_start`.
+    pub track: [f64; 5],
 }
 
 pub fn body_slot(body: Body) -> usize {
@@ -184,7 +219,29 @@ impl BogieSettings {
         CarBodyInput::linear(self.car_body, rates, origin)
     }
 
-    /// The engine set-up these settings describe.
+    /// The track options these settings describe.
+    pub fn track_options(&self) -> TrackOptions {
+        let [radius, cant, transition, straight, start] = self.track;
+        TrackOptions {
+            file: (!self.track_file.is_empty()).then(|| PathBuf::from(&self.track_file)),
+            curve_radius: (radius != 0.0).then_some(radius),
+            cant,
+            transition,
+            straight,
+            start: Some(start),
+        }
+    }
+
+    /// The engine set-up these settings describe, its track read and checked.
+    pub fn setup_on_track(&self, start_time: f64) -> Result<Setup, String> {
+        let mut setup = self.setup(start_time);
+        setup.track = self
+            .track_options()
+            .following(&FMU_PARAMETERS, &self.params, start_time)?;
+        Ok(setup)
+    }
+
+    /// The engine set-up these settings describe, on the spec's track.
     pub fn setup(&self, start_time: f64) -> Setup {
         let mut model = ModelOptions {
             contact_forces: self.contact_forces,
@@ -298,6 +355,8 @@ impl FmuSettings for BogieSettings {
             initial_state: InitialState::Spec,
             method: Method::Dopri5,
             car_body: CarBodyMotion::FIXED,
+            track_file: String::new(),
+            track: [0.0; 5],
         }
     }
 
@@ -350,6 +409,8 @@ impl FmuSettings for BogieSettings {
             (BogieBinding::IntegrationMethod, Value::String(t)) => {
                 self.method = integration_method(t)?
             }
+            (BogieBinding::TrackFile, Value::String(t)) => self.track_file = t.to_string(),
+            (BogieBinding::Track(p), Value::Real(x)) => self.track[p as usize] = *x,
             (b, v) => return Err(format!("{v:?} cannot be written to {b:?}")),
         }
         Ok(())
@@ -376,7 +437,11 @@ impl FmuSettings for BogieSettings {
             }
             BogieBinding::InitialState => Value::String(self.initial_state.name()),
             BogieBinding::IntegrationMethod => Value::String(self.method.name()),
-            BogieBinding::Output(_) | BogieBinding::Statistic(_) => return None,
+            BogieBinding::TrackFile => Value::String(&self.track_file),
+            BogieBinding::Track(p) => Value::Real(self.track[p as usize]),
+            BogieBinding::Output(_) | BogieBinding::TrackOutput(_) | BogieBinding::Statistic(_) => {
+                return None
+            }
         })
     }
 
@@ -392,6 +457,7 @@ impl FmuSettings for BogieSettings {
     fn real_output(binding: BogieBinding) -> Option<usize> {
         match binding {
             BogieBinding::Output(k) => Some(k),
+            BogieBinding::TrackOutput(k) => Some(QUANTITY_COUNT + k),
             _ => None,
         }
     }

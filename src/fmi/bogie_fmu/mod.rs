@@ -25,6 +25,10 @@ use bindings::{BogieBinding, BogieSettings, Statistic, CAR_BODY_SLOTS, SPEED_SLO
 /// The bogie as an FMU.
 pub struct BogieFmu;
 
+/// The real outputs: the engine's reported quantities, then each body's s, κ and cant.
+pub const OUTPUTS: usize = QUANTITY_COUNT + TRACK_OUTPUTS;
+const TRACK_OUTPUTS: usize = 3 * crate::bogie::track_following::TRACK_QUANTITIES.len();
+
 /// The contact table last loaded, by path; kept until fmi2Reset.
 pub type TableCache = Option<(PathBuf, Arc<ContactTable>)>;
 
@@ -79,7 +83,7 @@ impl FmuModel for BogieFmu {
     type Settings = BogieSettings;
     type Run = Simulation;
     type Rates = [f64; 9];
-    type Outputs = [f64; QUANTITY_COUNT];
+    type Outputs = [f64; OUTPUTS];
     type Cache = TableCache;
     type State = state::BogieState;
 
@@ -101,7 +105,7 @@ impl FmuModel for BogieFmu {
         start_time: f64,
     ) -> Result<Simulation, String> {
         let table = table(services, settings)?;
-        let setup = settings.setup(start_time);
+        let setup = settings.setup_on_track(start_time)?;
         setup.build(table).map_err(|e| e.to_string())
     }
 
@@ -117,14 +121,20 @@ impl FmuModel for BogieFmu {
         run.time()
     }
 
-    fn outputs(run: &Simulation, costly: bool) -> Result<[f64; QUANTITY_COUNT], String> {
+    /// The spec's quantities, then the track's (0 on the spec's track).
+    fn outputs(run: &Simulation, costly: bool) -> Result<[f64; OUTPUTS], String> {
         let (bogie, time, x) = (run.bogie(), run.time(), run.state());
         let snapshot = if costly {
             Snapshot::evaluate(bogie, time, x)
         } else {
             Snapshot::without_contacts(bogie, time, x, &bogie.car_body().at(time))
         };
-        snapshot.map(|s| s.values()).map_err(|e| e.to_string())
+        let mut out = [0.0; OUTPUTS];
+        out[..QUANTITY_COUNT].copy_from_slice(&snapshot.map_err(|e| e.to_string())?.values());
+        if let Some(track) = bogie.track_terms(time).map_err(|e| e.to_string())? {
+            out[QUANTITY_COUNT..].copy_from_slice(&track.values());
+        }
+        Ok(out)
     }
 
     /// The wheel contacts: four table lookups and contact evaluations, most of a report.
@@ -229,3 +239,6 @@ impl FmuModel for BogieFmu {
         StepOutcome::Discard { why, ends_the_run }
     }
 }
+
+#[cfg(test)]
+mod track_tests;

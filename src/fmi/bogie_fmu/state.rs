@@ -1,5 +1,5 @@
 //! The bogie's part of a serialized FMU state: its settings and its simulation (the
-//! engine's parameters, speed profile, options, car-body input and integrator). The
+//! engine's parameters, speed profile, options, car-body input, track and integrator). The
 //! contact table is not stored, only its fingerprint: the state names the table (the
 //! `contact_table` setting) and is refused if the table found there differs.
 
@@ -8,12 +8,15 @@ use crate::bogie::model::{Bogie, ModelOptions};
 use crate::bogie::params::{Parameters, PARAMETERS};
 use crate::bogie::speed::SpeedProfile;
 use crate::bogie::state::{Body, STATES};
+use crate::bogie::track_following::TrackFollowing;
 use crate::fmi::fmu_state::{Reader, StateError, Writer};
 use crate::fmi::model::{FmuStatePayload, Services};
 use crate::integrator::{
     IntegratorOptions, IntegratorSnapshot, JacobianSnapshot, Method, Statistics,
 };
 use crate::simulation::{InitialState, Simulation};
+use crate::track::Alignment;
+use std::sync::Arc;
 
 use super::bindings::BogieSettings;
 use super::TableCache;
@@ -25,6 +28,7 @@ pub struct SavedSimulation {
     pub speed: SpeedProfile,
     pub options: ModelOptions,
     pub car_body: CarBodyInput,
+    pub track: Option<TrackFollowing>,
     pub integrator: IntegratorSnapshot<STATES>,
 }
 
@@ -189,7 +193,7 @@ pub struct BogieState;
 
 impl FmuStatePayload for BogieState {
     const MAGIC: &'static [u8; 8] = b"CBOGIEST";
-    const FORMAT: u32 = 3;
+    const FORMAT: u32 = 4;
     type Settings = BogieSettings;
     type Run = Simulation;
     type Cache = TableCache;
@@ -217,6 +221,8 @@ impl FmuStatePayload for BogieState {
         w.str(s.initial_state.name());
         w.str(s.method.name());
         w.f64s(&s.car_body.0);
+        w.str(&s.track_file);
+        w.f64s(&s.track);
     }
 
     fn read_settings(r: &mut Reader) -> Result<BogieSettings, StateError> {
@@ -238,6 +244,8 @@ impl FmuStatePayload for BogieState {
         let method = Method::from_name(&method)
             .ok_or_else(|| format!("unknown stored integration_method '{method}'"))?;
         let car_body = CarBodyMotion(r.f64s::<8>()?);
+        let track_file = r.str()?;
+        let track = r.f64s::<5>()?;
         let all_finite = [
             speed,
             ramp_acceleration,
@@ -249,6 +257,7 @@ impl FmuStatePayload for BogieState {
         .iter()
         .chain(disturbances.iter().flatten())
         .chain(&car_body.0)
+        .chain(&track)
         .all(|v| v.is_finite());
         if !all_finite {
             return Err("a stored setting is not finite".into());
@@ -269,6 +278,8 @@ impl FmuStatePayload for BogieState {
             initial_state,
             method,
             car_body,
+            track_file,
+            track,
         })
     }
 
@@ -285,6 +296,17 @@ impl FmuStatePayload for BogieState {
         p.f64s(&car_body.at_origin.0);
         p.f64s(&car_body.rates);
         p.f64(car_body.origin);
+        // The track itself, not its file: a state restores what it was computed on.
+        p.bool(bogie.track().is_some());
+        if let Some(track) = bogie.track() {
+            let corners = track.alignment.corners();
+            p.u32(corners.len() as u32);
+            for c in corners {
+                p.f64s(c);
+            }
+            p.f64s(&[track.origin_distance, track.origin_time]);
+            p.bool(track.car_body_share);
+        }
         write_integrator(p, &sim.integrator().snapshot());
     }
 
@@ -305,6 +327,30 @@ impl FmuStatePayload for BogieState {
             origin: r.f64()?,
         };
         car_body.validate()?;
+        let track = if r.bool()? {
+            let n = r.u32()? as usize;
+            // Each corner takes 24 bytes: a count beyond what is left is a damaged state,
+            // refused before anything is allocated for it.
+            if n > r.remaining() / 24 {
+                return Err(format!("the saved track claims {n} corners").into());
+            }
+            let corners = (0..n)
+                .map(|_| r.f64s::<3>())
+                .collect::<Result<Vec<_>, _>>()?;
+            let alignment = Alignment::from_saved(corners)?;
+            let [origin_distance, origin_time] = r.f64s::<2>()?;
+            if !(origin_distance.is_finite() && origin_time.is_finite()) {
+                return Err("the saved track's origin is not finite".into());
+            }
+            Some(TrackFollowing {
+                alignment: Arc::new(alignment),
+                origin_distance,
+                origin_time,
+                car_body_share: r.bool()?,
+            })
+        } else {
+            None
+        };
         let integrator = read_integrator(r)?;
         Ok(SavedSimulation {
             table_fingerprint,
@@ -312,6 +358,7 @@ impl FmuStatePayload for BogieState {
             speed,
             options,
             car_body,
+            track,
             integrator,
         })
     }
@@ -333,6 +380,7 @@ impl FmuStatePayload for BogieState {
         bogie
             .set_car_body(saved.car_body)
             .map_err(|e| e.to_string())?;
+        bogie.set_track(saved.track).map_err(|e| e.to_string())?;
         Simulation::restore(bogie, &saved.integrator)
     }
 }

@@ -1,0 +1,201 @@
+//! The bogie FMU on a curve: the engine's run bit for bit, the distance carried across a
+//! change of the speed input, FMU states on the curve, the track parameters' faults.
+
+use super::BogieFmu;
+use crate::fmi::description::BOGIE;
+use crate::fmi::instance::{Instance, Slave, Status};
+use crate::simulation::Simulation;
+use crate::{ContactTable, SpeedProfile};
+use std::sync::Arc;
+
+fn vr(name: &str) -> u32 {
+    BOGIE
+        .by_name(name)
+        .map(|v| v.value_reference)
+        .unwrap_or_else(|| panic!("no variable {name}"))
+}
+
+fn project_table() -> String {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rsgeo.dat").to_string()
+}
+
+/// An instance on the project's table at 30 m/s with `track` set (name, value), not yet
+/// initialised.
+fn instance_on(track: &[(&str, f64)]) -> Instance<BogieFmu> {
+    let mut instance = Instance::<BogieFmu>::new(BOGIE.guid, None, false).unwrap();
+    let table = std::ffi::CString::new(project_table()).unwrap();
+    assert_eq!(
+        instance.set_string(&[vr("contact_table")], &[table.as_c_str()]),
+        Status::Ok
+    );
+    assert_eq!(instance.set_real(&[vr("V")], &[30.0]), Status::Ok);
+    for (name, value) in track {
+        assert_eq!(
+            instance.set_real(&[vr(name)], &[*value]),
+            Status::Ok,
+            "{name}"
+        );
+    }
+    instance
+}
+
+fn started(instance: &mut Instance<BogieFmu>) -> Status {
+    assert_eq!(instance.setup_experiment(None, 0.0, None), Status::Ok);
+    let status = instance.enter_initialization_mode();
+    if status != Status::Ok {
+        return status;
+    }
+    instance.exit_initialization_mode()
+}
+
+const CURVE: [(&str, f64); 4] = [
+    ("straight", 10.0),
+    ("transition", 40.0),
+    ("curve_radius", 600.0),
+    ("cant", 0.1),
+];
+
+fn read(instance: &mut Instance<BogieFmu>, names: &[&str]) -> Vec<f64> {
+    let refs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+    let mut out = vec![0.0; names.len()];
+    assert_eq!(instance.get_real(&refs, &mut out), Status::Ok);
+    out
+}
+
+/// Into the curve in steps of 10 ms, with the speed input raised to 31 m/s at 1 s: every
+/// state the engine's, bit for bit (its set-up from the FMU's settings, the same speed
+/// change at the same time), and the frame's distance 30 + 31 m at 2 s.
+#[test]
+fn the_fmu_runs_into_a_curve_as_the_engine_does() {
+    let mut instance = instance_on(&CURVE);
+    assert_eq!(started(&mut instance), Status::Ok);
+    let settings = instance.core().settings().clone();
+    let table = Arc::new(ContactTable::from_file(std::path::Path::new(&project_table())).unwrap());
+    let mut engine: Simulation = settings.setup_on_track(0.0).unwrap().build(table).unwrap();
+    let names = crate::bogie::state::state_names();
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let (h, mut t) = (0.01, 0.0);
+    for k in 0..200 {
+        if k == 100 {
+            assert_eq!(instance.set_real(&[vr("V")], &[31.0]), Status::Ok);
+            engine.set_speed(SpeedProfile::constant(31.0)).unwrap();
+        }
+        assert_eq!(instance.do_step(t, h), Status::Ok);
+        t += h;
+        engine.advance_within(t, u64::MAX).unwrap();
+        let fmu: Vec<u64> = read(&mut instance, &names)
+            .iter()
+            .map(|v| v.to_bits())
+            .collect();
+        let own: Vec<u64> = engine.state().iter().map(|v| v.to_bits()).collect();
+        assert_eq!(fmu, own, "at step {k}");
+    }
+    let [s, kappa, cant, front_s] = read(
+        &mut instance,
+        &["frame.s", "frame.kappa", "frame.cant", "front.s"],
+    )[..] else {
+        unreachable!()
+    };
+    assert!((s - 61.0).abs() < 1e-9, "{s}");
+    assert!((front_s - s - crate::Parameters::default().b).abs() < 1e-12);
+    assert_eq!((kappa, cant), (1.0 / 600.0, 0.1));
+    assert!(read(&mut instance, &["front.y"])[0] < -1e-3);
+}
+
+/// An FMU state taken in the curve, after a change of speed, and set again from its bytes
+/// gives the same continuation, bit for bit.
+#[test]
+fn fmu_states_on_a_curve_continue_bit_for_bit() {
+    let mut instance = instance_on(&CURVE);
+    assert_eq!(started(&mut instance), Status::Ok);
+    let mut t = 0.0;
+    let step = |instance: &mut Instance<BogieFmu>, n: usize, t: &mut f64| {
+        for _ in 0..n {
+            assert_eq!(instance.do_step(*t, 0.01), Status::Ok);
+            *t += 0.01;
+        }
+    };
+    // The speed changed before the state is taken: the distance's origin moved then.
+    step(&mut instance, 100, &mut t);
+    assert_eq!(instance.set_real(&[vr("V")], &[31.0]), Status::Ok);
+    step(&mut instance, 50, &mut t);
+    let t_saved = t;
+    let saved = instance.get_state();
+    let bytes = instance.serialize(&saved).unwrap();
+    let names = ["front.y", "rear.psi", "frame.s", "front.kappa"];
+    step(&mut instance, 50, &mut t);
+    let first = read(&mut instance, &names);
+    let restored = instance.deserialize(&bytes).unwrap();
+    assert_eq!(instance.set_state(&restored), Status::Ok);
+    let mut t = t_saved;
+    step(&mut instance, 50, &mut t);
+    let again = read(&mut instance, &names);
+    assert_eq!(
+        first.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        again.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+    assert!(first[2] > 50.0 && first[3] > 0.0, "{first:?}");
+}
+
+/// Each fault of the track parameters ends the initialisation with an error that names
+/// the parameter and its value.
+#[test]
+fn bad_track_parameters_are_named() {
+    for (track, message) in [
+        (
+            vec![("curve_radius", 0.5)],
+            "curve_radius = 0.5: must be finite and at least 1 m in size",
+        ),
+        (
+            vec![("curve_radius", 600.0), ("cant", 0.3)],
+            "cant = 0.3: must be finite and within ±0.2 rad",
+        ),
+        (
+            vec![("cant", 0.1)],
+            "cant = 0.1: there is no curve; give curve_radius",
+        ),
+        (
+            vec![("track_start", 5.0)],
+            "track_start = 5: there is no track to start on",
+        ),
+        (
+            vec![("curve_radius", 600.0), ("transition", 40.0)],
+            "transition = 40: needs a straight before it",
+        ),
+        (
+            vec![
+                ("curve_radius", 600.0),
+                ("straight", 5.0),
+                ("transition", 1.0),
+            ],
+            "transition = 1: is shorter than the wheelbase 2b = 2.148 m",
+        ),
+    ] {
+        let mut instance = instance_on(&track);
+        assert_eq!(started(&mut instance), Status::Error, "{track:?}");
+        let log: Vec<String> = instance
+            .take_records()
+            .into_iter()
+            .map(|r| r.message)
+            .collect();
+        assert!(
+            log.iter().any(|m| m.contains(message)),
+            "{track:?}: {log:?}"
+        );
+    }
+    // A track file that is not there.
+    let mut instance = instance_on(&[]);
+    let missing = c"/nonexistent/track.json";
+    assert_eq!(instance.set_string(&[vr("track")], &[missing]), Status::Ok);
+    assert_eq!(started(&mut instance), Status::Error);
+    let log: Vec<String> = instance
+        .take_records()
+        .into_iter()
+        .map(|r| r.message)
+        .collect();
+    assert!(
+        log.iter()
+            .any(|m| m.contains("track /nonexistent/track.json: cannot be read")),
+        "{log:?}"
+    );
+}
