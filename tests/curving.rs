@@ -545,6 +545,35 @@ fn bad_track_options_are_named() {
         assert!(!ok, "{args:?} was accepted");
         assert!(stderr.contains(message), "{args:?}: {stderr}");
     }
+    // What the analyses cannot do on a curve yet is refused, saying what they can.
+    let out = scratch("refused.csv");
+    let png = scratch("refused.png");
+    for (args, message) in [
+        (
+            vec!["stability", "--curve-radius", "1600"],
+            "on a curve only the linear analysis is built: --linear-only",
+        ),
+        (
+            vec![
+                "bifurcation",
+                "--curve-radius",
+                "1600",
+                "--out",
+                out.to_str().unwrap(),
+                "--plot",
+                png.to_str().unwrap(),
+            ],
+            "--plot marks v_C, v_H and v_S, which on a curve are not built yet",
+        ),
+        (
+            vec!["stability", "--linear-only", "--cant", "0.1"],
+            "--curve-radius",
+        ),
+    ] {
+        let (ok, _, stderr) = common::bogie(&args);
+        assert!(!ok, "{args:?} was accepted");
+        assert!(stderr.contains(message), "{args:?}: {stderr}");
+    }
 }
 
 /// At the flange root of a 100 m curve at 6 m/s Newton's method from the centred state
@@ -610,4 +639,86 @@ fn the_curving_command_reports_the_curving_state() {
     assert!(stdout.contains(&front_y), "{front_y} in {stdout}");
     let (ok, _, stderr) = common::bogie(&["curving", "--speed", "30"]);
     assert!(!ok && stderr.contains("give the track"), "{stderr}");
+}
+
+/// The linear analysis about the curving state: on a wide curve (100 km) v_H is the
+/// straight track's within 0.2 m/s, and a right curve gives the left one's to the bit.
+#[test]
+fn v_h_about_the_curving_state_of_a_wide_curve_is_the_straight_ones() {
+    use cooperrider_bogie::stability::analysis::{linear_analysis, StabilitySettings};
+    let table = project_table();
+    let settings = StabilitySettings::default();
+    let v_h = |track: Option<TrackFollowing>| {
+        let setup = Setup {
+            track,
+            ..Setup::default()
+        };
+        linear_analysis(&setup, &table, &settings)
+            .expect("v_H")
+            .0
+            .speed
+    };
+    let straight = v_h(None);
+    let (left, right) = (v_h(curve(1e5, 0.0)), v_h(curve(-1e5, 0.0)));
+    assert_eq!(left.to_bits(), right.to_bits());
+    assert!((left - straight).abs() < 0.2, "{left} against {straight}");
+    assert!(left != straight, "the curve changed nothing");
+}
+
+/// On the reference table in a 3000 m curve with 0.1 rad of cant, the bifurcation
+/// diagram's up-sweep decays up to 50 m/s and hunts from 60 m/s, and the linear v_H about
+/// the curving state lies between; each decayed point rests at that speed's curving
+/// offset.
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/"
+)]
+fn the_diagram_on_a_curve_brackets_v_h_about_the_curving_state() {
+    use cooperrider_bogie::stability::analysis::{bifurcation, linear_analysis, StabilitySettings};
+    use cooperrider_bogie::support::progress::Silent;
+    let table = reference_table();
+    let settings = StabilitySettings::default();
+    let setup = Setup {
+        track: curve(3000.0, 0.1),
+        initial_state: InitialState::Curving,
+        ..Setup::default()
+    };
+    let v_h = linear_analysis(&setup, &table, &settings)
+        .expect("v_H")
+        .0
+        .speed;
+    let speeds = [40.0, 50.0, 60.0, 70.0];
+    let points = bifurcation(&setup, &table, &speeds, &settings.settle, &Silent).unwrap();
+    let up: Vec<_> = points.iter().filter(|p| p.up).collect();
+    let hunting =
+        |p: &&&cooperrider_bogie::stability::analysis::DiagramPoint| p.amplitude[0] > 1e-4;
+    let last_decayed = up
+        .iter()
+        .filter(|p| !hunting(p))
+        .map(|p| p.speed)
+        .fold(0.0, f64::max);
+    let first_hunting = up
+        .iter()
+        .filter(|p| hunting(p))
+        .map(|p| p.speed)
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!((last_decayed, first_hunting), (50.0, 60.0), "{points:?}");
+    assert!(last_decayed < v_h && v_h < first_hunting, "v_H = {v_h}");
+    for p in up.iter().filter(|p| !hunting(p)) {
+        let (_, x) = curving(
+            &Setup {
+                speed: SpeedProfile::constant(p.speed),
+                ..setup.clone()
+            },
+            &table,
+        );
+        assert!(
+            (p.offset[0] - x[0]).abs() < 1e-8,
+            "{} m/s: {} against {}",
+            p.speed,
+            p.offset[0],
+            x[0]
+        );
+    }
 }

@@ -1,6 +1,8 @@
 //! The steady curving state (`docs/track.md`, "Quasi-static curving"): Newton's method on
-//! the equations with every rate zero, and where it fails (flange contact in a tight
-//! curve, whose stiffening and kinks defeat the linearisation), the motion itself let
+//! the equations with every rate zero; where it fails (flange contact, whose stiffening
+//! and kinks defeat the linearisation), Newton's method along the curve's continuation
+//! from the straight (κ and φ_t scaled up from zero in steps, each step's state the next
+//! one's start: unstable states too, above v_H); where that fails, the motion itself let
 //! settle on the same curve and Newton's method finishing from there.
 
 use std::sync::Arc;
@@ -52,14 +54,40 @@ pub fn steady_curving(
         }
         Err(e) => e,
     };
-    let frozen = frozen_curve(bogie, time).ok_or(CurvingError::NotOnOneCurve { newton, time })?;
+    let Some(frozen) = frozen_curve(bogie, time, 1.0) else {
+        return Err(CurvingError::NotOnOneCurve { newton, time });
+    };
+    if let Some(state) = continued(bogie, time, x) {
+        return Ok(state);
+    }
     let settled = settle(frozen, x, time)?;
     curving_state(bogie, time, &settled).map_err(CurvingError::Newton)
 }
 
-/// `bogie` on a constant curve that goes on for ever, the one it is on at `time`; `None`
-/// when its bodies are not all on one constant curve (or on one straight).
-fn frozen_curve(bogie: &Bogie, time: f64) -> Option<Bogie> {
+/// The curving state by continuation from `x` on the straight: the curve's κ and φ_t
+/// scaled by λ from 0 to 1, in steps halved where Newton's method fails and doubled (up
+/// to a quarter) where it converges; `None` when a step falls below 1e-3.
+fn continued(bogie: &Bogie, time: f64, x: &[f64; STATES]) -> Option<[f64; STATES]> {
+    let (mut state, mut lambda, mut step) = (*x, 0.0, 0.125);
+    while lambda < 1.0 {
+        let next = f64::min(1.0, lambda + step);
+        let scaled = frozen_curve(bogie, time, next)?;
+        match curving_state(&scaled, time, &state) {
+            Ok(s) => {
+                (state, lambda) = (s, next);
+                step = f64::min(2.0 * step, 0.25);
+            }
+            Err(_) if step > 1e-3 => step *= 0.5,
+            Err(_) => return None,
+        }
+    }
+    curving_state(bogie, time, &state).ok()
+}
+
+/// `bogie` on a constant curve that goes on for ever, the one it is on at `time`, its
+/// curvature and cant scaled by `scale`; `None` when its bodies are not all on one
+/// constant curve (or on one straight).
+fn frozen_curve(bogie: &Bogie, time: f64, scale: f64) -> Option<Bogie> {
     let terms = bogie.track_terms(time).ok()??;
     let points = [terms.frame, terms.wheelsets[0], terms.wheelsets[1]];
     let constant = points.iter().all(|p| {
@@ -71,13 +99,14 @@ fn frozen_curve(bogie: &Bogie, time: f64) -> Option<Bogie> {
     if !constant {
         return None;
     }
-    let section = if terms.frame.curvature == 0.0 {
+    let curvature = scale * terms.frame.curvature;
+    let section = if curvature == 0.0 {
         Section::Straight { length: 1.0 }
     } else {
         Section::Curve {
             length: 1.0,
-            radius: 1.0 / terms.frame.curvature,
-            cant: terms.frame.cant,
+            radius: 1.0 / curvature,
+            cant: scale * terms.frame.cant,
         }
     };
     let alignment = Alignment::new(&[section], 2.0 * bogie.params().b).ok()?;

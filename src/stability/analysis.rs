@@ -115,13 +115,16 @@ pub fn linear_analysis(
     table: &Arc<ContactTable>,
     s: &StabilitySettings,
 ) -> Result<(Mode, Vec<Mode>), String> {
-    let bogie = Bogie::new(
+    let mut bogie = Bogie::new(
         setup.params,
         table.clone(),
         SpeedProfile::constant(100.0),
         setup.model,
     )
     .map_err(|e| e.to_string())?;
+    bogie
+        .set_track(setup.track.clone())
+        .map_err(|e| e.to_string())?;
     hopf_speed(
         &bogie,
         s.scan_low,
@@ -457,6 +460,12 @@ pub fn bifurcation(
                 Err(e) => return Err(e.to_string()),
             };
             let (amplitude, offset) = match run.outcome {
+                // On the straight the decayed motion is centred; on a curve it rests in
+                // the curving state, whose offsets the diagram keeps.
+                Outcome::Decayed if setup.track.is_some() => (
+                    [0.0; 3],
+                    crate::stability::cycles::LATERAL.map(|i| run.state[i]),
+                ),
                 Outcome::Decayed => ([0.0; 3], [0.0; 3]),
                 Outcome::Settled(c) | Outcome::Unsettled { last: c, .. } => (c.amplitude, c.offset),
             };

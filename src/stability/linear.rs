@@ -57,6 +57,12 @@ impl Linearisable for Bogie {
 
     fn static_state(&self) -> Result<Vec<f64>, String> {
         let mut x = initial_state(self, &[]).map_err(|e| e.to_string())?;
+        if self.track().is_some() {
+            // On a curve the steady state is the curving state (docs/track.md).
+            let curving = crate::simulation::curving::steady_curving(self, 0.0, &x)
+                .map_err(|e| format!("at V = {} m/s: {e}", Figure(Bogie::speed(self).initial)))?;
+            return Ok(curving.to_vec());
+        }
         // The spins start rolling: at β̇ = 0 an r0 a few millimetres from the table's
         // radius (0.42 or 0.43 m) saturates the longitudinal creep, the spins' rows of
         // Newton's Jacobian vanish, and the steady state was "singular".
@@ -362,24 +368,43 @@ pub fn hopf_speed<M: Linearisable>(
         .map(|k| low + (high - low) * k as f64 / scan as f64)
         .collect();
     let chunk = speeds.len().div_ceil(threads.max(1));
-    let modes: Result<Vec<Mode>, String> = std::thread::scope(|scope| {
+    let scanned: Result<Vec<Result<Mode, String>>, String> = std::thread::scope(|scope| {
         let handles: Vec<_> = speeds
             .chunks(chunk)
             .map(|part| {
                 crate::support::workers::beside(scope, move || {
                     part.iter()
                         .map(|&v| least_damped_mode(bogie, v))
-                        .collect::<Result<Vec<_>, _>>()
+                        .collect::<Vec<_>>()
                 })
             })
             .collect();
         let mut all = Vec::new();
         for h in handles {
-            all.extend(h.join().map_err(|_| "a scan thread failed".to_string())??);
+            all.extend(h.join().map_err(|_| "a scan thread failed".to_string())?);
         }
         Ok(all)
     });
-    let modes = modes?;
+    // The scan up to its first failure: a steady state lost above the crossing (on a
+    // curve, the curving state of a speed whose cant deficiency the wheels cannot carry)
+    // does not hide v_H below it; lost below the crossing, it is the error.
+    let mut modes = Vec::new();
+    let mut failure = None;
+    for result in scanned? {
+        match result {
+            Ok(mode) => modes.push(mode),
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        }
+    }
+    let crossing = modes
+        .windows(2)
+        .any(|w| w[0].real < 0.0 && w[1].real >= 0.0);
+    if let (false, Some(e)) = (crossing, failure) {
+        return Err(e);
+    }
     let bracket = modes
         .windows(2)
         .find(|w| w[0].real < 0.0 && w[1].real >= 0.0)

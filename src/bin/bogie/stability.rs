@@ -14,6 +14,7 @@ use cooperrider_bogie::{ContactTable, Setup};
 
 use super::output::check_writable;
 use super::progress::Bar;
+use super::track::CurveArgs;
 use super::{load_table, stability_settings, BogieArgs};
 
 #[derive(Args)]
@@ -30,6 +31,8 @@ pub(super) struct StabilityArgs {
     /// its samples in parallel). The figures do not depend on it.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     threads: Option<u16>,
+    #[command(flatten)]
+    curve: CurveArgs,
 }
 
 #[derive(Args)]
@@ -50,6 +53,8 @@ pub(super) struct BifurcationArgs {
     /// SHA-256).
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    curve: CurveArgs,
 }
 
 /// The stability analysis, with a spinner on a terminal (it takes seconds to minutes).
@@ -63,7 +68,16 @@ fn analyse_showing_progress(
 }
 
 pub(super) fn characteristic_speeds(args: StabilityArgs) -> Result<(), String> {
-    let setup = args.bogie.setup()?;
+    let mut setup = args.bogie.setup()?;
+    setup.track = args.curve.track(&setup.params)?;
+    if setup.track.is_some() && !args.linear_only {
+        return Err(
+            "on a curve only the linear analysis is built: --linear-only gives v_H about the \
+             curving state, and `bogie bifurcation --curve-radius` the settled amplitudes over \
+             the speeds; v_C and v_S about the curving state are not built yet"
+                .to_string(),
+        );
+    }
     let params = setup.params;
     let table = load_table(&args.bogie.table)?;
     let settings = stability_settings(args.threads);
@@ -169,7 +183,19 @@ fn parse_speeds(text: &str) -> Result<Vec<f64>, String> {
 
 pub(super) fn bifurcation(args: BifurcationArgs) -> Result<(), String> {
     let speeds = parse_speeds(&args.speeds)?;
-    let setup = args.bogie.setup()?;
+    let mut setup = args.bogie.setup()?;
+    setup.track = args.curve.track(&setup.params)?;
+    if setup.track.is_some() {
+        if args.plot.is_some() {
+            return Err(
+                "--plot marks v_C, v_H and v_S, which on a curve are not built yet; plot the \
+                 CSV, whose offsets are about the centre line"
+                    .to_string(),
+            );
+        }
+        // Each sweep starts from the curving state, disturbed.
+        setup.initial_state = cooperrider_bogie::simulation::InitialState::Curving;
+    }
     let params = setup.params;
     let table = load_table(&args.bogie.table)?;
     // Both files are written after the sweep's minutes.

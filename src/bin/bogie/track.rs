@@ -60,3 +60,33 @@ impl TrackArgs {
         .following(&COMMAND_LINE, params, start_time)
     }
 }
+
+/// A constant curve for the analyses about the curving state: `bogie stability` and
+/// `bogie bifurcation`.
+#[derive(Args)]
+pub(super) struct CurveArgs {
+    /// Analyse on a constant curve of radius R [m] (R > 0 turns left), about the bogie's
+    /// steady curving state instead of the centre line.
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
+    curve_radius: Option<f64>,
+    /// The curve's cant [rad], positive raising the outer rail [default: 0].
+    #[arg(
+        long,
+        value_name = "PHI",
+        allow_hyphen_values = true,
+        requires = "curve_radius"
+    )]
+    cant: Option<f64>,
+}
+
+impl CurveArgs {
+    /// The constant curve, the same at every distance; `None` for the spec's track.
+    pub(super) fn track(&self, params: &Parameters) -> Result<Option<TrackFollowing>, String> {
+        TrackOptions {
+            curve_radius: self.curve_radius,
+            cant: self.cant.unwrap_or(0.0),
+            ..TrackOptions::default()
+        }
+        .following(&COMMAND_LINE, params, 0.0)
+    }
+}
