@@ -722,3 +722,49 @@ fn the_diagram_on_a_curve_brackets_v_h_about_the_curving_state() {
         );
     }
 }
+
+/// `bogie vehicle simulate` on a curve: the CSV gains each bogie's and the car body's s,
+/// κ and cant, the car body is carried outwards; the co-simulated wagon is refused there.
+#[test]
+fn the_wagon_runs_into_a_curve_from_the_command_line() {
+    let out = scratch("wagon.csv");
+    let curve = [
+        "--speed",
+        "30",
+        "--t-end",
+        "3",
+        "--straight",
+        "10",
+        "--transition",
+        "40",
+        "--curve-radius",
+        "600",
+        "--cant",
+        "0.1",
+        "--output-interval",
+        "0.01",
+        "--out",
+    ];
+    let mut args = vec!["vehicle", "simulate"];
+    args.extend(curve);
+    args.push(out.to_str().unwrap());
+    let (ok, _, stderr) = common::bogie(&args);
+    assert!(ok, "{stderr}");
+    let (header, rows) = read_csv(&out);
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let last = rows.last().unwrap();
+    assert_eq!(last[column("car_body.s")], 90.0);
+    assert_eq!(last[column("leading.frame.s")], 97.5);
+    assert_eq!(last[column("trailing.frame.kappa")], 1.0 / 600.0);
+    assert!(
+        last[column("car_body.y")] < -1e-3,
+        "{}",
+        last[column("car_body.y")]
+    );
+    args.extend(["--cosim-step", "1e-3"]);
+    let (ok, _, stderr) = common::bogie(&args);
+    assert!(
+        !ok && stderr.contains("runs on the spec's straight track only"),
+        "{stderr}"
+    );
+}

@@ -169,7 +169,7 @@ fn a_rigid_motion_of_car_body_and_frames_loads_no_secondary_element() {
         let base = bogie_offset(position) + position_index(Body::Frame, Coordinate::Lateral);
         x[base..base + 8].copy_from_slice(&frame);
     }
-    let loads = wagon.car_body_loads(&x);
+    let loads = wagon.car_body_loads(0.0, &x).unwrap();
     for l in loads {
         for v in l.values() {
             assert!(v.abs() < 1e-9, "{loads:?}");
@@ -177,7 +177,7 @@ fn a_rigid_motion_of_car_body_and_frames_loads_no_secondary_element() {
     }
     // Not vacuous: moving one frame alone does load the car body.
     x[wagon_position_index(BogiePosition::Trailing, Body::Frame, Coordinate::Lateral)] += 1e-3;
-    let loads = wagon.car_body_loads(&x);
+    let loads = wagon.car_body_loads(0.0, &x).unwrap();
     // The car body is pulled towards the displaced frame by both lateral springs.
     assert!(
         (loads[1].lateral - 2.0 * p.k4 * 1e-3).abs() < 1e-6,
@@ -884,4 +884,201 @@ fn the_wagons_quasi_static_start_is_each_bogies() {
     assert_ne!(x, x_spec, "the rule changes the start");
     let cosim = CoSimulation::new(&setup, table, Coupling::DEFAULT).unwrap();
     assert_eq!(cosim.state(), &x);
+}
+
+/// The wagon on a track: every body in its own track-following frame.
+mod on_a_track {
+    use super::*;
+    use cooperrider_bogie::bogie::track_following::TrackFollowing;
+    use cooperrider_bogie::simulation::wagon::wagon_track_names;
+    use cooperrider_bogie::track::{Alignment, Section};
+
+    /// A straight of 5 m, a transition of 40 m, a 600 m curve with 0.1 rad of cant
+    /// (`sign` −1: to the right), the car body starting at `start`.
+    fn into_a_curve(sign: f64, start: f64) -> Option<TrackFollowing> {
+        let alignment = Alignment::new(
+            &[
+                Section::Straight { length: 5.0 },
+                Section::Transition { length: 40.0 },
+                Section::Curve {
+                    length: 500.0,
+                    radius: sign * 600.0,
+                    cant: sign * 0.1,
+                },
+            ],
+            2.0 * Parameters::default().b,
+        )
+        .unwrap();
+        Some(TrackFollowing {
+            alignment: Arc::new(alignment),
+            origin_distance: start,
+            origin_time: 0.0,
+            car_body_share: false,
+        })
+    }
+
+    /// In a transition, where every body sees another curvature and cant, the wagon's
+    /// lateral momentum changes by the wheel/rail forces less each body's unbalanced
+    /// force at its own s: Σ m ÿ = Σ Y − Σ m (V² κ(s) − g φ_t(s)). The car body's own
+    /// share is counted once, in its own equation (the frames carry none of it here).
+    #[test]
+    fn lateral_momentum_changes_by_the_wheel_rail_and_unbalanced_forces() {
+        let speed = 60.0;
+        let setup = WagonSetup {
+            speed: SpeedProfile::constant(speed),
+            track: into_a_curve(1.0, 20.0),
+            ..WagonSetup::default()
+        };
+        let table = project_table();
+        let x = moving_state(&setup, table.clone());
+        let wagon = setup.wagon(table).unwrap();
+        let (time, mut dx) = (0.2, [0.0; WAGON_STATES]);
+        wagon.derivatives(time, &x, &mut dx).unwrap();
+        let rates = momentum_rates(&setup.params, &setup.car_body, &dx);
+        let names = wagon_quantity_names();
+        let values = wagon_quantities(&wagon, time, &x).unwrap();
+        let sum_y: f64 = names
+            .iter()
+            .zip(&values)
+            .filter(|(n, _)| n.ends_with(".sum_Y"))
+            .map(|(_, v)| v)
+            .sum();
+        let track = setup.track.as_ref().unwrap();
+        let s_c = 20.0 + speed * time;
+        let unbalanced = |s: f64| {
+            let point = track.alignment.at(s);
+            speed * speed * point.curvature - setup.params.g * point.cant
+        };
+        let (p, l) = (&setup.params, setup.car_body.l);
+        let mut inertial = setup.car_body.mass * unbalanced(s_c);
+        for s_b in [s_c + l, s_c - l] {
+            assert!(
+                track.alignment.at(s_b).curvature_rate > 0.0,
+                "{s_b} in the transition"
+            );
+            inertial +=
+                p.m_f * unbalanced(s_b) + p.m_w * (unbalanced(s_b + p.b) + unbalanced(s_b - p.b));
+        }
+        assert!(inertial > 5e3, "{inertial}");
+        let expected = sum_y - inertial;
+        assert!(
+            (rates[0] - expected).abs() < 1e-9 * sum_y.abs().max(inertial),
+            "{} against {expected}",
+            rates[0]
+        );
+        // The report gains each bogie's and the car body's s, κ and cant.
+        let all: Vec<String> = names.into_iter().chain(wagon_track_names()).collect();
+        assert_eq!(all.len(), values.len());
+        let at = |name: &str| values[all.iter().position(|n| n == name).unwrap()];
+        assert_eq!(at("car_body.s"), s_c);
+        assert_eq!(at("leading.frame.s"), s_c + l);
+        assert_eq!(at("trailing.rear.s"), s_c - l - p.b);
+    }
+
+    /// With κ = φ_t = 0 the wagon on a track runs as on the spec's, every state bit for
+    /// bit; and a right curve is the left one mirrored, every lateral, yaw and roll
+    /// coordinate negated exactly.
+    #[test]
+    fn a_straight_track_is_the_spec_and_a_right_curve_the_mirror_of_a_left_one() {
+        let table = project_table();
+        let run = |track: Option<TrackFollowing>, sign: f64| {
+            let setup = WagonSetup {
+                speed: SpeedProfile::constant(40.0),
+                track,
+                disturbances: vec![WagonDisturbance {
+                    bogie: BogiePosition::Leading,
+                    disturbance: Disturbance {
+                        value: sign * 1e-3,
+                        ..Disturbance::DEFAULT
+                    },
+                }],
+                ..WagonSetup::default()
+            };
+            let mut simulation = setup.build(table.clone()).unwrap();
+            let mut rows = Vec::new();
+            simulation
+                .run(1.5, 1e-3, |_, x| {
+                    rows.push(*x);
+                    Ok(())
+                })
+                .unwrap();
+            rows
+        };
+        let straight = Alignment::new(&[Section::Straight { length: 10.0 }], 2.148).unwrap();
+        let on_straight = run(
+            Some(TrackFollowing {
+                alignment: Arc::new(straight),
+                origin_distance: 0.0,
+                origin_time: 0.0,
+                car_body_share: false,
+            }),
+            1.0,
+        );
+        let spec = run(None, 1.0);
+        let bits = |rows: &[[f64; WAGON_STATES]]| -> Vec<Vec<u64>> {
+            rows.iter()
+                .map(|x| x.iter().map(|v| v.to_bits()).collect())
+                .collect()
+        };
+        assert_eq!(bits(&spec), bits(&on_straight));
+        let (left, right) = (
+            run(into_a_curve(1.0, 0.0), 1.0),
+            run(into_a_curve(-1.0, 0.0), -1.0),
+        );
+        // Odd under the mirror: every body's lateral, yaw and roll and their rates; the
+        // car body's pitch and height are even.
+        let odd = |i: usize| {
+            if i >= CAR_BODY_OFFSET {
+                matches!(i - CAR_BODY_OFFSET, 0 | 1 | 4 | 5 | 6 | 7)
+            } else {
+                let k = i % 26;
+                k < 24 && !matches!(k % 8, 2 | 3)
+            }
+        };
+        for (row, (l, r)) in left.iter().zip(&right).enumerate() {
+            for i in 0..WAGON_STATES {
+                let mirrored = if odd(i) { -l[i] } else { l[i] };
+                assert!(
+                    mirrored == r[i],
+                    "row {row}, {}: {} against {}",
+                    wagon_state_name(i).unwrap(),
+                    l[i],
+                    r[i]
+                );
+            }
+        }
+        assert!(
+            left.last().unwrap()[CAR_BODY_OFFSET] < -1e-4,
+            "the car body moved out"
+        );
+    }
+
+    /// What the wagon cannot do on a curve yet is refused, saying so.
+    #[test]
+    fn the_co_simulation_and_the_curving_start_are_refused_on_a_curve() {
+        let table = project_table();
+        let setup = WagonSetup {
+            track: into_a_curve(1.0, 100.0),
+            initial_state: cooperrider_bogie::simulation::InitialState::Curving,
+            ..WagonSetup::default()
+        };
+        let error = setup.build(table.clone()).err().unwrap().to_string();
+        assert!(
+            error.contains("the curving initial state is not built for the wagon on a curve"),
+            "{error}"
+        );
+        let coupling = cooperrider_bogie::simulation::cosimulation::Coupling {
+            step: 1e-3,
+            extrapolate: true,
+        };
+        let error =
+            cooperrider_bogie::simulation::cosimulation::CoSimulation::new(&setup, table, coupling)
+                .err()
+                .unwrap()
+                .to_string();
+        assert!(
+            error.contains("runs on the spec's straight track only"),
+            "{error}"
+        );
+    }
 }

@@ -421,6 +421,13 @@ struct Watch<'a> {
 /// The coupling and the car body of `setup` checked before any part is built.
 fn check(setup: &WagonSetup, coupling: Coupling) -> Result<(), WagonRunError> {
     coupling.validate().map_err(WagonRunError::Setup)?;
+    if setup.track.is_some() {
+        return Err(WagonRunError::Setup(
+            "the co-simulated wagon runs on the spec's straight track only (the car-body FMU \
+             has no track yet); the wagon integrated as one system runs on curves"
+                .to_string(),
+        ));
+    }
     setup
         .car_body
         .validate()

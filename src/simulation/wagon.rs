@@ -11,6 +11,7 @@ use crate::bogie::params::Parameters;
 use crate::bogie::report::{quantity_names, Snapshot, QUANTITY_COUNT};
 use crate::bogie::speed::SpeedProfile;
 use crate::bogie::state::{Body, Coordinate, STATES};
+use crate::bogie::track_following::{track_quantity_names, TrackFollowing, TRACK_QUANTITIES};
 use crate::integrator::{
     IntegrationError, Integrator, IntegratorOptions, Method, OdeSystem, Solver, Statistics,
 };
@@ -136,6 +137,8 @@ pub struct WagonSetup {
     /// Each bogie's start: the spec's rule, or its quasi-static state at its
     /// disturbances (heights and rolls in equilibrium) under the car body at rest.
     pub initial_state: InitialState,
+    /// The car body's track, the bogies at ±l from it; `None`: the spec's straight.
+    pub track: Option<TrackFollowing>,
 }
 
 impl Default for WagonSetup {
@@ -153,6 +156,7 @@ impl Default for WagonSetup {
             start_time: 0.0,
             car_body_start: [0.0; 5],
             initial_state: InitialState::Spec,
+            track: None,
         }
     }
 }
@@ -163,13 +167,23 @@ impl WagonSetup {
         let setup = |e: &dyn fmt::Display| WagonRunError::Setup(e.to_string());
         let bogie =
             Bogie::new(self.params, table, self.speed, self.model).map_err(|e| setup(&e))?;
-        Wagon::new(bogie.clone(), bogie, self.car_body).map_err(|e| setup(&e))
+        let mut wagon = Wagon::new(bogie.clone(), bogie, self.car_body).map_err(|e| setup(&e))?;
+        wagon.set_track(self.track.clone()).map_err(|e| setup(&e))?;
+        Ok(wagon)
     }
 
     /// The initial state: each bogie's spec initial state (wheelsets at the static
     /// height) with its disturbances, the car body at rest in its static equilibrium
     /// displaced by `car_body_start`.
     pub fn initial_state(&self, wagon: &Wagon) -> Result<[f64; WAGON_STATES], WagonRunError> {
+        if self.initial_state == InitialState::Curving && wagon.track().is_some() {
+            return Err(WagonRunError::Setup(
+                "the curving initial state is not built for the wagon on a curve yet (its car \
+                 body's equilibrium with both bogies); start before the curve (a straight and a \
+                 transition) and let the wagon run into it"
+                    .to_string(),
+            ));
+        }
         let mut x = [0.0; WAGON_STATES];
         for position in BogiePosition::BOTH {
             let own: Vec<Disturbance> = self
@@ -308,7 +322,24 @@ pub fn wagon_quantity_names() -> Vec<String> {
     names
 }
 
-/// The reported wagon quantities at (t, x), in the order of [`wagon_quantity_names`].
+/// On a track, the quantities that follow [`wagon_quantity_names`]: each bogie's
+/// `front.s` … `frame.cant`, prefixed, then `car_body.s`, `car_body.kappa`,
+/// `car_body.cant`.
+pub fn wagon_track_names() -> Vec<String> {
+    let mut names: Vec<String> = BogiePosition::BOTH
+        .iter()
+        .flat_map(|p| {
+            track_quantity_names()
+                .into_iter()
+                .map(move |n| format!("{p}.{n}"))
+        })
+        .collect();
+    names.extend(TRACK_QUANTITIES.iter().map(|q| format!("car_body.{q}")));
+    names
+}
+
+/// The reported wagon quantities at (t, x), in the order of [`wagon_quantity_names`],
+/// and on a track those of [`wagon_track_names`] after them.
 pub fn wagon_quantities(
     wagon: &Wagon,
     time: f64,
@@ -316,9 +347,13 @@ pub fn wagon_quantities(
 ) -> Result<Vec<f64>, WagonError> {
     let body = car_body_state(x);
     let mut out = Vec::with_capacity(WAGON_QUANTITY_COUNT);
+    let track = wagon.car_body_track(time)?;
     for position in BogiePosition::BOTH {
         let bogie = wagon.bogie(position);
-        let motion = motion_at(wagon.car_body(), &body, position);
+        let mut motion = motion_at(wagon.car_body(), &body, position);
+        if let Some(track) = &track {
+            motion = track.motion_at_bogie(motion, position);
+        }
         let snapshot = Snapshot::evaluate_with(bogie, time, &bogie_state(x, position), &motion)
             .map_err(|error| WagonError {
                 bogie: position,
@@ -331,6 +366,22 @@ pub fn wagon_quantities(
         out.extend_from_slice(&values[1..]);
     }
     out.extend_from_slice(&body);
+    if let (Some(track), Some(own)) = (&track, wagon.track()) {
+        for position in BogiePosition::BOTH {
+            let bogie = wagon.bogie(position);
+            let terms = bogie.track_terms(time).map_err(|error| WagonError {
+                bogie: position,
+                error,
+            })?;
+            out.extend_from_slice(&terms.map_or([0.0; 9], |t| t.values()));
+        }
+        let leading = wagon.bogie(BogiePosition::Leading);
+        out.extend_from_slice(&[
+            own.distance_at(leading.speed(), time),
+            track.point.curvature,
+            track.point.cant,
+        ]);
+    }
     Ok(out)
 }
 

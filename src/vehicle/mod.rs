@@ -5,6 +5,7 @@
 //! through its car-body port; the bogie knows nothing of the wagon.
 
 pub mod car_body;
+pub mod track_following;
 pub mod wagon;
 
 pub use car_body::{BogiePosition, CarBodyParameters, CAR_BODY_STATES};

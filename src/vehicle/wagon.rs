@@ -4,7 +4,11 @@
 
 use crate::bogie::car_body_port::CarBodyLoads;
 use crate::bogie::model::{Bogie, ModelError};
+use crate::bogie::params::ParameterError;
 use crate::bogie::state::STATES;
+use crate::bogie::track_following::TrackFollowing;
+
+use super::track_following::{bogie_track, CarBodyTrack};
 
 use super::car_body::{
     derivatives as car_body_derivatives, motion_at, BogiePosition, CarBodyParameterError,
@@ -49,6 +53,8 @@ pub struct WagonError {
 pub struct Wagon {
     bogies: [Bogie; 2],
     car_body: CarBodyParameters,
+    /// The car body's track (the bogies' follow from it); `None`: the spec's straight.
+    track: Option<TrackFollowing>,
 }
 
 impl Wagon {
@@ -62,7 +68,44 @@ impl Wagon {
         Ok(Self {
             bogies: [leading, trailing],
             car_body,
+            track: None,
         })
+    }
+
+    /// Runs the wagon on `track`, the car body's centre at its distance, the bogies at
+    /// ±l from it (`None`: the spec's straight, perfect track).
+    pub fn set_track(&mut self, track: Option<TrackFollowing>) -> Result<(), ParameterError> {
+        let l = self.car_body.l;
+        for position in BogiePosition::BOTH {
+            let own = track.as_ref().map(|t| bogie_track(t, position, l));
+            self.bogies[position.index()].set_track(own)?;
+        }
+        self.track = track;
+        Ok(())
+    }
+
+    pub fn track(&self) -> Option<&TrackFollowing> {
+        self.track.as_ref()
+    }
+
+    /// The car body's track terms at `time` (`None` on the spec's track).
+    pub fn car_body_track(&self, time: f64) -> Result<Option<CarBodyTrack>, WagonError> {
+        let Some(track) = &self.track else {
+            return Ok(None);
+        };
+        let leading = self.bogie(BogiePosition::Leading);
+        let v = leading.speed_at(time).map_err(|error| WagonError {
+            bogie: BogiePosition::Leading,
+            error,
+        })?;
+        Ok(Some(CarBodyTrack::at(
+            track,
+            leading.speed(),
+            time,
+            v,
+            &self.car_body,
+            leading.params(),
+        )))
     }
 
     pub fn bogie(&self, position: BogiePosition) -> &Bogie {
@@ -86,9 +129,13 @@ impl Wagon {
     ) -> Result<(), WagonError> {
         let (bogie_x, body) = parts(x);
         let (bogie_dx, body_dx) = parts_mut(dx);
+        let track = self.car_body_track(time)?;
         let mut loads = [CarBodyLoads::default(); 2];
         for (position, dx) in BogiePosition::BOTH.into_iter().zip(bogie_dx) {
-            let motion = motion_at(&self.car_body, body, position);
+            let mut motion = motion_at(&self.car_body, body, position);
+            if let Some(track) = &track {
+                motion = track.motion_at_bogie(motion, position);
+            }
             loads[position.index()] = self
                 .bogie(position)
                 .coupled_derivatives(time, bogie_x[position.index()], &motion, dx)
@@ -98,17 +145,28 @@ impl Wagon {
                 })?;
         }
         car_body_derivatives(&self.car_body, body, &loads, body_dx);
+        if let Some(track) = &track {
+            track.add_frame_accelerations(self.bogie(BogiePosition::Leading).params().g, body_dx);
+        }
         Ok(())
     }
 
-    /// What each bogie's secondary suspension exerts on the car body at state x.
-    pub fn car_body_loads(&self, x: &[f64; WAGON_STATES]) -> [CarBodyLoads; 2] {
+    /// What each bogie's secondary suspension exerts on the car body at (time, x).
+    pub fn car_body_loads(
+        &self,
+        time: f64,
+        x: &[f64; WAGON_STATES],
+    ) -> Result<[CarBodyLoads; 2], WagonError> {
         let (bogie_x, body) = parts(x);
-        BogiePosition::BOTH.map(|position| {
-            let motion = motion_at(&self.car_body, body, position);
+        let track = self.car_body_track(time)?;
+        Ok(BogiePosition::BOTH.map(|position| {
+            let mut motion = motion_at(&self.car_body, body, position);
+            if let Some(track) = &track {
+                motion = track.motion_at_bogie(motion, position);
+            }
             self.bogie(position)
                 .car_body_loads_at(bogie_x[position.index()], &motion)
-        })
+        }))
     }
 }
 

@@ -36,7 +36,8 @@ pub(super) struct TrackArgs {
     /// A straight of L m before the transition or the curve [default: 0, none].
     #[arg(long, value_name = "L", requires = "curve_radius")]
     straight: Option<f64>,
-    /// The bogie frame's distance along the track at the start [m] [default: 0].
+    /// The bogie frame's distance along the track at the start (the wagon's: its car
+    /// body's centre) [m] [default: 0].
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     track_start: Option<f64>,
 }

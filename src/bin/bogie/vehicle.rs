@@ -8,7 +8,9 @@ use clap::{Args, Subcommand};
 use cooperrider_bogie::bench;
 use cooperrider_bogie::bogie::speed::LOWEST_VALID_SPEED;
 use cooperrider_bogie::simulation::cosimulation::{CoSimulation, Coupling};
-use cooperrider_bogie::simulation::wagon::{wagon_quantities, wagon_quantity_names};
+use cooperrider_bogie::simulation::wagon::{
+    wagon_quantities, wagon_quantity_names, wagon_track_names,
+};
 use cooperrider_bogie::simulation::{low_speed_warning, InitialState, StepBudget};
 use cooperrider_bogie::simulation::{WagonDisturbance, WagonRunError, WagonSetup};
 use cooperrider_bogie::stability::analysis::parameter_values;
@@ -27,7 +29,7 @@ use super::{
 /// Runs a `bogie vehicle` command.
 pub(super) fn run(command: VehicleCommand) -> Result<(), String> {
     match command {
-        VehicleCommand::Simulate(args) => simulate(args),
+        VehicleCommand::Simulate(args) => simulate(*args),
         VehicleCommand::Linear(args) => linear(args),
         VehicleCommand::Stability(args) => stability(args),
         VehicleCommand::Bench(args) => benchmark(args),
@@ -39,7 +41,7 @@ pub(super) enum VehicleCommand {
     /// Simulate the whole wagon (car body and two bogies, 62 states, one system) and
     /// write every reported quantity to a CSV file.
     #[command(allow_hyphen_values = true)]
-    Simulate(VehicleSimulateArgs),
+    Simulate(Box<VehicleSimulateArgs>),
     /// The wagon's linear analysis: its v_H beside the single bogie's, and the car
     /// body's modes (lower and upper sway, bounce, pitch, yaw) at a speed.
     #[command(allow_hyphen_values = true)]
@@ -166,6 +168,9 @@ pub(super) struct VehicleSimulateArgs {
     initial_state: InitialState,
     #[command(flatten)]
     coupling: CouplingArg,
+    /// The track: the car body's centre runs on it, the bogies ±l from it.
+    #[command(flatten)]
+    track: super::track::TrackArgs,
 }
 
 /// How the wagon is solved: as one system, or as a co-simulation of its parts.
@@ -264,6 +269,7 @@ fn simulate(args: VehicleSimulateArgs) -> Result<(), String> {
         }
     }
     setup.model.contact_forces = !args.run.no_contact;
+    setup.track = args.track.track(&setup.params, setup.start_time)?;
     let speed = setup.speed.at(setup.start_time);
     if speed < LOWEST_VALID_SPEED {
         eprintln!("bogie: warning: {}", low_speed_warning(speed));
@@ -271,7 +277,10 @@ fn simulate(args: VehicleSimulateArgs) -> Result<(), String> {
     if let Some(coupling) = coupling {
         return cosimulate(&setup, table, coupling, &args.run);
     }
-    let names = wagon_quantity_names();
+    let mut names = wagon_quantity_names();
+    if setup.track.is_some() {
+        names.extend(wagon_track_names());
+    }
     let watch = nadal_watch(&names, &table, setup.params.mu);
     let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     let wagon = simulation.wagon().clone();
