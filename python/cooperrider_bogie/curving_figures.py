@@ -23,18 +23,19 @@ def balanced(speed, radius):
     return min(0.2, speed * speed / (G * radius))
 
 
-def run(args, what):
-    done = subprocess.run([str(engine_cli.BOGIE), *args], capture_output=True, text=True)
+def run(args, bogie=engine_cli.BOGIE):
+    """The command's standard output, or the reason it failed."""
+    done = subprocess.run([str(bogie), *args], capture_output=True, text=True)
     if done.returncode != 0:
         return None, engine_cli.error_line(done.stderr).removeprefix(engine_cli.ERROR)
     return done.stdout, None
 
 
-def curving_row(table, speed, radius, cant, folder):
+def curving_row(table, speed, radius, cant, folder, bogie=engine_cli.BOGIE):
     """The curving state's quantities by name, or the reason there is none."""
     out = pathlib.Path(folder) / "curving.csv"
     _, error = run(["curving", "--table", str(table), "--speed", str(speed), "--curve-radius",
-                    str(radius), "--cant", str(cant), "--out", str(out)], "curving")
+                    str(radius), "--cant", str(cant), "--out", str(out)], bogie)
     if error:
         return None, error
     with open(out, newline="") as f:
@@ -44,7 +45,7 @@ def curving_row(table, speed, radius, cant, folder):
 
 def v_h(table, radius, cant):
     text, error = run(["stability", "--linear-only", "--json", "--table", str(table),
-                       "--curve-radius", str(radius), "--cant", str(cant)], "stability")
+                       "--curve-radius", str(radius), "--cant", str(cant)])
     if error:
         return None, error
     found = json.loads(text)

@@ -1,0 +1,35 @@
+"""scripts/curving-figures' parts: the balancing cant, one case's row read from `bogie
+curving --out`, and its line of the table; a reason where a case has no state."""
+
+import math
+
+from cooperrider_bogie import curving_figures as cf
+from conftest import PROJECT_TABLE
+
+
+def test_the_balancing_cant_is_v2_over_g_r_and_at_most_0_2_rad():
+    assert math.isclose(cf.balanced(30.0, 600.0), 900.0 / (9.81 * 600.0), rel_tol=1e-15)
+    assert cf.balanced(60.0, 300.0) == 0.2
+
+
+def test_a_cases_row_is_the_curving_state_and_its_line_shows_it(tmp_path, bogie_cli):
+    state, why = cf.curving_row(PROJECT_TABLE, 30.0, 600.0, 0.1, tmp_path, bogie_cli)
+    assert why is None
+    # Outwards in a left curve, the outer (right) wheel the heavier.
+    assert state["front.y"] < -1e-3
+    assert state["front.right.Q"] > state["front.left.Q"]
+    assert state["frame.kappa"] == 1.0 / 600.0
+    row = {"radius": 600.0, "cant_label": "110 mm", "cant": 0.1, "state": state, "why": None,
+           "v_H": (41.8, 5.85), "why_not": None}
+    line = cf.markdown([row], 30.0, "rsgeo.dat").splitlines()[-1]
+    assert line.startswith(f"| 600 | 0.1000 (110 mm) | {state['front.y'] * 1e3:.3f} |")
+    assert line.endswith("| 41.80 (5.85) |")
+
+
+def test_a_case_without_a_state_says_why(tmp_path, bogie_cli):
+    state, why = cf.curving_row(PROJECT_TABLE, 30.0, 0.5, 0.0, tmp_path, bogie_cli)
+    assert state is None
+    assert "--curve-radius 0.5: must be finite and at least 1 m in size" in why
+    row = {"radius": 0.5, "cant_label": "balanced", "cant": 0.0, "state": None, "why": why,
+           "v_H": None, "why_not": "no"}
+    assert "none: --curve-radius 0.5" in cf.markdown([row], 30.0, "rsgeo.dat")
