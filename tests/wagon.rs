@@ -70,6 +70,16 @@ fn momentum_rates(p: &Parameters, c: &CarBodyParameters, dx: &[f64; WAGON_STATES
     rates
 }
 
+/// Σ Y of every wheelset of the wagon's report (`names`, `values`).
+fn sum_of_sum_y(names: &[String], values: &[f64]) -> f64 {
+    names
+        .iter()
+        .zip(values)
+        .filter(|(n, _)| n.ends_with(".sum_Y"))
+        .map(|(_, v)| v)
+        .sum()
+}
+
 /// Without wheel/rail forces nothing acts on the wagon from outside but the wheelsets'
 /// static loads: the secondary suspensions' forces on frames and car body cancel, and
 /// so do their moments about any axis, so the lateral momentum and the yaw and roll
@@ -123,12 +133,7 @@ fn lateral_momentum_changes_by_the_wheel_rail_forces() {
     let rates = momentum_rates(&setup.params, &setup.car_body, &dx);
     let names = wagon_quantity_names();
     let values = wagon_quantities(&wagon, 0.2, &x).unwrap();
-    let sum_y: f64 = names
-        .iter()
-        .zip(&values)
-        .filter(|(n, _)| n.ends_with(".sum_Y"))
-        .map(|(_, v)| v)
-        .sum();
+    let sum_y = sum_of_sum_y(&names, &values);
     assert_eq!(names.iter().filter(|n| n.ends_with(".sum_Y")).count(), 4);
     assert!(sum_y.abs() > 1e3, "the wheels push: {sum_y}");
     assert!(
@@ -937,12 +942,7 @@ mod on_a_track {
         let rates = momentum_rates(&setup.params, &setup.car_body, &dx);
         let names = wagon_quantity_names();
         let values = wagon_quantities(&wagon, time, &x).unwrap();
-        let sum_y: f64 = names
-            .iter()
-            .zip(&values)
-            .filter(|(n, _)| n.ends_with(".sum_Y"))
-            .map(|(_, v)| v)
-            .sum();
+        let sum_y = super::sum_of_sum_y(&names, &values);
         let track = setup.track.as_ref().unwrap();
         let s_c = 20.0 + speed * time;
         let unbalanced = |s: f64| {

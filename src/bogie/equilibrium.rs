@@ -5,10 +5,11 @@
 use crate::bogie::contact::{ContactAngles, WheelsetMotion};
 use crate::bogie::model::ModelError;
 use crate::bogie::normal_force::normal_force;
-use crate::bogie::state::Body;
+use crate::bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
 use crate::support::figure::Figure;
 use crate::table::Side;
 use crate::Bogie;
+use nalgebra::{DMatrix, DVector};
 
 /// Why no equilibrium height was found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -168,10 +169,8 @@ pub enum QuasiStaticError {
 /// as they are (they set the motion off).
 pub fn quasi_static_state(
     bogie: &Bogie,
-    x: &[f64; crate::bogie::state::STATES],
-) -> Result<[f64; crate::bogie::state::STATES], QuasiStaticError> {
-    use crate::bogie::state::{position_index, velocity_index, Coordinate};
-    use nalgebra::{DMatrix, DVector};
+    x: &[f64; STATES],
+) -> Result<[f64; STATES], QuasiStaticError> {
     if !bogie.options().contact_forces {
         return Err(QuasiStaticError::NoContact);
     }
@@ -183,61 +182,11 @@ pub fn quasi_static_state(
                 .map(|c| (position_index(*b, c), velocity_index(*b, c)))
         })
         .collect();
-    let n = unknowns.len();
-    let mut state = *x;
-    let residual = |s: &[f64; crate::bogie::state::STATES]| -> Result<DVector<f64>, ModelError> {
-        let mut dx = [0.0; crate::bogie::state::STATES];
-        bogie.derivatives(0.0, s, &mut dx)?;
-        Ok(DVector::from_iterator(
-            n,
-            unknowns.iter().map(|&(_, acc)| dx[acc]),
-        ))
+    let newton = Newton {
+        iterations: 50,
+        stride: None,
     };
-    const ITERATIONS: usize = 50;
-    // Accelerations of 1e-9 m/s² (rad/s²): forces of micro-newtons on the wheelsets.
-    const TOLERANCE: f64 = 1e-9;
-    let mut r = residual(&state)?;
-    for iteration in 0..ITERATIONS {
-        if r.amax() < TOLERANCE {
-            return Ok(state);
-        }
-        let mut j = DMatrix::zeros(n, n);
-        for (col, &(pos, _)) in unknowns.iter().enumerate() {
-            // Well inside one table cell (1e-5 m) of the lateral lookups.
-            let h = 1e-9;
-            let (mut plus, mut minus) = (state, state);
-            plus[pos] += h;
-            minus[pos] -= h;
-            j.set_column(col, &((residual(&plus)? - residual(&minus)?) / (2.0 * h)));
-        }
-        let step = j
-            .lu()
-            .solve(&(-&r))
-            .ok_or(QuasiStaticError::Singular(iteration))?;
-        // Damped: halve the step until the residual falls (the normal force's kink at
-        // qpen = 0 and the table's cells make the residual only piecewise smooth).
-        let mut scale = 1.0;
-        loop {
-            let mut trial = state;
-            for (k, &(pos, _)) in unknowns.iter().enumerate() {
-                trial[pos] += scale * step[k];
-            }
-            let r_trial = residual(&trial)?;
-            if r_trial.amax() < r.amax() || scale < 1e-3 {
-                state = trial;
-                r = r_trial;
-                break;
-            }
-            scale *= 0.5;
-        }
-    }
-    if r.amax() < TOLERANCE {
-        return Ok(state);
-    }
-    Err(QuasiStaticError::NotConverged {
-        residual: r.amax(),
-        iterations: ITERATIONS,
-    })
+    newton.solve(bogie, 0.0, *x, &unknowns)
 }
 
 /// The quasi-static curving state (`docs/track.md`, "Quasi-static curving"): every
@@ -245,14 +194,13 @@ pub fn quasi_static_state(
 /// perturbations at which, with every velocity zero, every acceleration vanishes, the
 /// track frozen at `time`. On a constant curve this is the steady state the bogie rolls
 /// in; on the straight, the centred static state. Newton's method from `x` (its velocities
-/// set to zero) with a central-difference Jacobian, damped as [`quasi_static_state`].
+/// set to zero) as [`quasi_static_state`]'s, no position moving more than 1 mm an
+/// iteration.
 pub fn curving_state(
     bogie: &Bogie,
     time: f64,
-    x: &[f64; crate::bogie::state::STATES],
-) -> Result<[f64; crate::bogie::state::STATES], QuasiStaticError> {
-    use crate::bogie::state::{position_index, velocity_index, Coordinate};
-    use nalgebra::{DMatrix, DVector};
+    x: &[f64; STATES],
+) -> Result<[f64; STATES], QuasiStaticError> {
     if !bogie.options().contact_forces {
         return Err(QuasiStaticError::NoContact);
     }
@@ -266,83 +214,109 @@ pub fn curving_state(
         .flat_map(|&b| Coordinate::ALL.map(|c| (position_index(b, c), velocity_index(b, c))))
         .chain(free.iter().filter_map(|b| b.spin_index().map(|i| (i, i))))
         .collect();
-    let n = unknowns.len();
     let mut state = *x;
     for body in Body::ALL {
         for c in Coordinate::ALL {
             state[velocity_index(body, c)] = 0.0;
         }
     }
-    let residual = |s: &[f64; crate::bogie::state::STATES]| -> Result<DVector<f64>, ModelError> {
-        let mut dx = [0.0; crate::bogie::state::STATES];
-        bogie.derivatives(time, s, &mut dx)?;
-        Ok(DVector::from_iterator(
-            n,
-            unknowns.iter().map(|&(_, r)| dx[r]),
-        ))
+    // Beyond a millimetre the flange's stiffening makes the linearisation meaningless (a
+    // step of metres at a near-singular Jacobian).
+    let newton = Newton {
+        iterations: 100,
+        stride: Some(1e-3),
     };
-    const ITERATIONS: usize = 100;
-    // As quasi_static_state's: micro-newtons on the wheelsets.
-    const TOLERANCE: f64 = 1e-9;
-    let mut r = residual(&state)?;
-    for iteration in 0..ITERATIONS {
+    newton.solve(bogie, time, state, &unknowns)
+}
+
+/// Damped Newton's method on chosen rows of the right-hand side.
+struct Newton {
+    iterations: usize,
+    /// The largest change of a position (an unknown that is not its own rate) in one
+    /// iteration; with a stride a trial off the table is a step too long, not the end.
+    stride: Option<f64>,
+}
+
+impl Newton {
+    /// The state from `state` at which the rates `unknowns[k].1` vanish, solving for the
+    /// states `unknowns[k].0`, the model at `time`.
+    fn solve(
+        &self,
+        bogie: &Bogie,
+        time: f64,
+        mut state: [f64; STATES],
+        unknowns: &[(usize, usize)],
+    ) -> Result<[f64; STATES], QuasiStaticError> {
+        let n = unknowns.len();
+        let residual = |s: &[f64; STATES]| -> Result<DVector<f64>, ModelError> {
+            let mut dx = [0.0; STATES];
+            bogie.derivatives(time, s, &mut dx)?;
+            Ok(DVector::from_iterator(
+                n,
+                unknowns.iter().map(|&(_, r)| dx[r]),
+            ))
+        };
+        // Accelerations of 1e-9 m/s² (rad/s²): forces of micro-newtons on the wheelsets.
+        const TOLERANCE: f64 = 1e-9;
+        let mut r = residual(&state)?;
+        for iteration in 0..self.iterations {
+            if r.amax() < TOLERANCE {
+                return Ok(state);
+            }
+            let mut j = DMatrix::zeros(n, n);
+            for (col, &(unknown, _)) in unknowns.iter().enumerate() {
+                // Well inside one table cell (1e-5 m) of the lateral lookups.
+                let h = 1e-9;
+                let (mut plus, mut minus) = (state, state);
+                plus[unknown] += h;
+                minus[unknown] -= h;
+                j.set_column(col, &((residual(&plus)? - residual(&minus)?) / (2.0 * h)));
+            }
+            let step = j
+                .lu()
+                .solve(&(-&r))
+                .ok_or(QuasiStaticError::Singular(iteration))?;
+            let longest = unknowns
+                .iter()
+                .zip(step.iter())
+                .filter(|((unknown, rate), _)| unknown != rate)
+                .fold(0.0f64, |m, (_, s)| m.max(s.abs()));
+            let first = match self.stride {
+                Some(stride) if longest > stride => stride / longest,
+                _ => 1.0,
+            };
+            // Damped: halve the step until the residual falls (the normal force's kink at
+            // qpen = 0 and the table's cells make the residual only piecewise smooth).
+            let mut scale = first;
+            loop {
+                let mut trial = state;
+                for (k, &(unknown, _)) in unknowns.iter().enumerate() {
+                    trial[unknown] += scale * step[k];
+                }
+                let r_trial = match residual(&trial) {
+                    Ok(r) => r,
+                    Err(ModelError::LeftTable { .. })
+                        if self.stride.is_some() && scale >= 1e-3 * first =>
+                    {
+                        scale *= 0.5;
+                        continue;
+                    }
+                    Err(e) => return Err(e.into()),
+                };
+                if r_trial.amax() < r.amax() || scale < 1e-3 * first {
+                    state = trial;
+                    r = r_trial;
+                    break;
+                }
+                scale *= 0.5;
+            }
+        }
         if r.amax() < TOLERANCE {
             return Ok(state);
         }
-        let mut j = DMatrix::zeros(n, n);
-        for (col, &(unknown, _)) in unknowns.iter().enumerate() {
-            let h = 1e-9;
-            let (mut plus, mut minus) = (state, state);
-            plus[unknown] += h;
-            minus[unknown] -= h;
-            j.set_column(col, &((residual(&plus)? - residual(&minus)?) / (2.0 * h)));
-        }
-        let step = j
-            .lu()
-            .solve(&(-&r))
-            .ok_or(QuasiStaticError::Singular(iteration))?;
-        // No position moves more than STRIDE in one iteration: beyond it the flange's
-        // stiffening makes the linearisation meaningless (a step of metres at a
-        // near-singular Jacobian).
-        const STRIDE: f64 = 1e-3;
-        let longest = unknowns
-            .iter()
-            .zip(step.iter())
-            .filter(|((unknown, rate), _)| unknown != rate)
-            .fold(0.0f64, |m, (_, s)| m.max(s.abs()));
-        let first = if longest > STRIDE {
-            STRIDE / longest
-        } else {
-            1.0
-        };
-        let mut scale = first;
-        loop {
-            let mut trial = state;
-            for (k, &(unknown, _)) in unknowns.iter().enumerate() {
-                trial[unknown] += scale * step[k];
-            }
-            // A trial off the table is too long a step, not the end.
-            let r_trial = match residual(&trial) {
-                Ok(r) => r,
-                Err(ModelError::LeftTable { .. }) if scale >= 1e-3 * first => {
-                    scale *= 0.5;
-                    continue;
-                }
-                Err(e) => return Err(e.into()),
-            };
-            if r_trial.amax() < r.amax() || scale < 1e-3 * first {
-                state = trial;
-                r = r_trial;
-                break;
-            }
-            scale *= 0.5;
-        }
+        Err(QuasiStaticError::NotConverged {
+            residual: r.amax(),
+            iterations: self.iterations,
+        })
     }
-    if r.amax() < TOLERANCE {
-        return Ok(state);
-    }
-    Err(QuasiStaticError::NotConverged {
-        residual: r.amax(),
-        iterations: ITERATIONS,
-    })
 }

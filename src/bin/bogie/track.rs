@@ -16,19 +16,8 @@ pub(super) struct TrackArgs {
     /// curves and their cant). Without a track option, the spec's straight, perfect track.
     #[arg(long, value_name = "FILE.json", conflicts_with = "curve_radius")]
     track: Option<PathBuf>,
-    /// Run into a curve of radius R [m] that goes on, after --straight and --transition;
-    /// R > 0 turns left (towards +y), R < 0 right.
-    #[arg(long, value_name = "R", allow_hyphen_values = true)]
-    curve_radius: Option<f64>,
-    /// The curve's cant [rad] (110 mm over the 1.5 m between the rails is 0.0733):
-    /// positive raises the outer rail, whichever way the curve turns [default: 0].
-    #[arg(
-        long,
-        value_name = "PHI",
-        allow_hyphen_values = true,
-        requires = "curve_radius"
-    )]
-    cant: Option<f64>,
+    #[command(flatten)]
+    curve: CurveArgs,
     /// A transition of L m (a clothoid with a linear cant ramp) before the curve, after
     /// the straight; at least the wheelbase 2b [default: 0, none].
     #[arg(long, value_name = "L", requires = "curve_radius")]
@@ -52,25 +41,26 @@ impl TrackArgs {
     ) -> Result<Option<TrackFollowing>, String> {
         TrackOptions {
             file: self.track.clone(),
-            curve_radius: self.curve_radius,
-            cant: self.cant.unwrap_or(0.0),
             transition: self.transition.unwrap_or(0.0),
             straight: self.straight.unwrap_or(0.0),
             start: self.track_start,
+            ..self.curve.options()
         }
         .following(&COMMAND_LINE, params, start_time)
     }
 }
 
-/// A constant curve for the analyses about the curving state: `bogie stability` and
-/// `bogie bifurcation`.
+/// A curve: on its own (`bogie stability`, `bogie bifurcation`) a constant curve, the
+/// same at every distance, about whose curving state the analyses run.
 #[derive(Args)]
 pub(super) struct CurveArgs {
-    /// Analyse on a constant curve of radius R [m] (R > 0 turns left), about the bogie's
-    /// steady curving state instead of the centre line.
+    /// A curve of radius R [m], R > 0 turning left (towards +y), R < 0 right: for
+    /// `simulate` and `curving` after --straight and --transition and going on, for
+    /// `stability` and `bifurcation` the same at every distance.
     #[arg(long, value_name = "R", allow_hyphen_values = true)]
     curve_radius: Option<f64>,
-    /// The curve's cant [rad], positive raising the outer rail [default: 0].
+    /// The curve's cant [rad] (110 mm over the 1.5 m between the rails is 0.0733):
+    /// positive raises the outer rail, whichever way the curve turns [default: 0].
     #[arg(
         long,
         value_name = "PHI",
@@ -81,13 +71,16 @@ pub(super) struct CurveArgs {
 }
 
 impl CurveArgs {
-    /// The constant curve, the same at every distance; `None` for the spec's track.
-    pub(super) fn track(&self, params: &Parameters) -> Result<Option<TrackFollowing>, String> {
+    fn options(&self) -> TrackOptions {
         TrackOptions {
             curve_radius: self.curve_radius,
             cant: self.cant.unwrap_or(0.0),
             ..TrackOptions::default()
         }
-        .following(&COMMAND_LINE, params, 0.0)
+    }
+
+    /// The constant curve; `None` for the spec's track.
+    pub(super) fn track(&self, params: &Parameters) -> Result<Option<TrackFollowing>, String> {
+        self.options().following(&COMMAND_LINE, params, 0.0)
     }
 }

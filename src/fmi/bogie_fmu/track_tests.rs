@@ -171,31 +171,25 @@ fn bad_track_parameters_are_named() {
             "transition = 1: is shorter than the wheelbase 2b = 2.148 m",
         ),
     ] {
-        let mut instance = instance_on(&track);
-        assert_eq!(started(&mut instance), Status::Error, "{track:?}");
-        let log: Vec<String> = instance
-            .take_records()
-            .into_iter()
-            .map(|r| r.message)
-            .collect();
-        assert!(
-            log.iter().any(|m| m.contains(message)),
-            "{track:?}: {log:?}"
-        );
+        refused(instance_on(&track), message);
     }
     // A track file that is not there.
     let mut instance = instance_on(&[]);
     let missing = c"/nonexistent/track.json";
     assert_eq!(instance.set_string(&[vr("track")], &[missing]), Status::Ok);
-    assert_eq!(started(&mut instance), Status::Error);
+    refused(instance, "track /nonexistent/track.json: cannot be read");
+}
+
+/// The initialisation of `instance` ends in an error whose log line contains `message`.
+fn refused(mut instance: Instance<BogieFmu>, message: &str) {
+    assert_eq!(started(&mut instance), Status::Error, "{message}");
     let log: Vec<String> = instance
         .take_records()
         .into_iter()
         .map(|r| r.message)
         .collect();
     assert!(
-        log.iter()
-            .any(|m| m.contains("track /nonexistent/track.json: cannot be read")),
-        "{log:?}"
+        log.iter().any(|m| m.contains(message)),
+        "{message}: {log:?}"
     );
 }
