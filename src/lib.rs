@@ -17,6 +17,7 @@ pub mod generator;
 pub mod integrator;
 pub mod lanes;
 pub mod profiles;
+pub mod running_safety;
 pub mod simulation;
 pub mod stability;
 pub mod support;

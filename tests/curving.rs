@@ -768,3 +768,36 @@ fn the_wagon_runs_into_a_curve_from_the_command_line() {
         "{stderr}"
     );
 }
+
+/// The running-safety notice of `bogie simulate`: the published run's flange hunting
+/// fails the standard's stability criterion (rms of Σ Y over 100 m above half of
+/// Prud'homme's 54.4 kN), the decay at 40 m/s stays below a tenth of that, and a run shorter than
+/// 100 m says so.
+#[test]
+fn the_running_safety_notice_judges_hunting_against_the_stability_criterion() {
+    let rms_of = |args: &[&str]| -> Option<f64> {
+        let out = scratch("safety.csv");
+        let mut all = vec![
+            "simulate",
+            "--output-interval",
+            "0.002",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        all.extend(args);
+        let (ok, _, stderr) = common::bogie(&all);
+        assert!(ok, "{stderr}");
+        let line = stderr
+            .lines()
+            .find(|l| l.starts_with("bogie: notice: running safety (EN 14363-style, α = 1): "))
+            .unwrap_or_else(|| panic!("no running-safety notice in {stderr}"));
+        assert!(line.contains("against Prud'homme's 54.40 kN"), "{line}");
+        let rms = line.split("rms of Σ Y (100 m) ").nth(1)?;
+        rms.split(" kN").next()?.parse().ok()
+    };
+    let hunting = rms_of(&["--t-end", "3"]).expect("405 m: a 100 m window");
+    assert!(hunting > 27.2, "{hunting} kN");
+    let decay = rms_of(&["--speed", "40", "--t-end", "5"]).expect("200 m");
+    assert!(decay < 0.1 * 27.2, "{decay} kN: not a tenth of the limit");
+    assert_eq!(rms_of(&["--speed", "20", "--t-end", "2"]), None);
+}

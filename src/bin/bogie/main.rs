@@ -28,6 +28,7 @@ use cooperrider_bogie::bogie::state::Body;
 use cooperrider_bogie::bogie::track_following::track_quantity_names;
 use cooperrider_bogie::derailment::NadalWatch;
 use cooperrider_bogie::integrator::{IntegratorOptions, Method, Statistics, DEFAULT_MAX_STEPS};
+use cooperrider_bogie::running_safety::RunningSafety;
 use cooperrider_bogie::simulation::{start_warnings, InitialState, StepBudget};
 use cooperrider_bogie::stability::analysis::StabilitySettings;
 use cooperrider_bogie::support::figure::Figure;
@@ -349,6 +350,10 @@ fn main() -> ExitCode {
     }
 }
 
+/// Prud'homme's α for the running-safety figures: 1, the standard's value for locomotives
+/// and passenger vehicles (0.85 for freight wagons).
+const PASSENGER_VEHICLE: f64 = 1.0;
+
 /// The table named on the command line, or the project's own `resources/rsgeo.dat`.
 fn load_table(arg: &TableArg) -> Result<Arc<ContactTable>, String> {
     let path = match &arg.table {
@@ -398,32 +403,60 @@ fn print_nadal(nadal: &NadalWatch) {
     eprintln!("bogie: notice: Y/Q: {nadal}");
 }
 
-/// What a run leaves as it goes: its CSV rows, Nadal's watch over its wheels, and a bar
-/// of the simulated time on a terminal.
+/// What a run leaves as it goes: its CSV rows, Nadal's watch over its wheels, the
+/// running-safety figures, and a bar of the simulated time on a terminal.
 struct RunRecord {
     csv: CsvWriter,
     nadal: NadalWatch,
     /// Where each watched wheel's Y/Q is in a row.
     quotients: Vec<usize>,
+    safety: RunningSafety,
+    /// Where each wheelset's Σ Y is in a row.
+    forces: Vec<usize>,
+    /// The distance run, integrated from the rows' speeds (the first value of a row),
+    /// and the last row's time and speed.
+    distance: f64,
+    last: Option<(f64, f64)>,
     bar: Bar,
     t_end: f64,
 }
 
 impl RunRecord {
     /// The CSV file `out` for `rows` rows of `names` (refused before it is made when they
-    /// cannot fit), the watch of [`nadal_watch`], and the bar up to `t_end`.
+    /// cannot fit), the watch of [`nadal_watch`], the running-safety figures of a vehicle
+    /// whose static wheel load is `wheel_load` \[N\], and the bar up to `t_end`.
     fn create(
         out: &Path,
         names: &[String],
         rows: u64,
         (nadal, quotients): (NadalWatch, Vec<usize>),
+        wheel_load: f64,
         t_end: f64,
     ) -> Result<Self, String> {
         let csv = CsvWriter::create(out, names, rows)?;
+        let forces: Vec<usize> = (0..names.len())
+            .filter(|&i| names[i].ends_with(".sum_Y"))
+            .collect();
+        let named = |columns: &[usize], suffix: &str| -> Vec<String> {
+            columns
+                .iter()
+                .map(|&i| names[i].trim_end_matches(suffix).to_string())
+                .collect()
+        };
+        let safety = RunningSafety::new(
+            named(&quotients, ".Y_over_Q"),
+            named(&forces, ".sum_Y"),
+            PASSENGER_VEHICLE,
+            wheel_load,
+        );
         Ok(RunRecord {
             csv,
             nadal,
             quotients,
+            safety,
+            forces,
+            distance: 0.0,
+            last: None,
             bar: Bar::simulated_time(t_end),
             t_end,
         })
@@ -434,15 +467,27 @@ impl RunRecord {
         self.bar.simulated_to(t, self.t_end);
         self.nadal
             .sample(t, self.quotients.iter().map(|&i| values[i]));
+        let speed = values[0];
+        if let Some((t0, v0)) = self.last {
+            self.distance += 0.5 * (t - t0) * (v0 + speed);
+        }
+        self.last = Some((t, speed));
+        let pick = |columns: &[usize]| -> Vec<f64> { columns.iter().map(|&i| values[i]).collect() };
+        self.safety
+            .sample(self.distance, &pick(&self.quotients), &pick(&self.forces));
         self.csv.row(t, values)
     }
 
-    /// The bar gone, the CSV file complete, and Nadal's verdict printed: after a run that
-    /// failed midway too, whose rows are kept.
+    /// The bar gone, the CSV file complete, and Nadal's verdict and the running-safety
+    /// figures printed: after a run that failed midway too, whose rows are kept.
     fn finish(self) -> Result<(), String> {
         drop(self.bar);
         self.csv.finish()?;
         print_nadal(&self.nadal);
+        eprintln!(
+            "bogie: notice: running safety (EN 14363-style, α = {PASSENGER_VEHICLE}): {}",
+            self.safety
+        );
         Ok(())
     }
 }
@@ -497,7 +542,8 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     let rows = simulation
         .output_points(t_end, args.run.output_interval)
         .map_err(|e| e.to_string())?;
-    let mut record = RunRecord::create(&args.run.out, &names, rows, watch, t_end)?;
+    let wheel_load = setup.params.wheelset_static_load() / 2.0;
+    let mut record = RunRecord::create(&args.run.out, &names, rows, watch, wheel_load, t_end)?;
     let mut values = Vec::with_capacity(names.len());
     let result = simulation.run(t_end, args.run.output_interval, |t, x| {
         values.clear();

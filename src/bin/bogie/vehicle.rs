@@ -288,7 +288,8 @@ fn simulate(args: VehicleSimulateArgs) -> Result<(), String> {
     let rows = simulation
         .output_points(t_end, args.run.output_interval)
         .map_err(|e| e.to_string())?;
-    let mut record = RunRecord::create(&args.run.out, &names, rows, watch, t_end)?;
+    let wheel_load = setup.params.wheelset_static_load() / 2.0;
+    let mut record = RunRecord::create(&args.run.out, &names, rows, watch, wheel_load, t_end)?;
     let result = simulation.run(t_end, args.run.output_interval, |t, x| {
         let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
         Ok(record.row(t, &values)?)
@@ -319,7 +320,8 @@ fn cosimulate(
     let rows = cosimulation
         .output_points(run.t_end, run.output_interval)
         .map_err(|e| e.to_string())?;
-    let mut record = RunRecord::create(&run.out, &names, rows, watch, run.t_end)?;
+    let wheel_load = setup.params.wheelset_static_load() / 2.0;
+    let mut record = RunRecord::create(&run.out, &names, rows, watch, wheel_load, run.t_end)?;
     let result = cosimulation.run(run.t_end, run.output_interval, |t, x| {
         let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
         Ok(record.row(t, &values)?)
