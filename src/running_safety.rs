@@ -107,6 +107,8 @@ pub struct RunningSafety {
     pub rms: Vec<Option<Largest>>,
     /// The distance covered \[m\].
     pub distance: f64,
+    /// The first sample's distance \[m\].
+    start: Option<f64>,
 }
 
 impl RunningSafety {
@@ -125,6 +127,7 @@ impl RunningSafety {
             wheelsets,
             limit: prudhomme_limit(alpha, q0),
             distance: 0.0,
+            start: None,
         }
     }
 
@@ -135,12 +138,7 @@ impl RunningSafety {
 
     /// One sample at distance `s`: each wheel's Y/Q and each wheelset's Σ Y.
     pub fn sample(&mut self, s: f64, quotients: &[f64], forces: &[f64]) {
-        let first = *self
-            .quotient_means
-            .first()
-            .and_then(|w| w.first.as_ref())
-            .unwrap_or(&s);
-        self.distance = s - first;
+        self.distance = s - *self.start.get_or_insert(s);
         for (k, &q) in quotients.iter().enumerate() {
             if let Some((mean, _)) = self.quotient_means[k].push(s, q) {
                 self.quotients[k]

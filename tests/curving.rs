@@ -12,7 +12,7 @@ use cooperrider_bogie::bogie::car_body_port::CarBodyMotion;
 use cooperrider_bogie::bogie::equilibrium::curving_state;
 use cooperrider_bogie::bogie::report::Snapshot;
 use cooperrider_bogie::bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
-use cooperrider_bogie::bogie::suspension::suspension_forces;
+use cooperrider_bogie::bogie::suspension::{suspension_forces, suspension_forces_on_track};
 use cooperrider_bogie::bogie::track_following::TrackFollowing;
 use cooperrider_bogie::integrator::IntegratorOptions;
 use cooperrider_bogie::simulation::InitialState;
@@ -155,7 +155,7 @@ fn the_curving_state_balances_the_lateral_forces() {
         // The frame's own balance: the primary springs, as they see the wheelsets
         // (eq. (T6)), and the secondary one carry its and the car body's share.
         let terms = bogie.track_terms(0.0).unwrap().expect("on the track");
-        let primary = suspension_forces(&p, &terms.primary_view(&x), &CarBodyMotion::FIXED);
+        let primary = suspension_forces_on_track(&p, &x, &terms.primary, &CarBodyMotion::FIXED);
         let springs = primary.spring(1) + primary.spring(5) + a9;
         let frame_load = (p.m_f + p.m_c / 2.0) * unbalanced;
         assert!(

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use crate::bogie::params::Parameters;
 use crate::bogie::speed::SpeedProfile;
-use crate::bogie::state::{position_index, Body, Coordinate, STATES};
+use crate::bogie::state::{Body, STATES};
 use crate::track::{Alignment, Chord, TrackPoint};
 
 /// Where the bogie runs: the alignment and the frame's place on it.
@@ -151,22 +151,6 @@ impl TrackTerms {
     #[inline]
     pub fn roll_acceleration(&self, point: &TrackPoint) -> f64 {
         self.acceleration * point.cant_rate
-    }
-
-    /// The state as the primary suspension sees it: each wheelset's lateral position,
-    /// yaw and roll in the frame's track system, eq. (T6).
-    #[inline]
-    pub fn primary_view(&self, x: &[f64; STATES]) -> [f64; STATES] {
-        let mut seen = *x;
-        for (wheelset, offsets) in Body::WHEELSETS.into_iter().zip(&self.primary) {
-            for (coordinate, offset) in [Coordinate::Lateral, Coordinate::Yaw, Coordinate::Roll]
-                .into_iter()
-                .zip(offsets)
-            {
-                seen[position_index(wheelset, coordinate)] += offset;
-            }
-        }
-        seen
     }
 
     /// Adds the frame of reference's accelerations to each body's, eq. (T1)–(T3): the

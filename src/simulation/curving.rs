@@ -8,7 +8,7 @@
 use std::sync::Arc;
 
 use crate::bogie::equilibrium::{curving_state, QuasiStaticError};
-use crate::bogie::model::{Bogie, ModelError};
+use crate::bogie::model::Bogie;
 use crate::bogie::state::{velocity_index, Body, Coordinate, STATES};
 use crate::bogie::track_following::TrackFollowing;
 use crate::integrator::{IntegratorOptions, Method};
@@ -162,12 +162,5 @@ fn settle(bogie: Bogie, x: &[f64; STATES], time: f64) -> Result<[f64; STATES], C
         Err(SimulationError::Stopped { .. }) => Ok(*simulation.state()),
         Ok(()) => Err(CurvingError::NotSettled { largest_rate: last }),
         Err(e) => Err(CurvingError::Derailed(e.to_string())),
-    }
-}
-
-/// The model's error when the curving state is asked for where a wheel is off the table.
-impl From<ModelError> for CurvingError {
-    fn from(e: ModelError) -> Self {
-        CurvingError::Newton(QuasiStaticError::Model(e))
     }
 }

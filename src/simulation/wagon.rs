@@ -23,7 +23,7 @@ use crate::support::figure::Figure;
 use crate::table::ContactTable;
 
 use crate::vehicle::car_body::{
-    motion_at, BogiePosition, CarBodyParameters, CAR_BODY_STATES, CAR_BODY_STATE_NAMES,
+    BogiePosition, CarBodyParameters, CAR_BODY_STATES, CAR_BODY_STATE_NAMES,
 };
 use crate::vehicle::wagon::{
     bogie_offset, bogie_state, car_body_state, wagon_state_name, Wagon, WagonError,
@@ -348,13 +348,11 @@ pub fn wagon_quantities(
     let body = car_body_state(x);
     let mut out = Vec::with_capacity(WAGON_QUANTITY_COUNT);
     let track = wagon.car_body_track(time)?;
+    let motions = wagon.car_body_at_bogies(track.as_ref(), &body);
     for position in BogiePosition::BOTH {
         let bogie = wagon.bogie(position);
-        let mut motion = motion_at(wagon.car_body(), &body, position);
-        if let Some(track) = &track {
-            motion = track.motion_at_bogie(motion, position);
-        }
-        let snapshot = Snapshot::evaluate_with(bogie, time, &bogie_state(x, position), &motion)
+        let motion = &motions[position.index()];
+        let snapshot = Snapshot::evaluate_with(bogie, time, &bogie_state(x, position), motion)
             .map_err(|error| WagonError {
                 bogie: position,
                 error,

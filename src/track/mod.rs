@@ -345,11 +345,6 @@ impl Alignment {
         }
     }
 
-    /// κ = φ_t = 0 everywhere.
-    pub fn is_straight(&self) -> bool {
-        self.corners.iter().all(|c| c[1] == 0.0 && c[2] == 0.0)
-    }
-
     /// The mirror image: the same track turning the other way.
     pub fn mirrored(&self) -> Self {
         Self::from_corners(self.corners.iter().map(|c| [c[0], -c[1], -c[2]]).collect())
@@ -465,12 +460,6 @@ mod tests {
         assert!((front.offset - 1.074f64.powi(2) / 3200.0).abs() < 1e-18);
         assert!((front.heading - 1.074 / 1600.0).abs() < 1e-18);
         assert_eq!(a.chord(20.0, 1.074), Chord::default());
-        assert!(!a.is_straight());
-        assert!(
-            Alignment::new(&[Section::Straight { length: 5.0 }], WHEELBASE)
-                .unwrap()
-                .is_straight()
-        );
     }
 
     #[test]

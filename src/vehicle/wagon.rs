@@ -2,7 +2,7 @@
 //! body and two bogies, 26 + 26 + 10 = 62 first-order states, for the engine's own
 //! integrators. It is the reference the co-simulation is proved against.
 
-use crate::bogie::car_body_port::CarBodyLoads;
+use crate::bogie::car_body_port::{CarBodyLoads, CarBodyMotion};
 use crate::bogie::model::{Bogie, ModelError};
 use crate::bogie::params::ParameterError;
 use crate::bogie::state::STATES;
@@ -130,15 +130,13 @@ impl Wagon {
         let (bogie_x, body) = parts(x);
         let (bogie_dx, body_dx) = parts_mut(dx);
         let track = self.car_body_track(time)?;
+        let motions = self.car_body_at_bogies(track.as_ref(), body);
         let mut loads = [CarBodyLoads::default(); 2];
         for (position, dx) in BogiePosition::BOTH.into_iter().zip(bogie_dx) {
-            let mut motion = motion_at(&self.car_body, body, position);
-            if let Some(track) = &track {
-                motion = track.motion_at_bogie(motion, position);
-            }
+            let motion = &motions[position.index()];
             loads[position.index()] = self
                 .bogie(position)
-                .coupled_derivatives(time, bogie_x[position.index()], &motion, dx)
+                .coupled_derivatives(time, bogie_x[position.index()], motion, dx)
                 .map_err(|error| WagonError {
                     bogie: position,
                     error,
@@ -158,15 +156,28 @@ impl Wagon {
         x: &[f64; WAGON_STATES],
     ) -> Result<[CarBodyLoads; 2], WagonError> {
         let (bogie_x, body) = parts(x);
-        let track = self.car_body_track(time)?;
+        let motions = self.car_body_at_bogies(self.car_body_track(time)?.as_ref(), body);
         Ok(BogiePosition::BOTH.map(|position| {
-            let mut motion = motion_at(&self.car_body, body, position);
-            if let Some(track) = &track {
-                motion = track.motion_at_bogie(motion, position);
-            }
             self.bogie(position)
-                .car_body_loads_at(bogie_x[position.index()], &motion)
+                .car_body_loads_at(bogie_x[position.index()], &motions[position.index()])
         }))
+    }
+
+    /// The car body's motion at each bogie's secondary suspension (by
+    /// [`BogiePosition::index`]) at its state `body`: on a track in that bogie's track
+    /// system (`track`, [`Wagon::car_body_track`]).
+    pub fn car_body_at_bogies(
+        &self,
+        track: Option<&CarBodyTrack>,
+        body: &[f64; CAR_BODY_STATES],
+    ) -> [CarBodyMotion; 2] {
+        BogiePosition::BOTH.map(|position| {
+            let motion = motion_at(&self.car_body, body, position);
+            match track {
+                Some(track) => track.motion_at_bogie(motion, position),
+                None => motion,
+            }
+        })
     }
 }
 
