@@ -394,26 +394,23 @@ impl Bogie {
         Ok(loads)
     }
 
-    /// Contacts of both wheels of `wheelset` at (time, x) and speed `speed` (left,
-    /// right); `None` when the contact forces are switched off: then there is no contact
-    /// and no table lookup.
+    /// Contacts of both wheels of `wheelset` at state `x` and speed `speed` (left,
+    /// right), on the track whose terms at that time are `track` ([`Bogie::track_terms`]);
+    /// `None` when the contact forces are switched off: then there is no contact and no
+    /// table lookup.
     pub fn wheelset_contacts(
         &self,
         wheelset: Body,
-        time: f64,
         x: &[f64; STATES],
         speed: f64,
+        track: Option<&TrackTerms>,
     ) -> Result<Option<WheelsetContacts>, ModelError> {
         if !self.options.contact_forces {
             return Ok(None);
         }
         let mut motion = wheelset_motion(wheelset, x);
-        if let Some(track) = &self.track {
-            let w = usize::from(wheelset == Body::Rear);
-            motion.curvature = track
-                .terms(&self.speed, time, speed, &self.params)
-                .wheelsets[w]
-                .curvature;
+        if let Some(track) = track {
+            motion.curvature = track.wheelsets[usize::from(wheelset == Body::Rear)].curvature;
         }
         let roll = crate::lanes::angles::sin_cos(motion.phi);
         Ok(Some([

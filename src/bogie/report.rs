@@ -118,9 +118,10 @@ impl Snapshot {
     ) -> Result<Self, ModelError> {
         let mut snapshot = Self::without_contacts(bogie, time, x, car_body)?;
         let speed = snapshot.speed;
+        let track = bogie.track_terms(time)?;
         let (wheels, sum_y) = (&mut snapshot.wheels, &mut snapshot.sum_y);
         for (w, wheelset) in Body::WHEELSETS.into_iter().enumerate() {
-            if let Some(contacts) = bogie.wheelset_contacts(wheelset, time, x, speed)? {
+            if let Some(contacts) = bogie.wheelset_contacts(wheelset, x, speed, track.as_ref())? {
                 for (s, c) in contacts.iter().enumerate() {
                     wheels[w][s] = WheelReport::from_contact(c);
                 }
