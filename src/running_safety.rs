@@ -2,16 +2,21 @@
 //! "Running-safety figures"): per wheel the largest |Y/Q| as a 2 m sliding mean, per
 //! wheelset the largest |Σ Y| as a 2 m sliding mean against Prud'homme's limit
 //! α (10 kN + 2 Q0 / 3), and the largest rms of Σ Y over 100 m sliding windows (about
-//! the window's mean) against half that limit, the standard's stability criterion.
+//! the window's mean) against half that limit, the standard's stability criterion;
+//! besides them, without limits, each wheel's largest |Y| and Q and each wheelset's
+//! largest angle of attack.
 //!
-//! Where this departs from the standard: the sliding means and the rms are over the
-//! run's output samples (equally spaced in time: in distance at constant speed), without
-//! the standard's low-pass filter of the quasi-static quantities or the band-pass
-//! filter about the hunting frequency of the rms; the rms is taken about the window's
-//! own mean, which removes the quasi-static part the band-pass filter would.
+//! The wheel forces and their quotients pass EN 14363's 20 Hz low-pass filter (here a
+//! fourth-order Butterworth) before any figure is taken of them. Where this departs from
+//! the standard: the sliding means and the rms are over the run's output samples (equally
+//! spaced in time: in distance at constant speed); the rms is taken about the window's
+//! own mean instead of after the standard's band-pass filter about the hunting
+//! frequency, which removes the quasi-static part as that filter would.
 
 use std::collections::VecDeque;
 use std::fmt;
+
+use biquad::{Biquad, Coefficients, DirectForm2Transposed, Hertz, Type};
 
 use crate::support::figure::Rounded;
 
@@ -22,6 +27,58 @@ pub const RMS_WINDOW: f64 = 100.0;
 /// The limit of the 2 m mean of Y/Q against flange climbing in curves of R ≥ 250 m, 0.8
 /// (EN 14363).
 pub const Y_OVER_Q_LIMIT: f64 = 0.8;
+
+/// The cut-off of the low-pass filter of the wheel forces and quotients \[Hz\]:
+/// EN 14363's 20 Hz.
+pub const FORCE_FILTER: f64 = 20.0;
+
+/// The longest interval between rows that the figures take \[s\]: 100 samples a second,
+/// five per period of the filter's cut-off, so that the digital filter is the analogue
+/// one's likeness.
+pub const LONGEST_ROW_INTERVAL: f64 = 0.01;
+
+/// A fourth-order Butterworth low-pass filter: two biquads with the Q of the Butterworth
+/// pole pairs, 1 / (2 cos(π/8)) and 1 / (2 cos(3π/8)). It starts in its steady state at
+/// its first input (it filters the departure from that input, its DC gain being 1), so
+/// that a run starting loaded does not start the filter with a step from zero.
+#[derive(Debug, Clone)]
+pub struct LowPass {
+    sections: [DirectForm2Transposed<f64>; 2],
+    start: Option<f64>,
+}
+
+impl LowPass {
+    /// The filter of cut-off `cutoff` \[Hz\] for samples `interval` \[s\] apart; an error
+    /// when the cut-off is not below the samples' Nyquist frequency.
+    pub fn new(cutoff: f64, interval: f64) -> Result<Self, String> {
+        let too_coarse = || {
+            format!(
+                "samples every {interval} s cannot carry a {cutoff} Hz low-pass filter \
+                 (at least {} samples a second)",
+                2.0 * cutoff
+            )
+        };
+        let rate = Hertz::<f64>::from_dt(interval).map_err(|_| too_coarse())?;
+        let cut = Hertz::<f64>::from_hz(cutoff).map_err(|_| too_coarse())?;
+        let section = |q: f64| {
+            Coefficients::<f64>::from_params(Type::LowPass, rate, cut, q)
+                .map(DirectForm2Transposed::<f64>::new)
+                .map_err(|_| too_coarse())
+        };
+        let pole = |k: f64| 1.0 / (2.0 * (k * std::f64::consts::PI / 8.0).cos());
+        Ok(Self {
+            sections: [section(pole(1.0))?, section(pole(3.0))?],
+            start: None,
+        })
+    }
+
+    /// The filtered value of the next sample `x`.
+    pub fn run(&mut self, x: f64) -> f64 {
+        let start = *self.start.get_or_insert(x);
+        let [first, second] = &mut self.sections;
+        start + second.run(first.run(x - start))
+    }
+}
 
 /// Prud'homme's limit of the lateral track-shifting force Σ Y \[N\] for a static wheel
 /// load `q0` \[N\]: α (10 kN + 2 Q0 / 3), α = 1 for locomotives and passenger vehicles,
@@ -90,6 +147,18 @@ impl Largest {
     }
 }
 
+/// One output sample of a run: per wheel (in the order of the wheels' names) its Y/Q,
+/// Y \[N\] and Q \[N\]; per wheelset its Σ Y \[N\] and its yaw against the track
+/// \[rad\], whose size is its angle of attack.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a> {
+    pub quotients: &'a [f64],
+    pub lateral: &'a [f64],
+    pub vertical: &'a [f64],
+    pub sum_y: &'a [f64],
+    pub yaw: &'a [f64],
+}
+
 /// The running-safety figures of a run of `wheels.len()` wheels and `wheelsets.len()`
 /// wheelsets, sample by sample.
 #[derive(Debug, Clone)]
@@ -105,10 +174,112 @@ pub struct RunningSafety {
     pub quotients: Vec<Option<Largest>>,
     pub forces: Vec<Option<Largest>>,
     pub rms: Vec<Option<Largest>>,
+    /// The largest sample of each wheel's |Y| and Q, and of each wheelset's |yaw|.
+    pub lateral: Vec<Option<Largest>>,
+    pub vertical: Vec<Option<Largest>>,
+    pub attack: Vec<Option<Largest>>,
     /// The distance covered \[m\].
     pub distance: f64,
     /// The first sample's distance \[m\].
     start: Option<f64>,
+}
+
+/// Which of a run's figures: the standard's three with their limits, then the peaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FigureKind {
+    QuotientMean,
+    ForceMean,
+    ForceRms,
+    LateralPeak,
+    VerticalPeak,
+    AngleOfAttack,
+}
+
+impl FigureKind {
+    pub const ALL: [FigureKind; 6] = [
+        FigureKind::QuotientMean,
+        FigureKind::ForceMean,
+        FigureKind::ForceRms,
+        FigureKind::LateralPeak,
+        FigureKind::VerticalPeak,
+        FigureKind::AngleOfAttack,
+    ];
+
+    /// Its name in a table's column (ASCII, for CSV).
+    pub const fn column(self) -> &'static str {
+        match self {
+            FigureKind::QuotientMean => "Y_over_Q_2m",
+            FigureKind::ForceMean => "sum_Y_2m_kN",
+            FigureKind::ForceRms => "sum_Y_rms_100m_kN",
+            FigureKind::LateralPeak => "Y_max_kN",
+            FigureKind::VerticalPeak => "Q_max_kN",
+            FigureKind::AngleOfAttack => "angle_of_attack_mrad",
+        }
+    }
+
+    /// Its name in a sentence.
+    pub const fn label(self) -> &'static str {
+        match self {
+            FigureKind::QuotientMean => "Y/Q (2 m mean)",
+            FigureKind::ForceMean => "Σ Y (2 m mean)",
+            FigureKind::ForceRms => "rms of Σ Y (100 m)",
+            FigureKind::LateralPeak => "largest Y",
+            FigureKind::VerticalPeak => "largest Q",
+            FigureKind::AngleOfAttack => "largest angle of attack",
+        }
+    }
+
+    /// The factor from SI to the shown unit, the unit, and the decimals shown.
+    const fn shown(self) -> (f64, &'static str, usize) {
+        match self {
+            FigureKind::QuotientMean => (1.0, "", 3),
+            FigureKind::ForceMean
+            | FigureKind::ForceRms
+            | FigureKind::LateralPeak
+            | FigureKind::VerticalPeak => (1e-3, " kN", 2),
+            FigureKind::AngleOfAttack => (1e3, " mrad", 3),
+        }
+    }
+
+    /// The window the figure needs the run to cover \[m\]; 0 for a peak.
+    pub const fn window(self) -> f64 {
+        match self {
+            FigureKind::QuotientMean | FigureKind::ForceMean => MEAN_WINDOW,
+            FigureKind::ForceRms => RMS_WINDOW,
+            _ => 0.0,
+        }
+    }
+}
+
+/// One figure of a run: its largest value and whose it is (`None` when the run did not
+/// cover its window), and its limit where the standard sets one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SafetyFigure {
+    pub kind: FigureKind,
+    pub largest: Option<(Largest, String)>,
+    pub limit: Option<f64>,
+}
+
+impl SafetyFigure {
+    /// The value in the shown unit (kN, mrad).
+    pub fn shown(&self) -> Option<f64> {
+        let (scale, _, _) = self.kind.shown();
+        self.largest.as_ref().map(|(l, _)| l.value * scale)
+    }
+
+    /// The limit in the shown unit.
+    pub fn shown_limit(&self) -> Option<f64> {
+        let (scale, _, _) = self.kind.shown();
+        self.limit.map(|l| l * scale)
+    }
+
+    /// Whether the figure is above its limit; `None` without a limit or a value.
+    pub fn exceeds(&self) -> Option<bool> {
+        match (&self.largest, self.limit) {
+            (Some((l, _)), Some(limit)) => Some(l.value > limit),
+            _ => None,
+        }
+    }
 }
 
 impl RunningSafety {
@@ -123,6 +294,9 @@ impl RunningSafety {
             quotients: vec![None; n],
             forces: vec![None; m],
             rms: vec![None; m],
+            lateral: vec![None; n],
+            vertical: vec![None; n],
+            attack: vec![None; m],
             wheels,
             wheelsets,
             limit: prudhomme_limit(alpha, q0),
@@ -136,17 +310,22 @@ impl RunningSafety {
         self.limit
     }
 
-    /// One sample at distance `s`: each wheel's Y/Q and each wheelset's Σ Y.
-    pub fn sample(&mut self, s: f64, quotients: &[f64], forces: &[f64]) {
+    /// One sample at distance `s`.
+    pub fn sample(&mut self, s: f64, sample: &Sample) {
         self.distance = s - *self.start.get_or_insert(s);
-        for (k, &q) in quotients.iter().enumerate() {
+        fn peak(figures: &mut [Option<Largest>], values: &[f64], s: f64) {
+            for (figure, &v) in figures.iter_mut().zip(values) {
+                figure.get_or_insert_with(Largest::default).take(v.abs(), s);
+            }
+        }
+        for (k, &q) in sample.quotients.iter().enumerate() {
             if let Some((mean, _)) = self.quotient_means[k].push(s, q) {
                 self.quotients[k]
                     .get_or_insert_with(Largest::default)
                     .take(mean.abs(), s);
             }
         }
-        for (k, &f) in forces.iter().enumerate() {
+        for (k, &f) in sample.sum_y.iter().enumerate() {
             if let Some((mean, _)) = self.force_means[k].push(s, f) {
                 self.forces[k]
                     .get_or_insert_with(Largest::default)
@@ -158,58 +337,199 @@ impl RunningSafety {
                     .take(rms, s);
             }
         }
+        peak(&mut self.lateral, sample.lateral, s);
+        peak(&mut self.vertical, sample.vertical, s);
+        peak(&mut self.attack, sample.yaw, s);
     }
 
     /// The largest of `figures` and whose it is.
-    fn worst<'a>(figures: &[Option<Largest>], names: &'a [String]) -> Option<(Largest, &'a str)> {
+    fn worst(figures: &[Option<Largest>], names: &[String]) -> Option<(Largest, String)> {
         figures
             .iter()
             .zip(names)
-            .filter_map(|(f, n)| f.map(|f| (f, n.as_str())))
-            .fold(None, |best: Option<(Largest, &str)>, (f, n)| match best {
-                Some((b, _)) if b.value >= f.value => best,
-                _ => Some((f, n)),
-            })
+            .filter_map(|(f, n)| f.map(|f| (f, n)))
+            .fold(
+                None,
+                |best: Option<(Largest, &String)>, (f, n)| match best {
+                    Some((b, _)) if b.value >= f.value => best,
+                    _ => Some((f, n)),
+                },
+            )
+            .map(|(f, n)| (f, n.clone()))
+    }
+
+    /// The run's figures, in the order of [`FigureKind::ALL`].
+    pub fn figures(&self) -> [SafetyFigure; 6] {
+        FigureKind::ALL.map(|kind| {
+            let (values, names, limit) = match kind {
+                FigureKind::QuotientMean => (&self.quotients, &self.wheels, Some(Y_OVER_Q_LIMIT)),
+                FigureKind::ForceMean => (&self.forces, &self.wheelsets, Some(self.limit)),
+                FigureKind::ForceRms => (&self.rms, &self.wheelsets, Some(self.limit / 2.0)),
+                FigureKind::LateralPeak => (&self.lateral, &self.wheels, None),
+                FigureKind::VerticalPeak => (&self.vertical, &self.wheels, None),
+                FigureKind::AngleOfAttack => (&self.attack, &self.wheelsets, None),
+            };
+            SafetyFigure {
+                kind,
+                largest: Self::worst(values, names),
+                limit,
+            }
+        })
     }
 }
 
 impl fmt::Display for RunningSafety {
     /// One line: each figure against its limit, or that the run was too short for it.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let short = |window: f64| {
-            format!(
-                "the run covered {} m, less than {window} m",
-                Rounded(self.distance, 1)
-            )
+        let parts: Vec<String> = self
+            .figures()
+            .iter()
+            .map(|figure| {
+                let kind = figure.kind;
+                let (_, unit, decimals) = kind.shown();
+                let (Some((largest, whose)), Some(value)) = (&figure.largest, figure.shown())
+                else {
+                    return format!(
+                        "{}: the run covered {} m, less than {} m",
+                        kind.label(),
+                        Rounded(self.distance, 1),
+                        kind.window()
+                    );
+                };
+                let against = match (kind, figure.shown_limit()) {
+                    (FigureKind::ForceMean, Some(l)) => {
+                        format!(" against Prud'homme's {}{unit}", Rounded(l, decimals))
+                    }
+                    (_, Some(l)) => format!(" against {}{unit}", Rounded(l, decimals)),
+                    (_, None) => String::new(),
+                };
+                format!(
+                    "{} {}{unit} ({whose}, s = {} m){against}",
+                    kind.label(),
+                    Rounded(value, decimals),
+                    Rounded(largest.at, 1)
+                )
+            })
+            .collect();
+        write!(f, "{}", parts.join("; "))
+    }
+}
+
+/// The running-safety figures of a run read from its output rows by their quantities'
+/// names: each wheel's `….Y_over_Q`, `….Y` and `….Q`, each wheelset's `….sum_Y` and
+/// `….psi`, the speed `V` first, over the distance run (the rows' speeds integrated by
+/// the trapezoidal rule). The forces and quotients pass the [`FORCE_FILTER`] low-pass
+/// filter first.
+#[derive(Debug, Clone)]
+pub struct RowSafety {
+    safety: RunningSafety,
+    quotients: Vec<usize>,
+    lateral: Vec<usize>,
+    vertical: Vec<usize>,
+    sum_y: Vec<usize>,
+    yaw: Vec<usize>,
+    /// One row's values of each kind, kept to sample without allocating.
+    picked: [Vec<f64>; 5],
+    /// The low-pass filters of the quotients, Y, Q and Σ Y, in the order of `picked`.
+    filters: [Vec<LowPass>; 4],
+    distance: f64,
+    /// The last row's time and speed.
+    last: Option<(f64, f64)>,
+}
+
+impl RowSafety {
+    /// The figures over rows of `names` `interval` \[s\] apart, Σ Y judged as
+    /// [`RunningSafety::new`] judges it. Rows further apart than
+    /// [`LONGEST_ROW_INTERVAL`] are an error that says so, and so is a wheel or wheelset
+    /// whose every quantity is not among `names` (the rows are the engine's own: a fault
+    /// of the engine).
+    pub fn new(names: &[String], interval: f64, alpha: f64, q0: f64) -> Result<Self, String> {
+        if !(interval > 0.0 && interval <= LONGEST_ROW_INTERVAL) {
+            return Err(format!(
+                "rows every {interval} s are too far apart for the {FORCE_FILTER} Hz filter of \
+                 the wheel forces; at most {LONGEST_ROW_INTERVAL} s"
+            ));
+        }
+        let position = |name: &str| {
+            names
+                .iter()
+                .position(|n| n == name)
+                .ok_or_else(|| format!("the rows have no quantity {name}"))
         };
-        let quotient = match Self::worst(&self.quotients, &self.wheels) {
-            Some((q, n)) => format!(
-                "Y/Q (2 m mean) {} ({n}, s = {} m) against {Y_OVER_Q_LIMIT}",
-                Rounded(q.value, 3),
-                Rounded(q.at, 1)
-            ),
-            None => format!("Y/Q (2 m mean): {}", short(MEAN_WINDOW)),
+        let owners = |suffix: &str| -> Vec<String> {
+            names
+                .iter()
+                .filter_map(|n| n.strip_suffix(suffix).map(str::to_string))
+                .collect()
         };
-        let kn = |v: f64| Rounded(v * 1e-3, 2);
-        let force = match Self::worst(&self.forces, &self.wheelsets) {
-            Some((q, n)) => format!(
-                "Σ Y (2 m mean) {} kN ({n}, s = {} m) against Prud'homme's {} kN",
-                kn(q.value),
-                Rounded(q.at, 1),
-                kn(self.limit)
-            ),
-            None => format!("Σ Y (2 m mean): {}", short(MEAN_WINDOW)),
+        let columns = |owners: &[String], quantity: &str| -> Result<Vec<usize>, String> {
+            owners
+                .iter()
+                .map(|o| position(&format!("{o}.{quantity}")))
+                .collect()
         };
-        let rms = match Self::worst(&self.rms, &self.wheelsets) {
-            Some((q, n)) => format!(
-                "rms of Σ Y (100 m) {} kN ({n}, s = {} m) against {} kN",
-                kn(q.value),
-                Rounded(q.at, 1),
-                kn(self.limit / 2.0)
-            ),
-            None => format!("rms of Σ Y (100 m): {}", short(RMS_WINDOW)),
-        };
-        write!(f, "{quotient}; {force}; {rms}")
+        let wheels = owners(".Y_over_Q");
+        let wheelsets = owners(".sum_Y");
+        let filter = LowPass::new(FORCE_FILTER, interval)?;
+        let filters = |n: usize| vec![filter.clone(); n];
+        Ok(Self {
+            filters: [
+                filters(wheels.len()),
+                filters(wheels.len()),
+                filters(wheels.len()),
+                filters(wheelsets.len()),
+            ],
+            quotients: columns(&wheels, "Y_over_Q")?,
+            lateral: columns(&wheels, "Y")?,
+            vertical: columns(&wheels, "Q")?,
+            sum_y: columns(&wheelsets, "sum_Y")?,
+            yaw: columns(&wheelsets, "psi")?,
+            picked: Default::default(),
+            safety: RunningSafety::new(wheels, wheelsets, alpha, q0),
+            distance: 0.0,
+            last: None,
+        })
+    }
+
+    /// The row of `values` at time `t` (`values[0]` the speed).
+    pub fn row(&mut self, t: f64, values: &[f64]) {
+        let speed = values[0];
+        if let Some((t0, v0)) = self.last {
+            self.distance += 0.5 * (t - t0) * (v0 + speed);
+        }
+        self.last = Some((t, speed));
+        let columns = [
+            &self.quotients,
+            &self.lateral,
+            &self.vertical,
+            &self.sum_y,
+            &self.yaw,
+        ];
+        for (picked, columns) in self.picked.iter_mut().zip(columns) {
+            picked.clear();
+            picked.extend(columns.iter().map(|&i| values[i]));
+        }
+        for (picked, filters) in self.picked.iter_mut().zip(&mut self.filters) {
+            for (value, filter) in picked.iter_mut().zip(filters) {
+                *value = filter.run(*value);
+            }
+        }
+        let [quotients, lateral, vertical, sum_y, yaw] = &self.picked;
+        self.safety.sample(
+            self.distance,
+            &Sample {
+                quotients,
+                lateral,
+                vertical,
+                sum_y,
+                yaw,
+            },
+        );
+    }
+
+    /// The figures so far.
+    pub fn safety(&self) -> &RunningSafety {
+        &self.safety
     }
 }
 
@@ -219,6 +539,19 @@ mod tests {
 
     fn names(prefix: &str, n: usize) -> Vec<String> {
         (0..n).map(|k| format!("{prefix}{k}")).collect()
+    }
+
+    /// A sample of one wheel and one wheelset: its Y/Q and Σ Y, with Y = Σ Y, Q = 60 kN
+    /// and no yaw.
+    fn one(quotient: f64, force: f64) -> Sample<'static> {
+        let leak = |v: f64| -> &'static [f64] { Box::leak(Box::new([v])) };
+        Sample {
+            quotients: leak(quotient),
+            lateral: leak(force),
+            vertical: leak(60e3),
+            sum_y: leak(force),
+            yaw: leak(0.0),
+        }
     }
 
     /// The standard's limit for this bogie's static wheel load, 66.6 kN: 54.4 kN (α = 1).
@@ -241,7 +574,7 @@ mod tests {
             let s = 0.1 * k as f64;
             let force = 5e3 + 2e3 * (2.0 * std::f64::consts::PI * s / 10.0).sin();
             let quotient = if s < 150.0 { 0.1 } else { 0.5 };
-            safety.sample(s, &[quotient], &[force]);
+            safety.sample(s, &one(quotient, force));
             if s < 1.95 {
                 assert_eq!(safety.quotients[0], None, "{s}");
             }
@@ -264,7 +597,7 @@ mod tests {
     fn a_short_run_says_it_covered_too_little() {
         let mut safety = RunningSafety::new(names("w", 1), names("ws", 1), 1.0, 66e3);
         for k in 0..=50 {
-            safety.sample(0.1 * k as f64, &[0.1], &[1e3]);
+            safety.sample(0.1 * k as f64, &one(0.1, 1e3));
         }
         let line = safety.to_string();
         assert!(
@@ -272,5 +605,118 @@ mod tests {
             "{line}"
         );
         assert!(line.starts_with("Y/Q (2 m mean) 0.100"), "{line}");
+    }
+
+    /// The peaks are each wheel's and wheelset's largest sample in size, wherever it
+    /// falls, named with whose it is; only the standard's three figures have limits, and
+    /// a figure above its limit says so.
+    #[test]
+    fn peaks_are_the_largest_samples_and_limits_are_judged() {
+        let mut safety = RunningSafety::new(names("w", 2), names("ws", 1), 1.0, 66e3);
+        for k in 0..=990 {
+            let s = 0.1 * k as f64;
+            let bump = if k == 700 { 1.0 } else { 0.0 };
+            safety.sample(
+                s,
+                &Sample {
+                    quotients: &[0.9, 0.2],
+                    lateral: &[10e3, -12e3 - 30e3 * bump],
+                    vertical: &[60e3 + 20e3 * bump, 65e3],
+                    sum_y: &[-2e3],
+                    yaw: &[-1e-3 * bump],
+                },
+            );
+        }
+        let figures = safety.figures();
+        let [quotient, force, rms, lateral, vertical, attack] = &figures;
+        assert_eq!(quotient.exceeds(), Some(true));
+        assert_eq!(
+            quotient.largest.as_ref().map(|(_, n)| n.as_str()),
+            Some("w0")
+        );
+        assert_eq!(force.exceeds(), Some(false));
+        assert!((force.shown().unwrap() - 2.0).abs() < 1e-9);
+        assert_eq!(rms.largest, None, "100 m were not covered");
+        assert_eq!(rms.exceeds(), None);
+        let (peak, whose) = lateral.largest.clone().unwrap();
+        assert_eq!((peak.value, peak.at, whose.as_str()), (42e3, 70.0, "w1"));
+        assert_eq!(lateral.limit, None);
+        let (peak, whose) = vertical.largest.clone().unwrap();
+        assert_eq!((peak.value, whose.as_str()), (80e3, "w0"));
+        assert!((attack.shown().unwrap() - 1.0).abs() < 1e-12);
+        let line = safety.to_string();
+        assert!(
+            line.contains("largest Y 42.00 kN (w1, s = 70.0 m)"),
+            "{line}"
+        );
+        assert!(
+            line.contains("largest angle of attack 1.000 mrad (ws0"),
+            "{line}"
+        );
+        assert!(
+            line.contains("rms of Σ Y (100 m): the run covered 99.0 m, less"),
+            "{line}"
+        );
+    }
+
+    /// The steady amplitude of a sine of `hz` through the 20 Hz filter at 1 kHz.
+    fn gain(hz: f64) -> f64 {
+        let mut filter = LowPass::new(FORCE_FILTER, 1e-3).unwrap();
+        let mut largest: f64 = 0.0;
+        for k in 0..4000 {
+            let t = k as f64 * 1e-3;
+            let y = filter.run((2.0 * std::f64::consts::PI * hz * t).sin());
+            if k >= 2000 {
+                largest = largest.max(y.abs());
+            }
+        }
+        largest
+    }
+
+    /// A fourth-order Butterworth response: flat in the pass band, 1/√2 at the cut-off,
+    /// (f0/f)⁴ well above it (the bilinear transform's warping makes it fall faster
+    /// near the Nyquist frequency); a constant passes unchanged from the first sample.
+    #[test]
+    fn the_force_filter_is_a_fourth_order_butterworth_at_20_hz() {
+        assert!((gain(2.0) - 1.0).abs() < 1e-3, "{}", gain(2.0));
+        assert!((gain(20.0) - 0.5f64.sqrt()).abs() < 5e-3, "{}", gain(20.0));
+        let above = gain(80.0);
+        assert!(
+            above < (20.0f64 / 80.0).powi(4) && above > 0.5 * (20.0f64 / 80.0).powi(4),
+            "{above}"
+        );
+        let mut filter = LowPass::new(FORCE_FILTER, 1e-3).unwrap();
+        for _ in 0..100 {
+            assert_eq!(filter.run(66.6e3), 66.6e3);
+        }
+        assert!(
+            LowPass::new(FORCE_FILTER, 0.03).is_err(),
+            "33 Hz sampling cannot carry 20 Hz"
+        );
+    }
+
+    /// Rows too far apart for the filter are refused, saying so; a row's columns are
+    /// found by name, and a missing one is named.
+    #[test]
+    fn rows_are_read_by_name_and_must_be_close_enough() {
+        let names: Vec<String> = ["V", "w.Y_over_Q", "w.Y", "w.Q", "ws.sum_Y", "ws.psi"]
+            .map(String::from)
+            .to_vec();
+        let fault = RowSafety::new(&names, 0.02, 1.0, 66e3).unwrap_err();
+        assert!(
+            fault.contains("rows every 0.02 s are too far apart"),
+            "{fault}"
+        );
+        let mut rows = RowSafety::new(&names, 1e-3, 1.0, 66e3).unwrap();
+        for k in 0..=3000 {
+            let t = k as f64 * 1e-3;
+            rows.row(t, &[10.0, 0.1, 6e3, 60e3, -5e3, 2e-3]);
+        }
+        let safety = rows.safety();
+        assert!((safety.distance - 30.0).abs() < 1e-9);
+        assert!((safety.forces[0].unwrap().value - 5e3).abs() < 1e-6);
+        assert!((safety.attack[0].unwrap().value - 2e-3).abs() < 1e-15);
+        let missing = RowSafety::new(&names[..5], 1e-3, 1.0, 66e3).unwrap_err();
+        assert_eq!(missing, "the rows have no quantity ws.psi");
     }
 }

@@ -5,6 +5,7 @@
 // backslashes.
 #![allow(rustdoc::broken_intra_doc_links)]
 
+mod assess;
 mod failure;
 mod output;
 mod parent;
@@ -30,7 +31,7 @@ use cooperrider_bogie::bogie::state::Body;
 use cooperrider_bogie::bogie::track_following::{rail_quantity_names, track_quantity_names};
 use cooperrider_bogie::derailment::NadalWatch;
 use cooperrider_bogie::integrator::{IntegratorOptions, Method, Statistics, DEFAULT_MAX_STEPS};
-use cooperrider_bogie::running_safety::RunningSafety;
+use cooperrider_bogie::running_safety::RowSafety;
 use cooperrider_bogie::simulation::{start_warnings, InitialState, StepBudget};
 use cooperrider_bogie::stability::analysis::StabilitySettings;
 use cooperrider_bogie::support::figure::Figure;
@@ -79,6 +80,10 @@ enum Command {
     /// The whole wagon: a car body on two bogies.
     #[command(subcommand)]
     Vehicle(VehicleCommand),
+    /// Run a set of track cases and judge each by its running-safety figures
+    /// (EN 14363-style) against their limits: one table, a row per case.
+    #[command(allow_hyphen_values = true)]
+    Assess(assess::AssessArgs),
 }
 
 /// The integration method.
@@ -336,6 +341,7 @@ fn main() -> ExitCode {
         Command::Stability(args) => stability::characteristic_speeds(args),
         Command::Bifurcation(args) => stability::bifurcation(args),
         Command::Vehicle(command) => vehicle::run(command),
+        Command::Assess(args) => assess::run(args),
     };
     if let Some((count, reason)) = workers::refusals() {
         eprintln!(
@@ -411,13 +417,8 @@ struct RunRecord {
     nadal: NadalWatch,
     /// Where each watched wheel's Y/Q is in a row.
     quotients: Vec<usize>,
-    safety: RunningSafety,
-    /// Where each wheelset's Σ Y is in a row.
-    forces: Vec<usize>,
-    /// The distance run, integrated from the rows' speeds (the first value of a row),
-    /// and the last row's time and speed.
-    distance: f64,
-    last: Option<(f64, f64)>,
+    /// The running-safety figures, or why rows this far apart give none.
+    safety: Result<RowSafety, String>,
     bar: Bar,
     t_end: f64,
 }
@@ -425,39 +426,23 @@ struct RunRecord {
 impl RunRecord {
     /// The CSV file `out` for `rows` rows of `names` (refused before it is made when they
     /// cannot fit), the watch of [`nadal_watch`], the running-safety figures of a vehicle
-    /// whose static wheel load is `wheel_load` \[N\], and the bar up to `t_end`.
+    /// whose static wheel load is `wheel_load` \[N\] from rows `interval` \[s\] apart, and
+    /// the bar up to `t_end`.
     fn create(
         out: &Path,
         names: &[String],
-        rows: u64,
+        (rows, interval): (u64, f64),
         (nadal, quotients): (NadalWatch, Vec<usize>),
         wheel_load: f64,
         t_end: f64,
     ) -> Result<Self, String> {
+        let safety = RowSafety::new(names, interval, PASSENGER_VEHICLE, wheel_load);
         let csv = CsvWriter::create(out, names, rows)?;
-        let forces: Vec<usize> = (0..names.len())
-            .filter(|&i| names[i].ends_with(".sum_Y"))
-            .collect();
-        let named = |columns: &[usize], suffix: &str| -> Vec<String> {
-            columns
-                .iter()
-                .map(|&i| names[i].trim_end_matches(suffix).to_string())
-                .collect()
-        };
-        let safety = RunningSafety::new(
-            named(&quotients, ".Y_over_Q"),
-            named(&forces, ".sum_Y"),
-            PASSENGER_VEHICLE,
-            wheel_load,
-        );
         Ok(RunRecord {
             csv,
             nadal,
             quotients,
             safety,
-            forces,
-            distance: 0.0,
-            last: None,
             bar: Bar::simulated_time(t_end),
             t_end,
         })
@@ -468,14 +453,9 @@ impl RunRecord {
         self.bar.simulated_to(t, self.t_end);
         self.nadal
             .sample(t, self.quotients.iter().map(|&i| values[i]));
-        let speed = values[0];
-        if let Some((t0, v0)) = self.last {
-            self.distance += 0.5 * (t - t0) * (v0 + speed);
+        if let Ok(safety) = &mut self.safety {
+            safety.row(t, values);
         }
-        self.last = Some((t, speed));
-        let pick = |columns: &[usize]| -> Vec<f64> { columns.iter().map(|&i| values[i]).collect() };
-        self.safety
-            .sample(self.distance, &pick(&self.quotients), &pick(&self.forces));
         self.csv.row(t, values)
     }
 
@@ -485,10 +465,13 @@ impl RunRecord {
         drop(self.bar);
         self.csv.finish()?;
         print_nadal(&self.nadal);
-        eprintln!(
-            "bogie: notice: running safety (EN 14363-style, α = {PASSENGER_VEHICLE}): {}",
-            self.safety
-        );
+        match &self.safety {
+            Ok(safety) => eprintln!(
+                "bogie: notice: running safety (EN 14363-style, α = {PASSENGER_VEHICLE}): {}",
+                safety.safety()
+            ),
+            Err(reason) => eprintln!("bogie: notice: running safety: not computed: {reason}"),
+        }
         Ok(())
     }
 }
@@ -546,6 +529,7 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     let t_end = args.run.t_end;
     let rows = simulation.output_points(t_end, args.run.output_interval)?;
     let wheel_load = setup.params.wheelset_static_load() / 2.0;
+    let rows = (rows, args.run.output_interval);
     let mut record = RunRecord::create(&args.run.out, &names, rows, watch, wheel_load, t_end)?;
     let mut values = Vec::with_capacity(names.len());
     let result = simulation.run(t_end, args.run.output_interval, |t, x| {

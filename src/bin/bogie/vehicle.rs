@@ -293,6 +293,7 @@ fn simulate(args: VehicleSimulateArgs) -> Result<(), Failure> {
         .output_points(t_end, args.run.output_interval)
         .map_err(|e| e.to_string())?;
     let wheel_load = setup.params.wheelset_static_load() / 2.0;
+    let rows = (rows, args.run.output_interval);
     let mut record = RunRecord::create(&args.run.out, &names, rows, watch, wheel_load, t_end)?;
     let result = simulation.run(t_end, args.run.output_interval, |t, x| {
         let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
@@ -325,6 +326,7 @@ fn cosimulate(
         .output_points(run.t_end, run.output_interval)
         .map_err(|e| e.to_string())?;
     let wheel_load = setup.params.wheelset_static_load() / 2.0;
+    let rows = (rows, run.output_interval);
     let mut record = RunRecord::create(&run.out, &names, rows, watch, wheel_load, run.t_end)?;
     let result = cosimulation.run(run.t_end, run.output_interval, |t, x| {
         let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
