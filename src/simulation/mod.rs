@@ -1,8 +1,10 @@
 //! The runs: the bogie's here (model set-up, the initial state, static equilibrium plus
 //! disturbance, stepping with dense output at a fixed output interval), the wagon's as one
 //! system in `wagon`, and the wagon co-simulated by the FMUs' master loop in
-//! `cosimulation`.
+//! `cosimulation`, and a set of track cases judged by their running-safety figures in
+//! `assessment`.
 
+pub mod assessment;
 pub mod cosimulation;
 pub mod curving;
 pub mod track_setup;
