@@ -78,6 +78,37 @@ impl LowPass {
         let [first, second] = &mut self.sections;
         start + second.run(first.run(x - start))
     }
+
+    /// Its state as numbers: each section's two, then the start (a flag and it).
+    fn write(&self, out: &mut Vec<f64>) {
+        for section in &self.sections {
+            out.extend([section.s1, section.s2]);
+        }
+        out.extend([
+            f64::from(u8::from(self.start.is_some())),
+            self.start.unwrap_or(0.0),
+        ]);
+    }
+
+    /// This filter in the state [`LowPass::write`] wrote, read from `values`.
+    fn read(&self, values: &mut std::slice::Iter<f64>) -> Result<Self, String> {
+        let mut next = || values.next().copied().ok_or("the stored filter ends early");
+        let mut filter = self.clone();
+        for section in &mut filter.sections {
+            section.s1 = next()?;
+            section.s2 = next()?;
+        }
+        let (flag, start) = (next()?, next()?);
+        let finite = filter
+            .sections
+            .iter()
+            .all(|s| s.s1.is_finite() && s.s2.is_finite());
+        if !finite || !start.is_finite() || !(flag == 0.0 || flag == 1.0) {
+            return Err("the stored filter is not finite".to_string());
+        }
+        filter.start = (flag == 1.0).then_some(start);
+        Ok(filter)
+    }
 }
 
 /// Prud'homme's limit of the lateral track-shifting force Σ Y \[N\] for a static wheel
@@ -114,7 +145,7 @@ impl Window {
         self.sum += v;
         self.squares += v * v;
         while let Some(&(old, value)) = self.samples.front() {
-            if old > s - self.width {
+            if old > s - self.width && self.samples.len() <= MAX_WINDOW_SAMPLES {
                 break;
             }
             self.samples.pop_front();
@@ -129,7 +160,60 @@ impl Window {
         let variance = (self.squares / n - mean * mean).max(0.0);
         Some((mean, variance.sqrt()))
     }
+
+    /// The mean of the samples in the window so far, full or not; 0 before the first.
+    fn mean_so_far(&self) -> f64 {
+        if self.samples.is_empty() {
+            0.0
+        } else {
+            self.sum / self.samples.len() as f64
+        }
+    }
+
+    /// Its state as numbers: the first sample's distance (a flag and it), the sums, the
+    /// count and the samples.
+    fn write(&self, out: &mut Vec<f64>) {
+        out.extend([
+            f64::from(u8::from(self.first.is_some())),
+            self.first.unwrap_or(0.0),
+            self.sum,
+            self.squares,
+            self.samples.len() as f64,
+        ]);
+        out.extend(self.samples.iter().flat_map(|&(s, v)| [s, v]));
+    }
+
+    /// The window of `width` written by [`Window::write`], read from `values`.
+    fn read(width: f64, values: &mut std::slice::Iter<f64>) -> Result<Self, String> {
+        let mut next = || values.next().copied().ok_or("the stored window ends early");
+        let (flag, first, sum, squares, n) = (next()?, next()?, next()?, next()?, next()?);
+        if !(n >= 0.0 && n <= MAX_WINDOW_SAMPLES as f64 + 1.0 && n.fract() == 0.0) {
+            return Err(format!("the stored window claims {n} samples"));
+        }
+        let mut samples = VecDeque::with_capacity(n as usize);
+        for _ in 0..n as usize {
+            samples.push_back((next()?, next()?));
+        }
+        let finite = [first, sum, squares]
+            .iter()
+            .chain(samples.iter().flat_map(|(s, v)| [s, v]))
+            .all(|v| v.is_finite());
+        if !finite || !(flag == 0.0 || flag == 1.0) {
+            return Err("the stored window is not finite".to_string());
+        }
+        Ok(Self {
+            width,
+            samples,
+            sum,
+            squares,
+            first: (flag == 1.0).then_some(first),
+        })
+    }
 }
+
+/// The most samples a window holds: 2 m at 1 ms below 0.01 m/s, far below the model's
+/// valid speeds (1 m/s and more); a slower run's window holds its last 200 s.
+const MAX_WINDOW_SAMPLES: usize = 200_000;
 
 /// The largest value seen and where.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -533,6 +617,140 @@ impl RowSafety {
     }
 }
 
+/// The interval of the on-line figures' samples \[s\]: 1 ms, as the command line's rows.
+pub const ONLINE_INTERVAL: f64 = 1e-3;
+
+/// The on-line figures' names, as the FMU's outputs: each wheel's 2 m mean of Y/Q, then
+/// each wheelset's of Σ Y \[N\].
+pub const ONLINE_NAMES: [&str; 6] = [
+    "front.left.Y_over_Q_2m",
+    "front.right.Y_over_Q_2m",
+    "rear.left.Y_over_Q_2m",
+    "rear.right.Y_over_Q_2m",
+    "front.sum_Y_2m",
+    "rear.sum_Y_2m",
+];
+
+/// The figures a run gives at any moment, for an FMU's outputs: the current 2 m sliding
+/// mean of each wheel's Y/Q and each wheelset's Σ Y, through the [`FORCE_FILTER`], over
+/// samples every [`ONLINE_INTERVAL`] of absolute time (k · 1 ms, whatever the master's
+/// steps), taken from the integrator's dense output within the steps. Before the run has
+/// covered 2 m the mean is over what it has covered.
+#[derive(Debug, Clone)]
+pub struct OnlineMeans {
+    filters: [LowPass; 6],
+    windows: [Window; 6],
+    /// The distance run and the last sample's time and speed.
+    distance: f64,
+    last: Option<(f64, f64)>,
+    /// The grid index k of the next sample, at k · [`ONLINE_INTERVAL`].
+    next: u64,
+}
+
+impl OnlineMeans {
+    /// The figures of a run starting at `t0` \[s\]: its first sample is the first grid
+    /// point at or after `t0`.
+    pub fn new(t0: f64) -> Self {
+        // 1 ms carries the 20 Hz filter: a constant of this file, tested.
+        let filter = LowPass::new(FORCE_FILTER, ONLINE_INTERVAL)
+            .unwrap_or_else(|_| unreachable!("1 ms carries the 20 Hz filter"));
+        Self {
+            filters: std::array::from_fn(|_| filter.clone()),
+            windows: std::array::from_fn(|_| Window::new(MEAN_WINDOW)),
+            distance: 0.0,
+            last: None,
+            next: Self::first_index(t0),
+        }
+    }
+
+    /// The first grid index at or after `t`; 0 before 0.
+    fn first_index(t: f64) -> u64 {
+        // `as` saturates a NaN to 0 and a huge time to u64::MAX; the runs' times are
+        // finite and their grids far below 2^53 points.
+        (t / ONLINE_INTERVAL).ceil().max(0.0) as u64
+    }
+
+    /// The time of the next sample \[s\].
+    pub fn next_time(&self) -> f64 {
+        self.next as f64 * ONLINE_INTERVAL
+    }
+
+    /// The sample at the next grid time, at `speed` \[m/s\]: each wheel's Y/Q (front
+    /// left, front right, rear left, rear right) and each wheelset's Σ Y \[N\].
+    pub fn sample(&mut self, speed: f64, values: [f64; 6]) {
+        let t = self.next_time();
+        if let Some((t0, v0)) = self.last {
+            self.distance += 0.5 * (t - t0) * (v0 + speed);
+        }
+        self.last = Some((t, speed));
+        for ((filter, window), value) in self.filters.iter_mut().zip(&mut self.windows).zip(values)
+        {
+            window.push(self.distance, filter.run(value));
+        }
+        self.next += 1;
+    }
+
+    /// The current means, in the order of [`ONLINE_NAMES`].
+    pub fn means(&self) -> [f64; 6] {
+        std::array::from_fn(|k| self.windows[k].mean_so_far())
+    }
+
+    /// Its whole state as numbers, for an FMU state.
+    pub fn to_values(&self) -> Vec<f64> {
+        let mut out = Vec::new();
+        for filter in &self.filters {
+            filter.write(&mut out);
+        }
+        for window in &self.windows {
+            window.write(&mut out);
+        }
+        let (t, v) = self.last.unwrap_or((0.0, 0.0));
+        out.extend([
+            self.distance,
+            f64::from(u8::from(self.last.is_some())),
+            t,
+            v,
+            self.next as f64,
+        ]);
+        out
+    }
+
+    /// The figures [`OnlineMeans::to_values`] wrote; an error naming what is damaged.
+    pub fn from_values(values: &[f64]) -> Result<Self, String> {
+        let mut rest = values.iter();
+        let fresh = Self::new(0.0);
+        let mut filters = fresh.filters.clone();
+        for filter in &mut filters {
+            *filter = filter.read(&mut rest)?;
+        }
+        let mut windows = fresh.windows.clone();
+        for window in &mut windows {
+            *window = Window::read(MEAN_WINDOW, &mut rest)?;
+        }
+        let tail: Vec<f64> = rest.copied().collect();
+        let [distance, flag, t, v, next] = tail[..] else {
+            return Err(format!(
+                "the stored running-safety figures end with {} numbers, not 5",
+                tail.len()
+            ));
+        };
+        let whole = next >= 0.0 && next.fract() == 0.0 && next <= 9_007_199_254_740_992.0;
+        if ![distance, t, v].iter().all(|x| x.is_finite())
+            || !whole
+            || !(flag == 0.0 || flag == 1.0)
+        {
+            return Err("the stored running-safety figures are not finite".to_string());
+        }
+        Ok(Self {
+            filters,
+            windows,
+            distance,
+            last: (flag == 1.0).then_some((t, v)),
+            next: next as u64,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -718,5 +936,47 @@ mod tests {
         assert!((safety.attack[0].unwrap().value - 2e-3).abs() < 1e-15);
         let missing = RowSafety::new(&names[..5], 1e-3, 1.0, 66e3).unwrap_err();
         assert_eq!(missing, "the rows have no quantity ws.psi");
+    }
+
+    /// The on-line figures' state read back continues bit for bit; a damaged one (cut
+    /// short, a NaN, a count beyond reason, numbers left over) is refused, saying what.
+    #[test]
+    fn the_online_means_state_round_trips_and_damage_is_refused() {
+        let mut means = OnlineMeans::new(0.0005);
+        assert_eq!(means.next_time(), 0.001);
+        let sample = |k: usize| {
+            let x = k as f64 * 1e-3;
+            [0.1 * x.sin(), 0.2, -0.1, 0.3 * x.cos(), 5e3 * x.sin(), -2e3]
+        };
+        for k in 0..300 {
+            means.sample(40.0, sample(k));
+        }
+        let values = means.to_values();
+        let mut copy = OnlineMeans::from_values(&values).unwrap();
+        for k in 300..400 {
+            means.sample(40.0, sample(k));
+            copy.sample(40.0, sample(k));
+        }
+        let bits = |m: &OnlineMeans| m.means().map(f64::to_bits);
+        assert_eq!(bits(&means), bits(&copy));
+        assert_eq!(means.next_time(), copy.next_time());
+        let fault = OnlineMeans::from_values(&values[..values.len() - 7]).unwrap_err();
+        assert!(fault.contains("ends") || fault.contains("not 5"), "{fault}");
+        let mut nan = values.clone();
+        nan[1] = f64::NAN;
+        assert!(OnlineMeans::from_values(&nan)
+            .unwrap_err()
+            .contains("not finite"));
+        let mut huge = values.clone();
+        // The first window's count, after the six filters' six numbers.
+        huge[36 + 4] = 1e12;
+        assert!(OnlineMeans::from_values(&huge)
+            .unwrap_err()
+            .contains("claims"));
+        let mut longer = values.clone();
+        longer.push(0.0);
+        assert!(OnlineMeans::from_values(&longer)
+            .unwrap_err()
+            .contains("not 5"));
     }
 }

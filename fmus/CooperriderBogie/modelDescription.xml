@@ -791,11 +791,36 @@
     <ScalarVariable name="rear.rail.gauge_rate" valueReference="230" causality="input" variability="continuous" description="rear wheelset: the time rate of rear.rail.gauge: the rails' velocity in the contact, and the value's slope over the next step">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
+    <!-- 188 -->
+    <ScalarVariable name="front.left.Y_over_Q_2m" valueReference="231" causality="output" variability="continuous" description="front wheelset, left wheel: the 2 m sliding mean of Y/Q through EN 14363's 20 Hz low-pass filter, sampled every 1 ms of absolute time within the steps (docs/track.md, Running-safety figures); over the distance covered while less than 2 m, 0 before the first step">
+      <Real/>
+    </ScalarVariable>
+    <!-- 189 -->
+    <ScalarVariable name="front.right.Y_over_Q_2m" valueReference="232" causality="output" variability="continuous" description="front wheelset, right wheel: the 2 m sliding mean of Y/Q through EN 14363's 20 Hz low-pass filter, sampled every 1 ms of absolute time within the steps (docs/track.md, Running-safety figures); over the distance covered while less than 2 m, 0 before the first step">
+      <Real/>
+    </ScalarVariable>
+    <!-- 190 -->
+    <ScalarVariable name="rear.left.Y_over_Q_2m" valueReference="233" causality="output" variability="continuous" description="rear wheelset, left wheel: the 2 m sliding mean of Y/Q through EN 14363's 20 Hz low-pass filter, sampled every 1 ms of absolute time within the steps (docs/track.md, Running-safety figures); over the distance covered while less than 2 m, 0 before the first step">
+      <Real/>
+    </ScalarVariable>
+    <!-- 191 -->
+    <ScalarVariable name="rear.right.Y_over_Q_2m" valueReference="234" causality="output" variability="continuous" description="rear wheelset, right wheel: the 2 m sliding mean of Y/Q through EN 14363's 20 Hz low-pass filter, sampled every 1 ms of absolute time within the steps (docs/track.md, Running-safety figures); over the distance covered while less than 2 m, 0 before the first step">
+      <Real/>
+    </ScalarVariable>
+    <!-- 192 -->
+    <ScalarVariable name="front.sum_Y_2m" valueReference="235" causality="output" variability="continuous" description="front wheelset: the 2 m sliding mean of the track-shifting force Σ Y through EN 14363's 20 Hz low-pass filter, sampled every 1 ms of absolute time within the steps (docs/track.md, Running-safety figures; Prud'homme's limit 54.4 kN); over the distance covered while less than 2 m, 0 before the first step">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 193 -->
+    <ScalarVariable name="rear.sum_Y_2m" valueReference="236" causality="output" variability="continuous" description="rear wheelset: the 2 m sliding mean of the track-shifting force Σ Y through EN 14363's 20 Hz low-pass filter, sampled every 1 ms of absolute time within the steps (docs/track.md, Running-safety figures; Prud'homme's limit 54.4 kN); over the distance covered while less than 2 m, 0 before the first step">
+      <Real unit="N"/>
+    </ScalarVariable>
   </ModelVariables>
   <!-- Outputs: none depends on an input within zero time. Each is the state at the
        communication point; an input set there applies over the next step.
-       InitialUnknowns: the start's velocities and the step counters depend on no known
-       (every velocity starts at 0); every other output on the inputs and parameters,
+       InitialUnknowns: the start's velocities, the step counters and the running-safety
+       means depend on no known (every velocity starts at 0, the means at 0 before the
+       first step); every other output on the inputs and parameters,
        through the static equilibrium, so it lists none (all knowns).
        tests/python/test_model_structure.py measures both against the FMU. -->
   <ModelStructure>
@@ -905,6 +930,12 @@
       <Unknown index="169" dependencies=""/>
       <Unknown index="170" dependencies=""/>
       <Unknown index="171" dependencies=""/>
+      <Unknown index="188" dependencies=""/>
+      <Unknown index="189" dependencies=""/>
+      <Unknown index="190" dependencies=""/>
+      <Unknown index="191" dependencies=""/>
+      <Unknown index="192" dependencies=""/>
+      <Unknown index="193" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="45"/>
@@ -1012,6 +1043,12 @@
       <Unknown index="169"/>
       <Unknown index="170"/>
       <Unknown index="171"/>
+      <Unknown index="188" dependencies=""/>
+      <Unknown index="189" dependencies=""/>
+      <Unknown index="190" dependencies=""/>
+      <Unknown index="191" dependencies=""/>
+      <Unknown index="192" dependencies=""/>
+      <Unknown index="193" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

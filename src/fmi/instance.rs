@@ -250,6 +250,11 @@ impl<M: FmuModel> Core<M> {
     pub fn settings(&self) -> &M::Settings {
         &self.settings
     }
+
+    /// The run, once initialisation has built it.
+    pub fn run(&self) -> Option<&M::Run> {
+        self.run.get()
+    }
 }
 
 /// The variable and binding behind each value reference, per type.

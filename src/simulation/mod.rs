@@ -31,6 +31,7 @@ use crate::integrator::{
     IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem, Solver,
     Statistics,
 };
+use crate::running_safety::OnlineMeans;
 use crate::support::figure::{Figure, Rounded};
 use crate::table::ContactTable;
 
@@ -590,6 +591,55 @@ impl Simulation {
         advance_within(&mut self.solver, &self.bogie, t, max_steps).map_err(|e| self.grid_failed(e))
     }
 
+    /// As [`Simulation::advance_within`], and after each accepted step `sampler` takes
+    /// its samples that the step passed, from the integrator's dense output: the steps
+    /// are the same as without it. A sample's failure ends the advance with
+    /// [`SimulationError::Output`] at its time.
+    pub fn advance_sampled(
+        &mut self,
+        t: f64,
+        max_steps: u64,
+        sampler: &mut dyn StepSampler,
+    ) -> Result<(), SimulationError> {
+        let from = self.solver.time();
+        let mut x = [0.0; STATES];
+        let mut steps = 0u64;
+        self.take_samples(sampler, &mut x)?;
+        while self.solver.time() < t {
+            if steps >= max_steps {
+                return Err(SimulationError::StepBudget(StepBudget {
+                    steps,
+                    from,
+                    reached: self.solver.time(),
+                    target: t,
+                }));
+            }
+            self.step(t)?;
+            steps += 1;
+            self.take_samples(sampler, &mut x)?;
+        }
+        Ok(())
+    }
+
+    /// The samples of `sampler` due by now, `x` their scratch state.
+    fn take_samples(
+        &self,
+        sampler: &mut dyn StepSampler,
+        x: &mut [f64; STATES],
+    ) -> Result<(), SimulationError> {
+        let now = self.solver.time();
+        while sampler.next_time() <= now {
+            let time = sampler.next_time();
+            if !self.solver.dense_output(time, x) {
+                *x = *self.solver.state();
+            }
+            sampler
+                .take(&self.bogie, time, x)
+                .map_err(|message| SimulationError::Output { time, message })?;
+        }
+        Ok(())
+    }
+
     /// The number of rows [`Simulation::run`] would output from now to `t_end` every
     /// `interval`, or the setup error it would stop with: for a caller to check the
     /// plan before it makes anything.
@@ -618,6 +668,40 @@ impl Simulation {
             GridError::StepBudget(budget) => SimulationError::StepBudget(budget),
             GridError::Integration(error) => self.failed(error),
         }
+    }
+}
+
+/// What takes samples of a run within its steps, at times of its own
+/// ([`Simulation::advance_sampled`]): the FMU's on-line running-safety figures.
+pub trait StepSampler {
+    /// The time of the next sample \[s\].
+    fn next_time(&self) -> f64;
+    /// The sample at `time`, the state `x` there; it moves the next time on.
+    fn take(&mut self, bogie: &Bogie, time: f64, x: &[f64; STATES]) -> Result<(), String>;
+}
+
+/// The on-line running-safety figures sample each wheel's Y/Q and each wheelset's Σ Y.
+impl StepSampler for OnlineMeans {
+    fn next_time(&self) -> f64 {
+        OnlineMeans::next_time(self)
+    }
+
+    fn take(&mut self, bogie: &Bogie, time: f64, x: &[f64; STATES]) -> Result<(), String> {
+        let snapshot = Snapshot::evaluate(bogie, time, x)
+            .map_err(|e| format!("the running-safety sample at t = {} s: {e}", Figure(time)))?;
+        let quotient = |w: usize, s: usize| snapshot.wheels[w][s].derailment_quotient;
+        self.sample(
+            snapshot.speed,
+            [
+                quotient(0, 0),
+                quotient(0, 1),
+                quotient(1, 0),
+                quotient(1, 1),
+                snapshot.sum_y[0],
+                snapshot.sum_y[1],
+            ],
+        );
+        Ok(())
     }
 }
 

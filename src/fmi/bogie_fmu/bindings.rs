@@ -8,7 +8,9 @@ use crate::bogie::params::{Parameters, PARAMETERS};
 use crate::bogie::report::{quantity_names, QUANTITY_COUNT};
 use crate::bogie::state::{Body, Coordinate};
 use crate::bogie::track_following::{track_quantity_names, GivenRails};
+use crate::fmi::bogie_fmu::TRACK_OUTPUTS;
 use crate::integrator::Method;
+use crate::running_safety::ONLINE_NAMES;
 use crate::simulation::track_setup::{with_given_rails, TrackOptions, FMU_PARAMETERS};
 use crate::simulation::InitialState;
 use crate::support::figure::Figure;
@@ -62,6 +64,8 @@ pub enum BogieBinding {
     Track(TrackParameter),
     /// A track quantity: index into [`track_quantity_names`].
     TrackOutput(usize),
+    /// The k-th on-line running-safety figure (`running_safety::ONLINE_NAMES`).
+    SafetyOutput(usize),
     /// A rail input `<front|rear>.rail.<channel>[_rate]`: the wheelset (0 front, 1 rear)
     /// and the index into [`RAIL_INPUTS`].
     Rail(usize, usize),
@@ -101,9 +105,9 @@ impl BogieBinding {
             BogieBinding::Speed | BogieBinding::CarBody(_) | BogieBinding::Rail(..) => {
                 (Kind::Real, Causality::Input)
             }
-            BogieBinding::Output(_) | BogieBinding::TrackOutput(_) => {
-                (Kind::Real, Causality::Output)
-            }
+            BogieBinding::Output(_)
+            | BogieBinding::TrackOutput(_)
+            | BogieBinding::SafetyOutput(_) => (Kind::Real, Causality::Output),
             BogieBinding::Statistic(_) => (Kind::Integer, Causality::Output),
             BogieBinding::ContactForces | BogieBinding::Fixed(_) => {
                 (Kind::Boolean, Causality::Parameter)
@@ -182,6 +186,9 @@ fn resolve(name: &str) -> Option<BogieBinding> {
     }
     if let Some(k) = track_quantity_names().iter().position(|n| n == name) {
         return Some(BogieBinding::TrackOutput(k));
+    }
+    if let Some(k) = ONLINE_NAMES.iter().position(|n| *n == name) {
+        return Some(BogieBinding::SafetyOutput(k));
     }
     let engine_name = if name == ACTUAL_SPEED { "V" } else { name };
     quantity_names()
@@ -488,9 +495,10 @@ impl FmuSettings for BogieSettings {
             BogieBinding::TrackFile => Value::String(&self.track_file),
             BogieBinding::Track(p) => Value::Real(self.track[p as usize]),
             BogieBinding::Rail(w, k) => Value::Real(self.rails[w][k]),
-            BogieBinding::Output(_) | BogieBinding::TrackOutput(_) | BogieBinding::Statistic(_) => {
-                return None
-            }
+            BogieBinding::Output(_)
+            | BogieBinding::TrackOutput(_)
+            | BogieBinding::SafetyOutput(_)
+            | BogieBinding::Statistic(_) => return None,
         })
     }
 
@@ -507,6 +515,7 @@ impl FmuSettings for BogieSettings {
         match binding {
             BogieBinding::Output(k) => Some(k),
             BogieBinding::TrackOutput(k) => Some(QUANTITY_COUNT + k),
+            BogieBinding::SafetyOutput(k) => Some(QUANTITY_COUNT + TRACK_OUTPUTS + k),
             _ => None,
         }
     }

@@ -1,5 +1,5 @@
-//! The bogie FMU, `CooperriderBogie.fmu`: the engine's [`Simulation`] behind the FMI
-//! layer, in the three parts of [`super::model`]: `bindings` what each variable of its
+//! The bogie FMU, `CooperriderBogie.fmu`: the engine's [`Simulation`] and its on-line
+//! running-safety figures ([`BogieRun`]) behind the FMI layer, in the three parts of [`super::model`]: `bindings` what each variable of its
 //! `modelDescription.xml` means and what it sets ([`BogieSettings`], the
 //! [`super::model::FmuSettings`]), this module the run (built, stepped, tuned, read: the
 //! [`FmuModel`]), `state` how both are saved in an FMU state ([`state::BogieState`]).
@@ -14,6 +14,7 @@ use crate::bogie::model::ModelError;
 use crate::bogie::report::{Snapshot, CONTACT_QUANTITIES, QUANTITY_COUNT};
 use crate::bogie::speed::LOWEST_VALID_SPEED;
 use crate::integrator::IntegrationError;
+use crate::running_safety::{OnlineMeans, ONLINE_NAMES};
 use crate::simulation::{low_speed_warning, start_warnings, Simulation, SimulationError};
 use crate::support::figure::Figure;
 use crate::table::{rounded_metres, ContactTable};
@@ -25,9 +26,19 @@ use bindings::{BogieBinding, BogieSettings, Statistic, CAR_BODY_SLOTS, SPEED_SLO
 /// The bogie as an FMU.
 pub struct BogieFmu;
 
-/// The real outputs: the engine's reported quantities, then each body's s, κ and cant.
-pub const OUTPUTS: usize = QUANTITY_COUNT + TRACK_OUTPUTS;
-const TRACK_OUTPUTS: usize = 3 * crate::bogie::track_following::TRACK_QUANTITIES.len();
+/// The real outputs: the engine's reported quantities, then each body's s, κ and cant,
+/// then the on-line running-safety figures.
+pub const OUTPUTS: usize = QUANTITY_COUNT + TRACK_OUTPUTS + SAFETY_OUTPUTS;
+pub const TRACK_OUTPUTS: usize = 3 * crate::bogie::track_following::TRACK_QUANTITIES.len();
+const SAFETY_OUTPUTS: usize = ONLINE_NAMES.len();
+
+/// A running bogie FMU: the engine's run, and the running-safety figures it gives at
+/// every communication point, sampled within its steps.
+#[derive(Debug, Clone)]
+pub struct BogieRun {
+    pub simulation: Simulation,
+    pub safety: OnlineMeans,
+}
 
 /// The contact table last loaded, by path; kept until fmi2Reset.
 pub type TableCache = Option<(PathBuf, Arc<ContactTable>)>;
@@ -81,17 +92,17 @@ impl FmuModel for BogieFmu {
     const DESCRIPTION: &'static ModelDescription = &BOGIE;
 
     type Settings = BogieSettings;
-    type Run = Simulation;
+    type Run = BogieRun;
     type Rates = [f64; 9];
     type Outputs = [f64; OUTPUTS];
     type Cache = TableCache;
     type State = state::BogieState;
 
-    fn integer_output(run: Option<&Simulation>, binding: BogieBinding) -> Option<u64> {
+    fn integer_output(run: Option<&BogieRun>, binding: BogieBinding) -> Option<u64> {
         let BogieBinding::Statistic(which) = binding else {
             return None;
         };
-        let stats = run.map(Simulation::statistics).unwrap_or_default();
+        let stats = run.map(|r| r.simulation.statistics()).unwrap_or_default();
         Some(match which {
             Statistic::AcceptedSteps => stats.accepted_steps,
             Statistic::RejectedSteps => stats.rejected_steps,
@@ -103,27 +114,35 @@ impl FmuModel for BogieFmu {
         services: Services<TableCache>,
         settings: &BogieSettings,
         start_time: f64,
-    ) -> Result<Simulation, String> {
+    ) -> Result<BogieRun, String> {
         let table = table(services, settings)?;
         let setup = settings.setup_on_track(start_time)?;
-        setup.build(table).map_err(|e| e.to_string())
+        let simulation = setup.build(table).map_err(|e| e.to_string())?;
+        Ok(BogieRun {
+            simulation,
+            safety: OnlineMeans::new(start_time),
+        })
     }
 
-    fn start_warnings(run: &Simulation, settings: &BogieSettings) -> Vec<String> {
-        start_warnings(run, settings.initial_state)
+    fn start_warnings(run: &BogieRun, settings: &BogieSettings) -> Vec<String> {
+        start_warnings(&run.simulation, settings.initial_state)
     }
 
-    fn tune(run: &mut Simulation, settings: &BogieSettings) -> Result<(), String> {
-        run.set_params(settings.params).map_err(|e| e.to_string())
+    fn tune(run: &mut BogieRun, settings: &BogieSettings) -> Result<(), String> {
+        run.simulation
+            .set_params(settings.params)
+            .map_err(|e| e.to_string())
     }
 
-    fn time(run: &Simulation) -> f64 {
-        run.time()
+    fn time(run: &BogieRun) -> f64 {
+        run.simulation.time()
     }
 
-    /// The spec's quantities, then the track's (0 on the spec's track).
-    fn outputs(run: &Simulation, costly: bool) -> Result<[f64; OUTPUTS], String> {
-        let (bogie, time, x) = (run.bogie(), run.time(), run.state());
+    /// The spec's quantities, then the track's (0 on the spec's track), then the
+    /// running-safety figures.
+    fn outputs(run: &BogieRun, costly: bool) -> Result<[f64; OUTPUTS], String> {
+        let sim = &run.simulation;
+        let (bogie, time, x) = (sim.bogie(), sim.time(), sim.state());
         let snapshot = if costly {
             Snapshot::evaluate(bogie, time, x)
         } else {
@@ -132,8 +151,9 @@ impl FmuModel for BogieFmu {
         let mut out = [0.0; OUTPUTS];
         out[..QUANTITY_COUNT].copy_from_slice(&snapshot.map_err(|e| e.to_string())?.values());
         if let Some(track) = bogie.track_terms(time).map_err(|e| e.to_string())? {
-            out[QUANTITY_COUNT..].copy_from_slice(&track.values());
+            out[QUANTITY_COUNT..QUANTITY_COUNT + TRACK_OUTPUTS].copy_from_slice(&track.values());
         }
+        out[QUANTITY_COUNT + TRACK_OUTPUTS..].copy_from_slice(&run.safety.means());
         Ok(out)
     }
 
@@ -143,7 +163,7 @@ impl FmuModel for BogieFmu {
     }
 
     fn step(
-        sim: &mut Simulation,
+        run: &mut BogieRun,
         settings: &BogieSettings,
         rates: &[f64; 9],
         now: f64,
@@ -154,11 +174,15 @@ impl FmuModel for BogieFmu {
         car_body_rates.copy_from_slice(&rates[CAR_BODY_SLOTS..]);
         let car_body = settings.car_body_input(car_body_rates, now);
         let budget = settings.max_internal_steps;
+        let BogieRun {
+            simulation: sim,
+            safety,
+        } = run;
         let result = sim
             .set_speed(profile)
             .and_then(|()| sim.set_car_body(car_body))
             .and_then(|()| sim.set_rails(settings.given_rails(now)))
-            .and_then(|()| sim.advance_within(target, budget));
+            .and_then(|()| sim.advance_sampled(target, budget, safety));
         let reached = sim.time();
         let error = match result {
             Ok(()) => {
@@ -235,6 +259,9 @@ impl FmuModel for BogieFmu {
                 ),
                 false,
             ),
+            // A running-safety sample within the step failed (a wheel off the table
+            // between two accepted steps): the figures cannot go on, nor the run.
+            (SimulationError::Output { .. }, _) => (error.to_string(), true),
             _ => return StepOutcome::Error(error.to_string()),
         };
         StepOutcome::Discard { why, ends_the_run }
@@ -243,3 +270,6 @@ impl FmuModel for BogieFmu {
 
 #[cfg(test)]
 mod track_tests;
+
+#[cfg(test)]
+mod safety_tests;

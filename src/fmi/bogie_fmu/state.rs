@@ -1,5 +1,6 @@
-//! The bogie's part of a serialized FMU state: its settings and its simulation (the
-//! engine's parameters, speed profile, options, car-body input, track and integrator). The
+//! The bogie's part of a serialized FMU state: its settings and its run (the engine's
+//! parameters, speed profile, options, car-body input, track and integrator, and the
+//! running-safety figures' filters and windows). The
 //! contact table is not stored, only its fingerprint: the state names the table (the
 //! `contact_table` setting) and is refused if the table found there differs.
 
@@ -14,13 +15,14 @@ use crate::fmi::model::{FmuStatePayload, Services};
 use crate::integrator::{
     IntegratorOptions, IntegratorSnapshot, JacobianSnapshot, Method, Statistics,
 };
+use crate::running_safety::OnlineMeans;
 use crate::simulation::{InitialState, Simulation};
 use crate::track::irregularities::MeasuredGeometry;
 use crate::track::Alignment;
 use std::sync::Arc;
 
 use super::bindings::BogieSettings;
-use super::TableCache;
+use super::{BogieRun, TableCache};
 
 /// What a serialized simulation carries besides the table.
 pub struct SavedSimulation {
@@ -31,6 +33,7 @@ pub struct SavedSimulation {
     pub car_body: CarBodyInput,
     pub track: Option<TrackFollowing>,
     pub integrator: IntegratorSnapshot<STATES>,
+    pub safety: OnlineMeans,
 }
 
 fn write_params(w: &mut Writer, p: &Parameters) {
@@ -253,9 +256,9 @@ pub struct BogieState;
 
 impl FmuStatePayload for BogieState {
     const MAGIC: &'static [u8; 8] = b"CBOGIEST";
-    const FORMAT: u32 = 5;
+    const FORMAT: u32 = 6;
     type Settings = BogieSettings;
-    type Run = Simulation;
+    type Run = BogieRun;
     type Cache = TableCache;
     type Saved = SavedSimulation;
 
@@ -349,7 +352,8 @@ impl FmuStatePayload for BogieState {
         })
     }
 
-    fn save(p: &mut Writer, sim: &Simulation) {
+    fn save(p: &mut Writer, run: &BogieRun) {
+        let sim = &run.simulation;
         let bogie = sim.bogie();
         p.u64(bogie.table().fingerprint());
         write_params(p, bogie.params());
@@ -375,6 +379,9 @@ impl FmuStatePayload for BogieState {
             write_rails(p, track.rails.as_ref());
         }
         write_integrator(p, &sim.integrator().snapshot());
+        let safety = run.safety.to_values();
+        p.u64(safety.len() as u64);
+        p.f64s(&safety);
     }
 
     fn read_saved(r: &mut Reader) -> Result<SavedSimulation, StateError> {
@@ -421,6 +428,13 @@ impl FmuStatePayload for BogieState {
             None
         };
         let integrator = read_integrator(r)?;
+        let n = r.u64()?;
+        // Each number takes 8 bytes: a count beyond what is left is a damaged state,
+        // refused before anything is allocated for it.
+        if n > (r.remaining() / 8) as u64 {
+            return Err(format!("the saved running-safety figures claim {n} numbers").into());
+        }
+        let safety = OnlineMeans::from_values(&r.f64_vec(n as usize)?)?;
         Ok(SavedSimulation {
             table_fingerprint,
             params,
@@ -429,6 +443,7 @@ impl FmuStatePayload for BogieState {
             car_body,
             track,
             integrator,
+            safety,
         })
     }
 
@@ -438,7 +453,7 @@ impl FmuStatePayload for BogieState {
         services: Services<TableCache>,
         settings: &BogieSettings,
         saved: SavedSimulation,
-    ) -> Result<Simulation, String> {
+    ) -> Result<BogieRun, String> {
         let table = super::table(services, settings)
             .map_err(|e| format!("the contact table of the state cannot be loaded: {e}"))?;
         if table.fingerprint() != saved.table_fingerprint {
@@ -450,7 +465,10 @@ impl FmuStatePayload for BogieState {
             .set_car_body(saved.car_body)
             .map_err(|e| e.to_string())?;
         bogie.set_track(saved.track).map_err(|e| e.to_string())?;
-        Simulation::restore(bogie, &saved.integrator)
+        Ok(BogieRun {
+            simulation: Simulation::restore(bogie, &saved.integrator)?,
+            safety: saved.safety,
+        })
     }
 }
 

@@ -1,0 +1,153 @@
+//! The bogie FMU's on-line running-safety outputs: in a steady curve they are the curving
+//! state's own Y/Q and Σ Y; they do not depend on the master's communication step beyond
+//! the integration's tolerance; an FMU state carries their filters and windows bit for
+//! bit.
+
+use super::BogieFmu;
+use crate::bogie::curving::CurvingReport;
+use crate::fmi::description::BOGIE;
+use crate::fmi::instance::{Instance, Slave, Status};
+use crate::running_safety::ONLINE_NAMES;
+
+fn vr(name: &str) -> u32 {
+    BOGIE
+        .by_name(name)
+        .map(|v| v.value_reference)
+        .unwrap_or_else(|| panic!("no variable {name}"))
+}
+
+fn project_table() -> String {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rsgeo.dat").to_string()
+}
+
+/// An initialised instance on the project's table at `speed` with `reals` set and the
+/// initial state `rule`.
+fn started(speed: f64, reals: &[(&str, f64)], rule: &str) -> Instance<BogieFmu> {
+    let mut instance = Instance::<BogieFmu>::new(BOGIE.guid, None, false).unwrap();
+    let table = std::ffi::CString::new(project_table()).unwrap();
+    let rule = std::ffi::CString::new(rule).unwrap();
+    assert_eq!(
+        instance.set_string(
+            &[vr("contact_table"), vr("initial_state")],
+            &[table.as_c_str(), rule.as_c_str()]
+        ),
+        Status::Ok
+    );
+    assert_eq!(instance.set_real(&[vr("V")], &[speed]), Status::Ok);
+    for (name, value) in reals {
+        assert_eq!(
+            instance.set_real(&[vr(name)], &[*value]),
+            Status::Ok,
+            "{name}"
+        );
+    }
+    assert_eq!(instance.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(instance.enter_initialization_mode(), Status::Ok);
+    assert_eq!(instance.exit_initialization_mode(), Status::Ok);
+    instance
+}
+
+fn means(instance: &mut Instance<BogieFmu>) -> Vec<f64> {
+    let refs: Vec<u32> = ONLINE_NAMES.iter().map(|n| vr(n)).collect();
+    let mut out = vec![0.0; refs.len()];
+    assert_eq!(instance.get_real(&refs, &mut out), Status::Ok);
+    out
+}
+
+fn steps(instance: &mut Instance<BogieFmu>, t: &mut f64, h: f64, n: usize) {
+    for _ in 0..n {
+        assert_eq!(instance.do_step(*t, h), Status::Ok);
+        *t += h;
+    }
+}
+
+/// Started in the curving state of a constant 600 m curve with 110 mm of cant and left
+/// undisturbed, the bogie stays there: after 3 m the outputs are the curving state's own
+/// Y/Q and Σ Y to 2e-4 of themselves (the filter's gain at rest is 1, a window of equal
+/// samples has their mean). Before the first step they are 0.
+#[test]
+fn in_a_steady_curve_the_means_are_the_curving_states_forces() {
+    let undisturbed = [("front.y_start", 0.0)];
+    let curve = [("curve_radius", 600.0), ("cant", 0.0733)];
+    let reals: Vec<(&str, f64)> = curve.iter().chain(&undisturbed).copied().collect();
+    let mut instance = started(25.0, &reals, "curving");
+    assert_eq!(means(&mut instance), vec![0.0; 6]);
+    let mut t = 0.0;
+    steps(&mut instance, &mut t, 0.01, 12);
+    let sim = &instance.core().run().unwrap().simulation;
+    let report = CurvingReport::evaluate(sim.bogie(), sim.time(), sim.state()).unwrap();
+    let expected = [
+        report.wheels[0][0].derailment_quotient,
+        report.wheels[0][1].derailment_quotient,
+        report.wheels[1][0].derailment_quotient,
+        report.wheels[1][1].derailment_quotient,
+        report.sum_y[0],
+        report.sum_y[1],
+    ];
+    let got = means(&mut instance);
+    // The integration (rtol 1e-6) holds the state at the root only so well: over the
+    // window the forces drift by a few 1e-5 of themselves.
+    for k in 0..6 {
+        assert!(
+            (got[k] - expected[k]).abs() < 2e-4 * expected[k].abs(),
+            "{}: {} against {}",
+            ONLINE_NAMES[k],
+            got[k],
+            expected[k]
+        );
+    }
+    assert!(
+        report.sum_y[0].abs() > 1e3,
+        "the curve loads the track: {report:?}"
+    );
+}
+
+/// Hunting at 100 m/s on the project's table, the figures after 0.5 s do not depend on
+/// the master's communication step (1 ms, 7 ms or 0.1 s) beyond the integration's own
+/// differences: their samples lie on the same 1 ms grid of absolute time.
+#[test]
+fn the_means_do_not_depend_on_the_communication_step() {
+    let run = |h: f64, n: usize| {
+        let mut instance = started(100.0, &[], "spec");
+        let mut t = 0.0;
+        steps(&mut instance, &mut t, h, n);
+        means(&mut instance)
+    };
+    let fine = run(0.001, 500);
+    for (h, n) in [(0.005, 100), (0.1, 5)] {
+        let coarse = run(h, n);
+        for k in 0..6 {
+            let scale: f64 = if k < 4 { 0.01 } else { 1e3 };
+            assert!(
+                (fine[k] - coarse[k]).abs() < 1e-3 * scale.max(fine[k].abs()),
+                "{}: {} (1 ms) against {} ({h} s)",
+                ONLINE_NAMES[k],
+                fine[k],
+                coarse[k]
+            );
+        }
+    }
+    assert!(fine[4].abs() > 100.0, "the run hunts: {fine:?}");
+}
+
+/// An FMU state taken mid-run and set again gives the same figures after the same steps,
+/// bit for bit, through serialization too: the filters' and windows' states are in it.
+#[test]
+fn an_fmu_state_carries_the_filters_and_windows() {
+    let mut instance = started(100.0, &[], "spec");
+    let mut t = 0.0;
+    steps(&mut instance, &mut t, 0.013, 20);
+    let t_saved = t;
+    let saved = instance.get_state();
+    let bytes = instance.serialize(&saved).unwrap();
+    steps(&mut instance, &mut t, 0.013, 20);
+    let first = means(&mut instance);
+    let restored = instance.deserialize(&bytes).unwrap();
+    assert_eq!(instance.set_state(&restored), Status::Ok);
+    let mut t = t_saved;
+    steps(&mut instance, &mut t, 0.013, 20);
+    let again = means(&mut instance);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&first), bits(&again));
+    assert!(first.iter().any(|v| *v != 0.0));
+}
