@@ -37,31 +37,43 @@ pub const FORCE_FILTER: f64 = 20.0;
 /// one's likeness.
 pub const LONGEST_ROW_INTERVAL: f64 = 0.01;
 
-/// A fourth-order Butterworth low-pass filter: two biquads with the Q of the Butterworth
-/// pole pairs, 1 / (2 cos(π/8)) and 1 / (2 cos(3π/8)). It starts in its steady state at
-/// its first input (it filters the departure from that input, its DC gain being 1), so
-/// that a run starting loaded does not start the filter with a step from zero.
+/// A fourth-order Butterworth low- or high-pass filter: two biquads with the Q of the
+/// Butterworth pole pairs, 1 / (2 cos(π/8)) and 1 / (2 cos(3π/8)). It starts in its
+/// steady state at its first input (it filters the departure from that input: the
+/// low-pass adds it back, its DC gain being 1; the high-pass's is 0), so that a run
+/// starting loaded does not start the filter with a step from zero.
 #[derive(Debug, Clone)]
-pub struct LowPass {
+pub struct Butterworth {
     sections: [DirectForm2Transposed<f64>; 2],
     start: Option<f64>,
+    high: bool,
 }
 
-impl LowPass {
-    /// The filter of cut-off `cutoff` \[Hz\] for samples `interval` \[s\] apart; an error
-    /// when the cut-off is not below the samples' Nyquist frequency.
-    pub fn new(cutoff: f64, interval: f64) -> Result<Self, String> {
+impl Butterworth {
+    /// The low-pass filter of cut-off `cutoff` \[Hz\] for samples `interval` \[s\] apart;
+    /// an error when the cut-off is not below the samples' Nyquist frequency.
+    pub fn low_pass(cutoff: f64, interval: f64) -> Result<Self, String> {
+        Self::new(Type::LowPass, cutoff, interval)
+    }
+
+    /// The high-pass filter of cut-off `cutoff` \[Hz\], as [`Butterworth::low_pass`].
+    pub fn high_pass(cutoff: f64, interval: f64) -> Result<Self, String> {
+        Self::new(Type::HighPass, cutoff, interval)
+    }
+
+    fn new(kind: Type<f64>, cutoff: f64, interval: f64) -> Result<Self, String> {
+        let high = kind == Type::HighPass;
         let too_coarse = || {
             format!(
-                "samples every {interval} s cannot carry a {cutoff} Hz low-pass filter \
-                 (at least {} samples a second)",
+                "samples every {interval} s cannot carry a {cutoff} Hz filter (at least {} \
+                 samples a second)",
                 2.0 * cutoff
             )
         };
         let rate = Hertz::<f64>::from_dt(interval).map_err(|_| too_coarse())?;
         let cut = Hertz::<f64>::from_hz(cutoff).map_err(|_| too_coarse())?;
         let section = |q: f64| {
-            Coefficients::<f64>::from_params(Type::LowPass, rate, cut, q)
+            Coefficients::<f64>::from_params(kind, rate, cut, q)
                 .map(DirectForm2Transposed::<f64>::new)
                 .map_err(|_| too_coarse())
         };
@@ -69,6 +81,7 @@ impl LowPass {
         Ok(Self {
             sections: [section(pole(1.0))?, section(pole(3.0))?],
             start: None,
+            high,
         })
     }
 
@@ -76,7 +89,12 @@ impl LowPass {
     pub fn run(&mut self, x: f64) -> f64 {
         let start = *self.start.get_or_insert(x);
         let [first, second] = &mut self.sections;
-        start + second.run(first.run(x - start))
+        let departure = second.run(first.run(x - start));
+        if self.high {
+            departure
+        } else {
+            start + departure
+        }
     }
 
     /// Its state as numbers: each section's two, then the start (a flag and it).
@@ -90,7 +108,7 @@ impl LowPass {
         ]);
     }
 
-    /// This filter in the state [`LowPass::write`] wrote, read from `values`.
+    /// This filter in the state [`Butterworth::write`] wrote, read from `values`.
     fn read(&self, values: &mut std::slice::Iter<f64>) -> Result<Self, String> {
         let mut next = || values.next().copied().ok_or("the stored filter ends early");
         let mut filter = self.clone();
@@ -499,6 +517,148 @@ impl fmt::Display for RunningSafety {
     }
 }
 
+/// The band of the car body's accelerations \[Hz\]: EN 14363's 0.4 to 10 Hz.
+pub const CAR_BODY_BAND: [f64; 2] = [0.4, 10.0];
+
+/// The car body's lateral and vertical accelerations above each bogie's centre (x = ±l,
+/// at the centre of mass's height: the floor's is not in the model), from the rows'
+/// car-body velocities differentiated between rows and passed through the
+/// [`CAR_BODY_BAND`] (fourth-order Butterworth high- and low-pass filters): their rms
+/// over the run and their largest size.
+#[derive(Debug, Clone)]
+pub struct CarBodyAccelerations {
+    /// Where `car_body.y_dot`, `car_body.z_dot`, `car_body.psi_dot` and
+    /// `car_body.theta_dot` are in a row.
+    columns: [usize; 4],
+    /// Half the bogie distance l \[m\].
+    l: f64,
+    /// Each channel's (leading lateral, leading vertical, trailing lateral, trailing
+    /// vertical) high- and low-pass filter.
+    filters: [[Butterworth; 2]; 4],
+    /// The last row's time and velocities of the four channels.
+    previous: Option<(f64, [f64; 4])>,
+    squares: [f64; 4],
+    count: u64,
+    peaks: [Option<Largest>; 4],
+}
+
+/// The channels of [`CarBodyAccelerations`], in order.
+const CAR_BODY_CHANNELS: [(&str, &str); 4] = [
+    ("leading", "lateral"),
+    ("leading", "vertical"),
+    ("trailing", "lateral"),
+    ("trailing", "vertical"),
+];
+
+impl CarBodyAccelerations {
+    /// The accelerations of a car body whose bogies are ±`l` \[m\] from its centre, from
+    /// rows of `names` `interval` \[s\] apart.
+    fn new(names: &[String], l: f64, interval: f64) -> Result<Self, String> {
+        let position = |name: &str| {
+            names
+                .iter()
+                .position(|n| n == name)
+                .ok_or_else(|| format!("the rows have no quantity {name}"))
+        };
+        let columns = [
+            position("car_body.y_dot")?,
+            position("car_body.z_dot")?,
+            position("car_body.psi_dot")?,
+            position("car_body.theta_dot")?,
+        ];
+        let [low, high] = CAR_BODY_BAND;
+        let band = [
+            Butterworth::high_pass(low, interval)?,
+            Butterworth::low_pass(high, interval)?,
+        ];
+        Ok(Self {
+            columns,
+            l,
+            filters: std::array::from_fn(|_| band.clone()),
+            previous: None,
+            squares: [0.0; 4],
+            count: 0,
+            peaks: [None; 4],
+        })
+    }
+
+    /// The row of `values` at time `t`, distance `s` \[m\].
+    fn row(&mut self, t: f64, s: f64, values: &[f64]) {
+        let [y, z, psi, theta] = self.columns.map(|i| values[i]);
+        // docs/vehicle.md, eq. (V13)-(V16): the velocities at x = ±l.
+        let velocities = [
+            y + self.l * psi,
+            z - self.l * theta,
+            y - self.l * psi,
+            z + self.l * theta,
+        ];
+        if let Some((t0, before)) = self.previous {
+            let dt = t - t0;
+            if dt > 0.0 {
+                for k in 0..4 {
+                    let [high, low] = &mut self.filters[k];
+                    let a = low.run(high.run((velocities[k] - before[k]) / dt));
+                    self.squares[k] += a * a;
+                    self.peaks[k]
+                        .get_or_insert_with(Largest::default)
+                        .take(a.abs(), s);
+                }
+                self.count += 1;
+            }
+        }
+        self.previous = Some((t, velocities));
+    }
+
+    /// Each channel's rms \[m/s²\] (`None` before two rows), in the order leading lateral,
+    /// leading vertical, trailing lateral, trailing vertical.
+    pub fn rms(&self) -> [Option<f64>; 4] {
+        self.squares
+            .map(|q| (self.count > 0).then(|| (q / self.count as f64).sqrt()))
+    }
+
+    /// Each channel's largest size \[m/s²\] and where.
+    pub fn peaks(&self) -> [Option<Largest>; 4] {
+        self.peaks
+    }
+}
+
+impl fmt::Display for CarBodyAccelerations {
+    /// Per direction the larger rms and the larger peak of the two bogies', and whose.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (rms, peaks) = (self.rms(), self.peaks());
+        let mut parts = Vec::new();
+        for direction in [0, 1] {
+            let name = CAR_BODY_CHANNELS[direction].1;
+            let (a, b) = (direction, direction + 2);
+            let whose = |k: usize| CAR_BODY_CHANNELS[k].0;
+            match (rms[a], rms[b], peaks[a], peaks[b]) {
+                (Some(ra), Some(rb), Some(pa), Some(pb)) => {
+                    let r = if ra >= rb {
+                        (ra, whose(a))
+                    } else {
+                        (rb, whose(b))
+                    };
+                    let p = if pa.value >= pb.value {
+                        (pa, whose(a))
+                    } else {
+                        (pb, whose(b))
+                    };
+                    parts.push(format!(
+                        "{name} rms {} m/s² ({}), peak {} m/s² ({}, s = {} m)",
+                        Rounded(r.0, 3),
+                        r.1,
+                        Rounded(p.0.value, 3),
+                        p.1,
+                        Rounded(p.0.at, 1)
+                    ));
+                }
+                _ => parts.push(format!("{name}: the run has fewer than two rows")),
+            }
+        }
+        write!(f, "{}", parts.join("; "))
+    }
+}
+
 /// The running-safety figures of a run read from its output rows by their quantities'
 /// names: each wheel's `….Y_over_Q`, `….Y` and `….Q`, each wheelset's `….sum_Y` and
 /// `….psi`, the speed `V` first, over the distance run (the rows' speeds integrated by
@@ -515,10 +675,13 @@ pub struct RowSafety {
     /// One row's values of each kind, kept to sample without allocating.
     picked: [Vec<f64>; 5],
     /// The low-pass filters of the quotients, Y, Q and Σ Y, in the order of `picked`.
-    filters: [Vec<LowPass>; 4],
+    filters: [Vec<Butterworth>; 4],
     distance: f64,
     /// The last row's time and speed.
     last: Option<(f64, f64)>,
+    /// The rows' interval \[s\], and the car body's accelerations of a wagon's rows.
+    interval: f64,
+    car_body: Option<CarBodyAccelerations>,
 }
 
 impl RowSafety {
@@ -554,7 +717,7 @@ impl RowSafety {
         };
         let wheels = owners(".Y_over_Q");
         let wheelsets = owners(".sum_Y");
-        let filter = LowPass::new(FORCE_FILTER, interval)?;
+        let filter = Butterworth::low_pass(FORCE_FILTER, interval)?;
         let filters = |n: usize| vec![filter.clone(); n];
         Ok(Self {
             filters: [
@@ -572,7 +735,21 @@ impl RowSafety {
             safety: RunningSafety::new(wheels, wheelsets, alpha, q0),
             distance: 0.0,
             last: None,
+            interval,
+            car_body: None,
         })
+    }
+
+    /// Also the car body's accelerations, from a wagon's rows (`car_body.y_dot` …),
+    /// its bogies ±`l` \[m\] from its centre.
+    pub fn with_car_body(mut self, names: &[String], l: f64) -> Result<Self, String> {
+        self.car_body = Some(CarBodyAccelerations::new(names, l, self.interval)?);
+        Ok(self)
+    }
+
+    /// The car body's accelerations, when the rows are a wagon's.
+    pub fn car_body(&self) -> Option<&CarBodyAccelerations> {
+        self.car_body.as_ref()
     }
 
     /// The row of `values` at time `t` (`values[0]` the speed).
@@ -597,6 +774,9 @@ impl RowSafety {
             for (value, filter) in picked.iter_mut().zip(filters) {
                 *value = filter.run(*value);
             }
+        }
+        if let Some(car_body) = &mut self.car_body {
+            car_body.row(t, self.distance, values);
         }
         let [quotients, lateral, vertical, sum_y, yaw] = &self.picked;
         self.safety.sample(
@@ -638,7 +818,7 @@ pub const ONLINE_NAMES: [&str; 6] = [
 /// covered 2 m the mean is over what it has covered.
 #[derive(Debug, Clone)]
 pub struct OnlineMeans {
-    filters: [LowPass; 6],
+    filters: [Butterworth; 6],
     windows: [Window; 6],
     /// The distance run and the last sample's time and speed.
     distance: f64,
@@ -652,7 +832,7 @@ impl OnlineMeans {
     /// point at or after `t0`.
     pub fn new(t0: f64) -> Self {
         // 1 ms carries the 20 Hz filter: a constant of this file, tested.
-        let filter = LowPass::new(FORCE_FILTER, ONLINE_INTERVAL)
+        let filter = Butterworth::low_pass(FORCE_FILTER, ONLINE_INTERVAL)
             .unwrap_or_else(|_| unreachable!("1 ms carries the 20 Hz filter"));
         Self {
             filters: std::array::from_fn(|_| filter.clone()),
@@ -879,7 +1059,7 @@ mod tests {
 
     /// The steady amplitude of a sine of `hz` through the 20 Hz filter at 1 kHz.
     fn gain(hz: f64) -> f64 {
-        let mut filter = LowPass::new(FORCE_FILTER, 1e-3).unwrap();
+        let mut filter = Butterworth::low_pass(FORCE_FILTER, 1e-3).unwrap();
         let mut largest: f64 = 0.0;
         for k in 0..4000 {
             let t = k as f64 * 1e-3;
@@ -903,12 +1083,12 @@ mod tests {
             above < (20.0f64 / 80.0).powi(4) && above > 0.5 * (20.0f64 / 80.0).powi(4),
             "{above}"
         );
-        let mut filter = LowPass::new(FORCE_FILTER, 1e-3).unwrap();
+        let mut filter = Butterworth::low_pass(FORCE_FILTER, 1e-3).unwrap();
         for _ in 0..100 {
             assert_eq!(filter.run(66.6e3), 66.6e3);
         }
         assert!(
-            LowPass::new(FORCE_FILTER, 0.03).is_err(),
+            Butterworth::low_pass(FORCE_FILTER, 0.03).is_err(),
             "33 Hz sampling cannot carry 20 Hz"
         );
     }
@@ -978,5 +1158,79 @@ mod tests {
         assert!(OnlineMeans::from_values(&longer)
             .unwrap_err()
             .contains("not 5"));
+    }
+
+    /// The car body swaying 1 mm at 2 Hz and yawing 0.1 mrad at 1 Hz: above the leading
+    /// bogie (x = +l) the lateral acceleration is that of y + l ψ, above the trailing one
+    /// of y − l ψ, each an rms of amplitude / √2 within the band's gain; the vertical ones
+    /// are zero; a sway at 0.05 Hz, below the band, is all but removed. The peak is the
+    /// steady one's within the filter's overshoot at the onset.
+    #[test]
+    fn the_car_bodys_accelerations_are_those_above_each_bogie_in_the_band() {
+        let names: Vec<String> = [
+            "V",
+            "w.Y_over_Q",
+            "w.Y",
+            "w.Q",
+            "ws.sum_Y",
+            "ws.psi",
+            "car_body.y_dot",
+            "car_body.z_dot",
+            "car_body.psi_dot",
+            "car_body.theta_dot",
+        ]
+        .map(String::from)
+        .to_vec();
+        let l = 7.5;
+        let run = |sway: f64, yaw: f64| {
+            let mut rows = RowSafety::new(&names, 1e-3, 1.0, 66e3)
+                .unwrap()
+                .with_car_body(&names, l)
+                .unwrap();
+            let (w1, w2) = (
+                2.0 * std::f64::consts::PI * sway,
+                2.0 * std::f64::consts::PI,
+            );
+            for k in 0..=20_000 {
+                let t = k as f64 * 1e-3;
+                let y_dot = 1e-3 * w1 * (w1 * t).cos();
+                let psi_dot = yaw * w2 * (w2 * t).cos();
+                rows.row(
+                    t,
+                    &[30.0, 0.1, 6e3, 60e3, 1e3, 0.0, y_dot, 0.0, psi_dot, 0.0],
+                );
+            }
+            rows
+        };
+        let rows = run(2.0, 1e-4);
+        let car_body = rows.car_body().unwrap();
+        let rms = car_body.rms().map(Option::unwrap);
+        let (w1, w2) = (4.0 * std::f64::consts::PI, 2.0 * std::f64::consts::PI);
+        let (sway, yaw) = (1e-3 * w1 * w1, l * 1e-4 * w2 * w2);
+        let expected = ((sway * sway + yaw * yaw) / 2.0).sqrt();
+        for k in [0, 2] {
+            assert!(
+                (rms[k] - expected).abs() < 0.01 * expected,
+                "{k}: {} against {expected}",
+                rms[k]
+            );
+        }
+        assert_eq!([rms[1], rms[3]], [0.0, 0.0]);
+        let peak = car_body.peaks()[0].unwrap().value;
+        // The band-pass filter's onset from rest overshoots the steady peak by some 7 %.
+        assert!(
+            peak > expected * 2f64.sqrt() * 0.95 && peak < (sway + yaw) * 1.1,
+            "{peak}"
+        );
+        let line = car_body.to_string();
+        assert!(line.starts_with("lateral rms 0."), "{line}");
+        assert!(line.contains("vertical rms 0.000 m/s²"), "{line}");
+        let slow = run(0.05, 0.0);
+        let slow_rms = slow.car_body().unwrap().rms()[0].unwrap();
+        let unfiltered = 1e-3 * (0.1 * std::f64::consts::PI).powi(2) / 2f64.sqrt();
+        assert!(
+            slow_rms < 0.05 * unfiltered,
+            "{slow_rms} against {unfiltered}"
+        );
     }
 }

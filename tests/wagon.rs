@@ -1160,3 +1160,46 @@ mod on_a_track {
         );
     }
 }
+
+/// The wagon's notice gives the car body's accelerations above the bogies in the band of
+/// 0.4–10 Hz: the hunting at 135 m/s sways the car body, the decay at 40 m/s hardly; the
+/// bogies' lateral hunting moves it laterally far more than vertically.
+#[test]
+fn the_wagons_car_body_accelerations_tell_hunting_from_decay() {
+    let lateral_rms = |speed: &str| -> (f64, f64) {
+        let out = common::scratch_dir("wagon").join(format!("accelerations-{speed}.csv"));
+        let (ok, _, stderr) = common::bogie(&[
+            "vehicle".as_ref(),
+            "simulate".as_ref(),
+            "--speed".as_ref(),
+            speed.as_ref(),
+            "--t-end".as_ref(),
+            "3".as_ref(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ]);
+        assert!(ok, "{stderr}");
+        let line = stderr
+            .lines()
+            .find(|l| l.starts_with("bogie: notice: car body accelerations above the bogies"))
+            .unwrap_or_else(|| panic!("no car-body notice in {stderr}"));
+        let number = |label: &str| -> f64 {
+            line.split(label)
+                .nth(1)
+                .unwrap()
+                .split(' ')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap()
+        };
+        (number("lateral rms "), number("vertical rms "))
+    };
+    let (hunting, hunting_vertical) = lateral_rms("135");
+    let (decay, _) = lateral_rms("40");
+    assert!(hunting > 3.0 * decay, "{hunting} against {decay} m/s²");
+    assert!(
+        hunting > 10.0 * hunting_vertical,
+        "{hunting} against {hunting_vertical}"
+    );
+}

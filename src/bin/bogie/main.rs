@@ -448,6 +448,13 @@ impl RunRecord {
         })
     }
 
+    /// Also the car body's accelerations, for a wagon's rows of `names` whose bogies are
+    /// ±`l` \[m\] from its centre.
+    fn with_car_body(mut self, names: &[String], l: f64) -> Self {
+        self.safety = self.safety.and_then(|s| s.with_car_body(names, l));
+        self
+    }
+
     /// The row of `values` at time `t`.
     fn row(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
         self.bar.simulated_to(t, self.t_end);
@@ -466,10 +473,18 @@ impl RunRecord {
         self.csv.finish()?;
         print_nadal(&self.nadal);
         match &self.safety {
-            Ok(safety) => eprintln!(
-                "bogie: notice: running safety (EN 14363-style, α = {PASSENGER_VEHICLE}): {}",
-                safety.safety()
-            ),
+            Ok(safety) => {
+                eprintln!(
+                    "bogie: notice: running safety (EN 14363-style, α = {PASSENGER_VEHICLE}): {}",
+                    safety.safety()
+                );
+                if let Some(car_body) = safety.car_body() {
+                    eprintln!(
+                        "bogie: notice: car body accelerations above the bogies (0.4–10 Hz): \
+                         {car_body}"
+                    );
+                }
+            }
             Err(reason) => eprintln!("bogie: notice: running safety: not computed: {reason}"),
         }
         Ok(())

@@ -294,7 +294,8 @@ fn simulate(args: VehicleSimulateArgs) -> Result<(), Failure> {
         .map_err(|e| e.to_string())?;
     let wheel_load = setup.params.wheelset_static_load() / 2.0;
     let rows = (rows, args.run.output_interval);
-    let mut record = RunRecord::create(&args.run.out, &names, rows, watch, wheel_load, t_end)?;
+    let mut record = RunRecord::create(&args.run.out, &names, rows, watch, wheel_load, t_end)?
+        .with_car_body(&names, setup.car_body.l);
     let result = simulation.run(t_end, args.run.output_interval, |t, x| {
         let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
         Ok(record.row(t, &values)?)
@@ -327,7 +328,8 @@ fn cosimulate(
         .map_err(|e| e.to_string())?;
     let wheel_load = setup.params.wheelset_static_load() / 2.0;
     let rows = (rows, run.output_interval);
-    let mut record = RunRecord::create(&run.out, &names, rows, watch, wheel_load, run.t_end)?;
+    let mut record = RunRecord::create(&run.out, &names, rows, watch, wheel_load, run.t_end)?
+        .with_car_body(&names, setup.car_body.l);
     let result = cosimulation.run(run.t_end, run.output_interval, |t, x| {
         let values = wagon_quantities(&wagon, t, x).map_err(|e| e.to_string())?;
         Ok(record.row(t, &values)?)
