@@ -143,7 +143,7 @@ fn the_curving_state_balances_the_lateral_forces() {
         };
         let (bogie, x) = curving(&setup, &table);
         let snapshot = Snapshot::evaluate(&bogie, 0.0, &x).unwrap();
-        let a9 = suspension_forces(&p, &x, &CarBodyMotion::FIXED).spring(9);
+        let a9 = suspension_forces(&p, &x, &CarBodyMotion::FIXED, None).spring(9);
         let unbalanced = speed * speed / radius - p.g * cant;
         let carried = (2.0 * p.m_w + p.m_f + p.m_c / 2.0) * unbalanced - a9;
         let sum_y = snapshot.sum_y[0] + snapshot.sum_y[1];
@@ -156,7 +156,8 @@ fn the_curving_state_balances_the_lateral_forces() {
         // The frame's own balance: the primary springs, as they see the wheelsets
         // (eq. (T6)), and the secondary one carry its and the car body's share.
         let terms = bogie.track_terms(0.0).unwrap().expect("on the track");
-        let primary = suspension_forces_on_track(&p, &x, &terms.primary, &CarBodyMotion::FIXED);
+        let primary =
+            suspension_forces_on_track(&p, &x, &terms.primary, &CarBodyMotion::FIXED, None);
         let springs = primary.spring(1) + primary.spring(5) + a9;
         let frame_load = (p.m_f + p.m_c / 2.0) * unbalanced;
         assert!(

@@ -9,6 +9,7 @@ pub mod car_body_port;
 pub mod contact;
 pub mod creep_force;
 pub mod curving;
+pub mod dampers;
 pub mod equilibrium;
 pub mod model;
 pub mod normal_force;

@@ -7,6 +7,7 @@ use crate::bogie::car_body_port::{CarBodyInput, CarBodyLoads, CarBodyMotion};
 use crate::bogie::contact::{
     evaluate_wheel, gather_motion, ContactConstants, WheelContact, WheelsetMotion,
 };
+use crate::bogie::dampers::SecondaryDampers;
 use crate::bogie::params::{ParameterError, Parameters};
 use crate::bogie::rails::{self, Rails};
 use crate::bogie::speed::SpeedProfile;
@@ -124,6 +125,8 @@ pub struct Bogie {
     /// The track when it is not the spec's straight one (`None`: the spec's equations,
     /// untouched).
     track: Option<TrackFollowing>,
+    /// Curves in place of the spec's linear secondary dampers (`None`: the spec's).
+    dampers: Option<Arc<SecondaryDampers>>,
     constants: ContactConstants,
     static_load: f64,
     inverse_inertia: InverseInertia,
@@ -233,6 +236,7 @@ impl Bogie {
             car_body: CarBodyInput::FIXED,
             options,
             track: None,
+            dampers: None,
             constants: contact_constants(&params),
             static_load: params.wheelset_static_load(),
             inverse_inertia: InverseInertia::of(&params),
@@ -309,6 +313,17 @@ impl Bogie {
     }
 
     /// Replaces the car body's motion (an input of a co-simulation master).
+    /// Replaces the spec's linear secondary dampers by `dampers`' curves where given
+    /// (`None`: the spec's).
+    pub fn set_dampers(&mut self, dampers: Option<Arc<SecondaryDampers>>) {
+        self.dampers = dampers;
+    }
+
+    /// The curves in place of the spec's dampers, if any.
+    pub fn dampers(&self) -> Option<&Arc<SecondaryDampers>> {
+        self.dampers.as_ref()
+    }
+
     pub fn set_car_body(&mut self, car_body: CarBodyInput) -> Result<(), String> {
         car_body.validate()?;
         self.car_body = car_body;
@@ -495,7 +510,12 @@ impl Bogie {
 
     /// What the secondary suspension exerts on the car body at (x, car_body).
     pub fn car_body_loads_at(&self, x: &[f64; STATES], car_body: &CarBodyMotion) -> CarBodyLoads {
-        car_body_loads(&suspension_forces(&self.params, x, car_body))
+        car_body_loads(&suspension_forces(
+            &self.params,
+            x,
+            car_body,
+            self.dampers.as_deref(),
+        ))
     }
 
     /// The right-hand side with the car body at `car_body`; returns the suspension
@@ -510,24 +530,38 @@ impl Bogie {
         car_body: &CarBodyMotion,
         dx: &mut [f64; STATES],
     ) -> Result<SuspensionForces, ModelError> {
+        // The spec's dampers and the curves are compiled apart: a test of the curves
+        // inside the suspension's forces cost the spec's right-hand side 8 % (its code
+        // laid out around the call).
+        let curves = self.dampers.is_some();
         #[cfg(target_arch = "x86_64")]
         if self.avx {
             // SAFETY: `avx` is set only where the CPU has AVX.
-            return unsafe { self.accelerations_avx(time, x, car_body, dx) };
+            return unsafe {
+                if curves {
+                    self.accelerations_avx::<true>(time, x, car_body, dx)
+                } else {
+                    self.accelerations_avx::<false>(time, x, car_body, dx)
+                }
+            };
         }
-        self.accelerations_in::<crate::lanes::Wheels>(time, x, car_body, dx)
+        if curves {
+            self.accelerations_in::<crate::lanes::Wheels, true>(time, x, car_body, dx)
+        } else {
+            self.accelerations_in::<crate::lanes::Wheels, false>(time, x, car_body, dx)
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
-    fn accelerations_avx(
+    fn accelerations_avx<const CURVES: bool>(
         &self,
         time: f64,
         x: &[f64; STATES],
         car_body: &CarBodyMotion,
         dx: &mut [f64; STATES],
     ) -> Result<SuspensionForces, ModelError> {
-        self.accelerations_in::<crate::lanes::avx::WheelsAvx>(time, x, car_body, dx)
+        self.accelerations_in::<crate::lanes::avx::WheelsAvx, CURVES>(time, x, car_body, dx)
     }
 
     /// Switches the AVX build of the right-hand side off or on (on only where the CPU
@@ -536,9 +570,10 @@ impl Bogie {
         self.avx = on && crate::lanes::has_avx();
     }
 
-    /// The right-hand side with the four wheels in lanes `L`.
+    /// The right-hand side with the four wheels in lanes `L`, and the dampers' curves
+    /// where `CURVES`.
     #[inline(always)]
-    fn accelerations_in<L: Lanes>(
+    fn accelerations_in<L: Lanes, const CURVES: bool>(
         &self,
         time: f64,
         x: &[f64; STATES],
@@ -550,9 +585,16 @@ impl Bogie {
             .track
             .as_ref()
             .map(|t| t.terms(&self.speed, time, speed, &self.params));
+        let dampers = if CURVES {
+            self.dampers.as_deref()
+        } else {
+            None
+        };
         let s = match &track {
-            None => suspension_forces(&self.params, x, car_body),
-            Some(track) => suspension_forces_on_track(&self.params, x, &track.primary, car_body),
+            None => suspension_forces(&self.params, x, car_body, dampers),
+            Some(track) => {
+                suspension_forces_on_track(&self.params, x, &track.primary, car_body, dampers)
+            }
         };
         // Kinematic rows: d(position)/dt = velocity.
         for i in (0..24).step_by(2) {

@@ -4,6 +4,7 @@
 //! (`docs/vehicle.md`); with the spec's car body fixed in space that is the frame's own.
 
 use crate::bogie::car_body_port::{CarBodyLoads, CarBodyMotion};
+use crate::bogie::dampers::SecondaryDampers;
 use crate::bogie::params::Parameters;
 use crate::bogie::state::STATES;
 
@@ -35,14 +36,15 @@ impl SuspensionForces {
 /// Evaluates every suspension element at state `x` (26 states, spec layout) with the car
 /// body at `car_body`. The secondary elements see the frame's motion relative to the
 /// car body's, q − c: subtracting the fixed car body's +0.0 leaves every value as the
-/// spec's, bit for bit.
+/// spec's, bit for bit. `dampers`, where given, replace the spec's linear dampers.
 #[inline]
 pub fn suspension_forces(
     p: &Parameters,
     x: &[f64; STATES],
     car_body: &CarBodyMotion,
+    dampers: Option<&SecondaryDampers>,
 ) -> SuspensionForces {
-    forces(p, x, None, car_body)
+    forces(p, x, None, car_body, dampers)
 }
 
 /// The same on a curved track: each wheelset's lateral position, yaw and roll as the
@@ -53,8 +55,9 @@ pub fn suspension_forces_on_track(
     x: &[f64; STATES],
     primary: &[[f64; 3]; 2],
     car_body: &CarBodyMotion,
+    dampers: Option<&SecondaryDampers>,
 ) -> SuspensionForces {
-    forces(p, x, Some(primary), car_body)
+    forces(p, x, Some(primary), car_body, dampers)
 }
 
 #[inline(always)]
@@ -63,6 +66,7 @@ fn forces(
     x: &[f64; STATES],
     primary: Option<&[[f64; 3]; 2]>,
     car_body: &CarBodyMotion,
+    dampers: Option<&SecondaryDampers>,
 ) -> SuspensionForces {
     // The spec's generalised positions q1..q12 (positions only) and the velocities used.
     let q = |k: usize| x[2 * (k - 1)];
@@ -100,14 +104,63 @@ fn forces(
     // docs/vehicle.md, eq. (V5)-(V8).
     let lateral_damper = 2.0 * p.d_2 * (p.h2 * qd(12) - (qd(9) - car_body.y_dot()));
     let roll_damper_vertical = 2.0 * p.d_1 * p.d2 * p.d2 * (qd(12) - car_body.phi_dot());
-    SuspensionForces {
+    let mut forces = SuspensionForces {
         a,
         lateral_damper,
         vertical_damper: 2.0 * p.d_1 * (qd(10) - car_body.z_dot()),
         yaw_damper: p.d_3 * (qd(11) - car_body.psi_dot()),
         roll_damper: roll_damper_vertical + p.h2 * lateral_damper,
         roll_damper_vertical,
+    };
+    if let Some(curves) = dampers {
+        let velocities = [
+            p.h2 * qd(12) - (qd(9) - car_body.y_dot()),
+            qd(10) - car_body.z_dot(),
+            qd(12) - car_body.phi_dot(),
+            qd(11) - car_body.psi_dot(),
+        ];
+        nonlinear_dampers(p, curves, velocities, &mut forces);
     }
+    forces
+}
+
+/// The dampers' DL, DV, DY, DR and the vertical dampers' share of DR with the given
+/// curves in place of the linear laws (`docs/vehicle.md`, "Nonlinear dampers", eq. (N1)-(N4)), at
+/// the velocities [lateral, vertical, roll, yaw] of (V5)-(V8). Each vertical damper, at
+/// ±d2, moves at the vertical velocity ± d2 times the roll's.
+/// Kept out of line and cold: the spec's right-hand side, without curves, pays only the
+/// test of `dampers`.
+#[cold]
+#[inline(never)]
+fn nonlinear_dampers(
+    p: &Parameters,
+    curves: &SecondaryDampers,
+    [lateral, vertical, roll, yaw]: [f64; 4],
+    forces: &mut SuspensionForces,
+) {
+    let lateral_damper = match &curves.lateral {
+        Some(c) => 2.0 * c.force(lateral),
+        None => 2.0 * p.d_2 * lateral,
+    };
+    let (vertical_damper, roll_damper_vertical) = match &curves.vertical {
+        Some(c) => {
+            let (left, right) = (
+                c.force(vertical + p.d2 * roll),
+                c.force(vertical - p.d2 * roll),
+            );
+            (left + right, p.d2 * (left - right))
+        }
+        None => (2.0 * p.d_1 * vertical, 2.0 * p.d_1 * p.d2 * p.d2 * roll),
+    };
+    let yaw_damper = match &curves.yaw {
+        Some(c) => c.force(yaw),
+        None => p.d_3 * yaw,
+    };
+    forces.lateral_damper = lateral_damper;
+    forces.vertical_damper = vertical_damper;
+    forces.yaw_damper = yaw_damper;
+    forces.roll_damper = roll_damper_vertical + p.h2 * lateral_damper;
+    forces.roll_damper_vertical = roll_damper_vertical;
 }
 
 /// What the secondary suspension exerts on the car body at its reference point, the
@@ -145,7 +198,7 @@ mod tests {
     #[test]
     fn springs_match_hand_computed_values() {
         let p = Parameters::default();
-        let f = suspension_forces(&p, &probe_state(), &CarBodyMotion::FIXED);
+        let f = suspension_forces(&p, &probe_state(), &CarBodyMotion::FIXED, None);
         // A1 = 2·1823e3·(0.001 − 0.009 − 1.074·0.011 − 0.0762·0.012)
         let a1 = 2.0 * 1823e3 * (0.001 - 0.009 - 1.074 * 0.011 - 0.0762 * 0.012);
         assert!((f.spring(1) - a1).abs() < 1e-9 * a1.abs());
@@ -172,7 +225,7 @@ mod tests {
     #[test]
     fn dampers_match_hand_computed_values() {
         let p = Parameters::default();
-        let f = suspension_forces(&p, &probe_state(), &CarBodyMotion::FIXED);
+        let f = suspension_forces(&p, &probe_state(), &CarBodyMotion::FIXED, None);
         // DL = 2·29.2e3·(0.6584·(−0.12) − (−0.09)) = 641.9328
         assert!((f.lateral_damper - 641.9328).abs() < 1e-9);
         // DV = 2·20e3·(−0.10) = −4000, DY = 500e3·(−0.11) = −55000
@@ -189,6 +242,7 @@ mod tests {
             &Parameters::default(),
             &[0.0; STATES],
             &CarBodyMotion::FIXED,
+            None,
         );
         assert!(f.a.iter().all(|&a| a == 0.0));
         assert_eq!(
@@ -216,7 +270,7 @@ mod tests {
             q(12),
             qd(12),
         ]);
-        let f = suspension_forces(&p, &x, &with_frame);
+        let f = suspension_forces(&p, &x, &with_frame, None);
         for k in 9..=12 {
             assert!(f.spring(k).abs() < 1e-9, "A{k} = {}", f.spring(k));
         }
@@ -230,7 +284,7 @@ mod tests {
         }
         let loads = car_body_loads(&f);
         assert!(loads.values().iter().all(|v| v.abs() < 1e-9), "{loads:?}");
-        let fixed = suspension_forces(&p, &x, &CarBodyMotion::FIXED);
+        let fixed = suspension_forces(&p, &x, &CarBodyMotion::FIXED, None);
         assert_eq!(f.a[..8], fixed.a[..8]);
     }
 
@@ -239,7 +293,7 @@ mod tests {
     fn secondary_elements_act_on_the_relative_motion() {
         let p = Parameters::default();
         let c = CarBodyMotion([2e-3, 0.05, -1e-3, 0.02, 3e-3, -0.04, 1e-3, 0.03]);
-        let f = suspension_forces(&p, &probe_state(), &c);
+        let f = suspension_forces(&p, &probe_state(), &c, None);
         // A9 = 2·182.3e3·(0.6584·0.012 − 0.009 + 0.002)
         let a9 = 2.0 * 182.3e3 * (0.6584 * 0.012 - 0.009 + 0.002);
         assert!((f.spring(9) - a9).abs() < 1e-9);
@@ -280,7 +334,7 @@ mod tests {
                     _ => 1e-2 * r,
                 };
             }
-            let f = suspension_forces(&p, &x, &CarBodyMotion::FIXED);
+            let f = suspension_forces(&p, &x, &CarBodyMotion::FIXED, None);
             let q = |k: usize| x[2 * (k - 1)];
             let qd = |k: usize| x[2 * (k - 1) + 1];
             // The spec's formulas as written there.
@@ -303,5 +357,51 @@ mod tests {
             let dr = 2.0 * p.d_1 * p.d2 * p.d2 * qd(12) + p.h2 * dl;
             assert_eq!(f.roll_damper.to_bits(), dr.to_bits(), "seed {seed}");
         }
+    }
+
+    /// Curves that are the spec's linear laws give the spec's damper forces (to rounding:
+    /// the vertical dampers are summed side by side, not as 2 D1 q̇10); a blow-off above
+    /// the dampers' velocities changes nothing, one below them weakens every damper.
+    #[test]
+    fn damper_curves_replace_the_linear_laws() {
+        use crate::bogie::dampers::{DamperCurve, SecondaryDampers};
+        let p = Parameters::default();
+        let x = probe_state();
+        let linear = |c: f64| DamperCurve::table(&[(0.0, 0.0), (1.0, c)]).unwrap();
+        let curves = SecondaryDampers {
+            vertical: Some(linear(p.d_1)),
+            lateral: Some(linear(p.d_2)),
+            yaw: Some(linear(p.d_3)),
+        };
+        let spec = suspension_forces(&p, &x, &CarBodyMotion::FIXED, None);
+        let with = suspension_forces(&p, &x, &CarBodyMotion::FIXED, Some(&curves));
+        let pairs = [
+            (spec.lateral_damper, with.lateral_damper),
+            (spec.vertical_damper, with.vertical_damper),
+            (spec.yaw_damper, with.yaw_damper),
+            (spec.roll_damper, with.roll_damper),
+            (spec.roll_damper_vertical, with.roll_damper_vertical),
+        ];
+        for (a, b) in pairs {
+            assert!((a - b).abs() <= 1e-12 * a.abs(), "{a} against {b}");
+        }
+        assert_eq!(spec.a, with.a);
+        let high = SecondaryDampers {
+            lateral: Some(DamperCurve::blow_off(p.d_2, 10.0, 0.0).unwrap()),
+            ..SecondaryDampers::default()
+        };
+        let same = suspension_forces(&p, &x, &CarBodyMotion::FIXED, Some(&high));
+        assert!(
+            (same.lateral_damper - spec.lateral_damper).abs() <= 1e-12 * spec.lateral_damper.abs()
+        );
+        let low = SecondaryDampers {
+            vertical: Some(DamperCurve::blow_off(p.d_1, 1e-4, 0.0).unwrap()),
+            lateral: Some(DamperCurve::blow_off(p.d_2, 1e-4, 0.0).unwrap()),
+            yaw: Some(DamperCurve::blow_off(p.d_3, 1e-4, 0.0).unwrap()),
+        };
+        let weak = suspension_forces(&p, &x, &CarBodyMotion::FIXED, Some(&low));
+        assert!(weak.lateral_damper.abs() <= 2.0 * p.d_2 * 1e-4 + 1e-9);
+        assert!(weak.yaw_damper.abs() <= p.d_3 * 1e-4 + 1e-9);
+        assert!(weak.vertical_damper.abs() < spec.vertical_damper.abs());
     }
 }

@@ -129,6 +129,7 @@ impl CoSimulation {
             start_time: setup.start_time,
             initial_state: setup.initial_state,
             track: None,
+            dampers: setup.dampers.clone(),
         }
     }
 

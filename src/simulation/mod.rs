@@ -18,6 +18,7 @@ use std::sync::Arc;
 use nalgebra::{Const, DimMin};
 
 use crate::bogie::car_body_port::CarBodyInput;
+use crate::bogie::dampers::SecondaryDampers;
 use crate::bogie::equilibrium::{
     quasi_static_state, static_wheelset_height, EquilibriumError, QuasiStaticError,
 };
@@ -254,6 +255,8 @@ pub struct Setup {
     pub car_body: CarBodyInput,
     /// The track when it is not the spec's straight, perfect one.
     pub track: Option<TrackFollowing>,
+    /// Curves in place of the spec's linear secondary dampers.
+    pub dampers: Option<Arc<SecondaryDampers>>,
 }
 
 impl Default for Setup {
@@ -271,6 +274,7 @@ impl Default for Setup {
             initial_state: InitialState::default(),
             car_body: CarBodyInput::FIXED,
             track: None,
+            dampers: None,
         }
     }
 }
@@ -306,9 +310,10 @@ impl Setup {
         Simulation::new(self.bogie(table)?, x, t0, self.method, self.integrator)
     }
 
-    /// The model of this set-up: parameters, speed, options and car-body motion.
+    /// The model of this set-up: parameters, speed, options, dampers and car-body motion.
     fn bogie(&self, table: Arc<ContactTable>) -> Result<Bogie, SimulationError> {
         let mut bogie = Bogie::new(self.params, table, self.speed, self.model)?;
+        bogie.set_dampers(self.dampers.clone());
         bogie
             .set_car_body(self.car_body)
             .map_err(SimulationError::Setup)?;

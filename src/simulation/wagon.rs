@@ -6,6 +6,7 @@
 use std::fmt;
 use std::sync::Arc;
 
+use crate::bogie::dampers::SecondaryDampers;
 use crate::bogie::model::{Bogie, ModelOptions};
 use crate::bogie::params::Parameters;
 use crate::bogie::report::{quantity_names, Snapshot, QUANTITY_COUNT};
@@ -141,6 +142,8 @@ pub struct WagonSetup {
     pub initial_state: InitialState,
     /// The car body's track, the bogies at ±l from it; `None`: the spec's straight.
     pub track: Option<TrackFollowing>,
+    /// Curves in place of both bogies' linear secondary dampers.
+    pub dampers: Option<Arc<SecondaryDampers>>,
 }
 
 impl Default for WagonSetup {
@@ -159,6 +162,7 @@ impl Default for WagonSetup {
             car_body_start: [0.0; 5],
             initial_state: InitialState::Spec,
             track: None,
+            dampers: None,
         }
     }
 }
@@ -167,8 +171,9 @@ impl WagonSetup {
     /// The wagon model (both bogies on `table`).
     pub fn wagon(&self, table: Arc<ContactTable>) -> Result<Wagon, WagonRunError> {
         let setup = |e: &dyn fmt::Display| WagonRunError::Setup(e.to_string());
-        let bogie =
+        let mut bogie =
             Bogie::new(self.params, table, self.speed, self.model).map_err(|e| setup(&e))?;
+        bogie.set_dampers(self.dampers.clone());
         let mut wagon = Wagon::new(bogie.clone(), bogie, self.car_body).map_err(|e| setup(&e))?;
         wagon.set_track(self.track.clone()).map_err(|e| setup(&e))?;
         Ok(wagon)

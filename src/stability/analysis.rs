@@ -125,6 +125,7 @@ pub fn linear_analysis(
     bogie
         .set_track(setup.track.clone())
         .map_err(|e| e.to_string())?;
+    bogie.set_dampers(setup.dampers.clone());
     hopf_speed(
         &bogie,
         s.scan_low,

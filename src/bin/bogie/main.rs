@@ -26,6 +26,7 @@ use output::CsvWriter;
 
 use cooperrider_bogie::bench;
 use cooperrider_bogie::bogie::curving::CurvingReport;
+use cooperrider_bogie::bogie::dampers::SecondaryDampers;
 use cooperrider_bogie::bogie::report::{quantity_names, Snapshot};
 use cooperrider_bogie::bogie::state::Body;
 use cooperrider_bogie::bogie::track_following::{rail_quantity_names, track_quantity_names};
@@ -155,6 +156,7 @@ impl BogieArgs {
     fn setup(&self) -> Result<Setup, String> {
         Ok(Setup {
             params: self.params.parameters()?,
+            dampers: self.params.dampers()?,
             method: self.method.method,
             integrator: self.budget.integrator(),
             ..Setup::default()
@@ -175,9 +177,32 @@ struct ParamsArg {
     /// mu=0.2), checked as the FMU checks it; repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     set: Vec<(String, f64)>,
+    /// Nonlinear secondary dampers: force–velocity curves (a table or a blow-off law) in
+    /// place of the spec's linear D1, D2, D3, from FILE.json (docs/vehicle.md,
+    /// "Nonlinear dampers").
+    #[arg(long, value_name = "FILE.json")]
+    dampers: Option<PathBuf>,
 }
 
 impl ParamsArg {
+    /// The dampers' curves of `--dampers`, if given; a damper both given a curve and set
+    /// with `--set` is refused (one of the two would be ignored).
+    fn dampers(&self) -> Result<Option<Arc<SecondaryDampers>>, String> {
+        let Some(path) = &self.dampers else {
+            return Ok(None);
+        };
+        let dampers = SecondaryDampers::from_file(path)?;
+        if let Some((name, value)) = self.set.iter().find(|(n, _)| dampers.gives(n)) {
+            return Err(format!(
+                "--set {name}={}: {} gives {name} a curve, which replaces the linear law; give \
+                 one of the two",
+                Figure(*value),
+                path.display()
+            ));
+        }
+        Ok(Some(Arc::new(dampers)))
+    }
+
     /// The spec's defaults with every `--set` applied in order.
     fn parameters(&self) -> Result<Parameters, String> {
         let mut params = Parameters::default();

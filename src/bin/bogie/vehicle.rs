@@ -252,6 +252,7 @@ fn simulate(args: VehicleSimulateArgs) -> Result<(), Failure> {
     let mut setup = WagonSetup {
         params,
         car_body,
+        dampers: args.wagon.params.dampers()?,
         speed: args.run.speed_profile(),
         integrator: args.run.integrator(&args.budget),
         method: args.method.method,
@@ -383,6 +384,7 @@ fn stability(args: VehicleStabilityArgs) -> Result<(), Failure> {
     let setup = WagonSetup {
         params,
         car_body,
+        dampers: args.wagon.params.dampers()?,
         speed: SpeedProfile::constant(settings.sweep_start),
         integrator: args.budget.integrator(),
         ..WagonSetup::default()
@@ -505,6 +507,7 @@ fn linear(args: VehicleLinearArgs) -> Result<(), Failure> {
     let setup = WagonSetup {
         params,
         car_body,
+        dampers: args.wagon.params.dampers()?,
         speed: SpeedProfile::constant(args.speed),
         ..WagonSetup::default()
     };
