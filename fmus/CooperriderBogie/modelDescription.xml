@@ -815,6 +815,10 @@
     <ScalarVariable name="rear.sum_Y_2m" valueReference="236" causality="output" variability="continuous" description="rear wheelset: the 2 m sliding mean of the track-shifting force Σ Y through EN 14363's 20 Hz low-pass filter, sampled every 1 ms of absolute time within the steps (docs/track.md, Running-safety figures; Prud'homme's limit 54.4 kN); over the distance covered while less than 2 m, 0 before the first step">
       <Real unit="N"/>
     </ScalarVariable>
+    <!-- 194 -->
+    <ScalarVariable name="dampers" valueReference="4" causality="parameter" variability="fixed" description="path of a dampers file (JSON: force-velocity curves, a table or a blow-off law, in place of the linear D1, D2, D3; docs/vehicle.md, Nonlinear dampers), absolute or relative to the working directory; empty: the spec's linear dampers">
+      <String start=""/>
+    </ScalarVariable>
   </ModelVariables>
   <!-- Outputs: none depends on an input within zero time. Each is the state at the
        communication point; an input set there applies over the next step.

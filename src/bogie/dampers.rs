@@ -113,6 +113,29 @@ impl DamperCurve {
         f.copysign(v)
     }
 
+    /// Its points from (0, 0), and its slope beyond the last.
+    pub fn points(&self) -> &[(f64, f64)] {
+        &self.points
+    }
+
+    pub fn final_slope(&self) -> f64 {
+        self.final_slope
+    }
+
+    /// The curve of [`DamperCurve::points`] and [`DamperCurve::final_slope`] (an FMU
+    /// state's), checked as a table is.
+    pub fn from_parts(points: &[(f64, f64)], final_slope: f64) -> Result<Self, String> {
+        let mut curve = Self::table(points)?;
+        if !(final_slope.is_finite() && final_slope >= 0.0) {
+            return Err(format!(
+                "its slope beyond the last point, {}, is not 0 or more",
+                Figure(final_slope)
+            ));
+        }
+        curve.final_slope = final_slope;
+        Ok(curve)
+    }
+
     /// Its slope at rest: what the linearised model sees of it.
     pub fn slope_at_rest(&self) -> f64 {
         let (v1, f1) = self.points[1];

@@ -1,9 +1,11 @@
 //! What each variable of `fmus/CooperriderBogie/modelDescription.xml` means to the engine, and the
 //! settings the FMU's parameters and inputs write to.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use crate::bogie::car_body_port::{CarBodyInput, CarBodyMotion};
+use crate::bogie::dampers::SecondaryDampers;
 use crate::bogie::params::{Parameters, PARAMETERS};
 use crate::bogie::report::{quantity_names, QUANTITY_COUNT};
 use crate::bogie::state::{Body, Coordinate};
@@ -61,6 +63,7 @@ pub enum BogieBinding {
     IntegrationMethod,
     /// A track file, or one of the common case's parameters.
     TrackFile,
+    DampersFile,
     Track(TrackParameter),
     /// A track quantity: index into [`track_quantity_names`].
     TrackOutput(usize),
@@ -114,6 +117,7 @@ impl BogieBinding {
             }
             BogieBinding::ContactTable
             | BogieBinding::TrackFile
+            | BogieBinding::DampersFile
             | BogieBinding::InitialState
             | BogieBinding::IntegrationMethod => (Kind::String, Causality::Parameter),
             BogieBinding::MaxInternalSteps => (Kind::Integer, Causality::Parameter),
@@ -177,6 +181,7 @@ fn resolve(name: &str) -> Option<BogieBinding> {
         "initial_state" => return Some(BogieBinding::InitialState),
         "integration_method" => return Some(BogieBinding::IntegrationMethod),
         "track" => return Some(BogieBinding::TrackFile),
+        "dampers" => return Some(BogieBinding::DampersFile),
         "curve_radius" => return Some(BogieBinding::Track(TrackParameter::CurveRadius)),
         "cant" => return Some(BogieBinding::Track(TrackParameter::Cant)),
         "transition" => return Some(BogieBinding::Track(TrackParameter::Transition)),
@@ -221,6 +226,8 @@ pub struct BogieSettings {
     pub car_body: CarBodyMotion,
     /// The parameter `track`: a track file; empty, none.
     pub track_file: String,
+    /// The dampers file's path (`dampers`); empty: the spec's linear dampers.
+    pub dampers_file: String,
     /// `curve_radius` (0: none), `cant`, `transition`, `straight`, `track_start`.
     pub track: [f64; 5],
     /// The rails under the front and the rear wheelset (the inputs `*.rail.*`,
@@ -287,11 +294,39 @@ impl BogieSettings {
     /// The engine set-up these settings describe, its track read and checked.
     pub fn setup_on_track(&self, start_time: f64) -> Result<Setup, String> {
         let mut setup = self.setup(start_time);
+        setup.dampers = self.dampers()?;
         setup.track = self
             .track_options()
             .following(&FMU_PARAMETERS, &self.params, start_time)?;
         setup.track = with_given_rails(setup.track, self.given_rails(start_time), &self.params)?;
         Ok(setup)
+    }
+
+    /// The curves of the `dampers` file, if one is named. A damper both given a curve
+    /// and set away from the spec's value is refused: one of the two would be ignored.
+    pub fn dampers(&self) -> Result<Option<Arc<SecondaryDampers>>, String> {
+        if self.dampers_file.is_empty() {
+            return Ok(None);
+        }
+        let dampers = SecondaryDampers::from_file(Path::new(&self.dampers_file))
+            .map_err(|e| format!("dampers = {}: {e}", self.dampers_file))?;
+        let spec = Parameters::default();
+        for (name, value, default) in [
+            ("D1", self.params.d_1, spec.d_1),
+            ("D2", self.params.d_2, spec.d_2),
+            ("D3", self.params.d_3, spec.d_3),
+        ] {
+            if dampers.gives(name) && value != default {
+                return Err(format!(
+                    "{name} = {}: the dampers file {} gives {name} a curve, which replaces the \
+                     linear law; leave {name} at {} or take it out of the file",
+                    Figure(value),
+                    self.dampers_file,
+                    Figure(default)
+                ));
+            }
+        }
+        Ok(Some(Arc::new(dampers)))
     }
 
     /// The engine set-up these settings describe, on the spec's track.
@@ -409,6 +444,7 @@ impl FmuSettings for BogieSettings {
             method: Method::Dopri5,
             car_body: CarBodyMotion::FIXED,
             track_file: String::new(),
+            dampers_file: String::new(),
             track: [0.0; 5],
             rails: [[0.0; 8]; 2],
         }
@@ -464,6 +500,7 @@ impl FmuSettings for BogieSettings {
                 self.method = integration_method(t)?
             }
             (BogieBinding::TrackFile, Value::String(t)) => self.track_file = t.to_string(),
+            (BogieBinding::DampersFile, Value::String(t)) => self.dampers_file = t.to_string(),
             (BogieBinding::Track(p), Value::Real(x)) => self.track[p as usize] = *x,
             (BogieBinding::Rail(w, k), Value::Real(x)) => self.rails[w][k] = *x,
             (b, v) => return Err(format!("{v:?} cannot be written to {b:?}")),
@@ -493,6 +530,7 @@ impl FmuSettings for BogieSettings {
             BogieBinding::InitialState => Value::String(self.initial_state.name()),
             BogieBinding::IntegrationMethod => Value::String(self.method.name()),
             BogieBinding::TrackFile => Value::String(&self.track_file),
+            BogieBinding::DampersFile => Value::String(&self.dampers_file),
             BogieBinding::Track(p) => Value::Real(self.track[p as usize]),
             BogieBinding::Rail(w, k) => Value::Real(self.rails[w][k]),
             BogieBinding::Output(_)

@@ -5,6 +5,7 @@
 //! `contact_table` setting) and is refused if the table found there differs.
 
 use crate::bogie::car_body_port::{CarBodyInput, CarBodyMotion};
+use crate::bogie::dampers::{DamperCurve, SecondaryDampers, DAMPER_NAMES};
 use crate::bogie::model::{Bogie, ModelOptions};
 use crate::bogie::params::{Parameters, PARAMETERS};
 use crate::bogie::speed::SpeedProfile;
@@ -32,6 +33,7 @@ pub struct SavedSimulation {
     pub options: ModelOptions,
     pub car_body: CarBodyInput,
     pub track: Option<TrackFollowing>,
+    pub dampers: Option<SecondaryDampers>,
     pub integrator: IntegratorSnapshot<STATES>,
     pub safety: OnlineMeans,
 }
@@ -192,6 +194,56 @@ fn read_integrator(r: &mut Reader) -> Result<IntegratorSnapshot<STATES>, StateEr
     })
 }
 
+/// The curves in place of the spec's dampers: a flag, then for each of D1, D2, D3 a flag
+/// and its points and final slope.
+fn write_dampers(w: &mut Writer, dampers: Option<&SecondaryDampers>) {
+    w.bool(dampers.is_some());
+    let Some(d) = dampers else {
+        return;
+    };
+    for curve in [&d.vertical, &d.lateral, &d.yaw] {
+        w.bool(curve.is_some());
+        if let Some(c) = curve {
+            w.u32(c.points().len() as u32);
+            for &(v, f) in c.points() {
+                w.f64s(&[v, f]);
+            }
+            w.f64(c.final_slope());
+        }
+    }
+}
+
+fn read_dampers(r: &mut Reader) -> Result<Option<SecondaryDampers>, StateError> {
+    if !r.bool()? {
+        return Ok(None);
+    }
+    let mut curves = [None, None, None];
+    for (curve, name) in curves.iter_mut().zip(DAMPER_NAMES) {
+        if !r.bool()? {
+            continue;
+        }
+        let n = r.u32()? as usize;
+        // Each point takes 16 bytes: a count beyond what is left is a damaged state.
+        if n > r.remaining() / 16 {
+            return Err(format!("the saved damper {name} claims {n} points").into());
+        }
+        let points = (0..n)
+            .map(|_| r.f64s::<2>().map(|[v, f]| (v, f)))
+            .collect::<Result<Vec<_>, _>>()?;
+        let slope = r.f64()?;
+        *curve = Some(
+            DamperCurve::from_parts(&points, slope)
+                .map_err(|e| format!("the saved damper {name}: {e}"))?,
+        );
+    }
+    let [vertical, lateral, yaw] = curves;
+    Ok(Some(SecondaryDampers {
+        vertical,
+        lateral,
+        yaw,
+    }))
+}
+
 /// The rails the track carries: 0 on the design track, 1 and the geometry's rows, 2 and
 /// a master's rails.
 fn write_rails(w: &mut Writer, rails: Option<&RailSource>) {
@@ -256,7 +308,7 @@ pub struct BogieState;
 
 impl FmuStatePayload for BogieState {
     const MAGIC: &'static [u8; 8] = b"CBOGIEST";
-    const FORMAT: u32 = 6;
+    const FORMAT: u32 = 7;
     type Settings = BogieSettings;
     type Run = BogieRun;
     type Cache = TableCache;
@@ -289,6 +341,7 @@ impl FmuStatePayload for BogieState {
         for rails in &s.rails {
             w.f64s(rails);
         }
+        w.str(&s.dampers_file);
     }
 
     fn read_settings(r: &mut Reader) -> Result<BogieSettings, StateError> {
@@ -313,6 +366,7 @@ impl FmuStatePayload for BogieState {
         let track_file = r.str()?;
         let track = r.f64s::<5>()?;
         let rails = [r.f64s::<8>()?, r.f64s::<8>()?];
+        let dampers_file = r.str()?;
         let all_finite = [
             speed,
             ramp_acceleration,
@@ -349,6 +403,7 @@ impl FmuStatePayload for BogieState {
             rails,
             track_file,
             track,
+            dampers_file,
         })
     }
 
@@ -378,6 +433,7 @@ impl FmuStatePayload for BogieState {
             p.bool(track.car_body_share);
             write_rails(p, track.rails.as_ref());
         }
+        write_dampers(p, bogie.dampers().map(|d| d.as_ref()));
         write_integrator(p, &sim.integrator().snapshot());
         let safety = run.safety.to_values();
         p.u64(safety.len() as u64);
@@ -427,6 +483,7 @@ impl FmuStatePayload for BogieState {
         } else {
             None
         };
+        let dampers = read_dampers(r)?;
         let integrator = read_integrator(r)?;
         let n = r.u64()?;
         // Each number takes 8 bytes: a count beyond what is left is a damaged state,
@@ -442,6 +499,7 @@ impl FmuStatePayload for BogieState {
             options,
             car_body,
             track,
+            dampers,
             integrator,
             safety,
         })
@@ -465,6 +523,7 @@ impl FmuStatePayload for BogieState {
             .set_car_body(saved.car_body)
             .map_err(|e| e.to_string())?;
         bogie.set_track(saved.track).map_err(|e| e.to_string())?;
+        bogie.set_dampers(saved.dampers.map(Arc::new));
         Ok(BogieRun {
             simulation: Simulation::restore(bogie, &saved.integrator)?,
             safety: saved.safety,

@@ -342,3 +342,98 @@ fn refused(mut instance: Instance<BogieFmu>, message: &str) {
         "{message}: {log:?}"
     );
 }
+
+/// A dampers file of `text` in a folder of its own, and its path.
+fn dampers_file(name: &str, text: &str) -> std::path::PathBuf {
+    let folder = std::env::temp_dir().join(format!(
+        "cooperrider-fmu-dampers-{name}-{}",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&folder).unwrap();
+    let path = folder.join("dampers.json");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+const BLOW_OFF: &str = r#"{"D2": {"blow_off": {"damping": 29.2e3, "velocity": 0.01, "after": 2e3}},
+ "D3": {"table": [[0, 0], [0.005, 2500], [0.02, 4000]]}}"#;
+
+/// With `dampers` naming a file, the FMU runs on its curves as the engine does, bit for
+/// bit, and an FMU state taken midway carries them: set in an instance without the file,
+/// it continues bit for bit.
+#[test]
+fn the_fmu_runs_on_the_dampers_curves_and_its_state_carries_them() {
+    let path = dampers_file("run", BLOW_OFF);
+    let mut instance = instance_on(&[]);
+    let name = std::ffi::CString::new(path.to_str().unwrap()).unwrap();
+    assert_eq!(
+        instance.set_string(&[vr("dampers")], &[name.as_c_str()]),
+        Status::Ok
+    );
+    assert_eq!(started(&mut instance), Status::Ok);
+    let settings = instance.core().settings().clone();
+    let table = Arc::new(ContactTable::from_file(std::path::Path::new(&project_table())).unwrap());
+    let setup = settings.setup_on_track(0.0).unwrap();
+    assert!(setup.dampers.is_some());
+    let mut engine: Simulation = setup.build(table).unwrap();
+    let mut t = 0.0;
+    for k in 0..50 {
+        assert_eq!(instance.do_step(t, 0.01), Status::Ok);
+        t += 0.01;
+        engine.advance_within(t, u64::MAX).unwrap();
+        assert_same_states(&mut instance, &engine, k);
+    }
+    let (saved, t_saved) = (instance.get_state(), t);
+    let bytes = instance.serialize(&saved).unwrap();
+    let names = ["front.y", "frame.psi", "rear.phi"];
+    for _ in 0..30 {
+        assert_eq!(instance.do_step(t, 0.01), Status::Ok);
+        t += 0.01;
+    }
+    let first = read(&mut instance, &names);
+    std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
+    let mut plain = instance_on(&[]);
+    assert_eq!(started(&mut plain), Status::Ok);
+    let restored = plain.deserialize(&bytes).unwrap();
+    assert_eq!(plain.set_state(&restored), Status::Ok);
+    let mut t = t_saved;
+    for _ in 0..30 {
+        assert_eq!(plain.do_step(t, 0.01), Status::Ok);
+        t += 0.01;
+    }
+    let again = read(&mut plain, &names);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&first), bits(&again));
+}
+
+/// A dampers file that cannot be used, or a damper given a curve and set away from the
+/// spec's value, ends the initialisation with an error naming both.
+#[test]
+fn bad_dampers_are_named() {
+    let with = |path: &str, reals: &[(&str, f64)]| {
+        let mut instance = instance_on(reals);
+        let name = std::ffi::CString::new(path).unwrap();
+        assert_eq!(
+            instance.set_string(&[vr("dampers")], &[name.as_c_str()]),
+            Status::Ok
+        );
+        instance
+    };
+    refused(
+        with("/nonexistent/dampers.json", &[]),
+        "dampers = /nonexistent/dampers.json: dampers /nonexistent/dampers.json: cannot be read",
+    );
+    let bad = dampers_file("bad", r#"{"D2": {"table": [[0, 0], [0.1, 10], [0.2, 5]]}}"#);
+    refused(
+        with(bad.to_str().unwrap(), &[]),
+        "D2.table: point 2: force 5 falls below",
+    );
+    let good = dampers_file("twice", BLOW_OFF);
+    refused(
+        with(good.to_str().unwrap(), &[("D2", 1000.0)]),
+        "D2 = 1000: the dampers file",
+    );
+    for path in [bad, good] {
+        std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
+    }
+}
