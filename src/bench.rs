@@ -16,7 +16,7 @@ use crate::simulation::{Setup, SimulationError};
 use crate::simulation::{WagonRunError, WagonSetup};
 use crate::table::ContactTable;
 use crate::track::irregularities::MeasuredGeometry;
-use crate::track::{Alignment, Section};
+use crate::track::Alignment;
 
 /// CPU time consumed by the calling thread \[s\].
 pub fn thread_cpu_seconds() -> f64 {
@@ -109,8 +109,7 @@ pub fn irregular_rails() -> RailSource {
 /// The straight with the benchmark's irregular rails, for the bogie of `setup`.
 fn on_irregular_track(setup: &Setup) -> Setup {
     let wheelbase = 2.0 * setup.params.b;
-    let alignment = Alignment::new(&[Section::Straight { length: wheelbase }], wheelbase)
-        .expect("a straight is valid");
+    let alignment = Alignment::straight(wheelbase).expect("a straight is valid");
     on_track(setup, alignment, Some(irregular_rails()))
 }
 

@@ -27,7 +27,7 @@ use crate::bogie::params::{ParameterError, Parameters};
 use crate::bogie::report::Snapshot;
 use crate::bogie::speed::{SpeedProfile, LOWEST_VALID_SPEED};
 use crate::bogie::state::{position_index, Body, Coordinate, STATES};
-use crate::bogie::track_following::{GivenRails, TrackFollowing};
+use crate::bogie::track_following::{GivenRails, RailSource, TrackFollowing};
 use crate::integrator::{
     IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem, Solver,
     Statistics,
@@ -551,6 +551,15 @@ impl Simulation {
     /// Sets the rails a master gives from the current time on (`docs/track.md`,
     /// eq. (I1)); all zero, the design track's.
     pub fn set_rails(&mut self, given: GivenRails) -> Result<(), SimulationError> {
+        // Perfect rails where the master gave none are no change: the FMU's every step
+        // on the design track or a file's rails, without cloning and comparing the track.
+        let given_before = matches!(
+            self.bogie.track().and_then(|t| t.rails.as_ref()),
+            Some(RailSource::Given(_))
+        );
+        if given.is_perfect() && !given_before {
+            return Ok(());
+        }
         let track = self.bogie.track().cloned();
         let new = track_setup::with_given_rails(track, given, self.bogie.params())
             .map_err(SimulationError::Setup)?;

@@ -11,7 +11,7 @@ use crate::bogie::track_following::{GivenRails, RailSource, TrackFollowing};
 use crate::support::figure::Figure;
 use crate::track::description::Track;
 use crate::track::generated::geometry_from_file;
-use crate::track::{Alignment, Section, MAX_CANT, MIN_RADIUS};
+use crate::track::{Alignment, MAX_CANT, MIN_RADIUS};
 
 /// The track options; `None` and zeros for the spec's straight, perfect track.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -117,8 +117,7 @@ impl TrackOptions {
             // Irregularities alone lie on the straight.
             (None, None) if rails.is_some() => {
                 self.no_curve_options(names)?;
-                Alignment::new(&[Section::Straight { length: wheelbase }], wheelbase)
-                    .map_err(|e| e.to_string())?
+                Alignment::straight(wheelbase).map_err(|e| e.to_string())?
             }
             (None, None) => {
                 self.no_curve_options(names)?;
@@ -247,8 +246,7 @@ pub fn with_given_rails(
         None if perfect => Ok(None),
         None => {
             let wheelbase = 2.0 * params.b;
-            let straight = Alignment::new(&[Section::Straight { length: wheelbase }], wheelbase)
-                .map_err(|e| e.to_string())?;
+            let straight = Alignment::straight(wheelbase).map_err(|e| e.to_string())?;
             Ok(Some(TrackFollowing {
                 alignment: Arc::new(straight),
                 origin_distance: 0.0,

@@ -128,6 +128,12 @@ fn check(
 }
 
 impl Alignment {
+    /// The straight that irregular rails lie on when no track is given: one section as
+    /// long as the wheelbase (the alignment goes straight on beyond its ends).
+    pub fn straight(wheelbase: f64) -> Result<Self, TrackError> {
+        Self::new(&[Section::Straight { length: wheelbase }], wheelbase)
+    }
+
     /// The alignment of `sections`, each checked: lengths finite and > 0, radii finite
     /// and at least [`MIN_RADIUS`] in size, cants finite and within ±[`MAX_CANT`],
     /// transitions between two constant sections and at least `wheelbase` long (both
