@@ -163,10 +163,7 @@ impl SecondaryDampers {
     /// names the file, the damper and the field.
     pub fn from_file(path: &Path) -> Result<Self, String> {
         let shown = path.display();
-        let text = text_file::read(path).map_err(|e| match e.line {
-            Some(line) => format!("dampers {shown}: line {line}: {}", e.problem),
-            None => format!("dampers {shown}: {}", e.problem),
-        })?;
+        let text = text_file::read_named(path, "dampers")?;
         Self::parse(&text).map_err(|e| format!("dampers {shown}: {e}"))
     }
 

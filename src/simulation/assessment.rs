@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 
 use serde_json::Value;
 
-use super::track_setup::{OptionNames, TrackOptions};
+use super::track_setup::{OptionNames, TrackOptions, FMU_PARAMETERS};
 use super::{Disturbance, InitialState, OutputStop, Setup, SimulationError};
 use crate::bogie::report::{quantity_names, Snapshot};
 use crate::running_safety::{FigureKind, RowSafety, SafetyFigure};
@@ -25,17 +25,9 @@ use crate::support::text_file;
 use crate::support::workers;
 use crate::{ContactTable, SpeedProfile};
 
-/// A case file's names of the track options, for their messages.
-pub const CASE_FIELDS: OptionNames = OptionNames {
-    file: "track",
-    curve_radius: "curve_radius",
-    cant: "cant",
-    transition: "transition",
-    straight: "straight",
-    start: "track_start",
-    irregularities: "irregularities",
-    equals: " = ",
-};
+/// A case file's names of the track options, for their messages: the FMU's parameters'
+/// names, which are the fields'.
+pub const CASE_FIELDS: OptionNames = FMU_PARAMETERS;
 
 /// The fields of one case.
 const FIELDS: [&str; 13] = [
@@ -87,10 +79,7 @@ impl Cases {
     /// from its folder when relative. Every fault names the file and the field.
     pub fn from_file(path: &Path) -> Result<Self, String> {
         let shown = path.display();
-        let text = text_file::read(path).map_err(|e| match e.line {
-            Some(line) => format!("cases {shown}: line {line}: {}", e.problem),
-            None => format!("cases {shown}: {}", e.problem),
-        })?;
+        let text = text_file::read_named(path, "cases")?;
         let folder = path.parent().unwrap_or(Path::new("."));
         Self::parse(&text, folder).map_err(|e| format!("cases {shown}: {e}"))
     }

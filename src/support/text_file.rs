@@ -17,6 +17,15 @@ pub struct Unreadable {
 /// these, and reading it whole could take an importer's memory with it.
 pub const LARGEST_FILE_BYTES: u64 = 1 << 30;
 
+/// The whole file as UTF-8 text, or the message `WHAT PATH: line N: problem` naming it
+/// as a file of the format `what` ("cases", "dampers").
+pub fn read_named(path: &Path, what: &str) -> Result<String, String> {
+    read(path).map_err(|e| match e.line {
+        Some(line) => format!("{what} {}: line {line}: {}", path.display(), e.problem),
+        None => format!("{what} {}: {}", path.display(), e.problem),
+    })
+}
+
 /// The whole file as UTF-8 text.
 pub fn read(path: &Path) -> Result<String, Unreadable> {
     let cannot = |why: String| Unreadable {

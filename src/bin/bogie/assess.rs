@@ -11,7 +11,7 @@ use cooperrider_bogie::simulation::assessment::{self, CaseResult, Cases, Ending}
 use cooperrider_bogie::support::figure::Rounded;
 
 use super::failure::{Failed, Failure};
-use super::output::check_writable;
+use super::output::{check_writable, draw_plot};
 use super::progress::Bar;
 use super::{load_table, BogieArgs};
 
@@ -83,18 +83,12 @@ pub(super) fn run(args: AssessArgs) -> Result<(), Failure> {
         eprintln!("bogie: wrote {}", out.display());
     }
     if let (Some(out), Some(plot)) = (&args.out, &args.plot) {
-        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/plot-assessment");
-        let status = std::process::Command::new(&script)
-            .arg(out)
-            .arg(plot)
-            .arg(table.source_name())
-            .status()
-            .map_err(|e| format!("cannot run {}: {e}", script.display()))
-            .failed()?;
-        if !status.success() {
-            return Err(Failure::Failed(format!("{} failed", script.display())));
-        }
-        eprintln!("bogie: wrote {}", plot.display());
+        let arguments = [
+            out.clone().into_os_string(),
+            plot.clone().into_os_string(),
+            table.source_name().into(),
+        ];
+        draw_plot("plot-assessment", &arguments, plot)?;
     }
     let failed: Vec<String> = results
         .iter()

@@ -1,11 +1,14 @@
 //! The files a command writes. A run's CSV: `time` and the named quantities, one row
 //! per output time, refused before it is made when the rows asked for cannot fit on its
 //! file system; and the check that a file written at the end of a long command (a
-//! bifurcation sweep's CSV and plot) can be written, made before it starts.
+//! bifurcation sweep's CSV and plot) can be written, made before it starts; and the
+//! plots, drawn by the project's scripts from those files.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+
+use super::failure::{Failed, Failure};
 
 /// The fewest bytes one row can take: every value is written in Rust's `{:e}` form,
 /// whose shortest is three characters (`0e0`), and is followed by a comma or the
@@ -144,6 +147,24 @@ fn available_bytes(folder: &Path) -> Option<u64> {
 #[cfg(not(unix))]
 fn available_bytes(_folder: &Path) -> Option<u64> {
     None
+}
+
+/// Draws `plot` with the project's script `scripts/NAME` (in its venv) from `args`, the
+/// plot's path after the first of them: an error when the script cannot be run or fails.
+pub fn draw_plot(name: &str, args: &[std::ffi::OsString], plot: &Path) -> Result<(), Failure> {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scripts")
+        .join(name);
+    let status = std::process::Command::new(&script)
+        .args(args)
+        .status()
+        .map_err(|e| format!("cannot run {}: {e}", script.display()))
+        .failed()?;
+    if !status.success() {
+        return Err(Failure::Failed(format!("{} failed", script.display())));
+    }
+    eprintln!("bogie: wrote {}", plot.display());
+    Ok(())
 }
 
 #[cfg(test)]

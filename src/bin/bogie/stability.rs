@@ -2,7 +2,7 @@
 //! docs/stability.md) and `bogie bifurcation` (the settled amplitude over a sweep of
 //! speeds).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use clap::Args;
@@ -13,7 +13,7 @@ use cooperrider_bogie::stability::analysis::{
 use cooperrider_bogie::{ContactTable, Setup};
 
 use super::failure::{Failed, Failure};
-use super::output::check_writable;
+use super::output::{check_writable, draw_plot};
 use super::progress::Bar;
 use super::track::CurveArgs;
 use super::{load_table, stability_settings, BogieArgs};
@@ -259,21 +259,15 @@ pub(super) fn bifurcation(args: BifurcationArgs) -> Result<(), Failure> {
         };
         let v_c = middle(report.critical.as_ref().map(|c| (c.low, c.high)), "v_C").failed()?;
         let v_s = middle(report.symmetry.as_ref().map(|v| (v.low, v.high)), "v_S").failed()?;
-        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/plot-bifurcation");
-        let status = std::process::Command::new(&script)
-            .arg(&args.out)
-            .arg(plot)
-            .arg(format!("{v_c}"))
-            .arg(format!("{}", report.hopf.speed))
-            .arg(format!("{v_s}"))
-            .arg(table.source_name())
-            .status()
-            .map_err(|e| format!("cannot run {}: {e}", script.display()))
-            .failed()?;
-        if !status.success() {
-            return Err(Failure::Failed(format!("{} failed", script.display())));
-        }
-        eprintln!("bogie: wrote {}", plot.display());
+        let arguments = [
+            args.out.clone().into_os_string(),
+            plot.clone().into_os_string(),
+            format!("{v_c}").into(),
+            format!("{}", report.hopf.speed).into(),
+            format!("{v_s}").into(),
+            table.source_name().into(),
+        ];
+        draw_plot("plot-bifurcation", &arguments, plot)?;
     }
     Ok(())
 }

@@ -269,6 +269,9 @@ impl FmuModel for BogieFmu {
 }
 
 #[cfg(test)]
+mod test_support;
+
+#[cfg(test)]
 mod track_tests;
 
 #[cfg(test)]

@@ -9,16 +9,7 @@ use crate::fmi::description::BOGIE;
 use crate::fmi::instance::{Instance, Slave, Status};
 use crate::running_safety::ONLINE_NAMES;
 
-fn vr(name: &str) -> u32 {
-    BOGIE
-        .by_name(name)
-        .map(|v| v.value_reference)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-}
-
-fn project_table() -> String {
-    concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rsgeo.dat").to_string()
-}
+use super::test_support::{project_table, vr};
 
 /// An initialised instance on the project's table at `speed` with `reals` set and the
 /// initial state `rule`.

@@ -8,16 +8,7 @@ use crate::simulation::Simulation;
 use crate::{ContactTable, SpeedProfile};
 use std::sync::Arc;
 
-fn vr(name: &str) -> u32 {
-    BOGIE
-        .by_name(name)
-        .map(|v| v.value_reference)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-}
-
-fn project_table() -> String {
-    concat!(env!("CARGO_MANIFEST_DIR"), "/resources/rsgeo.dat").to_string()
-}
+use super::test_support::{project_table, vr};
 
 /// An instance on the project's table at 30 m/s with `track` set (name, value), not yet
 /// initialised.
