@@ -100,6 +100,13 @@ def track_file(folder):
     return path
 
 
+def dampers_file(folder):
+    """A dampers file: the lateral dampers blowing off at 5 cm/s."""
+    path = pathlib.Path(folder) / "dampers.json"
+    path.write_text('{"D2": {"blow_off": {"damping": 29.2e3, "velocity": 0.05, "after": 5e3}}}')
+    return path
+
+
 def another_value(variable, point, folder):
     """A value of `variable` other than its value at `point`, valid for the model."""
     value = value_at(variable, point)
@@ -111,9 +118,10 @@ def another_value(variable, point, folder):
         return value + 1
     if variable.type == "Boolean":
         return not value
-    return {  # the bogie's four strings
+    return {  # the bogie's five strings
         "contact_table": str(other_table(folder)),
         "track": str(track_file(folder)),
+        "dampers": str(dampers_file(folder)),
         "initial_state": "quasi-static",
         "integration_method": "tsit5",
     }[variable.name]
