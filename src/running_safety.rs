@@ -622,6 +622,34 @@ impl CarBodyAccelerations {
     }
 }
 
+/// The car body's figures of a run: per direction the larger rms and the larger peak of
+/// the two bogies' \[m/s²\]; `None` before two rows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CarBodyFigures {
+    pub lateral_rms: Option<f64>,
+    pub lateral_peak: Option<f64>,
+    pub vertical_rms: Option<f64>,
+    pub vertical_peak: Option<f64>,
+}
+
+impl CarBodyAccelerations {
+    /// The larger of the two bogies' figures in each direction.
+    pub fn figures(&self) -> CarBodyFigures {
+        let (rms, peaks) = (self.rms(), self.peaks());
+        let larger = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            _ => None,
+        };
+        let peak = |k: usize| peaks[k].map(|p| p.value);
+        CarBodyFigures {
+            lateral_rms: larger(rms[0], rms[2]),
+            lateral_peak: larger(peak(0), peak(2)),
+            vertical_rms: larger(rms[1], rms[3]),
+            vertical_peak: larger(peak(1), peak(3)),
+        }
+    }
+}
+
 impl fmt::Display for CarBodyAccelerations {
     /// Per direction the larger rms and the larger peak of the two bogies', and whose.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -8,7 +8,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use cooperrider_bogie::running_safety::{FigureKind, SafetyFigure};
-use cooperrider_bogie::simulation::assessment::{assess, run_case, Case, Cases, Ending};
+use cooperrider_bogie::simulation::assessment::{assess, run_case, Case, Cases, Ending, Vehicle};
 use cooperrider_bogie::simulation::track_setup::TrackOptions;
 use cooperrider_bogie::simulation::InitialState;
 use cooperrider_bogie::support::progress::Silent;
@@ -29,6 +29,7 @@ fn write(name: &str, text: &str) -> PathBuf {
 fn curve_case(name: &str, radius: f64, length: f64) -> Case {
     Case {
         name: name.to_string(),
+        vehicle: Vehicle::Bogie,
         speed: 25.0,
         length,
         track: TrackOptions {
@@ -256,6 +257,14 @@ fn a_case_files_faults_are_refused_naming_the_field() {
         fault.contains("cases[0].speed: -40 is not a positive number"),
         "{fault}"
     );
+    let fault = refused(
+        "vehicle.json",
+        &case(r#""speed": 40, "length": 100, "vehicle": "train""#),
+    );
+    assert!(
+        fault.contains("cases[0].vehicle: 'train' is not a vehicle (bogie, wagon)"),
+        "{fault}"
+    );
     let fault = refused("length.json", &case(r#""speed": 40"#));
     assert!(fault.contains("cases[0].length: is missing"), "{fault}");
     let fault = refused(
@@ -312,4 +321,88 @@ fn the_example_cases_are_a_valid_file() {
     assert!(cases.cases.iter().any(|c| c.track.curve_radius.is_some()));
     assert!(cases.cases.iter().any(|c| c.track.irregularities.is_some()));
     cooperrider_bogie::simulation::assessment::check(&Setup::default(), &cases).unwrap();
+}
+
+/// A wagon's case judges the wagon: its figures and its car body's accelerations are
+/// those `bogie vehicle simulate` reports for the same run (the quasi-static start, the
+/// leading bogie's front wheelset 1 mm out, 40 m/s over 200 m), to the notice's rounding;
+/// a bogie's case has no car-body figures.
+#[test]
+fn a_wagon_case_is_the_wagons_run_in_bogie_vehicle_simulate() {
+    let cases = write(
+        "wagon.json",
+        r#"{"cases": [{"name": "wagon at 40 m/s", "vehicle": "wagon", "speed": 40, "length": 200},
+                      {"name": "bogie at 40 m/s", "speed": 40, "length": 200}]}"#,
+    );
+    let table = scratch("wagon.csv");
+    let (ok, stdout, stderr) = common::bogie(&[
+        "assess".as_ref(),
+        "--cases".as_ref(),
+        cases.as_os_str(),
+        "--out".as_ref(),
+        table.as_os_str(),
+    ]);
+    assert!(ok, "{stderr}");
+    let bogie_row = stdout
+        .lines()
+        .find(|l| l.starts_with("| bogie at 40 m/s |"))
+        .unwrap();
+    assert!(bogie_row.contains("| — | — |"), "{bogie_row}");
+    let csv = std::fs::read_to_string(&table).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = |name: &str| -> f64 {
+        let k = header.iter().position(|h| *h == name).unwrap();
+        row[k].parse().unwrap()
+    };
+    let run = scratch("wagon-run.csv");
+    let (ok, _, stderr) = common::bogie(&[
+        "vehicle".as_ref(),
+        "simulate".as_ref(),
+        "--speed".as_ref(),
+        "40".as_ref(),
+        "--t-end".as_ref(),
+        "5".as_ref(),
+        "--initial-state".as_ref(),
+        "quasi-static".as_ref(),
+        "--out".as_ref(),
+        run.as_os_str(),
+    ]);
+    assert!(ok, "{stderr}");
+    let notice = |start: &str| {
+        stderr
+            .lines()
+            .find(|l| l.starts_with(start))
+            .unwrap_or_else(|| panic!("no {start} in {stderr}"))
+            .to_string()
+    };
+    let safety = notice("bogie: notice: running safety");
+    let car_body = notice("bogie: notice: car body accelerations");
+    let pairs = [
+        (
+            figure_in(&safety, "Σ Y (2 m mean)"),
+            column("sum_Y_2m_kN"),
+            5e-3,
+        ),
+        (
+            figure_in(&safety, "rms of Σ Y (100 m)"),
+            column("sum_Y_rms_100m_kN"),
+            5e-3,
+        ),
+        (
+            figure_in(&car_body, "lateral rms"),
+            column("car_body_lateral_rms"),
+            5e-4,
+        ),
+        (
+            figure_in(&car_body, "vertical rms"),
+            column("car_body_vertical_rms"),
+            5e-4,
+        ),
+    ];
+    for (shown, table, rounding) in pairs {
+        assert!((shown - table).abs() <= rounding, "{shown} against {table}");
+    }
+    assert!(column("car_body_lateral_rms") > 0.0);
 }

@@ -1,5 +1,6 @@
 //! A set of track cases run and judged by the running-safety figures (`docs/track.md`,
-//! "Assessing a set of track cases"): each case a bogie at a constant speed over a
+//! "Assessing a set of track cases"): each case a bogie (or the wagon, whose car body's
+//! accelerations are judged too) at a constant speed over a
 //! length of track (straight or curved, perfect or irregular), started in equilibrium
 //! with the track (the curving rule, centred on a straight) and disturbed as `bogie
 //! simulate` disturbs it, and its figures of [`crate::running_safety`] against their
@@ -13,9 +14,14 @@ use std::sync::{Arc, Mutex};
 use serde_json::Value;
 
 use super::track_setup::{OptionNames, TrackOptions, FMU_PARAMETERS};
+use super::wagon::{
+    wagon_quantities, wagon_quantity_names, WagonDisturbance, WagonRunError, WagonSetup,
+};
 use super::{Disturbance, InitialState, OutputStop, Setup, SimulationError};
+use crate::bogie::model::ModelError;
 use crate::bogie::report::{quantity_names, Snapshot};
-use crate::running_safety::{FigureKind, RowSafety, SafetyFigure};
+use crate::integrator::IntegrationError;
+use crate::running_safety::{CarBodyFigures, FigureKind, RowSafety, SafetyFigure};
 use crate::support::figure::Figure;
 use crate::support::json_fields::{
     known, number, object, optional_count, optional_number, optional_string, FieldError,
@@ -23,6 +29,8 @@ use crate::support::json_fields::{
 use crate::support::progress::Progress;
 use crate::support::text_file;
 use crate::support::workers;
+use crate::vehicle::car_body::CarBodyParameters;
+use crate::vehicle::BogiePosition;
 use crate::{ContactTable, SpeedProfile};
 
 /// A case file's names of the track options, for their messages: the FMU's parameters'
@@ -30,7 +38,8 @@ use crate::{ContactTable, SpeedProfile};
 pub const CASE_FIELDS: OptionNames = FMU_PARAMETERS;
 
 /// The fields of one case.
-const FIELDS: [&str; 13] = [
+const FIELDS: [&str; 14] = [
+    "vehicle",
     "name",
     "speed",
     "length",
@@ -50,17 +59,26 @@ const FIELDS: [&str; 13] = [
 /// figures are those of its run there.
 pub const SAMPLE_INTERVAL: f64 = 1e-3;
 
+/// What a case runs: the bogie under the spec's fixed car body, or the whole wagon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Vehicle {
+    Bogie,
+    Wagon,
+}
+
 /// One track case.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Case {
     pub name: String,
+    pub vehicle: Vehicle,
     /// The constant speed \[m/s\] and the length run \[m\].
     pub speed: f64,
     pub length: f64,
     pub track: TrackOptions,
     /// The start: the curving rule (every position in equilibrium with the track at the
     /// start) unless the case gives another, so that a case judges the running, not a
-    /// start far from equilibrium (the spec's rule starts a wheel at 98 kN).
+    /// start far from equilibrium (the spec's rule starts a wheel at 98 kN); for the
+    /// wagon, whose curving state is not built on a track, the quasi-static rule.
     pub initial_state: InitialState,
     /// The disturbances of the start; `bogie simulate`'s default front.y = 1 mm unless
     /// the case gives its own (an empty list: none).
@@ -146,6 +164,15 @@ fn case(value: &Value, at: &str, folder: &Path) -> Result<Case, String> {
             ))
         }
     };
+    let vehicle = match optional_string(map, &dot, "vehicle").map_err(field)? {
+        None | Some("bogie") => Vehicle::Bogie,
+        Some("wagon") => Vehicle::Wagon,
+        Some(other) => {
+            return Err(format!(
+                "{dot}vehicle: '{other}' is not a vehicle (bogie, wagon)"
+            ))
+        }
+    };
     let speed = positive("speed")?;
     let length = positive("length")?;
     let file = |key: &str| -> Result<Option<PathBuf>, String> {
@@ -154,6 +181,9 @@ fn case(value: &Value, at: &str, folder: &Path) -> Result<Case, String> {
             .map(|f| folder.join(f)))
     };
     let initial_state = match optional_string(map, &dot, "initial_state").map_err(field)? {
+        // The wagon's curving state is not built on a track: its heights and rolls in
+        // equilibrium instead.
+        None if vehicle == Vehicle::Wagon => InitialState::QuasiStatic,
         None => InitialState::Curving,
         Some(rule) => InitialState::from_name(rule).ok_or_else(|| {
             format!(
@@ -199,6 +229,7 @@ fn case(value: &Value, at: &str, folder: &Path) -> Result<Case, String> {
     };
     Ok(Case {
         name,
+        vehicle,
         speed,
         length,
         track,
@@ -227,6 +258,8 @@ pub struct CaseResult {
     /// The distance run \[m\].
     pub distance: f64,
     pub figures: [SafetyFigure; 6],
+    /// The car body's accelerations, for a wagon.
+    pub car_body: Option<CarBodyFigures>,
     pub ending: Ending,
 }
 
@@ -307,6 +340,9 @@ pub fn run_case(
     alpha: f64,
     progress: &dyn Progress,
 ) -> Result<CaseResult, String> {
+    if case.vehicle == Vehicle::Wagon {
+        return run_wagon_case(table, setup, case, alpha, progress);
+    }
     let setup = case_setup(setup, case)?;
     let names = quantity_names();
     let wheel_load = setup.params.wheelset_static_load() / 2.0;
@@ -319,11 +355,7 @@ pub fn run_case(
         simulation.run(t_end, SAMPLE_INTERVAL, |t, x| {
             let snapshot = Snapshot::evaluate(&bogie, t, x).map_err(|e| e.to_string())?;
             safety.row(t, &snapshot.values());
-            let metres = ((t - t0) * case.speed) as u64;
-            if metres > told {
-                progress.advance(metres - told);
-                told = metres;
-            }
+            tell(progress, &mut told, case, t0, t);
             Ok::<(), OutputStop>(())
         })
     });
@@ -348,6 +380,92 @@ pub fn run_case(
         length: case.length,
         distance,
         figures: safety.safety().figures(),
+        car_body: None,
+        ending,
+    })
+}
+
+/// Tells `progress` of the metres run up to time `t` of a case from `t0`, `told` so far.
+fn tell(progress: &dyn Progress, told: &mut u64, case: &Case, t0: f64, t: f64) {
+    let metres = ((t - t0) * case.speed) as u64;
+    if metres > *told {
+        progress.advance(metres - *told);
+        *told = metres;
+    }
+}
+
+/// A wagon's case: the wagon with `setup`'s bogie parameters, dampers and integrator
+/// under the spec's car body, the case's disturbances on its leading bogie.
+fn run_wagon_case(
+    table: &Arc<ContactTable>,
+    setup: &Setup,
+    case: &Case,
+    alpha: f64,
+    progress: &dyn Progress,
+) -> Result<CaseResult, String> {
+    let bogie = case_setup(setup, case)?;
+    let wagon = WagonSetup {
+        params: bogie.params,
+        car_body: CarBodyParameters::default(),
+        speed: bogie.speed,
+        model: bogie.model,
+        disturbances: case
+            .disturbances
+            .iter()
+            .map(|&disturbance| WagonDisturbance {
+                bogie: BogiePosition::Leading,
+                disturbance,
+            })
+            .collect(),
+        integrator: bogie.integrator,
+        method: bogie.method,
+        start_time: bogie.start_time,
+        initial_state: case.initial_state,
+        track: bogie.track,
+        dampers: bogie.dampers,
+        ..WagonSetup::default()
+    };
+    let names = wagon_quantity_names();
+    let wheel_load = wagon.params.wheelset_static_load() / 2.0;
+    let mut safety = RowSafety::new(&names, SAMPLE_INTERVAL, alpha, wheel_load)?
+        .with_car_body(&names, wagon.car_body.l)?;
+    let t0 = wagon.start_time;
+    let t_end = t0 + case.length / case.speed;
+    let mut told = 0u64;
+    let outcome = wagon.build(table.clone()).and_then(|mut simulation| {
+        let model = simulation.wagon().clone();
+        simulation.run(t_end, SAMPLE_INTERVAL, |t, x| {
+            let values = wagon_quantities(&model, t, x).map_err(|e| e.to_string())?;
+            safety.row(t, &values);
+            tell(progress, &mut told, case, t0, t);
+            Ok::<(), OutputStop>(())
+        })
+    });
+    progress.advance((case.length as u64).saturating_sub(told));
+    let ending = match outcome {
+        Ok(()) => Ending::Completed,
+        Err(
+            ref error @ WagonRunError::Integration {
+                error:
+                    IntegrationError::System {
+                        error: ref wagon_error,
+                        ..
+                    },
+                last_accepted_time,
+            },
+        ) if matches!(wagon_error.error, ModelError::LeftTable { .. }) => Ending::LeftTable {
+            distance: (last_accepted_time - t0) * case.speed,
+            message: error.to_string(),
+        },
+        Err(error) => Ending::Failed(error.to_string()),
+    };
+    Ok(CaseResult {
+        name: case.name.clone(),
+        speed: case.speed,
+        length: case.length,
+        distance: safety.safety().distance,
+        figures: safety.safety().figures(),
+        car_body: safety.car_body().map(|c| c.figures()),
         ending,
     })
 }

@@ -144,8 +144,10 @@ fn markdown(results: &[CaseResult]) -> String {
             let _ = write!(text, " {}{unit}{limit} |", figure.kind.label());
         }
     }
-    text.push_str(" verdict |\n|---|---|---|");
-    text.push_str(&"---|".repeat(FigureKind::ALL.len() + 1));
+    text.push_str(
+        " car body rms ÿ / z̈ [m/s²] | car body peak ÿ / z̈ [m/s²] | verdict |\n|---|---|---|",
+    );
+    text.push_str(&"---|".repeat(FigureKind::ALL.len() + 3));
     text.push('\n');
     for r in results {
         let _ = write!(
@@ -158,7 +160,18 @@ fn markdown(results: &[CaseResult]) -> String {
         for figure in &r.figures {
             let _ = write!(text, " {} |", cell(figure, decimals(figure.kind)));
         }
-        let _ = writeln!(text, " {} |", r.verdict());
+        let pair = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => format!("{} / {}", Rounded(a, 3), Rounded(b, 3)),
+            _ => "—".to_string(),
+        };
+        let (rms, peak) = match &r.car_body {
+            Some(c) => (
+                pair(c.lateral_rms, c.vertical_rms),
+                pair(c.lateral_peak, c.vertical_peak),
+            ),
+            None => ("—".to_string(), "—".to_string()),
+        };
+        let _ = writeln!(text, " {rms} | {peak} | {} |", r.verdict());
     }
     text
 }
@@ -173,14 +186,15 @@ fn field(text: &str) -> String {
 }
 
 /// The table as CSV: per case and figure its value (in kN, mrad), whose it is, where
-/// (s [m]) and its limit, then whether it exceeds it; the run's ending and verdict.
+/// (s [m]) and its limit, then whether it exceeds it; a wagon's car-body accelerations
+/// [m/s²] (empty for a bogie); the run's ending and verdict.
 fn csv(results: &[CaseResult]) -> String {
     let mut text = String::from("case,V,length,distance,ending");
     for kind in FigureKind::ALL {
         let c = kind.column();
         let _ = write!(text, ",{c},{c}_whose,{c}_s,{c}_limit,{c}_exceeds");
     }
-    text.push_str(",verdict\n");
+    text.push_str(",car_body_lateral_rms,car_body_lateral_peak,car_body_vertical_rms,car_body_vertical_peak,verdict\n");
     let number = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v}"));
     for r in results {
         let ending = match r.ending {
@@ -209,6 +223,17 @@ fn csv(results: &[CaseResult]) -> String {
                 number(at),
                 number(figure.shown_limit())
             );
+        }
+        let car_body = r.car_body.map_or([None; 4], |c| {
+            [
+                c.lateral_rms,
+                c.lateral_peak,
+                c.vertical_rms,
+                c.vertical_peak,
+            ]
+        });
+        for value in car_body {
+            let _ = write!(text, ",{}", number(value));
         }
         let _ = writeln!(text, ",{}", field(&r.verdict()));
     }
