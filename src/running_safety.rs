@@ -188,6 +188,16 @@ impl Window {
         }
     }
 
+    /// The rms about that mean of the samples so far; 0 before the first.
+    fn rms_so_far(&self) -> f64 {
+        if self.samples.is_empty() {
+            return 0.0;
+        }
+        let n = self.samples.len() as f64;
+        let mean = self.sum / n;
+        (self.squares / n - mean * mean).max(0.0).sqrt()
+    }
+
     /// Its state as numbers: the first sample's distance (a flag and it), the sums, the
     /// count and the samples.
     fn write(&self, out: &mut Vec<f64>) {
@@ -829,25 +839,30 @@ impl RowSafety {
 pub const ONLINE_INTERVAL: f64 = 1e-3;
 
 /// The on-line figures' names, as the FMU's outputs: each wheel's 2 m mean of Y/Q, then
-/// each wheelset's of Σ Y \[N\].
-pub const ONLINE_NAMES: [&str; 6] = [
+/// each wheelset's of Σ Y \[N\], then each wheelset's 100 m rms of Σ Y \[N\].
+pub const ONLINE_NAMES: [&str; 8] = [
     "front.left.Y_over_Q_2m",
     "front.right.Y_over_Q_2m",
     "rear.left.Y_over_Q_2m",
     "rear.right.Y_over_Q_2m",
     "front.sum_Y_2m",
     "rear.sum_Y_2m",
+    "front.sum_Y_rms_100m",
+    "rear.sum_Y_rms_100m",
 ];
 
 /// The figures a run gives at any moment, for an FMU's outputs: the current 2 m sliding
-/// mean of each wheel's Y/Q and each wheelset's Σ Y, through the [`FORCE_FILTER`], over
-/// samples every [`ONLINE_INTERVAL`] of absolute time (k · 1 ms, whatever the master's
-/// steps), taken from the integrator's dense output within the steps. Before the run has
-/// covered 2 m the mean is over what it has covered.
+/// mean of each wheel's Y/Q and each wheelset's Σ Y, and the current 100 m rms of each
+/// wheelset's Σ Y (about the window's mean), through the [`FORCE_FILTER`], over samples
+/// every [`ONLINE_INTERVAL`] of absolute time (k · 1 ms, whatever the master's steps),
+/// taken from the integrator's dense output within the steps. Before the run has
+/// covered a window the figure is over what it has covered.
 #[derive(Debug, Clone)]
-pub struct OnlineMeans {
+pub struct OnlineFigures {
     filters: [Butterworth; 6],
     windows: [Window; 6],
+    /// The 100 m windows of the two wheelsets' filtered Σ Y.
+    rms_windows: [Window; 2],
     /// The distance run and the last sample's time and speed.
     distance: f64,
     last: Option<(f64, f64)>,
@@ -855,7 +870,7 @@ pub struct OnlineMeans {
     next: u64,
 }
 
-impl OnlineMeans {
+impl OnlineFigures {
     /// The figures of a run starting at `t0` \[s\]: its first sample is the first grid
     /// point at or after `t0`.
     pub fn new(t0: f64) -> Self {
@@ -865,6 +880,7 @@ impl OnlineMeans {
         Self {
             filters: std::array::from_fn(|_| filter.clone()),
             windows: std::array::from_fn(|_| Window::new(MEAN_WINDOW)),
+            rms_windows: std::array::from_fn(|_| Window::new(RMS_WINDOW)),
             distance: 0.0,
             last: None,
             next: Self::first_index(t0),
@@ -891,16 +907,28 @@ impl OnlineMeans {
             self.distance += 0.5 * (t - t0) * (v0 + speed);
         }
         self.last = Some((t, speed));
-        for ((filter, window), value) in self.filters.iter_mut().zip(&mut self.windows).zip(values)
+        for (k, ((filter, window), value)) in self
+            .filters
+            .iter_mut()
+            .zip(&mut self.windows)
+            .zip(values)
+            .enumerate()
         {
-            window.push(self.distance, filter.run(value));
+            let filtered = filter.run(value);
+            window.push(self.distance, filtered);
+            if k >= 4 {
+                self.rms_windows[k - 4].push(self.distance, filtered);
+            }
         }
         self.next += 1;
     }
 
-    /// The current means, in the order of [`ONLINE_NAMES`].
-    pub fn means(&self) -> [f64; 6] {
-        std::array::from_fn(|k| self.windows[k].mean_so_far())
+    /// The current figures, in the order of [`ONLINE_NAMES`].
+    pub fn current(&self) -> [f64; 8] {
+        std::array::from_fn(|k| match k {
+            0..6 => self.windows[k].mean_so_far(),
+            _ => self.rms_windows[k - 6].rms_so_far(),
+        })
     }
 
     /// Its whole state as numbers, for an FMU state.
@@ -909,7 +937,7 @@ impl OnlineMeans {
         for filter in &self.filters {
             filter.write(&mut out);
         }
-        for window in &self.windows {
+        for window in self.windows.iter().chain(&self.rms_windows) {
             window.write(&mut out);
         }
         let (t, v) = self.last.unwrap_or((0.0, 0.0));
@@ -923,7 +951,7 @@ impl OnlineMeans {
         out
     }
 
-    /// The figures [`OnlineMeans::to_values`] wrote; an error naming what is damaged.
+    /// The figures [`OnlineFigures::to_values`] wrote; an error naming what is damaged.
     pub fn from_values(values: &[f64]) -> Result<Self, String> {
         let mut rest = values.iter();
         let fresh = Self::new(0.0);
@@ -934,6 +962,10 @@ impl OnlineMeans {
         let mut windows = fresh.windows.clone();
         for window in &mut windows {
             *window = Window::read(MEAN_WINDOW, &mut rest)?;
+        }
+        let mut rms_windows = fresh.rms_windows.clone();
+        for window in &mut rms_windows {
+            *window = Window::read(RMS_WINDOW, &mut rest)?;
         }
         let tail: Vec<f64> = rest.copied().collect();
         let [distance, flag, t, v, next] = tail[..] else {
@@ -952,6 +984,7 @@ impl OnlineMeans {
         Ok(Self {
             filters,
             windows,
+            rms_windows,
             distance,
             last: (flag == 1.0).then_some((t, v)),
             next: next as u64,
@@ -1150,7 +1183,7 @@ mod tests {
     /// short, a NaN, a count beyond reason, numbers left over) is refused, saying what.
     #[test]
     fn the_online_means_state_round_trips_and_damage_is_refused() {
-        let mut means = OnlineMeans::new(0.0005);
+        let mut means = OnlineFigures::new(0.0005);
         assert_eq!(means.next_time(), 0.001);
         let sample = |k: usize| {
             let x = k as f64 * 1e-3;
@@ -1160,30 +1193,30 @@ mod tests {
             means.sample(40.0, sample(k));
         }
         let values = means.to_values();
-        let mut copy = OnlineMeans::from_values(&values).unwrap();
+        let mut copy = OnlineFigures::from_values(&values).unwrap();
         for k in 300..400 {
             means.sample(40.0, sample(k));
             copy.sample(40.0, sample(k));
         }
-        let bits = |m: &OnlineMeans| m.means().map(f64::to_bits);
+        let bits = |m: &OnlineFigures| m.current().map(f64::to_bits);
         assert_eq!(bits(&means), bits(&copy));
         assert_eq!(means.next_time(), copy.next_time());
-        let fault = OnlineMeans::from_values(&values[..values.len() - 7]).unwrap_err();
+        let fault = OnlineFigures::from_values(&values[..values.len() - 7]).unwrap_err();
         assert!(fault.contains("ends") || fault.contains("not 5"), "{fault}");
         let mut nan = values.clone();
         nan[1] = f64::NAN;
-        assert!(OnlineMeans::from_values(&nan)
+        assert!(OnlineFigures::from_values(&nan)
             .unwrap_err()
             .contains("not finite"));
         let mut huge = values.clone();
         // The first window's count, after the six filters' six numbers.
         huge[36 + 4] = 1e12;
-        assert!(OnlineMeans::from_values(&huge)
+        assert!(OnlineFigures::from_values(&huge)
             .unwrap_err()
             .contains("claims"));
         let mut longer = values.clone();
         longer.push(0.0);
-        assert!(OnlineMeans::from_values(&longer)
+        assert!(OnlineFigures::from_values(&longer)
             .unwrap_err()
             .contains("not 5"));
     }

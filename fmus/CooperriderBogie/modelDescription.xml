@@ -819,6 +819,14 @@
     <ScalarVariable name="dampers" valueReference="4" causality="parameter" variability="fixed" description="path of a dampers file (JSON: force-velocity curves, a table or a blow-off law, in place of the linear D1, D2, D3; docs/vehicle.md, Nonlinear dampers), absolute or relative to the working directory; empty: the spec's linear dampers">
       <String start=""/>
     </ScalarVariable>
+    <!-- 195 -->
+    <ScalarVariable name="front.sum_Y_rms_100m" valueReference="237" causality="output" variability="continuous" description="front wheelset: the current rms over 100 m of the track-shifting force Σ Y (about the window's mean), through EN 14363's 20 Hz low-pass filter, sampled every 1 ms of absolute time within the steps: the standard's stability criterion, against half of Prud'homme's limit (27.2 kN for the spec's bogie; docs/track.md, Running-safety figures); over the distance covered while less than 100 m, 0 before the first step">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 196 -->
+    <ScalarVariable name="rear.sum_Y_rms_100m" valueReference="238" causality="output" variability="continuous" description="rear wheelset: the current rms over 100 m of the track-shifting force Σ Y (about the window's mean), through EN 14363's 20 Hz low-pass filter, sampled every 1 ms of absolute time within the steps: the standard's stability criterion, against half of Prud'homme's limit (27.2 kN for the spec's bogie; docs/track.md, Running-safety figures); over the distance covered while less than 100 m, 0 before the first step">
+      <Real unit="N"/>
+    </ScalarVariable>
   </ModelVariables>
   <!-- Outputs: none depends on an input within zero time. Each is the state at the
        communication point; an input set there applies over the next step.
@@ -940,6 +948,8 @@
       <Unknown index="191" dependencies=""/>
       <Unknown index="192" dependencies=""/>
       <Unknown index="193" dependencies=""/>
+      <Unknown index="195" dependencies=""/>
+      <Unknown index="196" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="45"/>
@@ -1053,6 +1063,8 @@
       <Unknown index="191" dependencies=""/>
       <Unknown index="192" dependencies=""/>
       <Unknown index="193" dependencies=""/>
+      <Unknown index="195" dependencies=""/>
+      <Unknown index="196" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

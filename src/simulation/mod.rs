@@ -32,7 +32,7 @@ use crate::integrator::{
     IntegrationError, Integrator, IntegratorOptions, IntegratorSnapshot, Method, OdeSystem, Solver,
     Statistics,
 };
-use crate::running_safety::OnlineMeans;
+use crate::running_safety::OnlineFigures;
 use crate::support::figure::{Figure, Rounded};
 use crate::table::ContactTable;
 
@@ -641,8 +641,12 @@ impl Simulation {
         sampler: &mut dyn StepSampler,
         x: &mut [f64; STATES],
     ) -> Result<(), SimulationError> {
+        // A sample due within SAMPLE_SLACK after now is taken now: a master's
+        // communication points, summed in floating point, fall an ulp or so short of
+        // the samples' grid, and the sample at a communication point would otherwise
+        // wait for the next step and the figures lag a sample behind.
         let now = self.solver.time();
-        while sampler.next_time() <= now {
+        while sampler.next_time() <= now + SAMPLE_SLACK {
             let time = sampler.next_time();
             if !self.solver.dense_output(time, x) {
                 *x = *self.solver.state();
@@ -685,6 +689,10 @@ impl Simulation {
     }
 }
 
+/// How far past the integrator's time a sample is taken from its state \[s\]: 1 ns, far
+/// below any sampling interval and far above the rounding of summed times.
+pub const SAMPLE_SLACK: f64 = 1e-9;
+
 /// What takes samples of a run within its steps, at times of its own
 /// ([`Simulation::advance_sampled`]): the FMU's on-line running-safety figures.
 pub trait StepSampler {
@@ -695,9 +703,9 @@ pub trait StepSampler {
 }
 
 /// The on-line running-safety figures sample each wheel's Y/Q and each wheelset's Σ Y.
-impl StepSampler for OnlineMeans {
+impl StepSampler for OnlineFigures {
     fn next_time(&self) -> f64 {
-        OnlineMeans::next_time(self)
+        OnlineFigures::next_time(self)
     }
 
     fn take(&mut self, bogie: &Bogie, time: f64, x: &[f64; STATES]) -> Result<(), String> {

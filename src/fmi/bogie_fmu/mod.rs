@@ -14,7 +14,7 @@ use crate::bogie::model::ModelError;
 use crate::bogie::report::{Snapshot, CONTACT_QUANTITIES, QUANTITY_COUNT};
 use crate::bogie::speed::LOWEST_VALID_SPEED;
 use crate::integrator::IntegrationError;
-use crate::running_safety::{OnlineMeans, ONLINE_NAMES};
+use crate::running_safety::{OnlineFigures, ONLINE_NAMES};
 use crate::simulation::{low_speed_warning, start_warnings, Simulation, SimulationError};
 use crate::support::figure::Figure;
 use crate::table::{rounded_metres, ContactTable};
@@ -37,7 +37,7 @@ const SAFETY_OUTPUTS: usize = ONLINE_NAMES.len();
 #[derive(Debug, Clone)]
 pub struct BogieRun {
     pub simulation: Simulation,
-    pub safety: OnlineMeans,
+    pub safety: OnlineFigures,
 }
 
 /// The contact table last loaded, by path; kept until fmi2Reset.
@@ -120,7 +120,7 @@ impl FmuModel for BogieFmu {
         let simulation = setup.build(table).map_err(|e| e.to_string())?;
         Ok(BogieRun {
             simulation,
-            safety: OnlineMeans::new(start_time),
+            safety: OnlineFigures::new(start_time),
         })
     }
 
@@ -153,7 +153,7 @@ impl FmuModel for BogieFmu {
         if let Some(track) = bogie.track_terms(time).map_err(|e| e.to_string())? {
             out[QUANTITY_COUNT..QUANTITY_COUNT + TRACK_OUTPUTS].copy_from_slice(&track.values());
         }
-        out[QUANTITY_COUNT + TRACK_OUTPUTS..].copy_from_slice(&run.safety.means());
+        out[QUANTITY_COUNT + TRACK_OUTPUTS..].copy_from_slice(&run.safety.current());
         Ok(out)
     }
 

@@ -62,7 +62,7 @@ fn in_a_steady_curve_the_means_are_the_curving_states_forces() {
     let curve = [("curve_radius", 600.0), ("cant", 0.0733)];
     let reals: Vec<(&str, f64)> = curve.iter().chain(&undisturbed).copied().collect();
     let mut instance = started(25.0, &reals, "curving");
-    assert_eq!(means(&mut instance), vec![0.0; 6]);
+    assert_eq!(means(&mut instance), vec![0.0; 8]);
     let mut t = 0.0;
     steps(&mut instance, &mut t, 0.01, 12);
     let sim = &instance.core().run().unwrap().simulation;
@@ -91,6 +91,78 @@ fn in_a_steady_curve_the_means_are_the_curving_states_forces() {
         report.sum_y[0].abs() > 1e3,
         "the curve loads the track: {report:?}"
     );
+    // At rest in the curve Σ Y hardly varies: its rms is a thousandth of it.
+    for k in [6, 7] {
+        assert!(
+            got[k] < 1e-3 * expected[k - 2].abs(),
+            "{}: {}",
+            ONLINE_NAMES[k],
+            got[k]
+        );
+    }
+}
+
+/// Stepped every 1 ms, the FMU's 100 m rms of Σ Y at the end of 2 s of hunting at 135 m/s
+/// is the one computed from its own Σ Y outputs: each filtered at 20 Hz, the samples of
+/// the last 100 m, their rms about their mean, the output's own sample included (the
+/// master's summed times fall short of the grid; the sample was a step late, the
+/// figures one sample behind); and the hunting puts it at a third of the limit or more.
+#[test]
+fn the_rms_output_is_its_own_outputs_rms_over_100_m() {
+    use crate::running_safety::{Butterworth, FORCE_FILTER};
+    let mut instance = started(135.0, &[], "spec");
+    let refs = [
+        vr("front.sum_Y"),
+        vr("V_actual"),
+        vr("front.sum_Y_rms_100m"),
+    ];
+    let mut filter = Butterworth::low_pass(FORCE_FILTER, 1e-3).unwrap();
+    let mut samples: Vec<(f64, f64)> = Vec::new();
+    let (mut t, mut s) = (0.0, 0.0);
+    // The first sample is the start's, at t = 0.
+    let mut out = [0.0; 3];
+    assert_eq!(instance.get_real(&refs, &mut out), Status::Ok);
+    samples.push((s, filter.run(out[0])));
+    // The master's time summed step by step, as a master sums it: it falls short of
+    // the samples' 1 ms grid by rounding.
+    for _ in 0..2000 {
+        assert_eq!(instance.do_step(t, 1e-3), Status::Ok);
+        let speed_before = out[1];
+        t += 1e-3;
+        assert_eq!(instance.get_real(&refs, &mut out), Status::Ok);
+        s += 0.5 * 1e-3 * (speed_before + out[1]);
+        samples.push((s, filter.run(out[0])));
+    }
+    let window: Vec<f64> = samples
+        .iter()
+        .filter(|(at, _)| *at > s - 100.0)
+        .map(|(_, v)| *v)
+        .collect();
+    let n = window.len() as f64;
+    let mean = window.iter().sum::<f64>() / n;
+    let rms = (window.iter().map(|v| v * v).sum::<f64>() / n - mean * mean).sqrt();
+    assert!(
+        (out[2] - rms).abs() < 1e-6 * rms,
+        "{} against {rms}",
+        out[2]
+    );
+    assert!(rms > 27.2e3 / 3.0, "{rms} N");
+    let short: Vec<f64> = samples
+        .iter()
+        .filter(|(at, _)| *at > s - 2.0)
+        .map(|(_, v)| *v)
+        .collect();
+    let mean = short.iter().sum::<f64>() / short.len() as f64;
+    let mut fmu = [0.0];
+    assert_eq!(
+        instance.get_real(&[vr("front.sum_Y_2m")], &mut fmu),
+        Status::Ok
+    );
+    assert!(
+        (fmu[0] - mean).abs() < 1e-6 * rms,
+        "{} against {mean}",
+        fmu[0]
+    );
 }
 
 /// Hunting at 100 m/s on the project's table, the figures after 0.5 s do not depend on
@@ -107,7 +179,7 @@ fn the_means_do_not_depend_on_the_communication_step() {
     let fine = run(0.001, 500);
     for (h, n) in [(0.005, 100), (0.1, 5)] {
         let coarse = run(h, n);
-        for k in 0..6 {
+        for k in 0..8 {
             let scale: f64 = if k < 4 { 0.01 } else { 1e3 };
             assert!(
                 (fine[k] - coarse[k]).abs() < 1e-3 * scale.max(fine[k].abs()),

@@ -16,7 +16,7 @@ use crate::fmi::model::{FmuStatePayload, Services};
 use crate::integrator::{
     IntegratorOptions, IntegratorSnapshot, JacobianSnapshot, Method, Statistics,
 };
-use crate::running_safety::OnlineMeans;
+use crate::running_safety::OnlineFigures;
 use crate::simulation::{InitialState, Simulation};
 use crate::track::irregularities::MeasuredGeometry;
 use crate::track::Alignment;
@@ -35,7 +35,7 @@ pub struct SavedSimulation {
     pub track: Option<TrackFollowing>,
     pub dampers: Option<SecondaryDampers>,
     pub integrator: IntegratorSnapshot<STATES>,
-    pub safety: OnlineMeans,
+    pub safety: OnlineFigures,
 }
 
 fn write_params(w: &mut Writer, p: &Parameters) {
@@ -491,7 +491,7 @@ impl FmuStatePayload for BogieState {
         if n > (r.remaining() / 8) as u64 {
             return Err(format!("the saved running-safety figures claim {n} numbers").into());
         }
-        let safety = OnlineMeans::from_values(&r.f64_vec(n as usize)?)?;
+        let safety = OnlineFigures::from_values(&r.f64_vec(n as usize)?)?;
         Ok(SavedSimulation {
             table_fingerprint,
             params,
