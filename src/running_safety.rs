@@ -18,6 +18,8 @@ use std::fmt;
 
 use biquad::{Biquad, Coefficients, DirectForm2Transposed, Hertz, Type};
 
+use crate::bogie::speed::LOWEST_VALID_SPEED;
+
 use crate::support::figure::Rounded;
 
 /// The window of the quasi-static figures \[m\]: EN 14363's 2 m sliding means.
@@ -137,7 +139,7 @@ pub fn prudhomme_limit(alpha: f64, q0: f64) -> f64 {
 }
 
 /// A sliding window over distance: its samples' sum and sum of squares.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 struct Window {
     width: f64,
     samples: VecDeque<(f64, f64)>,
@@ -147,12 +149,46 @@ struct Window {
     first: Option<f64>,
 }
 
+/// A copy keeps the room of the original (an FMU state's copy of a run steps on without
+/// growing its windows), which the derived copy would not.
+impl Clone for Window {
+    fn clone(&self) -> Self {
+        let mut samples = VecDeque::with_capacity(self.samples.capacity());
+        samples.extend(self.samples.iter().copied());
+        Self {
+            width: self.width,
+            samples,
+            sum: self.sum,
+            squares: self.squares,
+            first: self.first,
+        }
+    }
+}
+
 impl Window {
     fn new(width: f64) -> Self {
         Self {
             width,
             ..Self::default()
         }
+    }
+
+    /// The window with room for the samples `interval` \[s\] apart of a run at the
+    /// lowest valid speed: a run at that speed or faster then never grows it (an FMU's
+    /// steps allocate nothing).
+    fn reserved(width: f64, interval: f64) -> Self {
+        let mut window = Self::new(width);
+        window.reserve(interval);
+        window
+    }
+
+    fn reserve(&mut self, interval: f64) {
+        // `as` saturates; the widths and intervals are this file's constants.
+        let room = (self.width / (LOWEST_VALID_SPEED * interval)).ceil() as usize + 2;
+        self.samples.reserve(
+            room.min(MAX_WINDOW_SAMPLES + 1)
+                .saturating_sub(self.samples.len()),
+        );
     }
 
     /// Takes the sample (s, v); the window's (mean, rms about the mean) once it covers
@@ -879,8 +915,8 @@ impl OnlineFigures {
             .unwrap_or_else(|_| unreachable!("1 ms carries the 20 Hz filter"));
         Self {
             filters: std::array::from_fn(|_| filter.clone()),
-            windows: std::array::from_fn(|_| Window::new(MEAN_WINDOW)),
-            rms_windows: std::array::from_fn(|_| Window::new(RMS_WINDOW)),
+            windows: std::array::from_fn(|_| Window::reserved(MEAN_WINDOW, ONLINE_INTERVAL)),
+            rms_windows: std::array::from_fn(|_| Window::reserved(RMS_WINDOW, ONLINE_INTERVAL)),
             distance: 0.0,
             last: None,
             next: Self::first_index(t0),
@@ -962,10 +998,12 @@ impl OnlineFigures {
         let mut windows = fresh.windows.clone();
         for window in &mut windows {
             *window = Window::read(MEAN_WINDOW, &mut rest)?;
+            window.reserve(ONLINE_INTERVAL);
         }
         let mut rms_windows = fresh.rms_windows.clone();
         for window in &mut rms_windows {
             *window = Window::read(RMS_WINDOW, &mut rest)?;
+            window.reserve(ONLINE_INTERVAL);
         }
         let tail: Vec<f64> = rest.copied().collect();
         let [distance, flag, t, v, next] = tail[..] else {
