@@ -645,9 +645,11 @@ impl Simulation {
         // communication points, summed in floating point, fall an ulp or so short of
         // the samples' grid, and the sample at a communication point would otherwise
         // wait for the next step and the figures lag a sample behind.
+        // Such a sample is the state at now, evaluated at now: the model is not
+        // evaluated past the integrator's time (a speed ramp may end there).
         let now = self.solver.time();
         while sampler.next_time() <= now + SAMPLE_SLACK {
-            let time = sampler.next_time();
+            let time = sampler.next_time().min(now);
             if !self.solver.dense_output(time, x) {
                 *x = *self.solver.state();
             }
@@ -698,7 +700,8 @@ pub const SAMPLE_SLACK: f64 = 1e-9;
 pub trait StepSampler {
     /// The time of the next sample \[s\].
     fn next_time(&self) -> f64;
-    /// The sample at `time`, the state `x` there; it moves the next time on.
+    /// The sample of the state `x` at `time` (the next time, or the integrator's time
+    /// when that is a rounding short of it); it moves the next time on.
     fn take(&mut self, bogie: &Bogie, time: f64, x: &[f64; STATES]) -> Result<(), String>;
 }
 
