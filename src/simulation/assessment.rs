@@ -359,30 +359,64 @@ pub fn run_case(
             Ok::<(), OutputStop>(())
         })
     });
+    let left_table = |error: &SimulationError| {
+        error.left_table().then_some(match error {
+            SimulationError::Integration {
+                last_accepted_time, ..
+            } => *last_accepted_time,
+            _ => t0,
+        })
+    };
+    Ok(finish(
+        case,
+        progress,
+        told,
+        t0,
+        &safety,
+        ending(outcome, left_table),
+    ))
+}
+
+/// How a run ended: `left_table` gives the last accepted time when a wheel left the
+/// table.
+fn ending<E: std::fmt::Display>(
+    outcome: Result<(), E>,
+    left_table: impl FnOnce(&E) -> Option<f64>,
+) -> Result<(), (String, Option<f64>)> {
+    outcome.map_err(|error| {
+        let at = left_table(&error);
+        (error.to_string(), at)
+    })
+}
+
+/// The result of `case` from `t0` with `safety`'s figures, the rest of its length told
+/// to `progress` (`told` metres so far).
+fn finish(
+    case: &Case,
+    progress: &dyn Progress,
+    told: u64,
+    t0: f64,
+    safety: &RowSafety,
+    outcome: Result<(), (String, Option<f64>)>,
+) -> CaseResult {
     progress.advance((case.length as u64).saturating_sub(told));
-    let distance = safety.safety().distance;
     let ending = match outcome {
         Ok(()) => Ending::Completed,
-        Err(error) if error.left_table() => Ending::LeftTable {
-            distance: match &error {
-                SimulationError::Integration {
-                    last_accepted_time, ..
-                } => (last_accepted_time - t0) * case.speed,
-                _ => 0.0,
-            },
-            message: error.to_string(),
+        Err((message, Some(time))) => Ending::LeftTable {
+            distance: (time - t0) * case.speed,
+            message,
         },
-        Err(error) => Ending::Failed(error.to_string()),
+        Err((message, None)) => Ending::Failed(message),
     };
-    Ok(CaseResult {
+    CaseResult {
         name: case.name.clone(),
         speed: case.speed,
         length: case.length,
-        distance,
+        distance: safety.safety().distance,
         figures: safety.safety().figures(),
-        car_body: None,
+        car_body: safety.car_body().map(|c| c.figures()),
         ending,
-    })
+    }
 }
 
 /// Tells `progress` of the metres run up to time `t` of a case from `t0`, `told` so far.
@@ -441,33 +475,21 @@ fn run_wagon_case(
             Ok::<(), OutputStop>(())
         })
     });
-    progress.advance((case.length as u64).saturating_sub(told));
-    let ending = match outcome {
-        Ok(()) => Ending::Completed,
-        Err(
-            ref error @ WagonRunError::Integration {
-                error:
-                    IntegrationError::System {
-                        error: ref wagon_error,
-                        ..
-                    },
-                last_accepted_time,
-            },
-        ) if matches!(wagon_error.error, ModelError::LeftTable { .. }) => Ending::LeftTable {
-            distance: (last_accepted_time - t0) * case.speed,
-            message: error.to_string(),
-        },
-        Err(error) => Ending::Failed(error.to_string()),
+    let left_table = |error: &WagonRunError| match error {
+        WagonRunError::Integration {
+            error: IntegrationError::System { error, .. },
+            last_accepted_time,
+        } if matches!(error.error, ModelError::LeftTable { .. }) => Some(*last_accepted_time),
+        _ => None,
     };
-    Ok(CaseResult {
-        name: case.name.clone(),
-        speed: case.speed,
-        length: case.length,
-        distance: safety.safety().distance,
-        figures: safety.safety().figures(),
-        car_body: safety.car_body().map(|c| c.figures()),
-        ending,
-    })
+    Ok(finish(
+        case,
+        progress,
+        told,
+        t0,
+        &safety,
+        ending(outcome, left_table),
+    ))
 }
 
 /// Runs every case, `threads` at a time, in the cases' order of results; `progress`
