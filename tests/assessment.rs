@@ -44,6 +44,19 @@ fn curve_case(name: &str, radius: f64, length: f64) -> Case {
     }
 }
 
+/// The first row of the CSV table at `path`, read by column name (the case's name holds
+/// no comma).
+fn first_row(path: &Path) -> impl Fn(&str) -> f64 {
+    let csv = std::fs::read_to_string(path).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let row: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    move |name: &str| {
+        let k = header.iter().position(|h| h == name).unwrap();
+        row[k].parse().unwrap()
+    }
+}
+
 /// The number after `label ` in the notice `line`, up to the next space.
 fn figure_in(line: &str, label: &str) -> f64 {
     let rest = line
@@ -75,14 +88,7 @@ fn a_cases_figures_are_those_of_its_run_in_bogie_simulate() {
         stdout.contains("| straight at 40 m/s | 40.0 | 200 |"),
         "{stdout}"
     );
-    let csv = std::fs::read_to_string(&table).unwrap();
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let column = |name: &str| -> f64 {
-        let k = header.iter().position(|h| *h == name).unwrap();
-        row[k].parse().unwrap()
-    };
+    let column = first_row(&table);
     let run = scratch("one-run.csv");
     let (ok, _, stderr) = common::bogie(&[
         "simulate".as_ref(),
@@ -348,14 +354,7 @@ fn a_wagon_case_is_the_wagons_run_in_bogie_vehicle_simulate() {
         .find(|l| l.starts_with("| bogie at 40 m/s |"))
         .unwrap();
     assert!(bogie_row.contains("| — | — |"), "{bogie_row}");
-    let csv = std::fs::read_to_string(&table).unwrap();
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let column = |name: &str| -> f64 {
-        let k = header.iter().position(|h| *h == name).unwrap();
-        row[k].parse().unwrap()
-    };
+    let column = first_row(&table);
     let run = scratch("wagon-run.csv");
     let (ok, _, stderr) = common::bogie(&[
         "vehicle".as_ref(),
