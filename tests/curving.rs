@@ -565,35 +565,9 @@ fn bad_track_options_are_named() {
         assert!(!ok, "{args:?} was accepted");
         assert!(stderr.contains(message), "{args:?}: {stderr}");
     }
-    // What the analyses cannot do on a curve yet is refused, saying what they can.
-    let out = scratch("refused.csv");
-    let png = scratch("refused.png");
-    for (args, message) in [
-        (
-            vec!["stability", "--curve-radius", "1600"],
-            "on a curve only the linear analysis is built: --linear-only",
-        ),
-        (
-            vec![
-                "bifurcation",
-                "--curve-radius",
-                "1600",
-                "--out",
-                out.to_str().unwrap(),
-                "--plot",
-                png.to_str().unwrap(),
-            ],
-            "--plot marks v_C, v_H and v_S, which on a curve are not built yet",
-        ),
-        (
-            vec!["stability", "--linear-only", "--cant", "0.1"],
-            "--curve-radius",
-        ),
-    ] {
-        let (ok, _, stderr) = common::bogie(&args);
-        assert!(!ok, "{args:?} was accepted");
-        assert!(stderr.contains(message), "{args:?}: {stderr}");
-    }
+    // A cant without a curve is refused by the analyses too.
+    let (ok, _, stderr) = common::bogie(&["stability", "--linear-only", "--cant", "0.1"]);
+    assert!(!ok && stderr.contains("--curve-radius"), "{stderr}");
 }
 
 /// At the flange root of a 100 m curve at 6 m/s Newton's method from the centred state
@@ -824,4 +798,129 @@ fn the_running_safety_notice_judges_hunting_against_the_stability_criterion() {
         "{hunting} kN against the decay's {decay} kN"
     );
     assert_eq!(rms_of(&["--speed", "20", "--t-end", "2"]), None);
+}
+
+/// v_C about the curving state of a 3000 m curve with 110 mm of cant, on the project's
+/// table: the hunting cycle (millimetres, about the curving state's side) collapses at
+/// v_C into the small irregular oscillation of the table's contact jumps, an order of
+/// magnitude smaller; there is no v_S; and the command line's JSON gives the library's
+/// figures to the bit. (A right curve is not asserted to mirror the
+/// left: its flange motion at the highest starts is irregular, and the last bits of a
+/// mirrored run decide which start leaves the table.)
+#[test]
+fn v_c_about_the_curving_state_collapses_the_flange_cycle() {
+    use cooperrider_bogie::stability::analysis::{analyse, StabilitySettings, CURVE_COLLAPSE};
+    let table = project_table();
+    let settings = StabilitySettings {
+        threads: 2,
+        ..StabilitySettings::default()
+    };
+    let left = Setup {
+        track: curve(3000.0, 0.0733),
+        ..Setup::default()
+    };
+    let report = analyse(&left, &table, &settings).expect("the analysis");
+    assert!(report.symmetry.is_none(), "a v_S on a curve");
+    assert_eq!(report.collapse, Some(CURVE_COLLAPSE));
+    let v_c = report.critical.as_ref().expect("v_C");
+    assert!(v_c.high - v_c.low <= settings.bracket, "{v_c:?}");
+    // At the bracket's top the hunting cycle; at its foot the motion from it falls to
+    // less than a fifth, and stays far from rest.
+    let at = |speed: f64| {
+        v_c.runs
+            .iter()
+            .rev()
+            .find(|r| r.0 == speed)
+            .map(|r| (r.1, r.2))
+            .expect("a run at the bracket's end")
+    };
+    let (top, foot) = (at(v_c.high), at(v_c.low));
+    assert!(top.0 && top.1 > 2e-3, "{top:?}");
+    assert!(!foot.0 && foot.1 < 0.2 * top.1 && foot.1 > 1e-5, "{foot:?}");
+    // The cycle at the top oscillates about the curving state's side: outwards, to -y
+    // in a left curve.
+    let cycle = cooperrider_bogie::stability::cycles::settle(
+        &Setup {
+            speed: SpeedProfile::constant(v_c.high),
+            ..left.clone()
+        },
+        &table,
+        Some(v_c.cycle_at_high),
+        &settings.settle,
+    )
+    .expect("the cycle at the top");
+    match cycle.outcome {
+        cooperrider_bogie::stability::cycles::Outcome::Settled(c) => {
+            assert!(c.offset[0] < -1e-4, "{c:?}")
+        }
+        other => panic!("no settled cycle at v_C's top: {other:?}"),
+    }
+    // The same from the command line.
+    let (ok, stdout, stderr) = common::bogie(&[
+        "stability",
+        "--json",
+        "--threads",
+        "2",
+        "--curve-radius",
+        "3000",
+        "--cant",
+        "0.0733",
+    ]);
+    let json: serde_json::Value = serde_json::from_str(&stdout).expect(&stderr);
+    assert_eq!(json["v_C"][0].as_f64(), Some(v_c.low), "{stdout}");
+    assert_eq!(json["v_C"][1].as_f64(), Some(v_c.high), "{stdout}");
+    assert_eq!(
+        json["v_C_ramp"].as_f64(),
+        report.ramp.as_ref().ok().map(|r| r.collapse)
+    );
+    assert!(json["v_S"].is_null() && json["v_S_not_defined"].is_string());
+    assert_eq!(
+        json["v_C_upper_branch_fold"][0].as_f64(),
+        report.upper_fold.map(|f| f.0)
+    );
+    assert_eq!(json["curve"]["radius"], 3000.0);
+    // The project table's curving state is lost before any crossing at 3000 m: no v_H,
+    // said once, and the analysis says it is incomplete.
+    assert_eq!(ok, report.hopf.is_ok(), "{stderr}");
+    let errors = json["errors"].as_object().expect("errors");
+    assert_eq!(errors.contains_key("v_H"), report.hopf.is_err(), "{stdout}");
+    assert!(!errors.contains_key("growth_rate"), "{stdout}");
+}
+
+/// DYTSI's 1600 m / 110 mm case on the reference table (`docs/track.md`): about the
+/// curving state v_H is 46.3 m/s, a small disturbance decays 1 m/s below it and grows
+/// 1 m/s above it, and the cycle persists a little below v_H (a subcritical bifurcation,
+/// as the diagram's onset shows), far below the straight track's v_C of 58.1 m/s.
+#[test]
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs the reference table in ../shared/data/reference/"
+)]
+fn v_c_about_the_curving_state_of_dytsis_curve_lies_just_below_v_h() {
+    use cooperrider_bogie::stability::analysis::{analyse, StabilitySettings};
+    let table = reference_table();
+    let settings = StabilitySettings {
+        threads: 2,
+        ..StabilitySettings::default()
+    };
+    let setup = Setup {
+        track: curve(1600.0, 0.073399221302151),
+        ..Setup::default()
+    };
+    let report = analyse(&setup, &table, &settings).expect("the analysis");
+    let v_h = report.hopf.as_ref().expect("v_H").speed;
+    assert!((v_h - 46.29).abs() < 0.05, "v_H = {v_h}");
+    let (below, above) = *report.growth.as_ref().expect("growth rates");
+    assert!(below < 0.0 && above > 0.0, "{below}, {above}");
+    let v_c = report.critical.as_ref().expect("v_C");
+    assert!(
+        v_c.high < v_h && v_c.low > v_h - 2.0,
+        "{v_c:?} against v_H {v_h}"
+    );
+    let ramp = report.ramp.as_ref().expect("the ramp");
+    assert!(
+        ramp.collapse < v_c.high && ramp.collapse > v_c.low - 5.0,
+        "{ramp:?}"
+    );
+    assert!(report.errors().is_empty(), "{:?}", report.errors());
 }

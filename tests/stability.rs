@@ -94,10 +94,10 @@ fn check_characteristic_speeds(table: Arc<ContactTable>) -> StabilityReport {
     let settings = StabilitySettings::default();
     let report = analyse(&setup, &table, &settings).unwrap();
     let (v_c, ramp, v_s, growth) = parts(&report);
-    let v_h = report.hopf.speed;
+    let v_h = report.hopf.as_ref().expect("v_H").speed;
     eprintln!(
         "v_C [{:.3}, {:.3}], v_H {v_h:.3} ({:.3} Hz), v_S [{:.3}, {:.3}], ramp collapse {:.2}, growth {:.4} / {:.4}, {:.2} s",
-        v_c.low, v_c.high, report.hopf.frequency, v_s.low, v_s.high, ramp.collapse, growth.0, growth.1, report.seconds[4]
+        v_c.low, v_c.high, report.hopf.as_ref().expect("v_H").frequency, v_s.low, v_s.high, ramp.collapse, growth.0, growth.1, report.seconds[4]
     );
     assert!(v_c.high < v_h && v_h < v_s.low, "v_C < v_H < v_S");
     assert!(v_c.high - v_c.low <= 0.05 && v_s.high - v_s.low <= 0.05);
@@ -133,8 +133,8 @@ fn parts(
         &report.symmetry,
         &report.growth,
     ) {
-        (Ok(c), Ok(r), Ok(s), Ok(g)) => (c, r, s, *g),
-        _ => unreachable!("errors() lists every failed part"),
+        (Ok(c), Ok(r), Some(Ok(s)), Ok(g)) => (c, r, s, *g),
+        _ => unreachable!("errors() lists every failed part; v_S is defined on the straight"),
     }
 }
 
@@ -147,7 +147,10 @@ fn characteristic_speeds_are_ordered_and_consistent() {
     let table = reference_table();
     let report = check_characteristic_speeds(table.clone());
     // The spec: symmetric hunting from about 128 m/s, asymmetric at 135.
-    assert!(report.hopf.speed > 120.0 && report.hopf.speed < 128.0);
+    assert!(
+        report.hopf.as_ref().expect("v_H").speed > 120.0
+            && report.hopf.as_ref().expect("v_H").speed < 128.0
+    );
     let (v_c, ramp, v_s, _) = parts(&report);
     assert!(v_s.high < 135.0);
     let setup = Setup::default();
@@ -204,9 +207,9 @@ fn characteristic_speeds_of_the_project_table() {
     let table = project_table();
     let report = check_characteristic_speeds(table.clone());
     assert!(
-        (report.hopf.speed - 56.42).abs() < 0.1,
+        (report.hopf.as_ref().expect("v_H").speed - 56.42).abs() < 0.1,
         "v_H = {} (docs/stability.md: 56.42 m/s)",
-        report.hopf.speed
+        report.hopf.as_ref().expect("v_H").speed
     );
     // The JSON of `bogie stability --json` carries these figures and names the table.
     let json = report.to_json(
@@ -216,7 +219,7 @@ fn characteristic_speeds_of_the_project_table() {
     );
     let (v_c, ramp, _, _) = parts(&report);
     assert_eq!(json["table_sha256"], table.sha256());
-    assert_eq!(json["v_H"], report.hopf.speed);
+    assert_eq!(json["v_H"], report.hopf.as_ref().expect("v_H").speed);
     assert_eq!(json["v_C_ramp"], ramp.collapse);
     assert_eq!(json["v_C_ramp_decayed"], ramp.decayed);
     assert_eq!(json["v_C"][0], v_c.low);
@@ -336,7 +339,7 @@ fn v_c_sweep_starts_above_v_s_when_the_parameters_raise_it() {
     let settings = StabilitySettings::default();
     let report = analyse(&setup, &table, &settings).unwrap();
     let (v_c, ramp, v_s, _) = parts(&report);
-    let v_h = report.hopf.speed;
+    let v_h = report.hopf.as_ref().expect("v_H").speed;
     eprintln!(
         "v_C [{:.3}, {:.3}], v_H {v_h:.3}, v_S [{:.3}, {:.3}], started at {}",
         v_c.low, v_c.high, v_s.low, v_s.high, v_c.start
@@ -395,7 +398,7 @@ fn v_c_is_the_fold_of_the_flange_cycle_after_irregular_motion_at_the_start() {
     let table = reference_table();
     let report = analyse(&setup, &table, &StabilitySettings::default()).unwrap();
     let (v_c, ramp, v_s, _) = parts(&report);
-    let v_h = report.hopf.speed;
+    let v_h = report.hopf.as_ref().expect("v_H").speed;
     eprintln!(
         "v_H {v_h:.2}, other fold {:?}, v_C [{:.3}, {:.3}] from {}, ramp {:.2}, v_S {:.2}",
         report.upper_fold, v_c.low, v_c.high, v_c.start, ramp.collapse, v_s.high
@@ -507,7 +510,7 @@ fn v_s_counts_flange_climbing_above_it_and_the_ramp_ignores_dips_above_v_h() {
     let table = reference_table();
     let report = analyse(&setup, &table, &StabilitySettings::default()).unwrap();
     let (v_c, ramp, v_s, _) = parts(&report);
-    let v_h = report.hopf.speed;
+    let v_h = report.hopf.as_ref().expect("v_H").speed;
     eprintln!(
         "v_H {v_h:.2}, v_S [{:.3}, {:.3}] derailed at {:?}, v_C [{:.3}, {:.3}], ramp {:.2} / {:.2}",
         v_s.low, v_s.high, v_s.derailed, v_c.low, v_c.high, ramp.collapse, ramp.decayed

@@ -1,7 +1,9 @@
-"""The bogie's quasi-static curving state and v_H about it against the curve's radius:
-`bogie curving` and `bogie stability --linear-only` for each radius, once with the cant
-that balances the speed (at most 0.2 rad) and once with 110 mm of cant (0.0733 rad over
-the 1.5 m between the rails); a Markdown table on standard output and a plot."""
+"""The bogie's quasi-static curving state, and v_H, v_C and the ramp's v_C about it,
+against the curve's radius: `bogie curving` and `bogie stability` for each radius, once
+with the cant that balances the speed (at most 0.2 rad) and once with 110 mm of cant
+(0.0733 rad over the 1.5 m between the rails), and the straight track's analysis for
+comparison; a Markdown table on standard output and a plot. `--linear-only` leaves out
+v_C (seconds instead of a minute)."""
 
 import csv
 import json
@@ -43,41 +45,72 @@ def curving_row(table, speed, radius, cant, folder, bogie=engine_cli.BOGIE):
     return {k: float(v) for k, v in row.items()}, None
 
 
-def v_h(table, radius, cant):
-    text, error = run(["stability", "--linear-only", "--json", "--table", str(table),
-                       "--curve-radius", str(radius), "--cant", str(cant)])
-    if error:
-        return None, error
-    found = json.loads(text)
-    return (found["v_H"], found["hunting_frequency_hz"]), None
+def speeds(table, radius, cant, linear_only, bogie=engine_cli.BOGIE):
+    """`bogie stability --json` about the curving state (radius None: the straight):
+    {"v_H": (speed, frequency) or None, "v_C": bracket's middle or None, "v_C_ramp",
+    "why_not": {quantity: reason}}; an analysis that is incomplete (exit status 1) still
+    gives its JSON, a refused one (2) only its reason, under "v_H"."""
+    args = ["stability", "--json", "--table", str(table)]
+    if radius is not None:
+        args += ["--curve-radius", str(radius), "--cant", str(cant)]
+    if linear_only:
+        args.append("--linear-only")
+    done = subprocess.run([str(bogie), *args], capture_output=True, text=True)
+    if not done.stdout.strip():
+        why = engine_cli.error_line(done.stderr).removeprefix(engine_cli.ERROR)
+        return {"v_H": None, "v_C": None, "v_C_ramp": None, "why_not": {"v_H": why}}
+    found = json.loads(done.stdout)
+    v_c = found.get("v_C")
+    return {
+        "v_H": (found["v_H"], found["hunting_frequency_hz"]) if found["v_H"] is not None else None,
+        "v_C": sum(v_c) / 2 if v_c else None,
+        "v_C_ramp": found.get("v_C_ramp"),
+        "why_not": found.get("errors", {}),
+    }
 
 
-def cases(table, speed, folder, progress):
-    rows = []
+def cases(table, speed, folder, progress, linear_only=False):
+    progress("the straight track")
+    rows = [{"radius": None, "cant_label": "straight", "cant": 0.0, "state": None, "why": None,
+             **speeds(table, None, 0.0, linear_only)}]
     for radius in RADII:
         for label, cant in (("balanced", balanced(speed, radius)), ("110 mm", CANT_110_MM)):
             progress(f"R = {radius:.0f} m, {label} cant")
             state, why = curving_row(table, speed, radius, cant, folder)
-            hopf, why_not = v_h(table, radius, cant)
             rows.append({"radius": radius, "cant_label": label, "cant": cant, "state": state,
-                         "why": why, "v_H": hopf, "why_not": why_not})
+                         "why": why, **speeds(table, radius, cant, linear_only)})
     return rows
+
+
+def figure(r, name, digits=2):
+    """A speed of the row, or why it has none (the first 60 characters)."""
+    value = r.get(name)
+    if value is not None:
+        return f"{value:.{digits}f}"
+    why = r["why_not"].get(name)
+    return f"none: {why[:60]}" if why else "—"
 
 
 def markdown(rows, speed, table_name):
     lines = [
-        f"Quasi-static curving at {speed:g} m/s and v_H about the curving state, table {table_name}:",
+        f"Quasi-static curving at {speed:g} m/s, and v_H, v_C and the ramp's v_C about the "
+        f"curving state, table {table_name}:",
         "",
         "| R [m] | cant [rad] | front y [mm] | rear y [mm] | front ψ [mrad] | rear ψ [mrad] "
-        "| outer Y front [kN] | Q outer/inner front [kN] | max Y/Q | v_H [m/s] (f [Hz]) |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| outer Y front [kN] | Q outer/inner front [kN] | max Y/Q | v_H [m/s] (f [Hz]) "
+        "| v_C [m/s] | ramp v_C [m/s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         s = r["state"]
-        hopf = f"{r['v_H'][0]:.2f} ({r['v_H'][1]:.2f})" if r["v_H"] else "none: " + r["why_not"][:80]
+        hopf = f"{r['v_H'][0]:.2f} ({r['v_H'][1]:.2f})" if r["v_H"] else figure(r, "v_H")
+        tail = f"{hopf} | {figure(r, 'v_C')} | {figure(r, 'v_C_ramp')} |"
+        if r["radius"] is None:
+            lines.append(f"| straight | 0 | centred | | | | | | | {tail}")
+            continue
         if s is None:
             lines.append(f"| {r['radius']:.0f} | {r['cant']:.4f} ({r['cant_label']}) | "
-                         f"none: {r['why'][:80]} | | | | | | | {hopf} |")
+                         f"none: {r['why'][:80]} | | | | | | | {tail}")
             continue
         outer = "right" if r["radius"] > 0 else "left"
         inner = "left" if outer == "right" else "right"
@@ -88,7 +121,7 @@ def markdown(rows, speed, table_name):
             f"| {s['front.psi'] * 1e3:.3f} | {s['rear.psi'] * 1e3:.3f} "
             f"| {s[f'front.{outer}.Y'] * 1e-3:.2f} "
             f"| {s[f'front.{outer}.Q'] * 1e-3:.1f} / {s[f'front.{inner}.Q'] * 1e-3:.1f} "
-            f"| {max(quotients):.3f} | {hopf} |")
+            f"| {max(quotients):.3f} | {tail}")
     return "\n".join(lines)
 
 
@@ -97,20 +130,27 @@ def plot(rows, speed, table_name, out):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, (offset, hopf) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for label, marker in (("balanced", "o"), ("110 mm", "s")):
+    straight = [r for r in rows if r["radius"] is None]
+    for label, marker, colour in (("balanced", "o", "tab:blue"), ("110 mm", "s", "tab:red")):
         chosen = [r for r in rows if r["cant_label"] == label]
         curvature = [1e3 / r["radius"] for r in chosen]
         for name, style in (("front.y", "-"), ("rear.y", "--")):
             offset.plot(curvature, [r["state"][name] * 1e3 if r["state"] else float("nan") for r in chosen],
                         style, marker=marker, label=f"{name}, {label} cant")
-        hopf.plot(curvature, [r["v_H"][0] if r["v_H"] else float("nan") for r in chosen],
-                  "-", marker=marker, label=f"{label} cant")
+        # The speeds start at the straight track's (curvature 0).
+        with_straight = straight + chosen
+        at = [0.0] + curvature if straight else curvature
+        hopf.plot(at, [r["v_H"][0] if r["v_H"] else float("nan") for r in with_straight],
+                  "-", marker=marker, color=colour, label=f"v_H, {label} cant")
+        if any(r.get("v_C") is not None for r in with_straight):
+            hopf.plot(at, [r["v_C"] if r.get("v_C") is not None else float("nan") for r in with_straight],
+                      ":", marker=marker, color=colour, markerfacecolor="none", label=f"v_C, {label} cant")
     offset.set_xlabel("curvature 1000/R [1/km]")
     offset.set_ylabel("lateral offset [mm]")
     offset.set_title(f"quasi-static curving at {speed:g} m/s")
     hopf.set_xlabel("curvature 1000/R [1/km]")
-    hopf.set_ylabel("v_H [m/s]")
-    hopf.set_title("v_H about the curving state")
+    hopf.set_ylabel("speed [m/s]")
+    hopf.set_title("v_H and v_C about the curving state")
     for ax in (offset, hopf):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
@@ -124,6 +164,7 @@ def main():
     p.add_argument("--table", default=str(engine_cli.ROOT / "resources" / "rsgeo.dat"))
     p.add_argument("--speed", type=float, default=30.0)
     p.add_argument("--plot", help="PNG file")
+    p.add_argument("--linear-only", action="store_true", help="v_H alone, without v_C and the ramp")
     args = p.parse_args()
     fault = engine_cli.table_fault(args.table)
     if fault:
@@ -136,7 +177,8 @@ def main():
     name = pathlib.Path(args.table).name
     with tempfile.TemporaryDirectory() as folder:
         rows = cases(args.table, args.speed, folder,
-                     lambda what: print(f"curving-figures: {what}", file=sys.stderr, flush=True))
+                     lambda what: print(f"curving-figures: {what}", file=sys.stderr, flush=True),
+                     args.linear_only)
     print(markdown(rows, args.speed, name))
     if args.plot:
         plot(rows, args.speed, name, args.plot)

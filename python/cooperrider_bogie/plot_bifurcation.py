@@ -1,8 +1,9 @@
 """Plot a bifurcation diagram written by `bogie bifurcation` (which calls this script for
 its --plot): the settled amplitudes and offsets of the front wheelset on both sweeps,
-with the analysis' v_C, v_H and v_S marked."""
+with the analysis' v_C, v_H and v_S marked (on a curve, without v_S)."""
 
 import csv
+import math
 
 from . import cli_args
 from . import preflight
@@ -37,7 +38,7 @@ def main():
     p.add_argument("data", help="the CSV of bogie bifurcation --out")
     p.add_argument("png", help="the plot to write")
     for name, symbol in (("v_c", "v_C"), ("v_h", "v_H"), ("v_s", "v_S")):
-        p.add_argument(name, type=float, help=f"{symbol} [m/s], marked")
+        p.add_argument(name, type=float, help=f"{symbol} [m/s], marked (nan: none, as v_S on a curve)")
     p.add_argument("table", help="the contact table's name, for the title")
     args = p.parse_args()
     data, png, v_c, v_h, v_s, table = args.data, args.png, args.v_c, args.v_h, args.v_s, args.table
@@ -61,6 +62,8 @@ def main():
     if derailed:
         ax.axvspan(derailed[0], derailed[-1], color="grey", alpha=0.15, label="a wheel leaves the table")
     for speed, name, colour in [(v_c, "v_C", "tab:green"), (v_h, "v_H", "tab:red"), (v_s, "v_S", "tab:purple")]:
+        if math.isnan(speed):
+            continue
         ax.axvline(speed, color=colour, linestyle="--", linewidth=1)
         ax.text(speed, ax.get_ylim()[1] * 0.95, f" {name} = {speed:.2f}", color=colour, rotation=90, va="top")
     ax.set_xlabel("speed V [m/s]")

@@ -70,38 +70,49 @@ impl Default for StabilitySettings {
 /// its error, and the others are still reported.
 #[derive(Debug, Clone)]
 pub struct StabilityReport {
-    pub hopf: Mode,
+    /// v_H and the hunting frequency. Only on a curve can it fail with the rest still
+    /// run (the curving state lost before any crossing, `docs/track.md`); on the
+    /// straight a failed linear analysis fails the whole.
+    pub hopf: Result<Mode, String>,
     /// The least-damped oscillatory mode on the linear scan.
     pub modes: Vec<Mode>,
     /// Growth rates [1/s] of a 1e-5 m disturbance 1 m/s below and above v_H.
     pub growth: Result<(f64, f64), String>,
     pub critical: Result<CriticalSpeed, String>,
-    /// The fold of another branch of cycles the first down-sweep followed, above the
-    /// ramp's branch and its v_C (see [`analyse`]) [m/s].
+    /// The fold of another branch of cycles the first down-sweep followed, above v_C
+    /// (see [`analyse`]) [m/s].
     pub upper_fold: Option<(f64, f64)>,
     pub ramp: Result<RampEstimate, String>,
-    pub symmetry: Result<SymmetryBreaking, String>,
+    /// v_S; `None` on a curve, which breaks the symmetry itself (every cycle there is
+    /// asymmetric, about the curving state).
+    pub symmetry: Option<Result<SymmetryBreaking, String>>,
     /// Wall times \[s\]: linear analysis, v_C, ramp, v_S, total.
     pub seconds: [f64; 5],
     /// The integration method and its options of every simulation of the analysis.
     pub method: Method,
     pub integrator: IntegratorOptions,
+    /// The v_C search's [`SettleOptions::collapse`] (on a curve).
+    pub collapse: Option<f64>,
 }
 
 impl StabilityReport {
     /// The failed parts, by the name of their quantity, with their errors.
     pub fn errors(&self) -> Vec<(&'static str, &str)> {
         let mut errors = Vec::new();
+        if let Err(e) = &self.hopf {
+            errors.push(("v_H", e.as_str()));
+        }
         if let Err(e) = &self.critical {
             errors.push(("v_C", e.as_str()));
         }
         if let Err(e) = &self.ramp {
             errors.push(("v_C_ramp", e.as_str()));
         }
-        if let Err(e) = &self.symmetry {
+        if let Some(Err(e)) = &self.symmetry {
             errors.push(("v_S", e.as_str()));
         }
-        if let Err(e) = &self.growth {
+        // Without v_H the growth rates have no speeds: one reason, said once.
+        if let (Err(e), Ok(_)) = (&self.growth, &self.hopf) {
             errors.push(("growth_rate", e.as_str()));
         }
         errors
@@ -136,9 +147,10 @@ pub fn linear_analysis(
     )
 }
 
-/// The `--linear-only --json` object: the linear part of [`StabilityReport::to_json`].
+/// The `--linear-only --json` object: the linear part of [`StabilityReport::to_json`]
+/// (`hopf` `None` where it failed, on a curve).
 pub fn linear_json(
-    hopf: &Mode,
+    hopf: Option<&Mode>,
     modes: &[Mode],
     table: &ContactTable,
     s: &StabilitySettings,
@@ -146,8 +158,8 @@ pub fn linear_json(
     seconds: f64,
 ) -> serde_json::Value {
     serde_json::json!({
-        "v_H": hopf.speed,
-        "hunting_frequency_hz": hopf.frequency,
+        "v_H": hopf.map(|m| m.speed),
+        "hunting_frequency_hz": hopf.map(|m| m.frequency),
         "table": table.source_name(),
         "table_sha256": table.sha256(),
         "parameters": parameter_values(params),
@@ -171,6 +183,10 @@ fn timed<R>(f: impl FnOnce() -> R) -> (R, f64) {
 /// behind the settled cycle is 4.2 m/s on the reference table.
 pub const BRANCH_GAP: f64 = 10.0;
 
+/// On a curve, the fraction of the bracket top's amplitude below which the v_C search
+/// counts the cycle as collapsed ([`SettleOptions::collapse`]): the ramp's half.
+pub const CURVE_COLLAPSE: f64 = 0.5;
+
 /// Runs the analysis; v_C, the ramp and v_S run in parallel with each other.
 ///
 /// v_C and the ramp start on the flange cycle, which exists from v_S on: a start below
@@ -180,15 +196,59 @@ pub const BRANCH_GAP: f64 = 10.0;
 /// v_S + 2 m/s (parameters that raised v_H and v_S, or a lowered start) runs again from
 /// ⌈v_S + 2⌉ (just above v_S: far above it the flange motion may not settle at all).
 /// Without v_S, v_C and the ramp are not reported: their start cannot be checked.
+///
+/// On a curve (`setup.track`, a constant curve) every part runs about the curving state:
+/// the linear analysis linearises about it, and every run starts in it at its own speed,
+/// disturbed by the set-up's disturbances, or where it has none (the bogie hunts there)
+/// in the centred running ([`begin`](super::cycles::begin)). There is no v_S (the curve
+/// breaks the symmetry), so no start is checked against it; the branch check against
+/// the ramp stays. v_C is where the hunting cycle collapses, to rest or to less than
+/// [`CURVE_COLLAPSE`] of its amplitude: on a curve a small oscillation about the curving
+/// state may remain below it (on the project's table an irregular one of 0.1 to 0.3 mm
+/// at about 14 Hz, in the table's contact jumps), which is not hunting. Where v_C lies
+/// above ⌈v_H + 2⌉, or where the sweep found no cycle at its start, another down-sweep
+/// starts there, on the cycle born at v_H; its fold, if lower, is v_C and the first the
+/// upper fold. A ramp that failed runs again from there too. Where the linear analysis finds
+/// no v_H (the
+/// curving state lost before any crossing), the rest still runs: the starts may move
+/// down to the scan's lowest speed, and the ramp goes on until the motion has decayed.
 pub fn analyse(
     setup: &Setup,
     table: &Arc<ContactTable>,
     s: &StabilitySettings,
 ) -> Result<StabilityReport, String> {
     let start = Instant::now();
-    let (hopf, modes) = linear_analysis(setup, table, s)?;
+    let on_curve = setup.track.is_some();
+    let on_a_curve;
+    let s = if on_curve {
+        on_a_curve = StabilitySettings {
+            settle: SettleOptions {
+                collapse: Some(CURVE_COLLAPSE),
+                ..s.settle
+            },
+            ..*s
+        };
+        &on_a_curve
+    } else {
+        s
+    };
+    let curving;
+    let setup = if on_curve {
+        curving = Setup {
+            initial_state: crate::simulation::InitialState::Curving,
+            ..setup.clone()
+        };
+        &curving
+    } else {
+        setup
+    };
+    let (hopf, modes) = match linear_analysis(setup, table, s) {
+        Ok((hopf, modes)) => (Ok(hopf), modes),
+        Err(e) if on_curve => (Err(e), Vec::new()),
+        Err(e) => return Err(e),
+    };
     let linear_time = start.elapsed().as_secs_f64();
-    let symmetric_speed = hopf.speed + 1.0;
+    let v_h = hopf.as_ref().ok().map(|m| m.speed);
     let critical_from = |start: f64, lowest: f64| {
         timed(|| {
             critical_speed(
@@ -209,7 +269,8 @@ pub fn analyse(
                 setup,
                 table,
                 start,
-                hopf.speed,
+                // Without v_H (on a curve) the ramp goes on until the motion has decayed.
+                v_h.unwrap_or(0.0),
                 lowest,
                 s.sweep_step,
                 s.ramp_hold,
@@ -218,26 +279,33 @@ pub fn analyse(
             )
         })
     };
-    let lowest_start = lowest_sweep_start(hopf.speed);
+    // Without v_H (on a curve) the starts may move down to the linear scan's lowest
+    // speed.
+    let lowest_start = v_h.map_or(s.scan_low, lowest_sweep_start);
     let critical_part = || critical_from(s.sweep_start, lowest_start);
     let ramp_part = || ramp_from(s.ramp_speed, lowest_start);
     let growth_part = || -> Result<(f64, f64), String> {
+        let v_h = v_h.ok_or("no v_H to take them about")?;
         Ok((
-            growth_rate(setup, table, hopf.speed - 1.0, 1e-5, 6.0)?,
-            growth_rate(setup, table, hopf.speed + 1.0, 1e-5, 6.0)?,
+            growth_rate(setup, table, v_h - 1.0, 1e-5, 6.0)?,
+            growth_rate(setup, table, v_h + 1.0, 1e-5, 6.0)?,
         ))
     };
     let symmetry_part = || {
-        timed(|| {
+        let (true, Some(v_h)) = (!on_curve, v_h) else {
+            return (None, 0.0);
+        };
+        let (v_s, seconds) = timed(|| {
             symmetry_breaking_speed(
                 setup,
                 table,
-                symmetric_speed,
+                v_h + 1.0,
                 s.asymmetric_speed,
                 s.bracket,
                 &s.settle,
             )
-        })
+        });
+        (Some(v_s), seconds)
     };
     // v_C, the ramp and the growth rates in parallel with v_S, or each in turn.
     let (critical, ramp, growth, symmetry) = if s.threads > 1 {
@@ -259,14 +327,14 @@ pub fn analyse(
     };
     let (symmetry, v_time) = symmetry;
     let (mut critical, mut ramp) = (critical, ramp);
-    if let Err(e) = &symmetry {
+    if let Some(Err(e)) = &symmetry {
         // Without v_S there is no telling the flange cycle from the small one born at
         // v_H (see above): a v_C from an unchecked start is not reported.
         let unchecked = format!("its start cannot be checked to lie above v_S, which failed: {e}");
         critical.0 = Err(unchecked.clone());
         ramp.0 = Err(unchecked);
     }
-    if let Ok(v_s) = &symmetry {
+    if let Some(Ok(v_s)) = &symmetry {
         let above_v_s = (v_s.high + 2.0).ceil();
         let critical_start = critical.0.as_ref().map_or(s.sweep_start, |c| c.start);
         let ramp_start = ramp.0.as_ref().map_or(s.ramp_speed, |r| r.speed);
@@ -286,9 +354,39 @@ pub fn analyse(
         }
         critical.1 += seconds;
     }
+    if on_curve {
+        // A collapse to rest above v_H, or a start whose motion decays, leaves the cycle
+        // born at v_H unvisited: the curving state is unstable above v_H, so a sweep
+        // from just above it starts on that cycle, and its fold, if lower, is v_C. The
+        // ramp the same where it failed.
+        let above_v_h =
+            |c: &Result<CriticalSpeed, String>| c.as_ref().map_or(true, |c| c.low > lowest_start);
+        if v_h.is_some() && above_v_h(&critical.0) {
+            let (lower, seconds) = critical_from(lowest_start, lowest_start);
+            critical.1 += seconds;
+            match (lower, &critical.0) {
+                (Ok(lower), Ok(c)) if lower.high < c.low => {
+                    upper_fold = Some((c.low, c.high));
+                    critical.0 = Ok(lower);
+                }
+                (Ok(lower), Err(_)) => critical.0 = Ok(lower),
+                (Err(again), Err(first)) => {
+                    critical.0 = Err(format!("{first}; from {lowest_start} m/s: {again}"))
+                }
+                _ => {}
+            }
+        }
+        if let (Some(_), Err(first)) = (v_h, &ramp.0) {
+            let first = first.clone();
+            let (again, seconds) = ramp_from(lowest_start, lowest_start);
+            ramp.1 += seconds;
+            ramp.0 = again.map_err(|again| format!("{first}; from {lowest_start} m/s: {again}"));
+        }
+    }
     Ok(StabilityReport {
         method: setup.method,
         integrator: setup.integrator,
+        collapse: s.settle.collapse,
         hopf,
         modes,
         growth,
@@ -351,10 +449,11 @@ impl StabilityReport {
         params: &Parameters,
     ) -> serde_json::Value {
         // The linear part's object, extended by the rest of the analysis.
-        let mut json = linear_json(&self.hopf, &self.modes, table, s, params, self.seconds[0]);
+        let hopf = self.hopf.as_ref().ok();
+        let mut json = linear_json(hopf, &self.modes, table, s, params, self.seconds[0]);
         let critical = self.critical.as_ref().ok();
         let ramp = self.ramp.as_ref().ok();
-        let symmetry = self.symmetry.as_ref().ok();
+        let symmetry = self.symmetry.as_ref().and_then(|v| v.as_ref().ok());
         let growth = self.growth.as_ref().ok();
         let rest = serde_json::json!({
             "v_C": critical.map(|c| [c.low, c.high]),
@@ -362,6 +461,7 @@ impl StabilityReport {
             "v_C_ramp": ramp.map(|r| r.collapse),
             "v_C_ramp_decayed": ramp.map(|r| r.decayed),
             "v_S": symmetry.map(|v| [v.low, v.high]),
+            "v_S_not_defined": self.symmetry.is_none().then_some("on a curve, which breaks the symmetry itself"),
             "growth_rate_below_v_H": growth.map(|g| g.0),
             "growth_rate_above_v_H": growth.map(|g| g.1),
             "errors": serde_json::Value::Object(self.errors().into_iter().map(|(q, e)| (q.to_string(), e.into())).collect()),
@@ -376,12 +476,13 @@ impl StabilityReport {
             "bracket": s.bracket,
             "v_C_sweep_start": critical.map_or(s.sweep_start, |c| c.start),
             "v_C_sweep_step": s.sweep_step,
-            "v_S_search": [self.hopf.speed + 1.0, s.asymmetric_speed],
+            "v_S_search": hopf.map(|m| [m.speed + 1.0, s.asymmetric_speed]),
             "ramp": {"speed": ramp.map_or(s.ramp_speed, |r| r.speed), "hold": s.ramp_hold, "deceleration": s.ramp_deceleration,
                      "v_C_ramp": "speed where the front wheelset's amplitude per period (mean of two half-period swings, dated at their middle extremum) falls below half the largest amplitude per period since the end of the hold, the last time before the motion has decayed",
-                     "v_C_ramp_decayed": "speed where max |front.y| over the last 0.5 s falls below 10 % of its value over the last 0.5 s of the hold and stays there"},
+                     "v_C_ramp_decayed": "speed where max |front.y| (on a curve (max - min)/2 of front.y) over the last 0.5 s falls below 10 % of its value over the last 0.5 s of the hold and stays there"},
             "settling": {"window_s": s.settle.window, "relative_change": s.settle.relative_change,
-                         "decayed_m": s.settle.decayed, "hunting_m": s.settle.hunting, "max_time_s": s.settle.max_time},
+                         "decayed_m": s.settle.decayed, "hunting_m": s.settle.hunting, "max_time_s": s.settle.max_time,
+                         "v_C_collapse_fraction": self.collapse},
             "method": self.method.name(), "rtol": self.integrator.rtol, "atol": self.integrator.atol
         });
         if let (Some(object), serde_json::Value::Object(rest)) = (json.as_object_mut(), rest) {

@@ -109,23 +109,45 @@ pub fn critical_speed_of<const N: usize, M: Settling<N>>(
         }
     };
     if !first.outcome.is_hunting(options) {
+        let higher = if derailed_starts.is_empty() {
+            String::new()
+        } else {
+            format!(
+                ", the highest whose motion stays on the contact table ({} m/s leave it)",
+                list_speeds(&derailed_starts)
+            )
+        };
+        let motion = match first.outcome {
+            Outcome::Decayed => "decays to rest".to_string(),
+            _ => format!(
+                "stays at an amplitude of {:.4} mm, not hunting",
+                amplitude_of(&first.outcome) * 1e3
+            ),
+        };
         return Err(format!(
-            "no hunting cycle at the start speed {start_speed} m/s"
+            "no hunting cycle at the start speed {start_speed} m/s{higher}: the start's \
+             motion {motion}"
         ));
     }
     model.settled(start_speed, true, amplitude_of(&first.outcome));
     let mut runs = vec![(start_speed, true, amplitude_of(&first.outcome))];
     let (mut high, mut high_state) = (start_speed, first.as_start());
+    let mut high_amplitude = amplitude_of(&first.outcome);
     // One settling run at `v` from the cycle at the bracket's top; a hunting run moves
     // the top (and the cycle state) down to `v`.
     let mut probe = |v: f64, high: &mut f64, high_state: &mut Start<N>| -> Result<bool, String> {
         let run = settle_model(&model.at_speed(v), Some(*high_state), options).map_err(err)?;
-        let hunting = run.outcome.is_hunting(options);
-        model.settled(v, hunting, amplitude_of(&run.outcome));
-        runs.push((v, hunting, amplitude_of(&run.outcome)));
+        let amplitude = amplitude_of(&run.outcome);
+        let hunting = run.outcome.is_hunting(options)
+            && options
+                .collapse
+                .is_none_or(|fraction| amplitude >= fraction * high_amplitude);
+        model.settled(v, hunting, amplitude);
+        runs.push((v, hunting, amplitude));
         if hunting {
             *high = v;
             *high_state = run.as_start();
+            high_amplitude = amplitude;
         }
         Ok(hunting)
     };

@@ -40,6 +40,11 @@ pub struct SettleOptions {
     pub max_time: f64,
     /// Sampling interval of the lateral motion \[s\].
     pub sample: f64,
+    /// Where set (on a curve), a run of the v_C search counts as hunting only while its
+    /// amplitude is at least this fraction of the cycle's at the bracket's top: the
+    /// cycle followed from the start collapses into a small oscillation about the
+    /// curving state (the project table's contact jumps), not to rest.
+    pub collapse: Option<f64>,
 }
 
 impl Default for SettleOptions {
@@ -51,6 +56,7 @@ impl Default for SettleOptions {
             hunting: 1e-4,
             max_time: 120.0,
             sample: 5e-4,
+            collapse: None,
         }
     }
 }
@@ -272,8 +278,26 @@ impl Settling<STATES> for BogieSettling<'_> {
                 // ΔV/V, a kick that throws the motion off the cycle.)
                 setup.build_from(self.table.clone(), s.state, s.time)
             }
-            None => setup.build(self.table.clone()),
+            None => begin(setup, self.table),
         }
+    }
+}
+
+/// A run of `setup` from its own initial state; on a curve where that is the curving
+/// state and there is none (the bogie hunts, or rides its flange unsteadily, at this
+/// speed in this curve: `docs/track.md`), from the centred running at rest with the
+/// set-up's disturbances, which runs into that motion.
+pub fn begin(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+) -> Result<crate::Simulation, SimulationError> {
+    match setup.build(table.clone()) {
+        Err(SimulationError::Curving(_)) if setup.track.is_some() => Setup {
+            initial_state: crate::simulation::InitialState::Spec,
+            ..setup.clone()
+        }
+        .build(table.clone()),
+        run => run,
     }
 }
 
@@ -464,8 +488,10 @@ pub(super) fn list_speeds(speeds: &[f64]) -> String {
 }
 
 /// Growth rate [1/s] of a small lateral disturbance `amplitude` \[m\] of the front
-/// wheelset at `speed`: the slope of log(peak |y|) over time, fitted by least squares to
-/// the peaks of the last two thirds of `duration` (> 0: growing, < 0: decaying).
+/// wheelset at `speed`: the slope of log(peak |y − y0|) over time, fitted by least
+/// squares to the peaks of the last two thirds of `duration` (> 0: growing, < 0:
+/// decaying). y0 is the undisturbed start's: 0 on the straight, the curving state's
+/// offset on a curve.
 pub fn growth_rate(
     setup: &Setup,
     table: &Arc<ContactTable>,
@@ -482,11 +508,12 @@ pub fn growth_rate(
         }],
         ..setup.clone()
     };
-    let mut simulation = run.build(table.clone()).map_err(|e| e.to_string())?;
+    let mut simulation = begin(&run, table).map_err(|e| e.to_string())?;
+    let undisturbed = simulation.state()[LATERAL[0]] - amplitude;
     let mut samples = Vec::new();
     simulation
         .run(duration, 5e-4, |t, x| {
-            samples.push((t, x[LATERAL[0]]));
+            samples.push((t, x[LATERAL[0]] - undisturbed));
             Ok(())
         })
         .map_err(|e| e.to_string())?;

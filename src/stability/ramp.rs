@@ -19,8 +19,9 @@ pub struct RampEstimate {
     /// middle of the collapse a ramp plot shows.
     pub collapse: f64,
     /// Where the motion has decayed: the speed at which max |y| of the front wheelset
-    /// over the last `window` s falls below 10 % of its value at the end of the hold,
-    /// and stays there (several m/s below the collapse, as the decay takes time).
+    /// over the last `window` s (on a curve (max − min)/2, about the curving state that
+    /// moves with the speed) falls below 10 % of its value at the end of the hold, and
+    /// stays there (several m/s below the collapse, as the decay takes time).
     pub decayed: f64,
     /// The speed held before the ramp [m/s] (lower than asked when the motion left the
     /// contact table during the hold at the higher speeds).
@@ -158,9 +159,24 @@ fn ramp_from(
         ..setup.clone()
     };
     let speed_at = |t: f64| speed - deceleration.abs() * (t - hold).max(0.0);
-    let mut simulation = ramp
-        .build(table.clone())
-        .map_err(|e| Derailed::No(e.to_string()))?;
+    let mut simulation = super::cycles::begin(&ramp, table).map_err(|e| match e {
+        e if e.left_table() => Derailed::DuringHold(e.to_string()),
+        e => Derailed::No(e.to_string()),
+    })?;
+    // The size of the motion over a window: max |y| about the centre line on the
+    // straight; on a curve, whose curving state moves outwards as the speed falls,
+    // (max − min)/2 about the window's own middle.
+    let on_curve = setup.track.is_some();
+    let size = |w: &mut dyn Iterator<Item = f64>| {
+        if on_curve {
+            let (min, max) = w.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+                (lo.min(y), hi.max(y))
+            });
+            0.5 * (max - min)
+        } else {
+            w.fold(0.0f64, |m, y| m.max(y.abs()))
+        }
+    };
     let t_end = hold + speed / deceleration.abs() * 0.98;
     let dt = 1e-3;
     let mut samples: Vec<(f64, f64)> = Vec::new();
@@ -194,7 +210,7 @@ fn ramp_from(
             for &(ts, ys) in samples.iter().filter(|s| s.0 >= hold - window && s.0 < t) {
                 tracker.push(ts, ys);
             }
-            let peak = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let peak = size(&mut w.iter().copied());
             at_hold = Some((peak, tracker));
         }
         if let Some((peak, tracker)) = at_hold.as_mut() {
@@ -212,8 +228,13 @@ fn ramp_from(
                 }
             }
             if t >= hold + window {
-                let recent = samples.iter().rev().take_while(|s| s.0 >= t - window);
-                let now = recent.fold(0.0f64, |m, s| m.max(s.1.abs()));
+                let now = size(
+                    &mut samples
+                        .iter()
+                        .rev()
+                        .take_while(|s| s.0 >= t - window)
+                        .map(|s| s.1),
+                );
                 if now < 0.1 * *peak {
                     decayed = decayed.or(Some(speed_at(t)));
                 } else {

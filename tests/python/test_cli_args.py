@@ -127,6 +127,18 @@ def test_the_plot_scripts_name_a_file_they_cannot_plot_or_write(tmp_path):
         assert not (tmp_path / "plot.png").exists()
 
 
+def test_the_bifurcation_plot_on_a_curve_marks_no_v_s(tmp_path):
+    # On a curve `bogie bifurcation --plot` passes nan for v_S: drawn without its line.
+    sweep = tmp_path / "sweep.csv"
+    sweep.write_text("speed,sweep,derailed,front_amplitude,front_offset\n"
+                     "40,up,false,0,-2e-3\n50,up,false,4e-3,-2.5e-3\n50,down,false,4e-3,-2.5e-3\n")
+    png = tmp_path / "plot.png"
+    run = subprocess.run([sys.executable, "-m", "cooperrider_bogie.plot_bifurcation", str(sweep), str(png),
+                          "45.9", "46.3", "nan", "t"], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert png.read_bytes().startswith(b"\x89PNG"), "no PNG written"
+
+
 def test_the_container_build_names_an_archive_it_cannot_write():
     # Checked before the SSP is read; it was FileNotFoundError's traceback at the end.
     run = subprocess.run([sys.executable, "-m", "cooperrider_bogie.build_wagon_fmu",

@@ -1,5 +1,6 @@
 """scripts/curving-figures' parts: the balancing cant, one case's row read from `bogie
-curving --out`, and its line of the table; a reason where a case has no state."""
+curving --out`, and its line of the table; a reason where a case has no state or no
+speed; the speeds read from `bogie stability --json`."""
 
 import math
 
@@ -20,16 +21,27 @@ def test_a_cases_row_is_the_curving_state_and_its_line_shows_it(tmp_path, bogie_
     assert state["front.right.Q"] > state["front.left.Q"]
     assert state["frame.kappa"] == 1.0 / 600.0
     row = {"radius": 600.0, "cant_label": "110 mm", "cant": 0.1, "state": state, "why": None,
-           "v_H": (41.8, 5.85), "why_not": None}
+           "v_H": (41.8, 5.85), "v_C": 40.123, "v_C_ramp": None,
+           "why_not": {"v_C_ramp": "the hunting motion did not collapse during the ramp"}}
     line = cf.markdown([row], 30.0, "rsgeo.dat").splitlines()[-1]
     assert line.startswith(f"| 600 | 0.1000 (110 mm) | {state['front.y'] * 1e3:.3f} |")
-    assert line.endswith("| 41.80 (5.85) |")
+    assert line.endswith("| 41.80 (5.85) | 40.12 | none: the hunting motion did not collapse during the ramp |")
 
 
 def test_a_case_without_a_state_says_why(tmp_path, bogie_cli):
     state, why = cf.curving_row(PROJECT_TABLE, 30.0, 0.5, 0.0, tmp_path, bogie_cli)
     assert state is None
     assert "--curve-radius 0.5: must be finite and at least 1 m in size" in why
-    row = {"radius": 0.5, "cant_label": "balanced", "cant": 0.0, "state": None, "why": why,
-           "v_H": None, "why_not": "no"}
-    assert "none: --curve-radius 0.5" in cf.markdown([row], 30.0, "rsgeo.dat")
+    speeds = cf.speeds(PROJECT_TABLE, 0.5, 0.0, True, bogie_cli)
+    assert speeds["v_H"] is None and "--curve-radius 0.5" in speeds["why_not"]["v_H"], speeds
+    row = {"radius": 0.5, "cant_label": "balanced", "cant": 0.0, "state": None, "why": why, **speeds}
+    line = cf.markdown([row], 30.0, "rsgeo.dat").splitlines()[-1]
+    assert "none: --curve-radius 0.5" in line and line.endswith("| — | — |"), line
+
+
+def test_the_speeds_are_the_analysis_json_on_the_straight_and_on_a_curve(bogie_cli):
+    straight = cf.speeds(PROJECT_TABLE, None, 0.0, True, bogie_cli)
+    assert abs(straight["v_H"][0] - 56.42) < 0.01 and straight["v_C"] is None, straight
+    curved = cf.speeds(PROJECT_TABLE, 600.0, 0.0733, True, bogie_cli)
+    # About the curving state of a 600 m curve v_H is far below the straight's.
+    assert curved["v_H"][0] < straight["v_H"][0] - 10.0, curved

@@ -71,15 +71,6 @@ fn analyse_showing_progress(
 pub(super) fn characteristic_speeds(args: StabilityArgs) -> Result<(), Failure> {
     let mut setup = args.bogie.setup()?;
     setup.track = args.curve.track(&setup.params)?;
-    if setup.track.is_some() && !args.linear_only {
-        return Err(
-            "on a curve only the linear analysis is built: --linear-only gives v_H about the \
-             curving state, and `bogie bifurcation --curve-radius` the settled amplitudes over \
-             the speeds; v_C and v_S about the curving state are not built yet"
-                .to_string()
-                .into(),
-        );
-    }
     let params = setup.params;
     let table = load_table(&args.bogie.table)?;
     let settings = stability_settings(args.threads);
@@ -88,10 +79,9 @@ pub(super) fn characteristic_speeds(args: StabilityArgs) -> Result<(), Failure> 
         let (hopf, modes) = linear_analysis(&setup, &table, &settings).failed()?;
         let seconds = start.elapsed().as_secs_f64();
         if args.json {
-            println!(
-                "{}",
-                linear_json(&hopf, &modes, &table, &settings, &params, seconds)
-            );
+            let mut json = linear_json(Some(&hopf), &modes, &table, &settings, &params, seconds);
+            json["curve"] = args.curve.json();
+            println!("{json}");
         } else {
             println!("table: {}", table.source_name());
             println!(
@@ -103,7 +93,9 @@ pub(super) fn characteristic_speeds(args: StabilityArgs) -> Result<(), Failure> 
     }
     let report = analyse_showing_progress(&setup, &table, &settings).failed()?;
     if args.json {
-        println!("{}", report.to_json(&table, &settings, &params));
+        let mut json = report.to_json(&table, &settings, &params);
+        json["curve"] = args.curve.json();
+        println!("{json}");
     } else {
         println!(
             "table: {}; simulations by {} at rtol = atol = {:e}",
@@ -111,16 +103,25 @@ pub(super) fn characteristic_speeds(args: StabilityArgs) -> Result<(), Failure> 
             report.method,
             report.integrator.rtol
         );
+        if let Some(curve) = args.curve.json().as_object() {
+            println!(
+                "on a constant curve of R = {} m, cant {} rad: every part about its curving state",
+                curve["radius"], curve["cant"]
+            );
+        }
         let failed = |e: &String| format!("failed: {e}");
-        println!(
-            "v_H = {:.2} m/s (hunting frequency {:.3} Hz); {}",
-            report.hopf.speed,
-            report.hopf.frequency,
-            report.growth.as_ref().map_or_else(failed, |g| format!(
-                "growth rate of a 1e-5 m disturbance {:.3}/s at v_H - 1, {:.3}/s at v_H + 1",
-                g.0, g.1
-            ))
-        );
+        match &report.hopf {
+            Ok(hopf) => println!(
+                "v_H = {:.2} m/s (hunting frequency {:.3} Hz); {}",
+                hopf.speed,
+                hopf.frequency,
+                report.growth.as_ref().map_or_else(failed, |g| format!(
+                    "growth rate of a 1e-5 m disturbance {:.3}/s at v_H - 1, {:.3}/s at v_H + 1",
+                    g.0, g.1
+                ))
+            ),
+            Err(e) => println!("v_H: {}", failed(e)),
+        }
         println!(
             "v_C: {}",
             report.critical.as_ref().map_or_else(failed, |c| format!(
@@ -141,10 +142,12 @@ pub(super) fn characteristic_speeds(args: StabilityArgs) -> Result<(), Failure> 
         );
         println!(
             "v_S: {}",
-            report
-                .symmetry
-                .as_ref()
-                .map_or_else(failed, |v| format!("in [{:.3}, {:.3}] m/s", v.low, v.high))
+            report.symmetry.as_ref().map_or_else(
+                || "not defined on a curve, which breaks the symmetry itself".to_string(),
+                |v| v
+                    .as_ref()
+                    .map_or_else(failed, |v| format!("in [{:.3}, {:.3}] m/s", v.low, v.high))
+            )
         );
         println!("{:.1} s wall", report.seconds[4]);
     }
@@ -188,14 +191,6 @@ pub(super) fn bifurcation(args: BifurcationArgs) -> Result<(), Failure> {
     let mut setup = args.bogie.setup()?;
     setup.track = args.curve.track(&setup.params)?;
     if setup.track.is_some() {
-        if args.plot.is_some() {
-            return Err(
-                "--plot marks v_C, v_H and v_S, which on a curve are not built yet; plot the \
-                 CSV, whose offsets are about the centre line"
-                    .to_string()
-                    .into(),
-            );
-        }
         // Each sweep starts from the curving state, disturbed.
         setup.initial_state = cooperrider_bogie::simulation::InitialState::Curving;
     }
@@ -243,6 +238,7 @@ pub(super) fn bifurcation(args: BifurcationArgs) -> Result<(), Failure> {
             "table": table.source_name(),
             "table_sha256": table.sha256(),
             "parameters": parameter_values(&params),
+            "curve": args.curve.json(),
             "speeds": speeds,
             "points": points.iter().map(|p| serde_json::json!({
                 "V": p.speed, "sweep": if p.up { "up" } else { "down" }, "derailed": p.derailed,
@@ -258,12 +254,16 @@ pub(super) fn bifurcation(args: BifurcationArgs) -> Result<(), Failure> {
                 .map_err(|e| format!("the plot marks {name}, which failed: {e}"))
         };
         let v_c = middle(report.critical.as_ref().map(|c| (c.low, c.high)), "v_C").failed()?;
-        let v_s = middle(report.symmetry.as_ref().map(|v| (v.low, v.high)), "v_S").failed()?;
+        // On a curve there is no v_S to mark.
+        let v_s = match &report.symmetry {
+            None => f64::NAN,
+            Some(v) => middle(v.as_ref().map(|v| (v.low, v.high)), "v_S").failed()?,
+        };
         let arguments = [
             args.out.clone().into_os_string(),
             plot.clone().into_os_string(),
             format!("{v_c}").into(),
-            format!("{}", report.hopf.speed).into(),
+            format!("{}", report.hopf.as_ref().map_or(f64::NAN, |m| m.speed)).into(),
             format!("{v_s}").into(),
             table.source_name().into(),
         ];

@@ -90,6 +90,15 @@ impl CurveArgs {
         }
     }
 
+    /// The curve for a JSON report: `{"radius": R, "cant": PHI}`, or null on the
+    /// straight.
+    pub(super) fn json(&self) -> serde_json::Value {
+        self.curve_radius.map_or(
+            serde_json::Value::Null,
+            |radius| serde_json::json!({"radius": radius, "cant": self.cant.unwrap_or(0.0)}),
+        )
+    }
+
     /// The constant curve; `None` for the spec's track.
     pub(super) fn track(&self, params: &Parameters) -> Result<Option<TrackFollowing>, String> {
         self.options().following(&COMMAND_LINE, params, 0.0)
