@@ -630,3 +630,34 @@ fn an_r0_off_the_tables_radius_has_a_rolling_steady_state_and_a_v_h() {
         "{v_h:?}"
     );
 }
+
+/// A point of the v_C Morris study on the project's table (k2 −7 %, D3 −4 %) where v_C,
+/// the ramp and v_S all failed: the settled cycle stays symmetric up to the v_S search's
+/// top, so there was no bracket, and v_C and the ramp were withheld as unchecked. The
+/// symmetric cycle is then the only one to start on: every figure is reported, v_S as
+/// lying above the search's top, and the analysis is complete (exit status 0).
+#[test]
+fn a_cycle_symmetric_up_to_the_search_top_gives_every_figure() {
+    let (ok, stdout, stderr) = common::bogie(&[
+        "stability",
+        "--json",
+        "--threads",
+        "2",
+        "--set",
+        "k2=3387164.2865891643",
+        "--set",
+        "D3=479625.56804866967",
+    ]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&stdout).expect(&stderr);
+    assert!(json["v_S"].is_null(), "{stdout}");
+    assert_eq!(json["v_S_above"].as_f64(), Some(200.0), "{stdout}");
+    assert!(
+        json["errors"].as_object().is_some_and(|e| e.is_empty()),
+        "{stdout}"
+    );
+    let v_h = json["v_H"].as_f64().expect("v_H");
+    let v_c = json["v_C"][1].as_f64().expect("v_C");
+    let ramp = json["v_C_ramp"].as_f64().expect("the ramp's v_C");
+    assert!(v_c < v_h && ramp < json["settings"]["ramp"]["speed"].as_f64().unwrap());
+}

@@ -14,7 +14,8 @@ use crate::support::workers;
 use crate::table::ContactTable;
 
 use super::critical_speeds::{
-    critical_speed, lowest_sweep_start, symmetry_breaking_speed, CriticalSpeed, SymmetryBreaking,
+    critical_speed, lowest_sweep_start, symmetry_breaking_speed, CriticalSpeed, NoSymmetryBreaking,
+    SymmetryBreaking,
 };
 use super::cycles::{growth_rate, settle, Outcome, SettleOptions, Start};
 use super::linear::{hopf_speed, Mode};
@@ -84,8 +85,9 @@ pub struct StabilityReport {
     pub upper_fold: Option<(f64, f64)>,
     pub ramp: Result<RampEstimate, String>,
     /// v_S; `None` on a curve, which breaks the symmetry itself (every cycle there is
-    /// asymmetric, about the curving state).
-    pub symmetry: Option<Result<SymmetryBreaking, String>>,
+    /// asymmetric, about the curving state). A cycle symmetric up to the search's top
+    /// speed is a result (v_S lies above it), not a failure.
+    pub symmetry: Option<Result<SymmetryBreaking, NoSymmetryBreaking>>,
     /// Wall times \[s\]: linear analysis, v_C, ramp, v_S, total.
     pub seconds: [f64; 5],
     /// The integration method and its options of every simulation of the analysis.
@@ -108,7 +110,7 @@ impl StabilityReport {
         if let Err(e) = &self.ramp {
             errors.push(("v_C_ramp", e.as_str()));
         }
-        if let Some(Err(e)) = &self.symmetry {
+        if let Some(Err(NoSymmetryBreaking::Failed(e))) = &self.symmetry {
             errors.push(("v_S", e.as_str()));
         }
         // Without v_H the growth rates have no speeds: one reason, said once.
@@ -327,10 +329,13 @@ pub fn analyse(
     };
     let (symmetry, v_time) = symmetry;
     let (mut critical, mut ramp) = (critical, ramp);
-    if let Some(Err(e)) = &symmetry {
+    if let Some(Err(NoSymmetryBreaking::Failed(_))) = &symmetry {
         // Without v_S there is no telling the flange cycle from the small one born at
-        // v_H (see above): a v_C from an unchecked start is not reported.
-        let unchecked = format!("its start cannot be checked to lie above v_S, which failed: {e}");
+        // v_H (see above): a v_C from an unchecked start is not reported. (A cycle
+        // symmetric up to the search's top has no other cycle to be told from.)
+        // v_S's reason is its own error, said once there.
+        let unchecked =
+            "not reported: its start cannot be checked to lie above v_S, which failed".to_string();
         critical.0 = Err(unchecked.clone());
         ramp.0 = Err(unchecked);
     }
@@ -462,6 +467,10 @@ impl StabilityReport {
             "v_C_ramp_decayed": ramp.map(|r| r.decayed),
             "v_S": symmetry.map(|v| [v.low, v.high]),
             "v_S_not_defined": self.symmetry.is_none().then_some("on a curve, which breaks the symmetry itself"),
+            "v_S_above": match &self.symmetry {
+                Some(Err(NoSymmetryBreaking::SymmetricUpTo(v))) => Some(*v),
+                _ => None,
+            },
             "growth_rate_below_v_H": growth.map(|g| g.0),
             "growth_rate_above_v_H": growth.map(|g| g.1),
             "errors": serde_json::Value::Object(self.errors().into_iter().map(|(q, e)| (q.to_string(), e.into())).collect()),

@@ -231,12 +231,41 @@ fn settled_cycle(
 /// The highest speed the v_S search widens to [m/s] (the linear scan's top).
 pub const HIGHEST_SEARCH_SPEED: f64 = 200.0;
 
+/// Why the v_S search gives no bracket.
+#[derive(Debug, Clone, PartialEq)]
+pub enum NoSymmetryBreaking {
+    /// The settled cycle is symmetric at every speed searched, up to this one [m/s]: v_S
+    /// lies above it, and the symmetric cycle is the flange cycle v_C starts on.
+    SymmetricUpTo(f64),
+    /// Anything else (no symmetric cycle at the lower end, a run that failed).
+    Failed(String),
+}
+
+impl std::fmt::Display for NoSymmetryBreaking {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::SymmetricUpTo(v) => write!(
+                f,
+                "above {v} m/s: the settled cycle is symmetric at every speed of the search"
+            ),
+            Self::Failed(e) => f.write_str(e),
+        }
+    }
+}
+
+impl From<String> for NoSymmetryBreaking {
+    fn from(e: String) -> Self {
+        Self::Failed(e)
+    }
+}
+
 /// v_S: bisection between a speed with a symmetric settled cycle and one with an
 /// asymmetric cycle (both from the set-up's own disturbance), to `tolerance`. If the
 /// cycle at `asymmetric` is still symmetric, that end moves up in 10 m/s steps. Motion
 /// that leaves the contact table is not symmetric hunting: it counts as above v_S, so
 /// v_S is where the symmetric cycle is lost, to an asymmetric one or to flange climbing
-/// (soft parameters); the result lists those speeds.
+/// (soft parameters); the result lists those speeds. A cycle still symmetric at
+/// [`HIGHEST_SEARCH_SPEED`] is [`NoSymmetryBreaking::SymmetricUpTo`] that speed.
 pub fn symmetry_breaking_speed(
     setup: &Setup,
     table: &Arc<ContactTable>,
@@ -244,7 +273,7 @@ pub fn symmetry_breaking_speed(
     asymmetric: f64,
     tolerance: f64,
     options: &SettleOptions,
-) -> Result<SymmetryBreaking, String> {
+) -> Result<SymmetryBreaking, NoSymmetryBreaking> {
     let symmetric_at = |c: &Option<Cycle>| c.as_ref().is_some_and(Cycle::is_symmetric);
     let describe = |c: &Option<Cycle>| match c {
         None => "the motion leaves the contact table",
@@ -260,12 +289,14 @@ pub fn symmetry_breaking_speed(
         asymmetric += 10.0;
         hi_cycle = settled_cycle(setup, table, asymmetric, options)?;
     }
-    if !symmetric_at(&lo_cycle) || symmetric_at(&hi_cycle) {
-        return Err(format!(
-            "no symmetry breaking between {symmetric} m/s ({}) and {asymmetric} m/s ({})",
-            describe(&lo_cycle),
-            describe(&hi_cycle)
-        ));
+    if symmetric_at(&lo_cycle) && symmetric_at(&hi_cycle) {
+        return Err(NoSymmetryBreaking::SymmetricUpTo(asymmetric));
+    }
+    if !symmetric_at(&lo_cycle) {
+        return Err(NoSymmetryBreaking::Failed(format!(
+            "no symmetric cycle at the search's lower end, {symmetric:.2} m/s ({})",
+            describe(&lo_cycle)
+        )));
     }
     let (mut runs, mut derailed) = (Vec::new(), Vec::new());
     let mut record = |speed: f64, c: Option<Cycle>| match c {

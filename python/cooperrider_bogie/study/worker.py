@@ -122,6 +122,10 @@ def run_sample(payload, sample, names, row, quantities, speed, duration, timeout
         # recorded, and the others count.
         errors = report.get("errors") or {}
         failed = [f"{q}: {errors[PART_OF[q]]}" for q in quantities if PART_OF.get(q) in errors]
+        # Not a failure, but no figure either: v_S lies above the search's top.
+        if "v_S" in quantities and report.get("v_S_above") is not None:
+            failed.append(f"v_S: above {report['v_S_above']:g} m/s (the settled cycle is symmetric "
+                          "at every speed of the search)")
         out["error"] = "; ".join(failed)
     except Exception as e:  # recorded with the sample, never stops the study
         out["error"] = str(e).replace("\n", " ")

@@ -10,6 +10,7 @@ use clap::Args;
 use cooperrider_bogie::stability::analysis::{
     analyse, linear_analysis, linear_json, parameter_values, StabilityReport, StabilitySettings,
 };
+use cooperrider_bogie::stability::critical_speeds::NoSymmetryBreaking;
 use cooperrider_bogie::{ContactTable, Setup};
 
 use super::failure::{Failed, Failure};
@@ -140,15 +141,13 @@ pub(super) fn characteristic_speeds(args: StabilityArgs) -> Result<(), Failure> 
                 r.collapse, r.decayed
             ))
         );
-        println!(
-            "v_S: {}",
-            report.symmetry.as_ref().map_or_else(
-                || "not defined on a curve, which breaks the symmetry itself".to_string(),
-                |v| v
-                    .as_ref()
-                    .map_or_else(failed, |v| format!("in [{:.3}, {:.3}] m/s", v.low, v.high))
-            )
-        );
+        let v_s = match &report.symmetry {
+            None => "not defined on a curve, which breaks the symmetry itself".to_string(),
+            Some(Ok(v)) => format!("in [{:.3}, {:.3}] m/s", v.low, v.high),
+            Some(Err(e @ NoSymmetryBreaking::SymmetricUpTo(_))) => e.to_string(),
+            Some(Err(e)) => format!("failed: {e}"),
+        };
+        println!("v_S: {v_s}");
         println!("{:.1} s wall", report.seconds[4]);
     }
     let errors = report.errors();
@@ -254,10 +253,15 @@ pub(super) fn bifurcation(args: BifurcationArgs) -> Result<(), Failure> {
                 .map_err(|e| format!("the plot marks {name}, which failed: {e}"))
         };
         let v_c = middle(report.critical.as_ref().map(|c| (c.low, c.high)), "v_C").failed()?;
-        // On a curve there is no v_S to mark.
+        // On a curve, or above the search's top, there is no v_S to mark.
         let v_s = match &report.symmetry {
-            None => f64::NAN,
-            Some(v) => middle(v.as_ref().map(|v| (v.low, v.high)), "v_S").failed()?,
+            None | Some(Err(NoSymmetryBreaking::SymmetricUpTo(_))) => f64::NAN,
+            Some(Ok(v)) => 0.5 * (v.low + v.high),
+            Some(Err(e)) => {
+                return Err(Failure::Failed(format!(
+                    "the plot marks v_S, which failed: {e}"
+                )))
+            }
         };
         let arguments = [
             args.out.clone().into_os_string(),
