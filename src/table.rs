@@ -20,6 +20,11 @@ pub const EQUIDISTANCE_TOLERANCE: f64 = 1e-9;
 /// 1e-9 m by which a valid file's grid may already deviate. It is not a clamp.
 const END_ROUNDING: f64 = 1e-6;
 
+/// The widest lateral range a table may span [m]: ten times a flangeway's.
+pub const LARGEST_Y: f64 = 0.1;
+/// The coarsest step a table may have [m]: a tenth of a flangeway.
+pub const LARGEST_STEP: f64 = 1e-3;
+
 /// A length rounded to 0.1 nm for messages: the grid is only defined to 1e-9 m, and
 /// `0.016999999999999994` reads worse than `0.017`.
 pub fn rounded_metres(value: f64) -> f64 {
@@ -411,6 +416,18 @@ impl ContactTable {
                 format!("range [{y_min}, {y_max}] m does not contain y = 0, the centred wheelset"),
             ));
         }
+        // A lookup's rounding allowance at the ends is a fraction of the step; with a step
+        // of kilometres (a damaged y column) it would pass metres beyond the table.
+        if !(y_min >= -LARGEST_Y && y_max <= LARGEST_Y && step <= LARGEST_STEP) {
+            return Err(fail(
+                None,
+                format!(
+                    "range [{y_min}, {y_max}] m with a step of {step} m: a contact table spans \
+                     at most ±{LARGEST_Y} m (the flangeway is about ±0.01 m) in steps of at \
+                     most {LARGEST_STEP} m"
+                ),
+            ));
+        }
         let mut table = Self {
             source_name: source_name.to_string(),
             y_min,
@@ -745,6 +762,27 @@ mod tests {
 
     fn parse(text: &str) -> Result<ContactTable, TableError> {
         ContactTable::parse(text, "test.dat")
+    }
+
+    /// Found by the `contact_table` fuzz target: two rows 11 900 km apart made a table
+    /// whose end allowance (a millionth of a step) answered lookups 12 m beyond it.
+    #[test]
+    fn a_table_of_absurd_range_or_step_is_refused() {
+        let row =
+            "6.66e4 2.3e-2 4.75e-3 9.46e-3 7.54e-1 4.25e-1 3.70 3.02 9.41e-1 -8.8e-5 6.3e-5 7.0e-1";
+        let text = format!("#\n\"y\"\n-1.19e7 {row}\n1.0e-8 {row}\n");
+        let e = parse(&text).unwrap_err().to_string();
+        assert!(
+            e.contains("a contact table spans at most ±0.1 m") && e.contains("-11900000"),
+            "{e}"
+        );
+        // A coarse step within the range, the same.
+        let text = format!("#\n\"y\"\n-0.004 {row}\n0 {row}\n0.004 {row}\n");
+        let e = parse(&text).unwrap_err().to_string();
+        assert!(e.contains("in steps of at most 0.001 m"), "{e}");
+        // The bounds themselves pass.
+        let text = format!("#\n\"y\"\n-0.001 {row}\n0 {row}\n0.001 {row}\n");
+        assert!(parse(&text).is_ok());
     }
 
     #[test]

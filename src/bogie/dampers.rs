@@ -167,7 +167,9 @@ impl SecondaryDampers {
         Self::parse(&text).map_err(|e| format!("dampers {shown}: {e}"))
     }
 
-    fn parse(text: &str) -> Result<Self, String> {
+    /// The dampers' file's text ([`SecondaryDampers::from_file`]); the faults name the
+    /// damper and the field, not the file.
+    pub fn parse(text: &str) -> Result<Self, String> {
         let value: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
         let field = |e: FieldError| e.to_string();
         let top = object(&value, "the file").map_err(field)?;

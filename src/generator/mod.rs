@@ -52,8 +52,17 @@ impl TableSettings {
         self.layout.validate()?;
         let rows = self.y_max / self.y_step;
         let checks = [
-            ("y range", self.y_max, self.y_max > 0.0),
-            ("y step", self.y_step, self.y_step > 0.0 && rows <= 1e6),
+            // Millimetres here, metres in the reader's bounds.
+            (
+                "y range",
+                self.y_max,
+                self.y_max > 0.0 && self.y_max <= crate::table::LARGEST_Y * 1e3,
+            ),
+            (
+                "y step",
+                self.y_step,
+                self.y_step > 0.0 && self.y_step <= crate::table::LARGEST_STEP * 1e3 && rows <= 1e6,
+            ),
             (
                 "Young's modulus",
                 self.youngs_modulus,

@@ -102,7 +102,9 @@ impl Cases {
         Self::parse(&text, folder).map_err(|e| format!("cases {shown}: {e}"))
     }
 
-    fn parse(text: &str, folder: &Path) -> Result<Self, String> {
+    /// The case file's text, its cases' relative files taken from `folder`
+    /// ([`Cases::from_file`]); the faults name the field, not the file.
+    pub fn parse(text: &str, folder: &Path) -> Result<Self, String> {
         let value: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
         let field = |e: FieldError| e.to_string();
         let top = object(&value, "the file").map_err(field)?;

@@ -57,7 +57,20 @@ impl Track {
             },
         })?;
         let folder = path.parent().unwrap_or(Path::new("."));
-        Self::parse(&text, folder, wheelbase, seed).map_err(|fault| match fault {
+        Self::from_text(&text, &shown, folder, wheelbase, seed)
+    }
+
+    /// The track file's `text`, named `shown` in its errors, its relative
+    /// irregularities path taken from `folder` ([`Track::from_file`]).
+    pub fn from_text(
+        text: &str,
+        shown: &str,
+        folder: &Path,
+        wheelbase: f64,
+        seed: Option<u64>,
+    ) -> Result<Self, TrackFileError> {
+        let shown = shown.to_string();
+        Self::parse(text, folder, wheelbase, seed).map_err(|fault| match fault {
             Fault::Json(problem) => TrackFileError::Unreadable {
                 path: shown.clone(),
                 problem,

@@ -1,0 +1,109 @@
+//! What the C ABI targets share: callbacks, the project's resources folder, an
+//! instance set up and stepped a little.
+
+#![allow(dead_code)]
+
+use std::ffi::{c_char, CString};
+use std::ptr::null_mut;
+
+use cooperrider_bogie::fmi::description::{Kind, ModelDescription};
+use cooperrider_bogie::fmi::ffi::*;
+
+pub const OK: i32 = 0;
+
+pub fn callbacks() -> Fmi2CallbackFunctions {
+    Fmi2CallbackFunctions {
+        logger: None,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: null_mut(),
+    }
+}
+
+/// The project's `resources/` folder as a `file:` URI.
+pub fn resources_uri() -> CString {
+    let folder = concat!(env!("CARGO_MANIFEST_DIR"), "/../resources");
+    let folder = std::fs::canonicalize(folder).expect("the project's resources folder");
+    CString::new(format!("file://{}", folder.display())).expect("a path without NUL")
+}
+
+/// A resources folder holding a small synthetic table (201 rows, ±10 mm, each column
+/// linear in y, as the Rust tests' own): an instance reads it in well under a
+/// millisecond, where the project's table of 3401 rows takes tens.
+pub fn small_resources_uri() -> CString {
+    let folder =
+        std::env::temp_dir().join(format!("cooperrider-fuzz-resources-{}", std::process::id()));
+    let table = folder.join("rsgeo.dat");
+    if !table.exists() {
+        std::fs::create_dir_all(&folder).expect("a temporary folder");
+        let mut text = String::from("#\n\"y\"\n");
+        for i in 0..=200 {
+            let y = -0.01 + 1e-4 * f64::from(i);
+            text.push_str(&format!(
+                "{y:e} 66661 {} 5.95e-3 6.65e-3 {} {} 4.12 3.56 1.37 -5.9e-5 7.01e-5 0\n",
+                0.0142 + 6.0 * y,
+                0.7563 - y,
+                0.42488 + 0.05 * y
+            ));
+        }
+        std::fs::write(&table, text).expect("the synthetic table written");
+    }
+    CString::new(format!("file://{}", folder.display())).expect("a path without NUL")
+}
+
+/// An instance of `model` on the resources of `uri`, or NULL.
+///
+/// # Safety
+/// `callbacks` outlives the instance.
+pub unsafe fn instantiate(
+    model: &ModelDescription,
+    uri: &CString,
+    callbacks: &Fmi2CallbackFunctions,
+) -> Fmi2Component {
+    let guid = CString::new(model.guid).expect("a GUID without NUL");
+    unsafe {
+        fmi2Instantiate(
+            c"fuzz".as_ptr(),
+            1,
+            guid.as_ptr(),
+            uri.as_ptr(),
+            callbacks,
+            0,
+            0,
+        )
+    }
+}
+
+/// The value references of `model`'s variables of `kind`.
+pub fn references(model: &ModelDescription, kind: Kind) -> Vec<u32> {
+    model
+        .variables
+        .iter()
+        .filter(|v| v.kind == kind)
+        .map(|v| v.value_reference)
+        .collect()
+}
+
+/// Every Real of `c` (a status other than OK is an answer too).
+///
+/// # Safety
+/// `c` is a live instance of `model`.
+pub unsafe fn read_reals(c: Fmi2Component, model: &ModelDescription) {
+    let vrs = references(model, Kind::Real);
+    let mut values = vec![0.0; vrs.len()];
+    unsafe { fmi2GetReal(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+}
+
+/// The serialized bytes of `state`, or None.
+///
+/// # Safety
+/// `c` is live and `state` one of its states.
+pub unsafe fn serialize(c: Fmi2Component, state: Fmi2FmuState) -> Option<Vec<c_char>> {
+    let mut size = 0usize;
+    if unsafe { fmi2SerializedFMUstateSize(c, state, &mut size) } != OK {
+        return None;
+    }
+    let mut bytes = vec![0 as c_char; size];
+    (unsafe { fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size) } == OK).then_some(bytes)
+}
