@@ -20,9 +20,9 @@ pub const EQUIDISTANCE_TOLERANCE: f64 = 1e-9;
 /// 1e-9 m by which a valid file's grid may already deviate. It is not a clamp.
 const END_ROUNDING: f64 = 1e-6;
 
-/// The widest lateral range a table may span [m]: ten times a flangeway's.
+/// The widest lateral range a table may span \[m\]: ten times a flangeway's.
 pub const LARGEST_Y: f64 = 0.1;
-/// The coarsest step a table may have [m]: a tenth of a flangeway.
+/// The coarsest step a table may have \[m\]: a tenth of a flangeway.
 pub const LARGEST_STEP: f64 = 1e-3;
 
 /// A length rounded to 0.1 nm for messages: the grid is only defined to 1e-9 m, and

@@ -2,6 +2,8 @@
 //! error naming the field. Its cases' relative files are looked for in an empty folder.
 #![no_main]
 
+mod common;
+
 use cooperrider_bogie::simulation::assessment::Cases;
 use libfuzzer_sys::fuzz_target;
 
@@ -9,8 +11,7 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let folder = std::env::temp_dir().join("cooperrider-fuzz-empty");
-    let _ = std::fs::create_dir_all(&folder);
+    let folder = common::empty_folder();
     if let Ok(cases) = Cases::parse(text, &folder) {
         assert!(cases.alpha > 0.0 && cases.alpha <= 1.0);
     }

@@ -3,6 +3,8 @@
 //! relative irregularities paths are looked for in an empty folder.
 #![no_main]
 
+mod common;
+
 use cooperrider_bogie::track::description::Track;
 use libfuzzer_sys::fuzz_target;
 
@@ -10,8 +12,7 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let folder = std::env::temp_dir().join("cooperrider-fuzz-empty");
-    let _ = std::fs::create_dir_all(&folder);
+    let folder = common::empty_folder();
     let Ok(track) = Track::from_text(text, "fuzz.json", &folder, 2.5, None) else {
         return;
     };

@@ -210,10 +210,10 @@ pub const CURVE_COLLAPSE: f64 = 0.5;
 /// at about 14 Hz, in the table's contact jumps), which is not hunting. Where v_C lies
 /// above ⌈v_H + 2⌉, or where the sweep found no cycle at its start, another down-sweep
 /// starts there, on the cycle born at v_H; its fold, if lower, is v_C and the first the
-/// upper fold. A ramp that failed runs again from there too. Where the linear analysis finds
-/// no v_H (the
-/// curving state lost before any crossing), the rest still runs: the starts may move
-/// down to the scan's lowest speed, and the ramp goes on until the motion has decayed.
+/// upper fold. A ramp that failed runs again from there too. Where the linear analysis
+/// finds no v_H (the curving state lost before any crossing), the rest still runs: the
+/// starts may move down to the scan's lowest speed, and the ramp goes on until the
+/// motion has decayed.
 pub fn analyse(
     setup: &Setup,
     table: &Arc<ContactTable>,

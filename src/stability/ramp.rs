@@ -159,10 +159,8 @@ fn ramp_from(
         ..setup.clone()
     };
     let speed_at = |t: f64| speed - deceleration.abs() * (t - hold).max(0.0);
-    let mut simulation = super::cycles::begin(&ramp, table).map_err(|e| match e {
-        e if e.left_table() => Derailed::DuringHold(e.to_string()),
-        e => Derailed::No(e.to_string()),
-    })?;
+    let mut simulation =
+        super::cycles::begin(&ramp, table).map_err(|e| Derailed::No(e.to_string()))?;
     // The size of the motion over a window: max |y| about the centre line on the
     // straight; on a curve, whose curving state moves outwards as the speed falls,
     // (max − min)/2 about the window's own middle.

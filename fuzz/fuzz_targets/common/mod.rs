@@ -1,5 +1,5 @@
-//! What the C ABI targets share: callbacks, the project's resources folder, an
-//! instance set up and stepped a little.
+//! What the targets share: an empty folder; for the C ABI callbacks, resources folders,
+//! an instance, its Reals and its serialized states.
 
 #![allow(dead_code)]
 
@@ -19,6 +19,13 @@ pub fn callbacks() -> Fmi2CallbackFunctions {
         step_finished: None,
         component_environment: null_mut(),
     }
+}
+
+/// An empty folder, for the relative files a JSON format may name.
+pub fn empty_folder() -> std::path::PathBuf {
+    let folder = std::env::temp_dir().join("cooperrider-fuzz-empty");
+    let _ = std::fs::create_dir_all(&folder);
+    folder
 }
 
 /// The project's `resources/` folder as a `file:` URI.
