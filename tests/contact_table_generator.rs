@@ -359,19 +359,33 @@ fn generation_reports_each_row_once_after_announcing_them() {
 }
 
 /// Settings the reader could not use are refused before a row is written: a step
-/// wider than the range (a one-row table), and a normal force whose ellipse overflows.
+/// wider than the range (a one-row table), a range or a step beyond the reader's
+/// bounds (±100 mm, 1 mm), and a normal force whose ellipse overflows.
 #[test]
 fn a_table_the_reader_would_refuse_is_not_generated() {
     let wide = TableSettings {
         y_max: 0.001,
-        y_step: 1.8e19,
+        y_step: 0.5,
         ..TableSettings::default()
     };
     let err = generate(&S1002, &Uic60Head, &wide, &Silent).unwrap_err();
     assert!(
-        err.contains("the y step 1.8e19 mm exceeds the y range 0.001 mm"),
+        err.contains("the y step 0.5 mm exceeds the y range 0.001 mm"),
         "{err}"
     );
+    for (y_max, y_step, message) in [
+        (0.001, 1.8e19, "y step = 1.8e19 is out of range"),
+        (17.0, 2.0, "y step = 2 is out of range"),
+        (200.0, 0.01, "y range = 200 is out of range"),
+    ] {
+        let beyond = TableSettings {
+            y_max,
+            y_step,
+            ..TableSettings::default()
+        };
+        let err = generate(&S1002, &Uic60Head, &beyond, &Silent).unwrap_err();
+        assert!(err.contains(message), "{err}");
+    }
     let crushing = TableSettings {
         y_max: 0.5,
         y_step: 0.5,
