@@ -6,12 +6,19 @@
 
 mod common;
 
+use std::sync::Arc;
+
 use common::project_table;
+use cooperrider_bogie::bogie::params::Parameters;
+use cooperrider_bogie::bogie::speed::SpeedProfile;
 use cooperrider_bogie::bogie::state::{position_index, Body, Coordinate};
+use cooperrider_bogie::bogie::track_following::TrackFollowing;
 use cooperrider_bogie::integrator::IntegratorOptions;
 use cooperrider_bogie::simulation::cosimulation::{CoSimulation, Coupling};
 use cooperrider_bogie::simulation::WagonSetup;
+use cooperrider_bogie::track::{Alignment, Section};
 use cooperrider_bogie::vehicle::wagon::bogie_offset;
+use cooperrider_bogie::vehicle::wagon::CAR_BODY_OFFSET;
 use cooperrider_bogie::vehicle::{BogiePosition, WAGON_STATES};
 use cooperrider_bogie::ModelOptions;
 
@@ -78,6 +85,147 @@ fn without_contact_forces_the_coupling_converges_to_the_wagon_at_second_order() 
     // FMUs' held co-simulation shows orders 0.3-1.4, tests/python/test_vehicle_cosim.py).
     assert!(held[1] < held[0], "held: {held:?}");
     assert!(extrapolated[1] < held[1]);
+}
+
+/// A straight of 5 m, a transition of 40 m and a 600 m curve with `cant`, the
+/// car body starting at `start` (at 0 the leading bogie is in the transition at once,
+/// the trailing one on the straight).
+fn into_a_curve(start: f64, cant: f64) -> Option<TrackFollowing> {
+    let alignment = Alignment::new(
+        &[
+            Section::Straight { length: 5.0 },
+            Section::Transition { length: 40.0 },
+            Section::Curve {
+                length: 500.0,
+                radius: 600.0,
+                cant,
+            },
+        ],
+        2.0 * Parameters::default().b,
+    )
+    .expect("a valid curve");
+    Some(TrackFollowing {
+        alignment: Arc::new(alignment),
+        origin_distance: start,
+        origin_time: 0.0,
+        car_body_share: false,
+        rails: None,
+    })
+}
+
+/// The largest deviation of every body's lateral displacement and yaw (and the car
+/// body's) from the monolithic wagon's, every 20 ms over `t_end`, at the couplings'
+/// steps.
+fn deviations_from_the_wagon(setup: &WagonSetup, t_end: f64, couplings: &[Coupling]) -> Vec<f64> {
+    let table = project_table();
+    let compared: Vec<usize> = BogiePosition::BOTH
+        .iter()
+        .flat_map(|&p| {
+            Body::ALL.into_iter().flat_map(move |b| {
+                [Coordinate::Lateral, Coordinate::Yaw]
+                    .map(|c| bogie_offset(p) + position_index(b, c))
+            })
+        })
+        .chain([CAR_BODY_OFFSET, CAR_BODY_OFFSET + 4])
+        .collect();
+    let interval = 0.02;
+    let sampled = |x: &[f64; WAGON_STATES]| compared.iter().map(|&k| x[k]).collect::<Vec<_>>();
+    let mut reference = Vec::new();
+    setup
+        .build(table.clone())
+        .expect("the wagon")
+        .run(t_end, interval, |_, x| {
+            reference.push(sampled(x));
+            Ok(())
+        })
+        .expect("the monolithic run");
+    couplings
+        .iter()
+        .map(|&coupling| {
+            let mut run =
+                CoSimulation::new(setup, table.clone(), coupling).expect("the co-simulation");
+            let mut largest = 0.0f64;
+            let mut row = 0;
+            run.run(t_end, interval, |_, x| {
+                for (a, b) in sampled(x).iter().zip(&reference[row]) {
+                    largest = largest.max((a - b).abs());
+                }
+                row += 1;
+                Ok(())
+            })
+            .expect("the co-simulated run");
+            assert_eq!(row, reference.len());
+            largest
+        })
+        .collect()
+}
+
+/// The wagon of the convergence tests at 30 m/s on [`into_a_curve`] from `start`,
+/// without wheel/rail forces, so that the coupling's error shows alone.
+fn smooth_wagon(start: f64, cant: f64) -> WagonSetup {
+    WagonSetup {
+        speed: SpeedProfile::constant(30.0),
+        track: into_a_curve(start, cant),
+        model: ModelOptions {
+            contact_forces: false,
+            ..Default::default()
+        },
+        integrator: IntegratorOptions {
+            rtol: 1e-11,
+            atol: 1e-11,
+            ..Default::default()
+        },
+        ..WagonSetup::default()
+    }
+}
+
+const TWO_STEPS: [Coupling; 2] = [
+    Coupling {
+        step: 2e-3,
+        extrapolate: true,
+    },
+    Coupling {
+        step: 1e-3,
+        extrapolate: true,
+    },
+];
+
+/// In a constant curve the co-simulated wagon (the car body stepped on its own track,
+/// each bogie on its own at ±l, the car body's motion handed over in each bogie's
+/// track system) converges to the monolithic wagon at second order, as on the
+/// straight: every track term is the wagon's. 2 s at 30 m/s from 100 m, all in the
+/// curve.
+#[test]
+fn in_a_curve_the_coupling_converges_to_the_wagon_at_second_order() {
+    let e = deviations_from_the_wagon(&smooth_wagon(100.0, 0.14), 2.0, &TWO_STEPS);
+    let order = (e[0] / e[1]).log2();
+    println!("deviation at 2 and 1 ms: {e:?}, order {order}");
+    assert!((order - 2.0).abs() < 0.2, "{e:?}, order {order}");
+    assert!(e[1] < 2e-6, "{e:?}");
+}
+
+/// Through a transition the coupling converges at first order: where a bogie crosses
+/// a corner of the alignment, φ_t' jumps, and so does the car body's roll rate in that
+/// bogie's track system, an input held or extrapolated across the jump for up to one
+/// step (the car body's own track terms are integrated exactly across it; κ' enters
+/// the inputs only through the chords, continuously). 2 s at
+/// 30 m/s from s = 0: the leading bogie into the curve, the trailing one into the
+/// transition.
+#[test]
+fn through_a_transition_the_coupling_converges_at_first_order() {
+    let e = deviations_from_the_wagon(&smooth_wagon(0.0, 0.14), 2.0, &TWO_STEPS);
+    let order = (e[0] / e[1]).log2();
+    println!("with cant: deviation at 2 and 1 ms: {e:?}, order {order}");
+    assert!(order > 0.9, "{e:?}, order {order}");
+    assert!(e[1] < 1e-4, "{e:?}");
+    // The jump is the cant's: without cant the same transition converges at second order.
+    let flat = deviations_from_the_wagon(&smooth_wagon(0.0, 0.0), 2.0, &TWO_STEPS);
+    let flat_order = (flat[0] / flat[1]).log2();
+    println!("without cant: deviation at 2 and 1 ms: {flat:?}, order {flat_order}");
+    assert!(
+        (flat_order - 2.0).abs() < 0.2,
+        "{flat:?}, order {flat_order}"
+    );
 }
 
 #[test]

@@ -755,11 +755,22 @@ fn the_wagon_runs_into_a_curve_from_the_command_line() {
         "{}",
         last[column("car_body.y")]
     );
+    // Co-simulated, the wagon writes the same columns and ends where it ends as one
+    // system, within the coupling's error at 1 ms.
     args.extend(["--cosim-step", "1e-3"]);
     let (ok, _, stderr) = common::bogie(&args);
+    assert!(ok, "{stderr}");
+    let (cosimulated_header, cosimulated) = read_csv(&out);
+    assert_eq!(cosimulated_header, header);
+    let end = cosimulated.last().unwrap();
+    for name in ["car_body.s", "leading.frame.s", "trailing.frame.kappa"] {
+        assert_eq!(end[column(name)], last[column(name)], "{name}");
+    }
+    let (y, y_alone) = (end[column("car_body.y")], last[column("car_body.y")]);
+    println!("car_body.y: co-simulated {y}, as one system {y_alone}");
     assert!(
-        !ok && stderr.contains("runs on the spec's straight track only"),
-        "{stderr}"
+        (y - y_alone).abs() < 1e-3 * y_alone.abs(),
+        "{y} against {y_alone}"
     );
 }
 

@@ -1131,9 +1131,10 @@ mod on_a_track {
         }
     }
 
-    /// What the wagon cannot do on a curve yet is refused, saying so.
+    /// What the wagon cannot do on a curve yet, start in the curving state, is refused
+    /// by the monolithic and the co-simulated wagon alike, saying so.
     #[test]
-    fn the_co_simulation_and_the_curving_start_are_refused_on_a_curve() {
+    fn the_curving_start_is_refused_on_a_curve() {
         let table = project_table();
         let setup = WagonSetup {
             track: into_a_curve(1.0, 100.0),
@@ -1149,15 +1150,12 @@ mod on_a_track {
             step: 1e-3,
             extrapolate: true,
         };
-        let error =
+        let cosimulation =
             cooperrider_bogie::simulation::cosimulation::CoSimulation::new(&setup, table, coupling)
                 .err()
                 .unwrap()
                 .to_string();
-        assert!(
-            error.contains("runs on the spec's straight track only"),
-            "{error}"
-        );
+        assert_eq!(cosimulation, error);
     }
 }
 

@@ -25,6 +25,9 @@
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
     <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="1/m"><BaseUnit m="-1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="initialization and other events"/>
@@ -215,12 +218,71 @@
     <ScalarVariable name="centre_of_mass.theta_dot" valueReference="44" causality="output" variability="continuous" description="pitch rate of the car body's centre of mass">
       <Real unit="rad/s"/>
     </ScalarVariable>
+    <!-- 46 -->
+    <ScalarVariable name="V" valueReference="45" causality="input" variability="continuous" description="the speed V: on a track give it the bogies' V (wire or set the same value); the car body's distance along the track, its centrifugal and track-following terms follow it (docs/track.md); on the spec's straight it changes nothing">
+      <Real unit="m/s" start="135"/>
+    </ScalarVariable>
+    <!-- 47 -->
+    <ScalarVariable name="ramp_acceleration" valueReference="46" causality="parameter" variability="fixed" description="speed ramp: V(t) = V + ramp_acceleration*max(0, t - ramp_start_time), as the bogie FMUs' (give them the same)">
+      <Real unit="m/s2" start="0"/>
+    </ScalarVariable>
+    <!-- 48 -->
+    <ScalarVariable name="ramp_start_time" valueReference="47" causality="parameter" variability="fixed" description="start time of the speed ramp">
+      <Real unit="s" start="0"/>
+    </ScalarVariable>
+    <!-- 49 -->
+    <ScalarVariable name="g" valueReference="48" causality="parameter" variability="fixed" description="gravity, in the car body's unbalanced lateral acceleration V^2 kappa - g phi_t on a track">
+      <Real unit="m/s2" start="9.81"/>
+    </ScalarVariable>
+    <!-- 50 -->
+    <ScalarVariable name="h_P" valueReference="49" causality="parameter" variability="fixed" description="height of the bogies' reference points above the rails, r0 + h1 + h2 of the bogie FMUs (the spec's 0.425 + 0.0762 + 0.6584 m): on a track the rolls of the bogies' track systems move the car body's lateral position there by h_P times the difference in cant">
+      <Real unit="m" start="1.1596"/>
+    </ScalarVariable>
+    <!-- 51 -->
+    <ScalarVariable name="track" valueReference="0" causality="parameter" variability="fixed" description="path of a track file (JSON: straights, transitions, curves with cant; docs/track.md), absolute or relative to the working directory; empty: no track file; the car body takes its alignment (irregularities are the rails under the bogies' wheelsets)">
+      <String start=""/>
+    </ScalarVariable>
+    <!-- 52 -->
+    <ScalarVariable name="curve_radius" valueReference="50" causality="parameter" variability="fixed" description="the common case of a track: a curve of this radius that goes on, after straight and transition; positive turns left (+y), negative right; 0: none, the straight track of the spec; give the bogie FMUs the same track, their track_start at track_start + l and track_start - l, and car_body_share = false">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 53 -->
+    <ScalarVariable name="cant" valueReference="51" causality="parameter" variability="fixed" description="the curve's cant, positive raising the outer rail whichever way it turns (110 mm over the 1.5 m between the rails: 0.0733)">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- 54 -->
+    <ScalarVariable name="transition" valueReference="52" causality="parameter" variability="fixed" description="a transition (clothoid with a linear cant ramp) of this length before the curve, after the straight; 0: none (each bogie FMU bounds it by its wheelbase)">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 55 -->
+    <ScalarVariable name="straight" valueReference="53" causality="parameter" variability="fixed" description="a straight of this length before the transition or the curve; 0: none">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 56 -->
+    <ScalarVariable name="track_start" valueReference="54" causality="parameter" variability="fixed" description="the car body's centre's distance along the track at the start time (the leading bogie's at +l from it, the trailing one's at -l)">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 57 -->
+    <ScalarVariable name="centre_of_mass.s" valueReference="55" causality="output" variability="continuous" description="the car body's centre's distance along the track (0 without a track)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 58 -->
+    <ScalarVariable name="centre_of_mass.kappa" valueReference="56" causality="output" variability="continuous" description="the track's curvature at the car body's centre, positive turning left (0 without a track)">
+      <Real unit="1/m"/>
+    </ScalarVariable>
+    <!-- 59 -->
+    <ScalarVariable name="centre_of_mass.cant" valueReference="57" causality="output" variability="continuous" description="the track's cant at the car body's centre (0 without a track)">
+      <Real unit="rad"/>
+    </ScalarVariable>
   </ModelVariables>
   <!-- Outputs: none depends on an input within zero time. Each is the state at the
        communication point; an input set there applies over the next step.
        InitialUnknowns: the motion at each bogie and the centre of mass's states depend
        on the start values and the geometry (l, h_c) only, never on the loads: a master
-       sees no loop through the bogies at initialization either.
+       sees no loop through the bogies at initialization either. On a track the motion
+       at each bogie is taken into that bogie's track system: it depends on the track's
+       parameters, on h_P, and its rates on V (docs/track.md); a track file's
+       dependencies are those of the test's file, a curve under every body.
        tests/python/test_model_structure.py measures both against the FMU. -->
   <ModelStructure>
     <Outputs>
@@ -250,24 +312,27 @@
       <Unknown index="43" dependencies=""/>
       <Unknown index="44" dependencies=""/>
       <Unknown index="45" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="20" dependencies="5 6 7 9 10"/>
-      <Unknown index="21" dependencies=""/>
+      <Unknown index="20" dependencies="5 6 7 9 10 50 51 52 53 54 55 56"/>
+      <Unknown index="21" dependencies="5 46 50 52 53 54 55 56"/>
       <Unknown index="22" dependencies="5 8 11"/>
       <Unknown index="23" dependencies=""/>
-      <Unknown index="24" dependencies="9"/>
-      <Unknown index="25" dependencies=""/>
-      <Unknown index="26" dependencies="10"/>
-      <Unknown index="27" dependencies=""/>
-      <Unknown index="28" dependencies="5 6 7 9 10"/>
-      <Unknown index="29" dependencies=""/>
+      <Unknown index="24" dependencies="5 9 51 52 54 55 56"/>
+      <Unknown index="25" dependencies="5 46 52 54 55 56"/>
+      <Unknown index="26" dependencies="5 10 53 54 55 56"/>
+      <Unknown index="27" dependencies="46 53 54"/>
+      <Unknown index="28" dependencies="5 6 7 9 10 50 51 52 53 54 55 56"/>
+      <Unknown index="29" dependencies="5 46 50 52 53 54 55 56"/>
       <Unknown index="30" dependencies="5 8 11"/>
       <Unknown index="31" dependencies=""/>
-      <Unknown index="32" dependencies="9"/>
-      <Unknown index="33" dependencies=""/>
-      <Unknown index="34" dependencies="10"/>
-      <Unknown index="35" dependencies=""/>
+      <Unknown index="32" dependencies="5 9 51 52 54 55 56"/>
+      <Unknown index="33" dependencies="5 46 52 54 55 56"/>
+      <Unknown index="34" dependencies="5 10 53 54 55 56"/>
+      <Unknown index="35" dependencies="46 53 54"/>
       <Unknown index="36" dependencies="7"/>
       <Unknown index="37" dependencies=""/>
       <Unknown index="38" dependencies="8"/>
@@ -278,6 +343,9 @@
       <Unknown index="43" dependencies=""/>
       <Unknown index="44" dependencies="11"/>
       <Unknown index="45" dependencies=""/>
+      <Unknown index="57" dependencies="56"/>
+      <Unknown index="58" dependencies="51 52 54 55 56"/>
+      <Unknown index="59" dependencies="53 54 55 56"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

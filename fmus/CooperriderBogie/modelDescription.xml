@@ -827,6 +827,10 @@
     <ScalarVariable name="rear.sum_Y_rms_100m" valueReference="238" causality="output" variability="continuous" description="rear wheelset: the current rms over 100 m of the track-shifting force Σ Y (about the window's mean), through EN 14363's 20 Hz low-pass filter, sampled every 1 ms of absolute time within the steps: the standard's stability criterion, against half of Prud'homme's limit (27.2 kN for the spec's bogie; docs/track.md, Running-safety figures); over the distance covered while less than 100 m, 0 before the first step">
       <Real unit="N"/>
     </ScalarVariable>
+    <!-- 197 -->
+    <ScalarVariable name="car_body_share" valueReference="4" causality="parameter" variability="fixed" description="on a track: the frame carries the car body's quasi-static lateral load (m_c/2)(V^2 kappa - g phi_t), as for the spec's car body held in the track-following frame; false when the car_body.* inputs come from CarBody.fmu on the same track, which has the car body's own equations (docs/track.md, eq. (T8)); on the spec's straight it changes nothing">
+      <Boolean start="true"/>
+    </ScalarVariable>
   </ModelVariables>
   <!-- Outputs: none depends on an input within zero time. Each is the state at the
        communication point; an input set there applies over the next step.

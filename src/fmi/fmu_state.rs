@@ -9,6 +9,9 @@
 
 use thiserror::Error;
 
+use crate::bogie::speed::SpeedProfile;
+use crate::track::Alignment;
+
 use super::instance::{Core, Phase, RunSlot};
 use super::model::{FmuModel, FmuStatePayload};
 
@@ -302,4 +305,51 @@ pub fn deserialize<M: FmuModel>(bytes: &[u8]) -> Result<(Core<M>, Option<Saved<M
         last_successful_time,
     };
     Ok((core, saved))
+}
+
+/// A speed profile, as the bogie's and the car body's states keep it.
+pub(crate) fn write_speed(w: &mut Writer, s: &SpeedProfile) {
+    w.f64s(&[
+        s.initial,
+        s.rate,
+        s.rate_origin,
+        s.ramp_acceleration,
+        s.ramp_start,
+    ]);
+}
+
+pub(crate) fn read_speed(r: &mut Reader) -> Result<SpeedProfile, StateError> {
+    let [initial, rate, rate_origin, ramp_acceleration, ramp_start] = r.f64s::<5>()?;
+    let s = SpeedProfile {
+        initial,
+        rate,
+        rate_origin,
+        ramp_acceleration,
+        ramp_start,
+    };
+    s.validate()?;
+    Ok(s)
+}
+
+/// A track's alignment, its corners themselves, not its file: a state restores what it
+/// was computed on.
+pub(crate) fn write_alignment(w: &mut Writer, alignment: &Alignment) {
+    let corners = alignment.corners();
+    w.u32(corners.len() as u32);
+    for c in corners {
+        w.f64s(c);
+    }
+}
+
+pub(crate) fn read_alignment(r: &mut Reader) -> Result<Alignment, StateError> {
+    let n = r.u32()? as usize;
+    // Each corner takes 24 bytes: a count beyond what is left is a damaged state,
+    // refused before anything is allocated for it.
+    if n > r.remaining() / 24 {
+        return Err(format!("the saved track claims {n} corners").into());
+    }
+    let corners = (0..n)
+        .map(|_| r.f64s::<3>())
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Alignment::from_saved(corners)?)
 }

@@ -19,14 +19,17 @@ use std::sync::Arc;
 
 use crate::bogie::car_body_port::{CarBodyInput, CarBodyLoads, CarBodyMotion};
 use crate::bogie::state::STATES;
-use crate::simulation::{check_point_count, OutputStop, Setup, Simulation, SimulationError};
+use crate::simulation::{
+    check_point_count, InitialState, OutputStop, Setup, Simulation, SimulationError,
+};
 use crate::support::figure::Figure;
 use crate::table::ContactTable;
 
-use crate::simulation::wagon::{WagonRunError, WagonSetup};
+use crate::simulation::wagon::{WagonRunError, WagonSetup, NO_WAGON_CURVING_START};
 use crate::vehicle::car_body::{
     advance, motion_at, overflow, BogiePosition, CarBodyParameters, CAR_BODY_STATES,
 };
+use crate::vehicle::track_following::{bogie_track, suspension_height, CarBodyOnTrack};
 use crate::vehicle::wagon::{
     bogie_offset, bogie_state, car_body_state, CAR_BODY_OFFSET, WAGON_STATES,
 };
@@ -91,6 +94,8 @@ pub struct CoSimulation {
     bogies: [Simulation; 2],
     car_body: CarBodyParameters,
     car_body_state: [f64; CAR_BODY_STATES],
+    /// The car body's track, as `CarBody.fmu` has it; `None`: the spec's straight.
+    car_body_track: Option<CarBodyOnTrack>,
     /// The car body's loads over the current step and their rates.
     car_body_loads: [CarBodyLoads; 2],
     car_body_load_rates: [CarBodyLoads; 2],
@@ -106,18 +111,41 @@ pub struct CoSimulation {
 }
 
 impl CoSimulation {
+    /// The car body's track of `setup`, as `CarBody.fmu` takes it.
+    fn car_body_track(setup: &WagonSetup) -> Option<CarBodyOnTrack> {
+        setup.track.as_ref().map(|track| CarBodyOnTrack {
+            track: track.clone(),
+            speed: setup.speed,
+            height: suspension_height(&setup.params),
+            g: setup.params.g,
+        })
+    }
+
+    /// The car body's motion at each bogie in the state `x` at `time`: on a track in
+    /// that bogie's track system.
+    fn car_body_motions(
+        car_body: &CarBodyParameters,
+        track: Option<&CarBodyOnTrack>,
+        x: &[f64; CAR_BODY_STATES],
+        time: f64,
+    ) -> Result<[CarBodyMotion; 2], WagonRunError> {
+        match track {
+            Some(track) => track
+                .motion_at_bogies(car_body, x, time)
+                .map_err(|message| WagonRunError::CarBody { time, message }),
+            None => Ok(BogiePosition::BOTH.map(|position| motion_at(car_body, x, position))),
+        }
+    }
+
     /// Each bogie's FMU set-up from the wagon's: its own disturbances; its input the
-    /// motion at the bogie of the car body in the state `x_car_body`.
-    fn bogie_setup(
-        setup: &WagonSetup,
-        x_car_body: &[f64; CAR_BODY_STATES],
-        position: BogiePosition,
-    ) -> Setup {
+    /// car body's motion at it, `motion`; on a track at ±l from the car body, the car
+    /// body's quasi-static load not its own (`CarBody.fmu` has it).
+    fn bogie_setup(setup: &WagonSetup, motion: CarBodyMotion, position: BogiePosition) -> Setup {
         Setup {
             params: setup.params,
             speed: setup.speed,
             model: setup.model,
-            car_body: CarBodyInput::constant(motion_at(&setup.car_body, x_car_body, position)),
+            car_body: CarBodyInput::constant(motion),
             disturbances: setup
                 .disturbances
                 .iter()
@@ -128,7 +156,10 @@ impl CoSimulation {
             method: setup.method,
             start_time: setup.start_time,
             initial_state: setup.initial_state,
-            track: None,
+            track: setup
+                .track
+                .as_ref()
+                .map(|track| bogie_track(track, position, setup.car_body.l)),
             dampers: setup.dampers.clone(),
         }
     }
@@ -143,12 +174,19 @@ impl CoSimulation {
     ) -> Result<Self, WagonRunError> {
         check(setup, coupling)?;
         let x_car_body = setup.car_body_state();
+        let track = Self::car_body_track(setup);
+        let motions = Self::car_body_motions(
+            &setup.car_body,
+            track.as_ref(),
+            &x_car_body,
+            setup.start_time,
+        )?;
         let [leading, trailing] = BogiePosition::BOTH.map(|position| {
-            Self::bogie_setup(setup, &x_car_body, position)
+            Self::bogie_setup(setup, motions[position.index()], position)
                 .build(table.clone())
                 .map_err(|error| bogie_error(position, error))
         });
-        Self::assemble([leading?, trailing?], setup, x_car_body, coupling)
+        Self::assemble([leading?, trailing?], setup, x_car_body, track, coupling)
     }
 
     /// The wagon of `setup` from the wagon state `x` at `t0`; each bogie's input starts
@@ -162,18 +200,21 @@ impl CoSimulation {
     ) -> Result<Self, WagonRunError> {
         check(setup, coupling)?;
         let x_car_body = car_body_state(x);
+        let track = Self::car_body_track(setup);
+        let motions = Self::car_body_motions(&setup.car_body, track.as_ref(), &x_car_body, t0)?;
         let [leading, trailing] = BogiePosition::BOTH.map(|position| {
-            Self::bogie_setup(setup, &x_car_body, position)
+            Self::bogie_setup(setup, motions[position.index()], position)
                 .build_from(table.clone(), bogie_state(x, position), t0)
                 .map_err(|error| bogie_error(position, error))
         });
-        Self::assemble([leading?, trailing?], setup, x_car_body, coupling)
+        Self::assemble([leading?, trailing?], setup, x_car_body, track, coupling)
     }
 
     fn assemble(
         bogies: [Simulation; 2],
         setup: &WagonSetup,
         car_body_state: [f64; CAR_BODY_STATES],
+        car_body_track: Option<CarBodyOnTrack>,
         coupling: Coupling,
     ) -> Result<Self, WagonRunError> {
         let time = bogies[0].time();
@@ -181,6 +222,7 @@ impl CoSimulation {
             bogies,
             car_body: setup.car_body,
             car_body_state,
+            car_body_track,
             car_body_loads: [CarBodyLoads::default(); 2],
             car_body_load_rates: [CarBodyLoads::default(); 2],
             coupling,
@@ -221,24 +263,29 @@ impl CoSimulation {
     }
 
     /// Every output now, in the connections' order.
-    fn outputs(&self) -> [f64; CONNECTIONS] {
+    fn outputs(&self) -> Result<[f64; CONNECTIONS], WagonRunError> {
         let mut values = [0.0; CONNECTIONS];
+        let motions = Self::car_body_motions(
+            &self.car_body,
+            self.car_body_track.as_ref(),
+            &self.car_body_state,
+            self.time,
+        )?;
         for position in BogiePosition::BOTH {
             let bogie = &self.bogies[position.index()];
             let loads = bogie.bogie().car_body_loads(bogie.time(), bogie.state());
             let at = load_slot(position);
             values[at..at + LOADS].copy_from_slice(&loads.values());
-            let motion = motion_at(&self.car_body, &self.car_body_state, position);
             let at = motion_slot(position);
-            values[at..at + MOTIONS].copy_from_slice(&motion.0);
+            values[at..at + MOTIONS].copy_from_slice(&motions[position.index()].0);
         }
-        values
+        Ok(values)
     }
 
     /// One communication step; `watch`, if given, sees its bogie's samples within it.
     fn communicate(&mut self, mut watch: Option<Watch<'_>>) -> Result<(), WagonRunError> {
         let h = self.coupling.step;
-        let values = self.outputs();
+        let values = self.outputs()?;
         let rates = match (self.coupling.extrapolate, &self.previous) {
             (true, Some(previous)) => {
                 let mut rates = [0.0; CONNECTIONS];
@@ -283,13 +330,25 @@ impl CoSimulation {
             advanced.map_err(|error| bogie_error(position, error))?;
         }
         let mut x = self.car_body_state;
-        advance(
-            &self.car_body,
-            &mut x,
-            &self.car_body_loads,
-            &self.car_body_load_rates,
-            target - now,
-        );
+        match &self.car_body_track {
+            Some(track) => track
+                .advance(
+                    &self.car_body,
+                    &mut x,
+                    &self.car_body_loads,
+                    &self.car_body_load_rates,
+                    now,
+                    target,
+                )
+                .map_err(|message| WagonRunError::CarBody { time: now, message })?,
+            None => advance(
+                &self.car_body,
+                &mut x,
+                &self.car_body_loads,
+                &self.car_body_load_rates,
+                target - now,
+            ),
+        }
         if let Some(message) = overflow(&x, &self.car_body_loads) {
             return Err(WagonRunError::CarBody { time: now, message });
         }
@@ -422,12 +481,8 @@ struct Watch<'a> {
 /// The coupling and the car body of `setup` checked before any part is built.
 fn check(setup: &WagonSetup, coupling: Coupling) -> Result<(), WagonRunError> {
     coupling.validate().map_err(WagonRunError::Setup)?;
-    if setup.track.is_some() {
-        return Err(WagonRunError::Setup(
-            "the co-simulated wagon runs on the spec's straight track only (the car-body FMU \
-             has no track yet); the wagon integrated as one system runs on curves"
-                .to_string(),
-        ));
+    if setup.track.is_some() && setup.initial_state == InitialState::Curving {
+        return Err(WagonRunError::Setup(NO_WAGON_CURVING_START.to_string()));
     }
     setup
         .car_body

@@ -81,7 +81,17 @@ impl TrackOptions {
         params: &Parameters,
         start_time: f64,
     ) -> Result<Option<TrackFollowing>, String> {
-        let wheelbase = 2.0 * params.b;
+        self.following_with_wheelbase(names, 2.0 * params.b, start_time)
+    }
+
+    /// [`Self::following`] for a body whose transitions are bounded by `wheelbase`
+    /// \[m\] (0: by nothing, for the car body, whose bogies bound them).
+    pub fn following_with_wheelbase(
+        &self,
+        names: &OptionNames,
+        wheelbase: f64,
+        start_time: f64,
+    ) -> Result<Option<TrackFollowing>, String> {
         let named = |name: &str, value: f64| format!("{name}{}{}", names.equals, Figure(value));
         let mut rails = match &self.irregularities {
             Some(path) => Some(RailSource::Geometry(Arc::new(

@@ -146,6 +146,12 @@ pub struct WagonSetup {
     pub dampers: Option<Arc<SecondaryDampers>>,
 }
 
+/// Why a wagon on a curve cannot start in the curving state.
+pub(crate) const NO_WAGON_CURVING_START: &str =
+    "the curving initial state is not built for the wagon on a curve yet (its car body's \
+     equilibrium with both bogies); start before the curve (a straight and a transition) and \
+     let the wagon run into it";
+
 impl Default for WagonSetup {
     /// 135 m/s, the leading bogie's front wheelset disturbed 1e-3 m, DOPRI5 at
     /// rtol = atol = 1e-6: the published bogie run, under the wagon.
@@ -184,12 +190,7 @@ impl WagonSetup {
     /// displaced by `car_body_start`.
     pub fn initial_state(&self, wagon: &Wagon) -> Result<[f64; WAGON_STATES], WagonRunError> {
         if self.initial_state == InitialState::Curving && wagon.track().is_some() {
-            return Err(WagonRunError::Setup(
-                "the curving initial state is not built for the wagon on a curve yet (its car \
-                 body's equilibrium with both bogies); start before the curve (a straight and a \
-                 transition) and let the wagon run into it"
-                    .to_string(),
-            ));
+            return Err(WagonRunError::Setup(NO_WAGON_CURVING_START.to_string()));
         }
         let mut x = [0.0; WAGON_STATES];
         for position in BogiePosition::BOTH {

@@ -301,8 +301,12 @@ pub fn advance(
     rates: &[CarBodyLoads; 2],
     h: f64,
 ) {
-    let a = accelerations(p, loads);
-    let a_dot = accelerations(p, rates);
+    advance_under(x, &accelerations(p, loads), &accelerations(p, rates), h);
+}
+
+/// Advances the car body by `h` under the accelerations `a + a_dot·τ` of its centre of
+/// mass (ÿ, z̈, ψ̈, φ̈, θ̈), τ in [0, h]: [`advance`]'s closed form.
+pub fn advance_under(x: &mut [f64; CAR_BODY_STATES], a: &[f64; 5], a_dot: &[f64; 5], h: f64) {
     for k in 0..5 {
         let (q, q_dot) = (x[2 * k], x[2 * k + 1]);
         x[2 * k] = q + h * (q_dot + h * (a[k] / 2.0 + h * a_dot[k] / 6.0));

@@ -8,7 +8,7 @@ use crate::bogie::params::ParameterError;
 use crate::bogie::state::STATES;
 use crate::bogie::track_following::TrackFollowing;
 
-use super::track_following::{bogie_track, CarBodyTrack};
+use super::track_following::{bogie_track, suspension_height, CarBodyTrack};
 
 use super::car_body::{
     derivatives as car_body_derivatives, motion_at, BogiePosition, CarBodyParameterError,
@@ -104,7 +104,7 @@ impl Wagon {
             time,
             v,
             &self.car_body,
-            leading.params(),
+            suspension_height(leading.params()),
         )))
     }
 

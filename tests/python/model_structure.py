@@ -53,9 +53,17 @@ BOGIE_POINTS = [
                          "transition": 40.0, "track_start": 30.0}, unchanged=("track",)),
 ]
 
+# The car body on a curve: its centre in the transition with the leading bogie and the
+# trailing one still on the straight, then with the leading bogie past the transition's
+# end (where each bogie's track system rolls at another rate than the centre's).
+CAR_BODY_CURVE = {"V": 30.0, "curve_radius": 600.0, "cant": 0.05, "straight": 10.0, "transition": 40.0}
+
 CAR_BODY_POINTS = [
-    Point("defaults"),
-    Point("generic", start_time=1.0, real={
+    Point("defaults", unchanged=NO_CURVE),
+    Point("in the transition", real={**CAR_BODY_CURVE, "track_start": 15.0}, unchanged=("track",)),
+    Point("past its end", real={**CAR_BODY_CURVE, "track_start": 45.0, "psi_start": 1e-4},
+          unchanged=("track",)),
+    Point("generic", unchanged=NO_CURVE, start_time=1.0, real={
         "y_start": 1e-3, "z_start": -2e-3, "psi_start": 1e-4, "phi_start": 2e-4, "theta_start": -1e-4,
         **{f"{b}.{load}": value for b, value in (("leading", 1e3), ("trailing", -2e3))
            for load in ("F_y", "F_z", "M_z", "M_x")},
@@ -94,9 +102,10 @@ def value_at(variable, point):
 
 
 def track_file(folder):
-    """A track file: a straight, then a curve."""
+    """A track file: a curve, which holds before its start too, so that it is under every
+    body at the start."""
     path = pathlib.Path(folder) / "track.json"
-    path.write_text('{"sections": [{"straight": 10}, {"curve": {"length": 100, "radius": 800}}]}')
+    path.write_text('{"sections": [{"curve": {"length": 100, "radius": 800}}]}')
     return path
 
 

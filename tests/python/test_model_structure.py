@@ -51,7 +51,14 @@ def test_the_car_bodys_motion_depends_on_its_start_and_geometry_never_on_the_loa
         car_body_model, car_body_path, tmp_path):
     assert validate_fmu(str(car_body_path)) == []
     _, at_start = check(car_body_model, ms.CAR_BODY_POINTS, tmp_path, exact_initial=True)
-    assert at_start["leading.y"] == {"y_start", "psi_start", "phi_start", "l", "h_c"}
+    track = {"track", "curve_radius", "cant", "transition", "straight", "track_start"}
+    # The rigid body's kinematics, and on a track that bogie's track system there.
+    assert at_start["leading.y"] == {"y_start", "psi_start", "phi_start", "l", "h_c", "h_P"} | track
+    # The rates at the start: the track system's, at the speed V; the body is at rest.
+    assert "V" in at_start["trailing.y_dot"] and "V" not in at_start["trailing.y"]
     assert at_start["trailing.z"] == {"z_start", "theta_start", "l"}
-    loads = {v.name for v in car_body_model[0].modelVariables if v.causality == "input"}
+    # The loads, the bogies' outputs: no loop through them. (V is the master's, as the
+    # bogies' V is.)
+    loads = {v.name for v in car_body_model[0].modelVariables if v.causality == "input"} - {"V"}
+    assert len(loads) == 8
     assert all(not (knowns & loads) for knowns in at_start.values())

@@ -499,6 +499,29 @@ def test_the_engines_cosimulation_is_the_fmpy_master_over_the_fmus(ssp_path, bog
     assert np.abs(rows[:, 1:7]).max() > 2e-3  # hunting, not a trivial agreement
 
 
+def test_on_a_curve_the_engines_cosimulation_is_the_fmpy_master_over_the_fmus(ssp_path, bogie_cli, tmp_path):
+    """On a track too (`bogie vehicle simulate --cosim-step` with a curve) the engine's
+    co-simulation is the FMPy master over the three FMUs bit for bit, the FMUs put on
+    the curve by `track_start_values` (each bogie at ±l, the car body's centrifugal load
+    its own): 3 s at 40 m/s over a 20 m straight, a 40 m transition and a 600 m curve
+    with 0.1 rad of cant, every body's lateral displacement and the car body's."""
+    curve = {"curve_radius": 600.0, "cant": 0.1, "straight": 20.0, "transition": 40.0}
+    start = cosim.track_start_values(**curve, speed=40.0)
+    rows = fmpy_run(ssp_path, 3.0, 1e-3, 0.01, True, start)
+    options = ("--cosim-step", "1e-3", "--speed", "40", *[a for k, v in curve.items()
+                                                        for a in (f"--{k.replace('_', '-')}", str(v))])
+    engine = monolithic(bogie_cli, tmp_path, 3.0, 0.01, extra=options)
+    assert rows.shape == engine.shape == (301, len(OUTPUTS) + 1)
+    np.testing.assert_array_equal(rows[:, 1:], engine[:, 1:])
+    # In the curve the wagon sits outward of the track's centre line: not the straight.
+    assert rows[-1, 1] < -1e-3, rows[-1]
+    # The bogies' car-body share left on, the car body's load would count twice.
+    doubled = cosim.track_start_values(**curve, speed=40.0)
+    for bogie in ("leading", "trailing"):
+        doubled[bogie]["car_body_share"] = True
+    assert np.abs(fmpy_run(ssp_path, 3.0, 1e-3, 0.01, True, doubled)[:, 1:] - rows[:, 1:]).max() > 1e-4
+
+
 def deviations(ssp, bogie_cli, tmp_path, t_end, table=None, contact=True):
     """The largest deviation of the lateral displacements of every body from the
     monolithic wagon's over [0, t_end], both at rtol = atol = 1e-10 so that the

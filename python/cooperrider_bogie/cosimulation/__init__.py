@@ -22,6 +22,10 @@ the communication step asked for and with the SSP's number of worker threads
 (`numWorkerThreads` of its `osp:FixedStepAlgorithm`; `vehicle.ssp` has 0, the FMUs'
 steps on the master's own thread, see `run_libcosim`).
 
+`track_start_values` gives the start values that put the wagon on a curve or a track
+file: the same track for the three FMUs, each bogie at ±l from the car body, the
+bogies' share of the car body's centrifugal load off (the car-body FMU has it).
+
 Both masters take every start value and sampled output by the type its FMU declares.
 FMI numbers value references per type (the bogie's Integer max_internal_steps and its
 Real r0 are both 3), so a value of another type is refused by name, never converted.
@@ -31,9 +35,10 @@ from .errors import StepError, WiringError
 from .grid import MAX_POINTS, nanoseconds, steps_per_output, whole_multiple
 from .ssp import (NS, OSP, Component, Connection, System, experiment_times, fixed_step_algorithms, model_description_of,
                   number_or_nan, read_system, real_output, start_value, start_values_of, unpack)
+from .track import track_start_values
 
 
 __all__ = ["MAX_POINTS", "NS", "OSP", "Component", "Connection", "StepError", "System", "WiringError",
            "experiment_times", "fixed_step_algorithms", "model_description_of", "nanoseconds", "number_or_nan",
-           "read_system", "real_output", "start_value", "start_values_of", "steps_per_output", "unpack",
-           "whole_multiple"]
+           "read_system", "real_output", "start_value", "start_values_of", "steps_per_output",
+           "track_start_values", "unpack", "whole_multiple"]

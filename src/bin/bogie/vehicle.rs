@@ -279,13 +279,7 @@ fn simulate(args: VehicleSimulateArgs) -> Result<(), Failure> {
     if let Some(coupling) = coupling {
         return cosimulate(&setup, table, coupling, &args.run);
     }
-    let mut names = wagon_quantity_names();
-    if setup.track.is_some() {
-        names.extend(wagon_track_names());
-        if setup.track.as_ref().is_some_and(|t| t.rails.is_some()) {
-            names.extend(wagon_rail_names());
-        }
-    }
+    let names = csv_names(&setup);
     let watch = nadal_watch(&names, &table, setup.params.mu);
     let mut simulation = setup.build(table).map_err(|e| e.to_string())?;
     let wagon = simulation.wagon().clone();
@@ -311,6 +305,19 @@ fn simulate(args: VehicleSimulateArgs) -> Result<(), Failure> {
     run_outcome(result, midway, &args.run.out, &hint).failed()
 }
 
+/// The CSV's columns of a wagon run: on a track its track's, on irregular rails the
+/// rails' too.
+fn csv_names(setup: &WagonSetup) -> Vec<String> {
+    let mut names = wagon_quantity_names();
+    if let Some(track) = &setup.track {
+        names.extend(wagon_track_names());
+        if track.rails.is_some() {
+            names.extend(wagon_rail_names());
+        }
+    }
+    names
+}
+
 /// `bogie vehicle simulate --cosim-step`: the rows at every output interval (a
 /// multiple of the communication step), reported from the parts' states as the
 /// monolithic run's are.
@@ -321,7 +328,7 @@ fn cosimulate(
     run: &RunArgs,
 ) -> Result<(), Failure> {
     let wagon = setup.wagon(table.clone()).map_err(|e| e.to_string())?;
-    let names = wagon_quantity_names();
+    let names = csv_names(setup);
     let watch = nadal_watch(&names, &table, setup.params.mu);
     let mut cosimulation = CoSimulation::new(setup, table, coupling).map_err(|e| e.to_string())?;
     let rows = cosimulation

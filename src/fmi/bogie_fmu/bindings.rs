@@ -9,7 +9,7 @@ use crate::bogie::dampers::SecondaryDampers;
 use crate::bogie::params::{Parameters, PARAMETERS};
 use crate::bogie::report::{quantity_names, QUANTITY_COUNT};
 use crate::bogie::state::{Body, Coordinate};
-use crate::bogie::track_following::{track_quantity_names, GivenRails};
+use crate::bogie::track_following::{track_quantity_names, GivenRails, TrackFollowing};
 use crate::fmi::bogie_fmu::TRACK_OUTPUTS;
 use crate::integrator::Method;
 use crate::running_safety::ONLINE_NAMES;
@@ -56,6 +56,8 @@ pub enum BogieBinding {
     Statistic(Statistic),
     ContactForces,
     Fixed(Body),
+    /// Whether the frame carries the car body's quasi-static load on a curve.
+    CarBodyShare,
     ContactTable,
     /// The budget of internal steps of one fmi2DoStep.
     MaxInternalSteps,
@@ -112,7 +114,7 @@ impl BogieBinding {
             | BogieBinding::TrackOutput(_)
             | BogieBinding::SafetyOutput(_) => (Kind::Real, Causality::Output),
             BogieBinding::Statistic(_) => (Kind::Integer, Causality::Output),
-            BogieBinding::ContactForces | BogieBinding::Fixed(_) => {
+            BogieBinding::ContactForces | BogieBinding::Fixed(_) | BogieBinding::CarBodyShare => {
                 (Kind::Boolean, Causality::Parameter)
             }
             BogieBinding::ContactTable
@@ -173,6 +175,7 @@ fn resolve(name: &str) -> Option<BogieBinding> {
         "rejected_steps" => return Some(BogieBinding::Statistic(Statistic::RejectedSteps)),
         "rhs_evaluations" => return Some(BogieBinding::Statistic(Statistic::RhsEvaluations)),
         "contact_forces" => return Some(BogieBinding::ContactForces),
+        "car_body_share" => return Some(BogieBinding::CarBodyShare),
         "fix_front" => return fixed(Body::Front),
         "fix_rear" => return fixed(Body::Rear),
         "fix_frame" => return fixed(Body::Frame),
@@ -217,6 +220,10 @@ pub struct BogieSettings {
     pub max_step: f64,
     pub contact_forces: bool,
     pub fixed: [bool; 3],
+    /// On a track, whether the frame carries the car body's quasi-static lateral load
+    /// (eq. (T8)): on for the bogie on its own, off under `CarBody.fmu` on the same
+    /// track, which has the car body's own equations.
+    pub car_body_share: bool,
     pub contact_table: String,
     /// At least 1.
     pub max_internal_steps: u64,
@@ -298,7 +305,11 @@ impl BogieSettings {
         setup.track = self
             .track_options()
             .following(&FMU_PARAMETERS, &self.params, start_time)?;
-        setup.track = with_given_rails(setup.track, self.given_rails(start_time), &self.params)?;
+        setup.track = with_given_rails(setup.track, self.given_rails(start_time), &self.params)?
+            .map(|track| TrackFollowing {
+                car_body_share: self.car_body_share,
+                ..track
+            });
         Ok(setup)
     }
 
@@ -437,6 +448,7 @@ impl FmuSettings for BogieSettings {
             abs_tol: 1e-6,
             max_step: 0.0,
             contact_forces: true,
+            car_body_share: true,
             fixed: [false; 3],
             contact_table: String::new(),
             max_internal_steps: 1,
@@ -488,6 +500,7 @@ impl FmuSettings for BogieSettings {
             (BogieBinding::AbsoluteTolerance, Value::Real(x)) => self.abs_tol = *x,
             (BogieBinding::MaxStep, Value::Real(x)) => self.max_step = *x,
             (BogieBinding::ContactForces, Value::Boolean(b)) => self.contact_forces = *b,
+            (BogieBinding::CarBodyShare, Value::Boolean(b)) => self.car_body_share = *b,
             (BogieBinding::Fixed(body), Value::Boolean(b)) => self.fixed[body_slot(body)] = *b,
             (BogieBinding::ContactTable, Value::String(t)) => self.contact_table = t.to_string(),
             (BogieBinding::MaxInternalSteps, Value::Integer(n)) => {
@@ -522,6 +535,7 @@ impl FmuSettings for BogieSettings {
             BogieBinding::AbsoluteTolerance => Value::Real(self.abs_tol),
             BogieBinding::MaxStep => Value::Real(self.max_step),
             BogieBinding::ContactForces => Value::Boolean(self.contact_forces),
+            BogieBinding::CarBodyShare => Value::Boolean(self.car_body_share),
             BogieBinding::Fixed(body) => Value::Boolean(self.fixed[body_slot(body)]),
             BogieBinding::ContactTable => Value::String(&self.contact_table),
             BogieBinding::MaxInternalSteps => {

@@ -11,7 +11,9 @@ use crate::bogie::params::{Parameters, PARAMETERS};
 use crate::bogie::speed::SpeedProfile;
 use crate::bogie::state::{Body, STATES};
 use crate::bogie::track_following::{GivenRails, RailSource, TrackFollowing};
-use crate::fmi::fmu_state::{Reader, StateError, Writer};
+use crate::fmi::fmu_state::{
+    read_alignment, read_speed, write_alignment, write_speed, Reader, StateError, Writer,
+};
 use crate::fmi::model::{FmuStatePayload, Services};
 use crate::integrator::{
     IntegratorOptions, IntegratorSnapshot, JacobianSnapshot, Method, Statistics,
@@ -19,7 +21,6 @@ use crate::integrator::{
 use crate::running_safety::OnlineFigures;
 use crate::simulation::{InitialState, Simulation};
 use crate::track::irregularities::MeasuredGeometry;
-use crate::track::Alignment;
 use std::sync::Arc;
 
 use super::bindings::BogieSettings;
@@ -56,29 +57,6 @@ fn read_params(r: &mut Reader) -> Result<Parameters, StateError> {
     }
     p.validate().map_err(|e| e.to_string())?;
     Ok(p)
-}
-
-fn write_speed(w: &mut Writer, s: &SpeedProfile) {
-    w.f64s(&[
-        s.initial,
-        s.rate,
-        s.rate_origin,
-        s.ramp_acceleration,
-        s.ramp_start,
-    ]);
-}
-
-fn read_speed(r: &mut Reader) -> Result<SpeedProfile, StateError> {
-    let [initial, rate, rate_origin, ramp_acceleration, ramp_start] = r.f64s::<5>()?;
-    let s = SpeedProfile {
-        initial,
-        rate,
-        rate_origin,
-        ramp_acceleration,
-        ramp_start,
-    };
-    s.validate()?;
-    Ok(s)
 }
 
 fn write_integrator(w: &mut Writer, s: &IntegratorSnapshot<STATES>) {
@@ -308,7 +286,7 @@ pub struct BogieState;
 
 impl FmuStatePayload for BogieState {
     const MAGIC: &'static [u8; 8] = b"CBOGIEST";
-    const FORMAT: u32 = 7;
+    const FORMAT: u32 = 8;
     type Settings = BogieSettings;
     type Run = BogieRun;
     type Cache = TableCache;
@@ -342,6 +320,7 @@ impl FmuStatePayload for BogieState {
             w.f64s(rails);
         }
         w.str(&s.dampers_file);
+        w.bool(s.car_body_share);
     }
 
     fn read_settings(r: &mut Reader) -> Result<BogieSettings, StateError> {
@@ -367,6 +346,7 @@ impl FmuStatePayload for BogieState {
         let track = r.f64s::<5>()?;
         let rails = [r.f64s::<8>()?, r.f64s::<8>()?];
         let dampers_file = r.str()?;
+        let car_body_share = r.bool()?;
         let all_finite = [
             speed,
             ramp_acceleration,
@@ -395,6 +375,7 @@ impl FmuStatePayload for BogieState {
             max_step,
             contact_forces,
             fixed,
+            car_body_share,
             contact_table,
             max_internal_steps,
             initial_state,
@@ -424,11 +405,7 @@ impl FmuStatePayload for BogieState {
         // The track itself, not its file: a state restores what it was computed on.
         p.bool(bogie.track().is_some());
         if let Some(track) = bogie.track() {
-            let corners = track.alignment.corners();
-            p.u32(corners.len() as u32);
-            for c in corners {
-                p.f64s(c);
-            }
+            write_alignment(p, &track.alignment);
             p.f64s(&[track.origin_distance, track.origin_time]);
             p.bool(track.car_body_share);
             write_rails(p, track.rails.as_ref());
@@ -458,16 +435,7 @@ impl FmuStatePayload for BogieState {
         };
         car_body.validate()?;
         let track = if r.bool()? {
-            let n = r.u32()? as usize;
-            // Each corner takes 24 bytes: a count beyond what is left is a damaged state,
-            // refused before anything is allocated for it.
-            if n > r.remaining() / 24 {
-                return Err(format!("the saved track claims {n} corners").into());
-            }
-            let corners = (0..n)
-                .map(|_| r.f64s::<3>())
-                .collect::<Result<Vec<_>, _>>()?;
-            let alignment = Alignment::from_saved(corners)?;
+            let alignment = read_alignment(r)?;
             let [origin_distance, origin_time] = r.f64s::<2>()?;
             if !(origin_distance.is_finite() && origin_time.is_finite()) {
                 return Err("the saved track's origin is not finite".into());

@@ -22,10 +22,13 @@ use crate::vehicle::car_body::{
     advance, motion_at, motion_overflow, overflow, BogiePosition, CarBodyParameters,
     CAR_BODY_STATES,
 };
+use crate::vehicle::track_following::CarBodyOnTrack;
 
 use super::description::{ModelDescription, CAR_BODY};
 use super::model::{FmuModel, Services, StepOutcome};
-use bindings::{load_slot, CarBodyBinding, CarBodySettings, LOADS, MOTIONS, OUTPUT_COUNT};
+use bindings::{
+    load_slot, CarBodyBinding, CarBodySettings, LOADS, MOTIONS, OUTPUT_COUNT, SPEED_SLOT,
+};
 
 /// The car body as an FMU.
 pub struct CarBodyFmu;
@@ -37,6 +40,8 @@ pub struct CarBodyRun {
     pub time: f64,
     /// The states of [`crate::vehicle::car_body::CAR_BODY_STATE_NAMES`].
     pub x: [f64; CAR_BODY_STATES],
+    /// The track; `None`: the spec's straight.
+    pub on_track: Option<CarBodyOnTrack>,
 }
 
 impl CarBodyRun {
@@ -45,7 +50,30 @@ impl CarBodyRun {
         if !self.time.is_finite() || !self.x.iter().all(|v| v.is_finite()) {
             return Err("the stored car-body state is not finite".into());
         }
+        if let Some(on_track) = &self.on_track {
+            let t = &on_track.track;
+            let finite = [
+                t.origin_distance,
+                t.origin_time,
+                on_track.height,
+                on_track.g,
+            ]
+            .iter()
+            .all(|v| v.is_finite());
+            if !finite || on_track.g <= 0.0 {
+                return Err("the stored car-body track is not finite".into());
+            }
+            on_track.terms(self.time, &self.params)?;
+        }
         Ok(())
+    }
+
+    /// The car body's motion at each bogie: on a track in that bogie's track system.
+    fn motions(&self) -> Result<[crate::bogie::car_body_port::CarBodyMotion; 2], String> {
+        match &self.on_track {
+            Some(on_track) => on_track.motion_at_bogies(&self.params, &self.x, self.time),
+            None => Ok(BogiePosition::BOTH.map(|p| motion_at(&self.params, &self.x, p))),
+        }
     }
 }
 
@@ -54,7 +82,7 @@ impl FmuModel for CarBodyFmu {
 
     type Settings = CarBodySettings;
     type Run = CarBodyRun;
-    type Rates = [f64; 2 * LOADS];
+    type Rates = [f64; 2 * LOADS + 1];
     type Outputs = [f64; OUTPUT_COUNT];
     type Cache = ();
     type State = state::CarBodyState;
@@ -78,11 +106,15 @@ impl FmuModel for CarBodyFmu {
         if let Some(why) = motion_overflow(&settings.params, &x) {
             return Err(format!("the start values are out of range: {why}"));
         }
-        Ok(CarBodyRun {
+        let run = CarBodyRun {
             params: settings.params,
             time: start_time,
             x,
-        })
+            on_track: settings.on_track(start_time)?,
+        };
+        // The track's terms at the start (the speed there > 0).
+        run.motions()?;
+        Ok(run)
     }
 
     fn start_warnings(_: &CarBodyRun, _: &CarBodySettings) -> Vec<String> {
@@ -99,18 +131,25 @@ impl FmuModel for CarBodyFmu {
 
     fn outputs(run: &CarBodyRun, _costly: bool) -> Result<[f64; OUTPUT_COUNT], String> {
         let mut out = [0.0; OUTPUT_COUNT];
+        let motions = run.motions()?;
         for position in BogiePosition::BOTH {
             let at = position.index() * MOTIONS;
-            out[at..at + MOTIONS].copy_from_slice(&motion_at(&run.params, &run.x, position).0);
+            out[at..at + MOTIONS].copy_from_slice(&motions[position.index()].0);
         }
-        out[2 * MOTIONS..].copy_from_slice(&run.x);
+        let states = 2 * MOTIONS;
+        out[states..states + CAR_BODY_STATES].copy_from_slice(&run.x);
+        if let Some(on_track) = &run.on_track {
+            let point = on_track.terms(run.time, &run.params)?.point;
+            let s = on_track.track.distance_at(&on_track.speed, run.time);
+            out[states + CAR_BODY_STATES..].copy_from_slice(&[s, point.curvature, point.cant]);
+        }
         Ok(out)
     }
 
     fn step(
         run: &mut CarBodyRun,
         settings: &CarBodySettings,
-        rates: &[f64; 2 * LOADS],
+        rates: &[f64; 2 * LOADS + 1],
         now: f64,
         target: f64,
     ) -> StepOutcome {
@@ -121,13 +160,34 @@ impl FmuModel for CarBodyFmu {
             CarBodyLoads::from_values(values)
         });
         let mut x = run.x;
-        advance(
-            &run.params,
-            &mut x,
-            &settings.loads,
-            &load_rates,
-            target - now,
-        );
+        // A discarded step leaves the run as it was, its track's origin too.
+        let mut on_track = run.on_track.clone();
+        match &mut on_track {
+            Some(on_track) => {
+                on_track.set_speed(settings.speed_profile(rates[SPEED_SLOT], now), now);
+                let advanced = on_track.advance(
+                    &run.params,
+                    &mut x,
+                    &settings.loads,
+                    &load_rates,
+                    now,
+                    target,
+                );
+                if let Err(why) = advanced {
+                    return StepOutcome::Discard {
+                        why,
+                        ends_the_run: false,
+                    };
+                }
+            }
+            None => advance(
+                &run.params,
+                &mut x,
+                &settings.loads,
+                &load_rates,
+                target - now,
+            ),
+        }
         if let Some(why) =
             overflow(&x, &settings.loads).or_else(|| motion_overflow(&run.params, &x))
         {
@@ -138,6 +198,7 @@ impl FmuModel for CarBodyFmu {
         }
         run.x = x;
         run.time = target;
+        run.on_track = on_track;
         StepOutcome::Ok
     }
 }
@@ -191,7 +252,16 @@ mod tests {
         for k in 0..CAR_BODY_STATES {
             assert!(bindings.contains(&CarBodyBinding::State(k)));
         }
-        assert_eq!(bindings.len(), 6 + 5 + 2 * LOADS + OUTPUT_COUNT);
+        for k in 0..TRACK_SETTING_NAMES.len() {
+            assert!(bindings.contains(&CarBodyBinding::Track(k)));
+        }
+        for k in 0..TRACK_OUTPUT_NAMES.len() {
+            assert!(bindings.contains(&CarBodyBinding::TrackOutput(k)));
+        }
+        assert!(bindings.contains(&CarBodyBinding::Speed));
+        assert!(bindings.contains(&CarBodyBinding::TrackFile));
+        let track = 1 + TRACK_SETTING_NAMES.len() + 1;
+        assert_eq!(bindings.len(), 6 + 5 + 2 * LOADS + OUTPUT_COUNT + track);
     }
 
     #[test]
@@ -200,6 +270,15 @@ mod tests {
         assert_eq!(s.params, CarBodyParameters::default());
         assert_eq!(s.start, [0.0; 5]);
         assert_eq!(s.loads, [CarBodyLoads::default(); 2]);
+        // On a track: the bogie FMU's defaults (V, g) and the spec's r0 + h1 + h2.
+        let bogie = crate::bogie::params::Parameters::default();
+        assert_eq!(s.speed, 135.0);
+        assert_eq!(s.track[7], bogie.g);
+        assert_eq!(
+            s.track[8],
+            crate::vehicle::track_following::suspension_height(&bogie)
+        );
+        assert_eq!(s.on_track(0.0), Ok(None));
     }
 
     /// Each bogie's port carries the port's units, as the bogie FMU's port does.
@@ -330,6 +409,99 @@ mod tests {
             Status::Ok
         );
         assert_eq!(z[0].to_bits(), first_run.to_bits());
+    }
+
+    /// An instance put on the 600 m curve of the co-simulation tests (20 m straight,
+    /// 40 m transition, 0.1 rad of cant) at 40 m/s, its centre at `start`, initialised.
+    fn on_a_curve(start: f64) -> Instance<CarBodyFmu> {
+        let mut instance = Instance::<CarBodyFmu>::new(CAR_BODY.guid, None, false).unwrap();
+        let names = [
+            "V",
+            "curve_radius",
+            "cant",
+            "straight",
+            "transition",
+            "track_start",
+        ];
+        let values = [40.0, 600.0, 0.1, 20.0, 40.0, start];
+        let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+        assert_eq!(instance.set_real(&vrs, &values), Status::Ok);
+        assert_eq!(instance.setup_experiment(None, 0.0, None), Status::Ok);
+        assert_eq!(instance.enter_initialization_mode(), Status::Ok);
+        assert_eq!(instance.exit_initialization_mode(), Status::Ok);
+        instance
+    }
+
+    /// Without loads, in the curve, the car body falls outward at the unbalanced
+    /// acceleration V² κ − g φ_t and its track outputs are the curve's; a state saved on
+    /// the track replays the step to the bit.
+    #[test]
+    fn on_a_curve_the_body_falls_outward_and_its_states_replay() {
+        let mut instance = on_a_curve(100.0);
+        let saved = instance.get_state();
+        let bytes = instance.serialize(&saved).unwrap();
+        let h = 0.1;
+        assert_eq!(instance.do_step(0.0, h), Status::Ok);
+        let names = [
+            "centre_of_mass.y",
+            "centre_of_mass.s",
+            "centre_of_mass.kappa",
+            "centre_of_mass.cant",
+        ];
+        let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+        let mut got = [0.0; 4];
+        assert_eq!(instance.get_real(&vrs, &mut got), Status::Ok);
+        let unbalanced = 40.0f64.powi(2) / 600.0 - 9.81 * 0.1;
+        let expected = -unbalanced * h * h / 2.0;
+        assert!(
+            (got[0] - expected).abs() <= 1e-14 * expected.abs(),
+            "{got:?}"
+        );
+        assert_eq!(got[1..], [104.0, 1.0 / 600.0, 0.1]);
+        let restored = instance.deserialize(&bytes).unwrap();
+        assert_eq!(instance.serialize(&restored).unwrap(), bytes);
+        assert_eq!(instance.set_state(&restored), Status::Ok);
+        assert_eq!(instance.do_step(0.0, h), Status::Ok);
+        let mut again = [0.0; 4];
+        assert_eq!(instance.get_real(&vrs, &mut again), Status::Ok);
+        assert_eq!(again.map(f64::to_bits), got.map(f64::to_bits));
+    }
+
+    /// A bad track is refused at initialization, naming the parameter and its value; a
+    /// speed of 0 when it is set.
+    #[test]
+    fn a_bad_track_is_refused_by_name() {
+        for (name, value, expected) in [
+            (
+                "cant",
+                0.3,
+                "cant = 0.3: must be finite and within ±0.2 rad",
+            ),
+            ("curve_radius", 0.5, "curve_radius = 0.5"),
+            (
+                "track_start",
+                5.0,
+                "track_start = 5: there is no track to start on",
+            ),
+        ] {
+            let mut instance = Instance::<CarBodyFmu>::new(CAR_BODY.guid, None, false).unwrap();
+            if name == "cant" {
+                assert_eq!(
+                    instance.set_real(&[vr("curve_radius")], &[600.0]),
+                    Status::Ok
+                );
+            }
+            assert_eq!(instance.set_real(&[vr(name)], &[value]), Status::Ok);
+            assert_eq!(instance.setup_experiment(None, 0.0, None), Status::Ok);
+            assert_eq!(instance.enter_initialization_mode(), Status::Ok);
+            assert_eq!(instance.exit_initialization_mode(), Status::Error);
+            let all = messages(&mut instance).join("\n");
+            assert!(all.contains(expected), "{name}: {all}");
+        }
+        let mut instance = Instance::<CarBodyFmu>::new(CAR_BODY.guid, None, false).unwrap();
+        assert_eq!(instance.set_real(&[vr("V")], &[0.0]), Status::Error);
+        let all = messages(&mut instance).join("\n");
+        assert!(all.contains("must be > 0 m/s"), "{all}");
     }
 
     fn messages(instance: &mut Instance<CarBodyFmu>) -> Vec<String> {
