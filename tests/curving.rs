@@ -774,6 +774,69 @@ fn the_wagon_runs_into_a_curve_from_the_command_line() {
     );
 }
 
+/// `bogie vehicle simulate --initial-state curving` in a constant curve starts the
+/// wagon in its steady curving state: on the reference table at 30 m/s in a 1000 m curve
+/// with 0.05 rad of cant, below the bogie's v_H there, undisturbed it stays (every
+/// body's lateral position and yaw within 1e-8 of its start after 1 s; measured 2.6e-10),
+/// the car body outward, run as one system and co-simulated. (On the project's table the
+/// flange contact's table cells keep the wagon oscillating by micrometres about it.)
+#[cfg_attr(
+    not(reference_data),
+    ignore = "needs ../shared/data/reference (third-party table)"
+)]
+#[test]
+fn the_wagon_starts_in_its_curving_state_from_the_command_line() {
+    let out = scratch("wagon-curving.csv");
+    let table = common::reference_table_path();
+    let mut args = vec![
+        "vehicle",
+        "simulate",
+        "--table",
+        table.to_str().unwrap(),
+        "--initial-state",
+        "curving",
+        "--speed",
+        "30",
+        "--t-end",
+        "1",
+        "--curve-radius",
+        "1000",
+        "--cant",
+        "0.05",
+        "--track-start",
+        "200",
+        "--disturb",
+        "car_body.y=0",
+        "--output-interval",
+        "0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    for cosimulated in [false, true] {
+        if cosimulated {
+            args.extend(["--cosim-step", "1e-3"]);
+        }
+        let (ok, _, stderr) = common::bogie(&args);
+        assert!(ok, "{stderr}");
+        let (header, rows) = read_csv(&out);
+        let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+        let (first, last) = (&rows[0], rows.last().unwrap());
+        assert!(first[column("car_body.y")] < -1e-3, "{first:?}");
+        for name in [
+            "car_body.y",
+            "leading.front.y",
+            "trailing.rear.y",
+            "leading.frame.psi",
+        ] {
+            let moved = (last[column(name)] - first[column(name)]).abs();
+            assert!(
+                moved < 1e-8,
+                "{name} moved {moved:e} (co-simulated: {cosimulated})"
+            );
+        }
+    }
+}
+
 /// The running-safety notice of `bogie simulate`: the published run's flange hunting
 /// stands out in the standard's stability criterion (the rms of Σ Y over 100 m, after
 /// the 20 Hz filter, at least ten times the decay's at 40 m/s and a third of the

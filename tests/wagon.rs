@@ -1131,31 +1131,55 @@ mod on_a_track {
         }
     }
 
-    /// What the wagon cannot do on a curve yet, start in the curving state, is refused
-    /// by the monolithic and the co-simulated wagon alike, saying so.
+    /// The wagon's steady curving state in a constant curve (600 m, 0.1 rad of cant,
+    /// 30 m/s, the car body at 200 m, both bogies in the curve): every body of the wagon
+    /// at rest in the track-following frame and every acceleration zero; then the rails
+    /// carry the whole wagon's unbalanced load, Σ Y = Σ m (V² κ − g φ_t) over the car
+    /// body, the frames and the wheelsets; and the car body is in balance on its
+    /// secondary suspensions, sitting outward. The co-simulated wagon starts there too.
     #[test]
-    fn the_curving_start_is_refused_on_a_curve() {
+    fn the_wagons_curving_state_puts_its_whole_unbalanced_load_on_the_rails() {
+        use cooperrider_bogie::simulation::InitialState;
         let table = project_table();
+        let speed = 30.0;
         let setup = WagonSetup {
-            track: into_a_curve(1.0, 100.0),
-            initial_state: cooperrider_bogie::simulation::InitialState::Curving,
+            speed: SpeedProfile::constant(speed),
+            track: into_a_curve(1.0, 200.0),
+            initial_state: InitialState::Curving,
+            disturbances: Vec::new(),
             ..WagonSetup::default()
         };
-        let error = setup.build(table.clone()).err().unwrap().to_string();
+        let wagon = setup.wagon(table.clone()).unwrap();
+        let x = setup.initial_state(&wagon).unwrap();
+        let mut dx = [0.0; WAGON_STATES];
+        wagon.derivatives(0.0, &x, &mut dx).unwrap();
+        let rates = momentum_rates(&setup.params, &setup.car_body, &dx);
+        let largest = dx.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(largest < 1e-8, "largest rate {largest:e}: {dx:?}");
+        assert!(rates.iter().all(|r| r.abs() < 1e-3), "{rates:?}");
+        let names = wagon_quantity_names();
+        let values = wagon_quantities(&wagon, 0.0, &x).unwrap();
+        let sum_y = super::sum_of_sum_y(&names, &values);
+        let p = &setup.params;
+        let unbalanced = speed * speed / 600.0 - p.g * 0.1;
+        let mass = setup.car_body.mass + 2.0 * (p.m_f + 2.0 * p.m_w);
+        println!("Σ Y = {sum_y} N against Σ m a = {} N", mass * unbalanced);
         assert!(
-            error.contains("the curving initial state is not built for the wagon on a curve"),
-            "{error}"
+            (sum_y - mass * unbalanced).abs() < 1e-6 * mass * unbalanced,
+            "{sum_y} against {}",
+            mass * unbalanced
         );
+        let car_body_y = x[CAR_BODY_OFFSET];
+        println!("the car body {:.3} mm outward", -1e3 * car_body_y);
+        assert!(car_body_y < -1e-3, "{car_body_y}");
         let coupling = cooperrider_bogie::simulation::cosimulation::Coupling {
             step: 1e-3,
             extrapolate: true,
         };
         let cosimulation =
             cooperrider_bogie::simulation::cosimulation::CoSimulation::new(&setup, table, coupling)
-                .err()
-                .unwrap()
-                .to_string();
-        assert_eq!(cosimulation, error);
+                .unwrap();
+        assert_eq!(cosimulation.state(), &x);
     }
 }
 

@@ -229,12 +229,16 @@ pub fn curving_state(
     newton.solve(bogie, time, state, &unknowns)
 }
 
+/// A system's right-hand side dx = f(x), at a time fixed by the caller.
+pub(crate) type RightHandSide<'a, const N: usize> =
+    dyn Fn(&[f64; N], &mut [f64; N]) -> Result<(), ModelError> + 'a;
+
 /// Damped Newton's method on chosen rows of the right-hand side.
-struct Newton {
-    iterations: usize,
+pub(crate) struct Newton {
+    pub iterations: usize,
     /// The largest change of a position (an unknown that is not its own rate) in one
     /// iteration; with a stride a trial off the table is a step too long, not the end.
-    stride: Option<f64>,
+    pub stride: Option<f64>,
 }
 
 impl Newton {
@@ -244,13 +248,24 @@ impl Newton {
         &self,
         bogie: &Bogie,
         time: f64,
-        mut state: [f64; STATES],
+        state: [f64; STATES],
         unknowns: &[(usize, usize)],
     ) -> Result<[f64; STATES], QuasiStaticError> {
+        self.solve_system(&|s, dx| bogie.derivatives(time, s, dx), state, unknowns)
+    }
+
+    /// [`Self::solve`] for any system of `N` states with the right-hand side `rhs`
+    /// (the wagon's: its bogies' errors are the model's).
+    pub(crate) fn solve_system<const N: usize>(
+        &self,
+        rhs: &RightHandSide<N>,
+        mut state: [f64; N],
+        unknowns: &[(usize, usize)],
+    ) -> Result<[f64; N], QuasiStaticError> {
         let n = unknowns.len();
-        let residual = |s: &[f64; STATES]| -> Result<DVector<f64>, ModelError> {
-            let mut dx = [0.0; STATES];
-            bogie.derivatives(time, s, &mut dx)?;
+        let residual = |s: &[f64; N]| -> Result<DVector<f64>, ModelError> {
+            let mut dx = [0.0; N];
+            rhs(s, &mut dx)?;
             Ok(DVector::from_iterator(
                 n,
                 unknowns.iter().map(|&(_, r)| dx[r]),

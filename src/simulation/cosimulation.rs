@@ -25,7 +25,7 @@ use crate::simulation::{
 use crate::support::figure::Figure;
 use crate::table::ContactTable;
 
-use crate::simulation::wagon::{WagonRunError, WagonSetup, NO_WAGON_CURVING_START};
+use crate::simulation::wagon::{WagonRunError, WagonSetup};
 use crate::vehicle::car_body::{
     advance, motion_at, overflow, BogiePosition, CarBodyParameters, CAR_BODY_STATES,
 };
@@ -173,6 +173,12 @@ impl CoSimulation {
         coupling: Coupling,
     ) -> Result<Self, WagonRunError> {
         check(setup, coupling)?;
+        // On a track the curving start is the whole wagon's (each bogie's alone would
+        // not be in balance with the car body): the run starts from that state.
+        if setup.track.is_some() && setup.initial_state == InitialState::Curving {
+            let x = setup.initial_state(&setup.wagon(table.clone())?)?;
+            return Self::from_state(setup, table, coupling, &x, setup.start_time);
+        }
         let x_car_body = setup.car_body_state();
         let track = Self::car_body_track(setup);
         let motions = Self::car_body_motions(
@@ -481,9 +487,6 @@ struct Watch<'a> {
 /// The coupling and the car body of `setup` checked before any part is built.
 fn check(setup: &WagonSetup, coupling: Coupling) -> Result<(), WagonRunError> {
     coupling.validate().map_err(WagonRunError::Setup)?;
-    if setup.track.is_some() && setup.initial_state == InitialState::Curving {
-        return Err(WagonRunError::Setup(NO_WAGON_CURVING_START.to_string()));
-    }
     setup
         .car_body
         .validate()

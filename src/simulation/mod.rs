@@ -9,6 +9,7 @@ pub mod cosimulation;
 pub mod curving;
 pub mod track_setup;
 pub mod wagon;
+pub mod wagon_curving;
 
 pub use wagon::{WagonDisturbance, WagonRunError, WagonSetup, WagonSimulation};
 
@@ -447,7 +448,7 @@ pub(crate) fn start_state(
 }
 
 /// Adds each disturbance to its coordinate of `x`.
-fn add_disturbances(
+pub(crate) fn add_disturbances(
     x: &mut [f64; STATES],
     disturbances: &[Disturbance],
 ) -> Result<(), SimulationError> {

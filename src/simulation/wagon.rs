@@ -18,9 +18,10 @@ use crate::bogie::track_following::{
 use crate::integrator::{
     IntegrationError, Integrator, IntegratorOptions, Method, OdeSystem, Solver, Statistics,
 };
+use crate::simulation::wagon_curving::wagon_curving_state;
 use crate::simulation::{
-    advance_within, integrate_on_grid, start_state, Disturbance, GridError, InitialState,
-    OutputGrid, OutputStop, SimulationError, StepBudget,
+    add_disturbances, advance_within, integrate_on_grid, start_state, Disturbance, GridError,
+    InitialState, OutputGrid, OutputStop, SimulationError, StepBudget,
 };
 use crate::support::figure::Figure;
 use crate::table::ContactTable;
@@ -146,12 +147,6 @@ pub struct WagonSetup {
     pub dampers: Option<Arc<SecondaryDampers>>,
 }
 
-/// Why a wagon on a curve cannot start in the curving state.
-pub(crate) const NO_WAGON_CURVING_START: &str =
-    "the curving initial state is not built for the wagon on a curve yet (its car body's \
-     equilibrium with both bogies); start before the curve (a straight and a transition) and \
-     let the wagon run into it";
-
 impl Default for WagonSetup {
     /// 135 m/s, the leading bogie's front wheelset disturbed 1e-3 m, DOPRI5 at
     /// rtol = atol = 1e-6: the published bogie run, under the wagon.
@@ -187,12 +182,16 @@ impl WagonSetup {
 
     /// The initial state: each bogie's spec initial state (wheelsets at the static
     /// height) with its disturbances, the car body at rest in its static equilibrium
-    /// displaced by `car_body_start`.
+    /// displaced by `car_body_start`; on a track with [`InitialState::Curving`], the
+    /// wagon's steady curving state, the disturbances and the car body's displacements
+    /// added to it.
     pub fn initial_state(&self, wagon: &Wagon) -> Result<[f64; WAGON_STATES], WagonRunError> {
-        if self.initial_state == InitialState::Curving && wagon.track().is_some() {
-            return Err(WagonRunError::Setup(NO_WAGON_CURVING_START.to_string()));
-        }
-        let mut x = [0.0; WAGON_STATES];
+        let curving = self.initial_state == InitialState::Curving && wagon.track().is_some();
+        let mut x = if curving {
+            wagon_curving_state(wagon, self.start_time).map_err(WagonRunError::Setup)?
+        } else {
+            [0.0; WAGON_STATES]
+        };
         for position in BogiePosition::BOTH {
             let own: Vec<Disturbance> = self
                 .disturbances
@@ -203,12 +202,20 @@ impl WagonSetup {
             let bogie = wagon.bogie(position);
             let failed =
                 |e: &dyn fmt::Display| WagonRunError::Setup(format!("{position} bogie: {e}"));
-            let x_bogie = start_state(bogie, self.initial_state, self.start_time, &own)
-                .map_err(|e| failed(&e))?;
             let offset = bogie_offset(position);
-            x[offset..offset + STATES].copy_from_slice(&x_bogie);
+            let part: &mut [f64; STATES] = (&mut x[offset..offset + STATES])
+                .try_into()
+                .expect("a bogie's 26 states");
+            if curving {
+                add_disturbances(part, &own).map_err(|e| failed(&e))?;
+            } else {
+                *part = start_state(bogie, self.initial_state, self.start_time, &own)
+                    .map_err(|e| failed(&e))?;
+            }
         }
-        x[CAR_BODY_OFFSET..].copy_from_slice(&self.car_body_state());
+        for (value, start) in x[CAR_BODY_OFFSET..].iter_mut().zip(self.car_body_state()) {
+            *value += start;
+        }
         Ok(x)
     }
 

@@ -1,0 +1,244 @@
+//! The wagon's steady curving state (`docs/track.md`, "Quasi-static curving"): its 62
+//! states at which, with every velocity zero, every acceleration vanishes on the track
+//! frozen at a time, as the bogie's (`simulation::curving`), and found the same three
+//! ways in turn: Newton's method on the wagon from a start built of its parts (each
+//! bogie's own steady curving state on its track, carrying its share of the car body's
+//! centrifugal load as a bogie alone does, and the car body's positions in balance on
+//! those bogies); where flange contact defeats it, Newton's method along the curve's
+//! continuation from the straight; where that fails, the motion let settle on the same
+//! curve and Newton's method finishing from there.
+
+use std::sync::Arc;
+
+use crate::bogie::equilibrium::Newton;
+use crate::bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
+use crate::bogie::track_following::TrackFollowing;
+use crate::integrator::{IntegratorOptions, Method};
+use crate::simulation::curving::{steady_curving, SETTLING_TIME};
+use crate::simulation::initial_state;
+use crate::simulation::wagon::WagonSimulation;
+use crate::simulation::OutputStop;
+use crate::support::figure::Figure;
+use crate::track::{Alignment, Section};
+use crate::vehicle::wagon::{bogie_offset, Wagon, CAR_BODY_OFFSET, WAGON_STATES};
+use crate::vehicle::BogiePosition;
+
+/// Settled: every velocity below this (m/s, rad/s), as the bogie's.
+const SETTLED_RATE: f64 = 1e-6;
+
+/// The car body's unknowns: its five positions (y, z, ψ, φ, θ), each with its rate.
+fn car_body_unknowns() -> impl Iterator<Item = (usize, usize)> {
+    (0..5).map(|k| (CAR_BODY_OFFSET + 2 * k, CAR_BODY_OFFSET + 2 * k + 1))
+}
+
+/// The steady curving state of `wagon` on its track at `time`. Its errors say which
+/// part failed and why.
+pub fn wagon_curving_state(wagon: &Wagon, time: f64) -> Result<[f64; WAGON_STATES], String> {
+    let Some(track) = wagon.track() else {
+        return Err("the wagon's curving state needs a track".to_string());
+    };
+    let mut x = [0.0; WAGON_STATES];
+    let mut unknowns = Vec::new();
+    for position in BogiePosition::BOTH {
+        let bogie = wagon.bogie(position);
+        let failed = |e: &dyn std::fmt::Display| format!("the {position} bogie: {e}");
+        // Alone on its track, carrying its half of the car body's unbalanced load: the
+        // frame's load the car body in balance puts on it through the secondary
+        // suspension.
+        let mut alone = bogie.clone();
+        let own = bogie.track().map(|t| TrackFollowing {
+            car_body_share: true,
+            ..t.clone()
+        });
+        alone.set_track(own).map_err(|e| failed(&e))?;
+        let centred = initial_state(&alone, &[]).map_err(|e| failed(&e))?;
+        let start = steady_curving(&alone, time, &centred).map_err(|e| failed(&e))?;
+        let offset = bogie_offset(position);
+        x[offset..offset + STATES].copy_from_slice(&start);
+        let free = Body::ALL
+            .into_iter()
+            .filter(|b| !bogie.options().is_fixed(*b));
+        for body in free {
+            for c in Coordinate::ALL {
+                unknowns.push((
+                    offset + position_index(body, c),
+                    offset + velocity_index(body, c),
+                ));
+            }
+            if let Some(spin) = body.spin_index() {
+                unknowns.push((offset + spin, offset + spin));
+            }
+        }
+    }
+    let failed = |e: &dyn std::fmt::Display| {
+        format!(
+            "the wagon's curving state on the track at {} m: {e}",
+            Figure(track.distance_at(wagon.bogie(BogiePosition::Leading).speed(), time))
+        )
+    };
+    // The car body on those bogies: its equations are linear in its positions, and no
+    // contact is on its way, so a Newton step without a stride finds it.
+    let car_body: Vec<(usize, usize)> = car_body_unknowns().collect();
+    let free = Newton {
+        iterations: 20,
+        stride: None,
+    };
+    x = free
+        .solve_system(&rhs_of(wagon, time), x, &car_body)
+        .map_err(|e| failed(&e))?;
+    unknowns.extend(car_body);
+    let newton = Newton {
+        iterations: 100,
+        stride: Some(1e-3),
+    };
+    let first = match newton.solve_system(&rhs_of(wagon, time), x, &unknowns) {
+        Ok(state) => return Ok(state),
+        Err(e) => e,
+    };
+    let not_on_one_curve = || {
+        failed(&format!(
+            "{first}; the wagon is not on one constant curve at t = {} s (a transition or a \
+             section's end lies under it), where a steady curving state would exist",
+            Figure(time)
+        ))
+    };
+    let Some(frozen) = frozen_curve(wagon, time, 1.0) else {
+        return Err(not_on_one_curve());
+    };
+    // Along the continuation from the straight's rest: each step's state the next one's
+    // start, the step halved where Newton's method fails.
+    let (mut state, mut lambda, mut step) = ([0.0; WAGON_STATES], 0.0, 0.125);
+    for position in BogiePosition::BOTH {
+        let offset = bogie_offset(position);
+        let centred = initial_state(wagon.bogie(position), &[]).map_err(|e| failed(&e))?;
+        state[offset..offset + STATES].copy_from_slice(&centred);
+    }
+    while lambda < 1.0 {
+        let next = f64::min(1.0, lambda + step);
+        let Some(scaled) = frozen_curve(wagon, time, next) else {
+            return Err(not_on_one_curve());
+        };
+        let solved = newton.solve_system(&rhs_of(&scaled, time), state, &unknowns);
+        match solved {
+            Ok(s) => {
+                (state, lambda) = (s, next);
+                step = f64::min(2.0 * step, 0.25);
+            }
+            Err(_) if step > 1e-3 => step *= 0.5,
+            Err(_) => break,
+        }
+    }
+    if lambda == 1.0 {
+        return Ok(state);
+    }
+    let settled = settle(frozen, &x, time).map_err(|e| failed(&e))?;
+    newton
+        .solve_system(&rhs_of(wagon, time), settled, &unknowns)
+        .map_err(|e| failed(&format!("from the settled motion: {e}")))
+}
+
+/// The wagon's right-hand side at `time`, its bogies' errors the model's.
+fn rhs_of(
+    wagon: &Wagon,
+    time: f64,
+) -> impl Fn(
+    &[f64; WAGON_STATES],
+    &mut [f64; WAGON_STATES],
+) -> Result<(), crate::bogie::model::ModelError>
+       + '_ {
+    move |s, dx| wagon.derivatives(time, s, dx).map_err(|e| e.error)
+}
+
+/// `wagon` on a constant curve that goes on for ever, the one it is on at `time`, its
+/// curvature and cant scaled by `scale`; `None` when its bodies (the car body, the
+/// frames and the wheelsets) are not all on one constant curve or one straight.
+fn frozen_curve(wagon: &Wagon, time: f64, scale: f64) -> Option<Wagon> {
+    let car_body = wagon.car_body_track(time).ok()??.point;
+    for position in BogiePosition::BOTH {
+        let terms = wagon.bogie(position).track_terms(time).ok()??;
+        let points = [terms.frame, terms.wheelsets[0], terms.wheelsets[1]];
+        let constant = points.iter().all(|p| {
+            p.curvature == car_body.curvature
+                && p.cant == car_body.cant
+                && p.curvature_rate == 0.0
+                && p.cant_rate == 0.0
+        });
+        if !constant {
+            return None;
+        }
+    }
+    if car_body.curvature_rate != 0.0 || car_body.cant_rate != 0.0 {
+        return None;
+    }
+    let curvature = scale * car_body.curvature;
+    let section = if curvature == 0.0 {
+        Section::Straight { length: 1.0 }
+    } else {
+        Section::Curve {
+            length: 1.0,
+            radius: 1.0 / curvature,
+            cant: scale * car_body.cant,
+        }
+    };
+    let wheelbase = 2.0 * wagon.bogie(BogiePosition::Leading).params().b;
+    let alignment = Alignment::new(&[section], wheelbase).ok()?;
+    let track = wagon.track()?;
+    let mut frozen = wagon.clone();
+    frozen
+        .set_track(Some(TrackFollowing {
+            alignment: Arc::new(alignment),
+            // The curving state is the design track's.
+            rails: None,
+            ..track.clone()
+        }))
+        .ok()?;
+    Some(frozen)
+}
+
+/// Integrates `wagon` from `x` at `time` until every velocity is below
+/// [`SETTLED_RATE`] over a second, as the bogie's settling does.
+fn settle(wagon: Wagon, x: &[f64; WAGON_STATES], time: f64) -> Result<[f64; WAGON_STATES], String> {
+    let options = IntegratorOptions {
+        rtol: 1e-9,
+        atol: 1e-9,
+        ..IntegratorOptions::default()
+    };
+    let mut simulation = WagonSimulation::new(wagon, *x, time, Method::default(), options)
+        .map_err(|e| format!("while the motion settled: {e}"))?;
+    let largest = |x: &[f64; WAGON_STATES]| {
+        let bogies = BogiePosition::BOTH.into_iter().flat_map(|p| {
+            Body::ALL
+                .into_iter()
+                .flat_map(move |b| Coordinate::ALL.map(|c| bogie_offset(p) + velocity_index(b, c)))
+        });
+        bogies
+            .chain(car_body_unknowns().map(|(_, rate)| rate))
+            .map(|k| x[k].abs())
+            .fold(0.0f64, f64::max)
+    };
+    let (mut last, mut quiet) = (f64::INFINITY, 0);
+    let result = simulation.run(time + SETTLING_TIME, 0.1, |t, x| {
+        last = largest(x);
+        quiet = if last < SETTLED_RATE && t > time + 1.0 {
+            quiet + 1
+        } else {
+            0
+        };
+        if quiet > 10 {
+            Err(OutputStop::Done)
+        } else {
+            Ok(())
+        }
+    });
+    match result {
+        Err(crate::simulation::wagon::WagonRunError::Stopped { .. }) => Ok(*simulation.state()),
+        Ok(()) => Err(format!(
+            "none found, and the motion did not settle within {} s on this curve (largest \
+             velocity {} at the end): the wagon hunts at this speed here, it has no steady \
+             curving state",
+            Figure(SETTLING_TIME),
+            Figure(last)
+        )),
+        Err(e) => Err(format!("none found, and while the motion settled {e}")),
+    }
+}
