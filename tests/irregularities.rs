@@ -514,3 +514,61 @@ fn the_curving_state_refuses_irregularities() {
         "{stderr}"
     );
 }
+
+/// The co-simulated wagon on irregular rails: each bogie reads its wheelsets' rails from
+/// the file, the car body runs on the design track's alignment, and the run writes the
+/// rails' columns and ends where the wagon as one system ends, within the coupling's
+/// error at 1 ms. The rails move 1 mm sideways at s = 0: the whole wagon follows them.
+#[test]
+fn the_co_simulated_wagon_runs_on_irregular_rails() {
+    let folder = common::scratch_dir("irregularities");
+    let file = folder.join("wagon-rails.csv");
+    std::fs::write(
+        &file,
+        "s,lateral,vertical,cross_level,gauge\n-20,0,0,0,0\n0,1e-3,0,0,0\n200,1e-3,0,0,0\n",
+    )
+    .unwrap();
+    let run = |cosimulated: bool| {
+        let out = folder.join(format!("wagon-rails-{cosimulated}.csv"));
+        let mut args = vec![
+            "vehicle",
+            "simulate",
+            "--speed",
+            "30",
+            "--t-end",
+            "3",
+            "--irregularities",
+            file.to_str().unwrap(),
+            "--output-interval",
+            "0.01",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if cosimulated {
+            args.extend(["--cosim-step", "1e-3"]);
+        }
+        let (ok, _, stderr) = common::bogie(&args);
+        assert!(ok, "{stderr}");
+        let text = std::fs::read_to_string(&out).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+        let last: Vec<f64> = lines
+            .last()
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        (header, last)
+    };
+    let (header, alone) = run(false);
+    let (cosimulated_header, cosimulated) = run(true);
+    assert_eq!(cosimulated_header, header);
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert_eq!(cosimulated[column("trailing.rear.rail.lateral")], 1e-3);
+    for name in ["leading.front.y", "trailing.rear.y", "car_body.y"] {
+        let (a, b) = (cosimulated[column(name)], alone[column(name)]);
+        println!("{name}: co-simulated {a}, as one system {b}");
+        assert!(b > 5e-4, "{name} = {b}: the wagon follows the rails");
+        assert!((a - b).abs() < 1e-3 * b, "{name}: {a} against {b}");
+    }
+}
