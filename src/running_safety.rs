@@ -887,6 +887,20 @@ pub const ONLINE_NAMES: [&str; 8] = [
     "rear.sum_Y_rms_100m",
 ];
 
+/// The largest of each of [`ONLINE_NAMES`]'s figures so far, as an FMU's outputs: of
+/// |Y/Q| and |Σ Y| over their full 2 m windows, of the rms over its full 100 m windows,
+/// the figures the command line judges against the limits; 0 until a window is full.
+pub const PEAK_NAMES: [&str; 8] = [
+    "front.left.Y_over_Q_2m_peak",
+    "front.right.Y_over_Q_2m_peak",
+    "rear.left.Y_over_Q_2m_peak",
+    "rear.right.Y_over_Q_2m_peak",
+    "front.sum_Y_2m_peak",
+    "rear.sum_Y_2m_peak",
+    "front.sum_Y_rms_100m_peak",
+    "rear.sum_Y_rms_100m_peak",
+];
+
 /// The figures a run gives at any moment, for an FMU's outputs: the current 2 m sliding
 /// mean of each wheel's Y/Q and each wheelset's Σ Y, and the current 100 m rms of each
 /// wheelset's Σ Y (about the window's mean), through the [`FORCE_FILTER`], over samples
@@ -904,6 +918,8 @@ pub struct OnlineFigures {
     last: Option<(f64, f64)>,
     /// The grid index k of the next sample, at k · [`ONLINE_INTERVAL`].
     next: u64,
+    /// [`PEAK_NAMES`]'s figures.
+    peaks: [f64; 8],
 }
 
 impl OnlineFigures {
@@ -920,6 +936,7 @@ impl OnlineFigures {
             distance: 0.0,
             last: None,
             next: Self::first_index(t0),
+            peaks: [0.0; 8],
         }
     }
 
@@ -951,12 +968,21 @@ impl OnlineFigures {
             .enumerate()
         {
             let filtered = filter.run(value);
-            window.push(self.distance, filtered);
+            if let Some((mean, _)) = window.push(self.distance, filtered) {
+                self.peaks[k] = self.peaks[k].max(mean.abs());
+            }
             if k >= 4 {
-                self.rms_windows[k - 4].push(self.distance, filtered);
+                if let Some((_, rms)) = self.rms_windows[k - 4].push(self.distance, filtered) {
+                    self.peaks[k + 2] = self.peaks[k + 2].max(rms);
+                }
             }
         }
         self.next += 1;
+    }
+
+    /// The largest figures so far, in the order of [`PEAK_NAMES`].
+    pub fn peaks(&self) -> [f64; 8] {
+        self.peaks
     }
 
     /// The current figures, in the order of [`ONLINE_NAMES`].
@@ -984,6 +1010,7 @@ impl OnlineFigures {
             v,
             self.next as f64,
         ]);
+        out.extend(self.peaks);
         out
     }
 
@@ -1006,16 +1033,18 @@ impl OnlineFigures {
             window.reserve(ONLINE_INTERVAL);
         }
         let tail: Vec<f64> = rest.copied().collect();
-        let [distance, flag, t, v, next] = tail[..] else {
+        let [distance, flag, t, v, next, p0, p1, p2, p3, p4, p5, p6, p7] = tail[..] else {
             return Err(format!(
-                "the stored running-safety figures end with {} numbers, not 5",
+                "the stored running-safety figures end with {} numbers, not 13",
                 tail.len()
             ));
         };
+        let peaks = [p0, p1, p2, p3, p4, p5, p6, p7];
         let whole = next >= 0.0 && next.fract() == 0.0 && next <= 9_007_199_254_740_992.0;
-        if ![distance, t, v].iter().all(|x| x.is_finite())
+        if ![distance, t, v].iter().chain(&peaks).all(|x| x.is_finite())
             || !whole
             || !(flag == 0.0 || flag == 1.0)
+            || peaks.iter().any(|p| *p < 0.0)
         {
             return Err("the stored running-safety figures are not finite".to_string());
         }
@@ -1026,6 +1055,7 @@ impl OnlineFigures {
             distance,
             last: (flag == 1.0).then_some((t, v)),
             next: next as u64,
+            peaks,
         })
     }
 }
@@ -1238,9 +1268,14 @@ mod tests {
         }
         let bits = |m: &OnlineFigures| m.current().map(f64::to_bits);
         assert_eq!(bits(&means), bits(&copy));
+        let peaks = |m: &OnlineFigures| m.peaks().map(f64::to_bits);
+        assert_eq!(peaks(&means), peaks(&copy));
         assert_eq!(means.next_time(), copy.next_time());
         let fault = OnlineFigures::from_values(&values[..values.len() - 7]).unwrap_err();
-        assert!(fault.contains("ends") || fault.contains("not 5"), "{fault}");
+        assert!(
+            fault.contains("ends") || fault.contains("not 13"),
+            "{fault}"
+        );
         let mut nan = values.clone();
         nan[1] = f64::NAN;
         assert!(OnlineFigures::from_values(&nan)
@@ -1256,7 +1291,50 @@ mod tests {
         longer.push(0.0);
         assert!(OnlineFigures::from_values(&longer)
             .unwrap_err()
-            .contains("not 5"));
+            .contains("not 13"));
+        let mut negative = values.clone();
+        let last = negative.len() - 1;
+        negative[last] = -1.0;
+        assert!(OnlineFigures::from_values(&negative)
+            .unwrap_err()
+            .contains("not finite"));
+    }
+
+    /// The peaks are the largest |2 m mean| and 100 m rms over full windows: 0 until the
+    /// run has covered a window; a Y/Q of 0.3 for 10 m and then 0.1 leaves the peak at
+    /// the first (the filter's gain at rest is 1) while the current mean falls to the
+    /// second; a negative Σ Y counts by its size; the rms peaks where its window holds
+    /// the step.
+    #[test]
+    fn the_peaks_keep_the_largest_full_window_figures() {
+        let mut figures = OnlineFigures::new(0.0);
+        let at = |quotient: f64, force: f64| [quotient, 0.0, 0.0, 0.0, force, 0.0];
+        // 40 m/s: 0.04 m a sample, a 2 m window is 50 samples.
+        for _ in 0..40 {
+            figures.sample(40.0, at(0.3, -4e3));
+        }
+        assert_eq!(figures.peaks(), [0.0; 8], "no window full yet");
+        for _ in 40..250 {
+            figures.sample(40.0, at(0.3, -4e3));
+        }
+        let p = figures.peaks();
+        assert!(
+            (p[0] - 0.3).abs() < 1e-9 && (p[4] - 4e3).abs() < 1e-5,
+            "{p:?}"
+        );
+        for _ in 250..3500 {
+            figures.sample(40.0, at(0.1, -1e3));
+        }
+        let (p, now) = (figures.peaks(), figures.current());
+        assert!((now[0] - 0.1).abs() < 1e-9, "{now:?}");
+        assert!(
+            (p[0] - 0.3).abs() < 1e-9 && (p[4] - 4e3).abs() < 1e-5,
+            "{p:?}"
+        );
+        // The first full 100 m window (2500 samples) held 10 m of -4 kN and 90 m of -1 kN:
+        // an rms of 3 kN·√(0.1·0.9) = 900 N (925 N through the filter), today's is none.
+        assert!((p[6] - 900.0).abs() < 50.0 && now[6] < 1.0, "{p:?} {now:?}");
+        assert_eq!([p[1], p[2], p[3], p[5], p[7]], [0.0; 5]);
     }
 
     /// The car body swaying 1 mm at 2 Hz and yawing 0.1 mrad at 1 Hz: above the leading

@@ -831,6 +831,38 @@
     <ScalarVariable name="car_body_share" valueReference="4" causality="parameter" variability="fixed" description="on a track: the frame carries the car body's quasi-static lateral load (m_c/2)(V^2 kappa - g phi_t), as for the spec's car body held in the track-following frame; false when the car_body.* inputs come from CarBody.fmu on the same track, which has the car body's own equations (docs/track.md, eq. (T8)); on the spec's straight it changes nothing">
       <Boolean start="true"/>
     </ScalarVariable>
+    <!-- 198 -->
+    <ScalarVariable name="front.left.Y_over_Q_2m_peak" valueReference="239" causality="output" variability="continuous" description="front wheelset, left wheel: the largest |Y/Q| of its 2 m sliding means (front.left.Y_over_Q_2m) over full windows since the start, every 1 ms sample counted: the figure EN 14363 limits (0.8); 0 until the run has covered 2 m">
+      <Real/>
+    </ScalarVariable>
+    <!-- 199 -->
+    <ScalarVariable name="front.right.Y_over_Q_2m_peak" valueReference="240" causality="output" variability="continuous" description="front wheelset, right wheel: the largest |Y/Q| of its 2 m sliding means over full windows since the start, every 1 ms sample counted; 0 until the run has covered 2 m">
+      <Real/>
+    </ScalarVariable>
+    <!-- 200 -->
+    <ScalarVariable name="rear.left.Y_over_Q_2m_peak" valueReference="241" causality="output" variability="continuous" description="rear wheelset, left wheel: the largest |Y/Q| of its 2 m sliding means over full windows since the start, every 1 ms sample counted; 0 until the run has covered 2 m">
+      <Real/>
+    </ScalarVariable>
+    <!-- 201 -->
+    <ScalarVariable name="rear.right.Y_over_Q_2m_peak" valueReference="242" causality="output" variability="continuous" description="rear wheelset, right wheel: the largest |Y/Q| of its 2 m sliding means over full windows since the start, every 1 ms sample counted; 0 until the run has covered 2 m">
+      <Real/>
+    </ScalarVariable>
+    <!-- 202 -->
+    <ScalarVariable name="front.sum_Y_2m_peak" valueReference="243" causality="output" variability="continuous" description="front wheelset: the largest |Σ Y| of its 2 m sliding means over full windows since the start, every 1 ms sample counted: against Prud'homme's limit; 0 until the run has covered 2 m">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 203 -->
+    <ScalarVariable name="rear.sum_Y_2m_peak" valueReference="244" causality="output" variability="continuous" description="rear wheelset: the largest |Σ Y| of its 2 m sliding means over full windows since the start, every 1 ms sample counted: against Prud'homme's limit; 0 until the run has covered 2 m">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 204 -->
+    <ScalarVariable name="front.sum_Y_rms_100m_peak" valueReference="245" causality="output" variability="continuous" description="front wheelset: the largest 100 m rms of Σ Y over full windows since the start, every 1 ms sample counted: the stability criterion, against half of Prud'homme's limit; 0 until the run has covered 100 m">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 205 -->
+    <ScalarVariable name="rear.sum_Y_rms_100m_peak" valueReference="246" causality="output" variability="continuous" description="rear wheelset: the largest 100 m rms of Σ Y over full windows since the start, every 1 ms sample counted: the stability criterion, against half of Prud'homme's limit; 0 until the run has covered 100 m">
+      <Real unit="N"/>
+    </ScalarVariable>
   </ModelVariables>
   <!-- Outputs: none depends on an input within zero time. Each is the state at the
        communication point; an input set there applies over the next step.
@@ -954,6 +986,14 @@
       <Unknown index="193" dependencies=""/>
       <Unknown index="195" dependencies=""/>
       <Unknown index="196" dependencies=""/>
+      <Unknown index="198" dependencies=""/>
+      <Unknown index="199" dependencies=""/>
+      <Unknown index="200" dependencies=""/>
+      <Unknown index="201" dependencies=""/>
+      <Unknown index="202" dependencies=""/>
+      <Unknown index="203" dependencies=""/>
+      <Unknown index="204" dependencies=""/>
+      <Unknown index="205" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="45"/>
@@ -1069,6 +1109,14 @@
       <Unknown index="193" dependencies=""/>
       <Unknown index="195" dependencies=""/>
       <Unknown index="196" dependencies=""/>
+      <Unknown index="198" dependencies=""/>
+      <Unknown index="199" dependencies=""/>
+      <Unknown index="200" dependencies=""/>
+      <Unknown index="201" dependencies=""/>
+      <Unknown index="202" dependencies=""/>
+      <Unknown index="203" dependencies=""/>
+      <Unknown index="204" dependencies=""/>
+      <Unknown index="205" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

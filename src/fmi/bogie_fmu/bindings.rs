@@ -12,7 +12,7 @@ use crate::bogie::state::{Body, Coordinate};
 use crate::bogie::track_following::{track_quantity_names, GivenRails, TrackFollowing};
 use crate::fmi::bogie_fmu::TRACK_OUTPUTS;
 use crate::integrator::Method;
-use crate::running_safety::ONLINE_NAMES;
+use crate::running_safety::{ONLINE_NAMES, PEAK_NAMES};
 use crate::simulation::track_setup::{with_given_rails, TrackOptions, FMU_PARAMETERS};
 use crate::simulation::InitialState;
 use crate::support::figure::Figure;
@@ -69,7 +69,8 @@ pub enum BogieBinding {
     Track(TrackParameter),
     /// A track quantity: index into [`track_quantity_names`].
     TrackOutput(usize),
-    /// The k-th on-line running-safety figure (`running_safety::ONLINE_NAMES`).
+    /// The k-th on-line running-safety figure (`running_safety::ONLINE_NAMES`, then
+    /// `PEAK_NAMES`).
     SafetyOutput(usize),
     /// A rail input `<front|rear>.rail.<channel>[_rate]`: the wheelset (0 front, 1 rear)
     /// and the index into [`RAIL_INPUTS`].
@@ -195,7 +196,11 @@ fn resolve(name: &str) -> Option<BogieBinding> {
     if let Some(k) = track_quantity_names().iter().position(|n| n == name) {
         return Some(BogieBinding::TrackOutput(k));
     }
-    if let Some(k) = ONLINE_NAMES.iter().position(|n| *n == name) {
+    if let Some(k) = ONLINE_NAMES
+        .iter()
+        .chain(&PEAK_NAMES)
+        .position(|n| *n == name)
+    {
         return Some(BogieBinding::SafetyOutput(k));
     }
     let engine_name = if name == ACTUAL_SPEED { "V" } else { name };

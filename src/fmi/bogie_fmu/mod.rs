@@ -14,7 +14,7 @@ use crate::bogie::model::ModelError;
 use crate::bogie::report::{Snapshot, CONTACT_QUANTITIES, QUANTITY_COUNT};
 use crate::bogie::speed::LOWEST_VALID_SPEED;
 use crate::integrator::IntegrationError;
-use crate::running_safety::{OnlineFigures, ONLINE_NAMES};
+use crate::running_safety::{OnlineFigures, ONLINE_NAMES, PEAK_NAMES};
 use crate::simulation::{low_speed_warning, start_warnings, Simulation, SimulationError};
 use crate::support::figure::Figure;
 use crate::table::{rounded_metres, ContactTable};
@@ -30,7 +30,7 @@ pub struct BogieFmu;
 /// then the on-line running-safety figures.
 pub const OUTPUTS: usize = QUANTITY_COUNT + TRACK_OUTPUTS + SAFETY_OUTPUTS;
 pub const TRACK_OUTPUTS: usize = 3 * crate::bogie::track_following::TRACK_QUANTITIES.len();
-const SAFETY_OUTPUTS: usize = ONLINE_NAMES.len();
+const SAFETY_OUTPUTS: usize = ONLINE_NAMES.len() + PEAK_NAMES.len();
 
 /// A running bogie FMU: the engine's run, and the running-safety figures it gives at
 /// every communication point, sampled within its steps.
@@ -153,7 +153,9 @@ impl FmuModel for BogieFmu {
         if let Some(track) = bogie.track_terms(time).map_err(|e| e.to_string())? {
             out[QUANTITY_COUNT..QUANTITY_COUNT + TRACK_OUTPUTS].copy_from_slice(&track.values());
         }
-        out[QUANTITY_COUNT + TRACK_OUTPUTS..].copy_from_slice(&run.safety.current());
+        let safety = QUANTITY_COUNT + TRACK_OUTPUTS;
+        out[safety..safety + ONLINE_NAMES.len()].copy_from_slice(&run.safety.current());
+        out[safety + ONLINE_NAMES.len()..].copy_from_slice(&run.safety.peaks());
         Ok(out)
     }
 

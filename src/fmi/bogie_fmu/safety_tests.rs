@@ -214,3 +214,49 @@ fn an_fmu_state_carries_the_filters_and_windows() {
     assert_eq!(bits(&first), bits(&again));
     assert!(first.iter().any(|v| *v != 0.0));
 }
+
+/// The peak outputs are the largest of the current figures over the run: stepped every
+/// 1 ms (the samples' own interval) through 2 s of hunting at 135 m/s, each peak is the
+/// largest |2 m mean| (the rms: the largest 100 m rms) the outputs showed once the run
+/// had covered the window, to 1e-9 of itself; the hunting's Σ Y peak exceeds today's
+/// mean; a state carries them.
+#[test]
+fn the_peaks_are_the_largest_figures_the_run_showed() {
+    use crate::running_safety::PEAK_NAMES;
+    let mut instance = started(135.0, &[], "spec");
+    let current: Vec<u32> = ONLINE_NAMES.iter().map(|n| vr(n)).collect();
+    let peaks: Vec<u32> = PEAK_NAMES.iter().map(|n| vr(n)).collect();
+    let (mut t, mut largest) = (0.0, [0.0f64; 8]);
+    let mut now = [0.0; 8];
+    for _ in 0..2000 {
+        assert_eq!(instance.do_step(t, 1e-3), Status::Ok);
+        t += 1e-3;
+        assert_eq!(instance.get_real(&current, &mut now), Status::Ok);
+        // Windows of 2 m and 100 m at 135 m/s: full after 15 ms and 0.74 s.
+        for k in 0..8 {
+            let full = if k < 6 { 0.02 } else { 0.75 };
+            if t > full {
+                largest[k] = largest[k].max(now[k].abs());
+            }
+        }
+    }
+    let mut got = [0.0; 8];
+    assert_eq!(instance.get_real(&peaks, &mut got), Status::Ok);
+    for k in 0..8 {
+        assert!(
+            (got[k] - largest[k]).abs() <= 1e-9 * largest[k] && got[k] > 0.0,
+            "{}: {} against {}",
+            PEAK_NAMES[k],
+            got[k],
+            largest[k]
+        );
+    }
+    assert!(got[4] > 2.0 * now[4].abs(), "{got:?} {now:?}");
+    let saved = instance.get_state();
+    let bytes = instance.serialize(&saved).unwrap();
+    let restored = instance.deserialize(&bytes).unwrap();
+    assert_eq!(instance.set_state(&restored), Status::Ok);
+    let mut again = [0.0; 8];
+    assert_eq!(instance.get_real(&peaks, &mut again), Status::Ok);
+    assert_eq!(again.map(f64::to_bits), got.map(f64::to_bits));
+}
