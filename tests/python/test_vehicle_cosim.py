@@ -522,6 +522,19 @@ def test_on_a_curve_the_engines_cosimulation_is_the_fmpy_master_over_the_fmus(ss
     assert np.abs(fmpy_run(ssp_path, 3.0, 1e-3, 0.01, True, doubled)[:, 1:] - rows[:, 1:]).max() > 1e-4
 
 
+def test_libcosim_runs_the_ssp_on_a_curve_as_the_fmpy_master(ssp_path):
+    """libcosim reads the same start values (`track_start_values`) and runs the wagon into
+    the curve as the FMPy master does with held inputs, within STEP_SEQUENCE_BAR: 3 s at
+    40 m/s over a straight, a transition and a 600 m curve with 0.1 rad of cant."""
+    start = cosim.track_start_values(curve_radius=600.0, cant=0.1, straight=20.0, transition=40.0, speed=40.0)
+    held = fmpy_run(ssp_path, 3.0, 1e-3, 0.01, False, start)
+    lc, _ = libcosim.run_libcosim(ssp_path, 1e-3, 3.0, OUTPUTS, 0.01, start_values=start)
+    difference = np.abs(lc[:, 1:] - held[:, 1:]).max()
+    print(f"libcosim vs FMPy master on a curve, 3 s: {difference:.3e} m")
+    assert difference < STEP_SEQUENCE_BAR
+    assert held[-1, 1] < -1e-3, held[-1]  # outward in the curve
+
+
 def deviations(ssp, bogie_cli, tmp_path, t_end, table=None, contact=True):
     """The largest deviation of the lateral displacements of every body from the
     monolithic wagon's over [0, t_end], both at rtol = atol = 1e-10 so that the
