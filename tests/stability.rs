@@ -153,6 +153,10 @@ fn characteristic_speeds_are_ordered_and_consistent() {
     );
     let (v_c, ramp, v_s, _) = parts(&report);
     assert!(v_s.high < 135.0);
+    // Below the flange cycle's fold nothing hunts: the disturbed start 1 m/s below v_C
+    // decays, so there is no lower branch.
+    let (lower, failed) = &report.lower_branches;
+    assert!(lower.is_empty() && failed.is_none(), "{failed:?}");
     let setup = Setup::default();
     // v_C on this table is a fold of the hunting cycle: the cycle collapses to the
     // centred running.
@@ -225,6 +229,19 @@ fn characteristic_speeds_of_the_project_table() {
     assert_eq!(json["v_C"][0], v_c.low);
     assert_eq!(json["errors"], serde_json::json!({}));
     assert!(ramp.decayed < ramp.collapse);
+    // Below v_C another form of the small cycle hunts (docs/stability.md, "Three
+    // branches of v_C"): the disturbed start 1 m/s below v_C hunts, and its own v_C is
+    // lower still; the JSON names it and the lowest found.
+    let (lower, failed) = &report.lower_branches;
+    assert!(failed.is_none(), "{failed:?}");
+    let first = lower.first().expect("a lower branch below the spec's v_C");
+    println!("lower branches: {:?}", lower.iter().map(|l| [l.low, l.high]).collect::<Vec<_>>());
+    assert_eq!(first.start, v_c.low - 1.0);
+    assert!(first.runs[0].1, "its start hunts: {:?}", first.runs[0]);
+    assert!(first.high < first.start && first.high < v_c.low - 1.0);
+    assert_eq!(json["v_C_lower_branches"][0]["v_C"][1], first.high);
+    let lowest = lower.last().unwrap();
+    assert_eq!(json["v_C_lowest"], serde_json::json!([lowest.low, lowest.high]));
 }
 
 #[test]

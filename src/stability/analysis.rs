@@ -15,7 +15,7 @@ use crate::table::ContactTable;
 
 use super::critical_speeds::{
     critical_speed, lowest_sweep_start, symmetry_breaking_speed, CriticalSpeed, NoSymmetryBreaking,
-    SymmetryBreaking,
+    SymmetryBreaking, NO_CYCLE_AT_START,
 };
 use super::cycles::{growth_rate, settle, Outcome, SettleOptions, Start};
 use super::linear::{hopf_speed, Mode};
@@ -83,6 +83,10 @@ pub struct StabilityReport {
     /// The fold of another branch of cycles the first down-sweep followed, above v_C
     /// (see [`analyse`]) [m/s].
     pub upper_fold: Option<(f64, f64)>,
+    /// Below v_C, the branches of cycles the down-sweep's cycle does not reach, each
+    /// below the one before (see [`lower_branches`]), and why the search for a further
+    /// one failed, if it did. On the straight only (empty on a curve).
+    pub lower_branches: (Vec<CriticalSpeed>, Option<String>),
     pub ramp: Result<RampEstimate, String>,
     /// v_S; `None` on a curve, which breaks the symmetry itself (every cycle there is
     /// asymmetric, about the curving state). A cycle symmetric up to the search's top
@@ -109,6 +113,9 @@ impl StabilityReport {
         }
         if let Err(e) = &self.ramp {
             errors.push(("v_C_ramp", e.as_str()));
+        }
+        if let Some(e) = &self.lower_branches.1 {
+            errors.push(("v_C_lower_branches", e.as_str()));
         }
         if let Some(Err(NoSymmetryBreaking::Failed(e))) = &self.symmetry {
             errors.push(("v_S", e.as_str()));
@@ -350,6 +357,7 @@ pub fn analyse(
             ramp = ramp_from(above_v_s, above_v_s);
         }
     }
+    let mut lower = (Vec::new(), None);
     let mut upper_fold = None;
     if let (Ok(c), Ok(r)) = (&critical.0, &ramp.0) {
         let (lower, seconds) = timed(|| on_the_ramps_branch(setup, table, s, c, r));
@@ -388,10 +396,16 @@ pub fn analyse(
             ramp.0 = again.map_err(|again| format!("{first}; from {lowest_start} m/s: {again}"));
         }
     }
+    if let (false, Ok(c)) = (on_curve, &critical.0) {
+        let (found, seconds) = timed(|| lower_branches(setup, table, s, c));
+        critical.1 += seconds;
+        lower = found;
+    }
     Ok(StabilityReport {
         method: setup.method,
         integrator: setup.integrator,
         collapse: s.settle.collapse,
+        lower_branches: lower,
         hopf,
         modes,
         growth,
@@ -407,6 +421,52 @@ pub fn analyse(
             start.elapsed().as_secs_f64(),
         ],
     })
+}
+
+/// How far below v_C [`lower_branches`] starts \[m/s\].
+pub const LOWER_BRANCH_GAP: f64 = 1.0;
+
+/// The most lower branches [`lower_branches`] looks for.
+pub const MAX_LOWER_BRANCHES: usize = 4;
+
+/// The sweep follows one form of the cycle down, and its v_C is where that form stops
+/// hunting. Another form may hunt below it, unreached from the sweep's states: on the
+/// project's table the tread-jump cycle's (`docs/stability.md`, "Three branches of v_C").
+/// So a further search starts [`LOWER_BRANCH_GAP`] below v_C from the setup's own start
+/// (its disturbance, 1 mm by default): where that start hunts it is on a lower branch,
+/// whose v_C the search gives, and the next search starts below that one; where it
+/// decays (or stays below the hunting threshold), the search ends. The branches found,
+/// highest first, and why a search failed, if one did.
+pub fn lower_branches(
+    setup: &Setup,
+    table: &Arc<ContactTable>,
+    s: &StabilitySettings,
+    critical: &CriticalSpeed,
+) -> (Vec<CriticalSpeed>, Option<String>) {
+    let mut found: Vec<CriticalSpeed> = Vec::new();
+    while found.len() < MAX_LOWER_BRANCHES {
+        let above = found.last().unwrap_or(critical);
+        let start = above.low - LOWER_BRANCH_GAP;
+        if start <= s.scan_low {
+            break;
+        }
+        match critical_speed(
+            setup,
+            table,
+            None,
+            start,
+            start,
+            s.sweep_step,
+            s.bracket,
+            &s.settle,
+        ) {
+            Ok(lower) => found.push(lower),
+            // The start does not hunt: no lower branch from there.
+            Err(e) if e.starts_with(NO_CYCLE_AT_START) => break,
+            Err(e) => return (found, Some(format!("from {start} m/s: {e}"))),
+        }
+    }
+    (found, None)
 }
 
 /// The sweep follows one branch of cycles. Its fold far above the ramp's collapse (more
@@ -463,6 +523,8 @@ impl StabilityReport {
         let rest = serde_json::json!({
             "v_C": critical.map(|c| [c.low, c.high]),
             "v_C_upper_branch_fold": self.upper_fold.map(|f| [f.0, f.1]),
+            "v_C_lower_branches": self.lower_branches.0.iter().map(|l| serde_json::json!({"v_C": [l.low, l.high], "start": l.start})).collect::<Vec<_>>(),
+            "v_C_lowest": critical.map(|c| { let l = self.lower_branches.0.last().unwrap_or(c); [l.low, l.high] }),
             "v_C_ramp": ramp.map(|r| r.collapse),
             "v_C_ramp_decayed": ramp.map(|r| r.decayed),
             "v_S": symmetry.map(|v| [v.low, v.high]),

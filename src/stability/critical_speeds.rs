@@ -77,6 +77,9 @@ pub fn critical_speed(
     )
 }
 
+/// How [`critical_speed_of`]'s error begins when its start's motion does not hunt.
+pub const NO_CYCLE_AT_START: &str = "no hunting cycle at the start speed";
+
 /// [`critical_speed`] of any [`Settling`] model.
 pub fn critical_speed_of<const N: usize, M: Settling<N>>(
     model: &M,
@@ -125,8 +128,7 @@ pub fn critical_speed_of<const N: usize, M: Settling<N>>(
             ),
         };
         return Err(format!(
-            "no hunting cycle at the start speed {start_speed} m/s{higher}: the start's \
-             motion {motion}"
+            "{NO_CYCLE_AT_START} {start_speed} m/s{higher}: the start's motion {motion}"
         ));
     }
     model.settled(start_speed, true, amplitude_of(&first.outcome));

@@ -130,6 +130,20 @@ pub(super) fn characteristic_speeds(args: StabilityArgs) -> Result<(), Failure> 
                 c.low, c.high, c.start
             ))
         );
+        for l in &report.lower_branches.0 {
+            println!(
+                "a lower branch: the disturbed start at {:.3} m/s hunts, on a form of the cycle \
+                 the sweep above does not reach; its v_C in [{:.3}, {:.3}] m/s",
+                l.start, l.low, l.high
+            );
+        }
+        if let (Some(lowest), Ok(_)) = (report.lower_branches.0.last(), &report.critical) {
+            println!(
+                "the lowest speed with hunting found: [{:.3}, {:.3}] m/s (docs/stability.md, \
+                 \"Three branches of v_C\")",
+                lowest.low, lowest.high
+            );
+        }
         println!(
             "ramp from {} m/s: {}",
             report
