@@ -235,13 +235,19 @@ fn characteristic_speeds_of_the_project_table() {
     let (lower, failed) = &report.lower_branches;
     assert!(failed.is_none(), "{failed:?}");
     let first = lower.first().expect("a lower branch below the spec's v_C");
-    println!("lower branches: {:?}", lower.iter().map(|l| [l.low, l.high]).collect::<Vec<_>>());
+    println!(
+        "lower branches: {:?}",
+        lower.iter().map(|l| [l.low, l.high]).collect::<Vec<_>>()
+    );
     assert_eq!(first.start, v_c.low - 1.0);
     assert!(first.runs[0].1, "its start hunts: {:?}", first.runs[0]);
     assert!(first.high < first.start && first.high < v_c.low - 1.0);
     assert_eq!(json["v_C_lower_branches"][0]["v_C"][1], first.high);
     let lowest = lower.last().unwrap();
-    assert_eq!(json["v_C_lowest"], serde_json::json!([lowest.low, lowest.high]));
+    assert_eq!(
+        json["v_C_lowest"],
+        serde_json::json!([lowest.low, lowest.high])
+    );
 }
 
 #[test]

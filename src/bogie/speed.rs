@@ -40,6 +40,26 @@ impl SpeedProfile {
         }
     }
 
+    /// An FMU's speed input `speed` with the master's derivative `rate` over a step from
+    /// `origin`, and the ramp's parameters. Without a derivative the origin is
+    /// irrelevant and left at 0, so that an unchanged input gives an unchanged profile
+    /// (and the integrator is not restarted).
+    pub fn of_input(
+        speed: f64,
+        rate: f64,
+        origin: f64,
+        ramp_acceleration: f64,
+        ramp_start: f64,
+    ) -> Self {
+        Self {
+            initial: speed,
+            rate,
+            rate_origin: if rate == 0.0 { 0.0 } else { origin },
+            ramp_acceleration,
+            ramp_start,
+        }
+    }
+
     /// The spec's ramp: constant `speed` until `start`, then changing at `acceleration`.
     pub fn ramp(speed: f64, acceleration: f64, start: f64) -> Self {
         Self {

@@ -19,7 +19,7 @@ use crate::track::{Alignment, Section};
 /// How long the motion may take to settle \[s\].
 pub const SETTLING_TIME: f64 = 30.0;
 /// Settled: every velocity below this (m/s, rad/s).
-const SETTLED_RATE: f64 = 1e-6;
+pub(crate) const SETTLED_RATE: f64 = 1e-6;
 
 /// Why there is no steady curving state.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -123,6 +123,41 @@ fn frozen_curve(bogie: &Bogie, time: f64, scale: f64) -> Option<Bogie> {
     Some(frozen)
 }
 
+/// Whether a motion sampled every 0.1 s from `start` has settled: the start is at rest,
+/// so settled once at rest again (every velocity below [`SETTLED_RATE`]) after the
+/// motion has had a second, over a whole second of samples.
+pub(crate) struct SettlingWatch {
+    start: f64,
+    quiet: u32,
+    /// The largest velocity of the last sample.
+    pub last: f64,
+}
+
+impl SettlingWatch {
+    pub(crate) fn from(start: f64) -> Self {
+        Self {
+            start,
+            quiet: 0,
+            last: f64::INFINITY,
+        }
+    }
+
+    /// The sample at `t` whose largest velocity is `largest`: done once settled.
+    pub(crate) fn sample(&mut self, t: f64, largest: f64) -> Result<(), OutputStop> {
+        self.last = largest;
+        self.quiet = if largest < SETTLED_RATE && t > self.start + 1.0 {
+            self.quiet + 1
+        } else {
+            0
+        };
+        if self.quiet > 10 {
+            Err(OutputStop::Done)
+        } else {
+            Ok(())
+        }
+    }
+}
+
 /// Integrates `bogie` from `x` at `time` until every velocity is below [`SETTLED_RATE`].
 fn settle(bogie: Bogie, x: &[f64; STATES], time: f64) -> Result<[f64; STATES], CurvingError> {
     let mut simulation = Simulation::new(
@@ -143,26 +178,15 @@ fn settle(bogie: Bogie, x: &[f64; STATES], time: f64) -> Result<[f64; STATES], C
             .flat_map(|&b| Coordinate::ALL.map(|c| x[velocity_index(b, c)].abs()))
             .fold(0.0f64, f64::max)
     };
-    let mut last = f64::INFINITY;
-    // The start is at rest: settled once at rest again after the motion has had a
-    // second, over a whole second of samples.
-    let mut quiet = 0;
+    let mut watch = SettlingWatch::from(time);
     let result = simulation.run(time + SETTLING_TIME, 0.1, |t, x| {
-        last = largest(x);
-        quiet = if last < SETTLED_RATE && t > time + 1.0 {
-            quiet + 1
-        } else {
-            0
-        };
-        if quiet > 10 {
-            Err(OutputStop::Done)
-        } else {
-            Ok(())
-        }
+        watch.sample(t, largest(x))
     });
     match result {
         Err(SimulationError::Stopped { .. }) => Ok(*simulation.state()),
-        Ok(()) => Err(CurvingError::NotSettled { largest_rate: last }),
+        Ok(()) => Err(CurvingError::NotSettled {
+            largest_rate: watch.last,
+        }),
         Err(e) => Err(CurvingError::Derailed(e.to_string())),
     }
 }

@@ -14,17 +14,13 @@ use crate::bogie::equilibrium::Newton;
 use crate::bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
 use crate::bogie::track_following::TrackFollowing;
 use crate::integrator::{IntegratorOptions, Method};
-use crate::simulation::curving::{steady_curving, SETTLING_TIME};
+use crate::simulation::curving::{steady_curving, SettlingWatch, SETTLING_TIME};
 use crate::simulation::initial_state;
 use crate::simulation::wagon::WagonSimulation;
-use crate::simulation::OutputStop;
 use crate::support::figure::Figure;
 use crate::track::{Alignment, Section};
 use crate::vehicle::wagon::{bogie_offset, Wagon, CAR_BODY_OFFSET, WAGON_STATES};
 use crate::vehicle::BogiePosition;
-
-/// Settled: every velocity below this (m/s, rad/s), as the bogie's.
-const SETTLED_RATE: f64 = 1e-6;
 
 /// The car body's unknowns: its five positions (y, z, ψ, φ, θ), each with its rate.
 fn car_body_unknowns() -> impl Iterator<Item = (usize, usize)> {
@@ -195,8 +191,8 @@ fn frozen_curve(wagon: &Wagon, time: f64, scale: f64) -> Option<Wagon> {
     Some(frozen)
 }
 
-/// Integrates `wagon` from `x` at `time` until every velocity is below
-/// [`SETTLED_RATE`] over a second, as the bogie's settling does.
+/// Integrates `wagon` from `x` at `time` until it has settled ([`SettlingWatch`]), as
+/// the bogie's settling does.
 fn settle(wagon: Wagon, x: &[f64; WAGON_STATES], time: f64) -> Result<[f64; WAGON_STATES], String> {
     let options = IntegratorOptions {
         rtol: 1e-9,
@@ -216,19 +212,9 @@ fn settle(wagon: Wagon, x: &[f64; WAGON_STATES], time: f64) -> Result<[f64; WAGO
             .map(|k| x[k].abs())
             .fold(0.0f64, f64::max)
     };
-    let (mut last, mut quiet) = (f64::INFINITY, 0);
+    let mut watch = SettlingWatch::from(time);
     let result = simulation.run(time + SETTLING_TIME, 0.1, |t, x| {
-        last = largest(x);
-        quiet = if last < SETTLED_RATE && t > time + 1.0 {
-            quiet + 1
-        } else {
-            0
-        };
-        if quiet > 10 {
-            Err(OutputStop::Done)
-        } else {
-            Ok(())
-        }
+        watch.sample(t, largest(x))
     });
     match result {
         Err(crate::simulation::wagon::WagonRunError::Stopped { .. }) => Ok(*simulation.state()),
@@ -237,7 +223,7 @@ fn settle(wagon: Wagon, x: &[f64; WAGON_STATES], time: f64) -> Result<[f64; WAGO
              velocity {} at the end): the wagon hunts at this speed here, it has no steady \
              curving state",
             Figure(SETTLING_TIME),
-            Figure(last)
+            Figure(watch.last)
         )),
         Err(e) => Err(format!("none found, and while the motion settled {e}")),
     }

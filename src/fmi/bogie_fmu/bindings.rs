@@ -256,17 +256,16 @@ pub fn body_slot(body: Body) -> usize {
 }
 
 impl BogieSettings {
-    /// The speed profile for a step starting at `origin` with input derivative `rate`.
-    /// Without a derivative the origin is irrelevant and left at 0, so that an unchanged
-    /// input gives an unchanged profile (and the integrator is not restarted).
+    /// The speed profile for a step starting at `origin` with input derivative `rate`
+    /// ([`SpeedProfile::of_input`]).
     pub fn speed_profile(&self, rate: f64, origin: f64) -> SpeedProfile {
-        SpeedProfile {
-            initial: self.speed,
+        SpeedProfile::of_input(
+            self.speed,
             rate,
-            rate_origin: if rate == 0.0 { 0.0 } else { origin },
-            ramp_acceleration: self.ramp_acceleration,
-            ramp_start: self.ramp_start_time,
-        }
+            origin,
+            self.ramp_acceleration,
+            self.ramp_start_time,
+        )
     }
 
     /// The car body's motion for a step starting at `origin` with input derivatives

@@ -140,16 +140,10 @@ pub struct CarBodySettings {
 }
 
 impl CarBodySettings {
-    /// The speed profile for a step from `origin` with the input derivative `rate`;
-    /// without one the origin is left at 0, as the bogie's is.
+    /// The speed profile for a step from `origin` with the input derivative `rate`
+    /// ([`SpeedProfile::of_input`]), as the bogie's.
     pub fn speed_profile(&self, rate: f64, origin: f64) -> SpeedProfile {
-        SpeedProfile {
-            initial: self.speed,
-            rate,
-            rate_origin: if rate == 0.0 { 0.0 } else { origin },
-            ramp_acceleration: self.track[5],
-            ramp_start: self.track[6],
-        }
+        SpeedProfile::of_input(self.speed, rate, origin, self.track[5], self.track[6])
     }
 
     /// The car body's track from `start_time` on, as the bogie FMU's parameters of the
