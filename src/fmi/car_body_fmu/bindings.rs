@@ -259,7 +259,11 @@ impl FmuSettings for CarBodySettings {
         match binding {
             CarBodyBinding::Speed => self.speed = x,
             CarBodyBinding::Track(k) => self.track[k] = x,
-            CarBodyBinding::TrackFile => unreachable!("a track file is a String"),
+            CarBodyBinding::TrackFile => {
+                return Err(format!(
+                    "{value:?} cannot be written to the track file's path"
+                ))
+            }
             CarBodyBinding::Parameter(i) => self
                 .params
                 .assign(CarBodyParameters::NAMES[i], x)
