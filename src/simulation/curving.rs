@@ -14,7 +14,7 @@ use crate::bogie::track_following::TrackFollowing;
 use crate::integrator::{IntegratorOptions, Method};
 use crate::simulation::{OutputStop, Simulation, SimulationError};
 use crate::support::figure::Figure;
-use crate::track::{Alignment, Section};
+use crate::track::{Alignment, Section, TrackPoint};
 
 /// How long the motion may take to settle \[s\].
 pub const SETTLING_TIME: f64 = 30.0;
@@ -99,27 +99,9 @@ fn frozen_curve(bogie: &Bogie, time: f64, scale: f64) -> Option<Bogie> {
     if !constant {
         return None;
     }
-    let curvature = scale * terms.frame.curvature;
-    let section = if curvature == 0.0 {
-        Section::Straight { length: 1.0 }
-    } else {
-        Section::Curve {
-            length: 1.0,
-            radius: 1.0 / curvature,
-            cant: scale * terms.frame.cant,
-        }
-    };
-    let alignment = Alignment::new(&[section], 2.0 * bogie.params().b).ok()?;
-    let track = bogie.track()?;
+    let track = frozen_track(bogie.track()?, &terms.frame, scale, 2.0 * bogie.params().b)?;
     let mut frozen = bogie.clone();
-    frozen
-        .set_track(Some(TrackFollowing {
-            alignment: Arc::new(alignment),
-            // The curving state is the design track's.
-            rails: None,
-            ..track.clone()
-        }))
-        .ok()?;
+    frozen.set_track(Some(track)).ok()?;
     Some(frozen)
 }
 
@@ -156,6 +138,33 @@ impl SettlingWatch {
             Ok(())
         }
     }
+}
+
+/// `track` with its alignment replaced by a constant curve that goes on for ever, of the
+/// curvature and cant at `point` scaled by `scale`, and no irregularities (the curving
+/// state is the design track's); `None` where no such alignment is valid.
+pub(crate) fn frozen_track(
+    track: &TrackFollowing,
+    point: &TrackPoint,
+    scale: f64,
+    wheelbase: f64,
+) -> Option<TrackFollowing> {
+    let curvature = scale * point.curvature;
+    let section = if curvature == 0.0 {
+        Section::Straight { length: 1.0 }
+    } else {
+        Section::Curve {
+            length: 1.0,
+            radius: 1.0 / curvature,
+            cant: scale * point.cant,
+        }
+    };
+    let alignment = Alignment::new(&[section], wheelbase).ok()?;
+    Some(TrackFollowing {
+        alignment: Arc::new(alignment),
+        rails: None,
+        ..track.clone()
+    })
 }
 
 /// Integrates `bogie` from `x` at `time` until every velocity is below [`SETTLED_RATE`].

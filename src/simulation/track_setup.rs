@@ -73,6 +73,22 @@ pub const FMU_PARAMETERS: OptionNames = OptionNames {
 };
 
 impl TrackOptions {
+    /// The options an FMU's track parameters give: the `track` file's path (empty:
+    /// none) and `curve_radius` (0: none), `cant`, `transition`, `straight`,
+    /// `track_start`.
+    pub fn of_fmu(file: &str, [radius, cant, transition, straight, start]: [f64; 5]) -> Self {
+        Self {
+            file: (!file.is_empty()).then(|| PathBuf::from(file)),
+            curve_radius: (radius != 0.0).then_some(radius),
+            cant,
+            transition,
+            straight,
+            start: Some(start),
+            irregularities: None,
+            seed: None,
+        }
+    }
+
     /// The track for a bogie of `params` starting at `start_time`; `None` for the spec's
     /// straight, perfect track. Every fault is named with `names`.
     pub fn following(

@@ -8,17 +8,14 @@
 //! continuation from the straight; where that fails, the motion let settle on the same
 //! curve and Newton's method finishing from there.
 
-use std::sync::Arc;
-
 use crate::bogie::equilibrium::Newton;
 use crate::bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
 use crate::bogie::track_following::TrackFollowing;
 use crate::integrator::{IntegratorOptions, Method};
-use crate::simulation::curving::{steady_curving, SettlingWatch, SETTLING_TIME};
+use crate::simulation::curving::{frozen_track, steady_curving, SettlingWatch, SETTLING_TIME};
 use crate::simulation::initial_state;
 use crate::simulation::wagon::WagonSimulation;
 use crate::support::figure::Figure;
-use crate::track::{Alignment, Section};
 use crate::vehicle::wagon::{bogie_offset, Wagon, CAR_BODY_OFFSET, WAGON_STATES};
 use crate::vehicle::BogiePosition;
 
@@ -166,28 +163,10 @@ fn frozen_curve(wagon: &Wagon, time: f64, scale: f64) -> Option<Wagon> {
     if car_body.curvature_rate != 0.0 || car_body.cant_rate != 0.0 {
         return None;
     }
-    let curvature = scale * car_body.curvature;
-    let section = if curvature == 0.0 {
-        Section::Straight { length: 1.0 }
-    } else {
-        Section::Curve {
-            length: 1.0,
-            radius: 1.0 / curvature,
-            cant: scale * car_body.cant,
-        }
-    };
     let wheelbase = 2.0 * wagon.bogie(BogiePosition::Leading).params().b;
-    let alignment = Alignment::new(&[section], wheelbase).ok()?;
-    let track = wagon.track()?;
+    let track = frozen_track(wagon.track()?, &car_body, scale, wheelbase)?;
     let mut frozen = wagon.clone();
-    frozen
-        .set_track(Some(TrackFollowing {
-            alignment: Arc::new(alignment),
-            // The curving state is the design track's.
-            rails: None,
-            ..track.clone()
-        }))
-        .ok()?;
+    frozen.set_track(Some(track)).ok()?;
     Some(frozen)
 }
 

@@ -1,7 +1,7 @@
 //! What each variable of `fmus/CooperriderBogie/modelDescription.xml` means to the engine, and the
 //! settings the FMU's parameters and inputs write to.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 use crate::bogie::car_body_port::{CarBodyInput, CarBodyMotion};
@@ -276,17 +276,7 @@ impl BogieSettings {
 
     /// The track options these settings describe.
     pub fn track_options(&self) -> TrackOptions {
-        let [radius, cant, transition, straight, start] = self.track;
-        TrackOptions {
-            file: (!self.track_file.is_empty()).then(|| PathBuf::from(&self.track_file)),
-            curve_radius: (radius != 0.0).then_some(radius),
-            cant,
-            transition,
-            straight,
-            start: Some(start),
-            irregularities: None,
-            seed: None,
-        }
+        TrackOptions::of_fmu(&self.track_file, self.track)
     }
 
     /// The rails the inputs give for a step from `time`, linear in time at their rates.

@@ -1,8 +1,6 @@
 //! What each variable of `fmus/CarBody/modelDescription.xml` means to the car body, and
 //! the settings its parameters and inputs write to.
 
-use std::path::PathBuf;
-
 use crate::bogie::car_body_port::{CarBodyLoads, CarBodyMotion};
 use crate::bogie::speed::SpeedProfile;
 use crate::fmi::description::{Causality, Kind, Variability, Variable};
@@ -153,16 +151,10 @@ impl CarBodySettings {
     /// by each bogie FMU's wheelbase there, not here.
     pub fn on_track(&self, start_time: f64) -> Result<Option<CarBodyOnTrack>, String> {
         let [radius, cant, transition, straight, start, _, _, g, height] = self.track;
-        let options = TrackOptions {
-            file: (!self.track_file.is_empty()).then(|| PathBuf::from(&self.track_file)),
-            curve_radius: (radius != 0.0).then_some(radius),
-            cant,
-            transition,
-            straight,
-            start: Some(start),
-            irregularities: None,
-            seed: None,
-        };
+        let options = TrackOptions::of_fmu(
+            &self.track_file,
+            [radius, cant, transition, straight, start],
+        );
         let Some(track) = options.following_with_wheelbase(&FMU_PARAMETERS, 0.0, start_time)?
         else {
             return Ok(None);
