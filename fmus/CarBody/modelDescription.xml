@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="CarBody"
-  guid="{21aa4653-0501-4709-a09e-ff9e1edd4e14}"
+  guid="{53405270-d19e-45f4-9170-997dd3977b7d}"
   description="Rigid car body of a four-axle wagon (lateral, vertical, yaw, roll, pitch; 10 states) carried by two Cooperrider bogies at +l and -l: inputs each bogie's secondary-suspension loads, outputs the motion at each bogie's reference point; each communication step integrated in closed form (docs/vehicle.md)"
   version="0.1.0"
   generationTool="cooperrider-bogie (hand-written modelDescription.xml)"
@@ -239,7 +239,7 @@
       <Real unit="m" start="1.1596"/>
     </ScalarVariable>
     <!-- 51 -->
-    <ScalarVariable name="track" valueReference="0" causality="parameter" variability="fixed" description="path of a track file (JSON: straights, transitions, curves with cant; docs/track.md), absolute or relative to the working directory; empty: no track file; the car body takes its alignment (irregularities are the rails under the bogies' wheelsets)">
+    <ScalarVariable name="track" valueReference="58" causality="parameter" variability="fixed" description="path of a track file (JSON: straights, transitions, curves with cant; docs/track.md), absolute or relative to the working directory; empty: no track file; the car body takes its alignment (irregularities are the rails under the bogies' wheelsets)">
       <String start=""/>
     </ScalarVariable>
     <!-- 52 -->
@@ -273,6 +273,10 @@
     <!-- 59 -->
     <ScalarVariable name="centre_of_mass.cant" valueReference="57" causality="output" variability="continuous" description="the track's cant at the car body's centre (0 without a track)">
       <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 60 -->
+    <ScalarVariable name="time" valueReference="59" causality="independent" variability="continuous" description="simulation time">
+      <Real unit="s"/>
     </ScalarVariable>
   </ModelVariables>
   <!-- Outputs: none depends on an input within zero time. Each is the state at the

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="CooperriderBogie"
-  guid="{26e4a926-fa6b-4893-85d4-7ddc2455b44c}"
+  guid="{947ca72c-6286-44eb-a3fe-14497a672853}"
   description="Cooperrider bogie (frame + two wheelsets, 26 states) of a four-axle wagon on straight perfect track: Hertz normal forces, Kalker creep saturated by Shen-Hedrick-Elkins, RSGEO contact table, internal adaptive integrators (Dormand-Prince 5(4) by default, Tsitouras 5(4), Rosenbrock-W ROS34PW2); car-body ports at the secondary suspension"
   version="0.1.0"
   generationTool="cooperrider-bogie (hand-written modelDescription.xml)"
@@ -576,47 +576,47 @@
       <Real unit="N"/>
     </ScalarVariable>
     <!-- 134 -->
-    <ScalarVariable name="accepted_steps" valueReference="0" causality="output" variability="discrete" description="accepted steps of the internal integrator">
+    <ScalarVariable name="accepted_steps" valueReference="247" causality="output" variability="discrete" description="accepted steps of the internal integrator">
       <Integer/>
     </ScalarVariable>
     <!-- 135 -->
-    <ScalarVariable name="rejected_steps" valueReference="1" causality="output" variability="discrete" description="rejected steps of the internal integrator">
+    <ScalarVariable name="rejected_steps" valueReference="248" causality="output" variability="discrete" description="rejected steps of the internal integrator">
       <Integer/>
     </ScalarVariable>
     <!-- 136 -->
-    <ScalarVariable name="rhs_evaluations" valueReference="2" causality="output" variability="discrete" description="right-hand-side evaluations of the internal integrator">
+    <ScalarVariable name="rhs_evaluations" valueReference="249" causality="output" variability="discrete" description="right-hand-side evaluations of the internal integrator">
       <Integer/>
     </ScalarVariable>
     <!-- 137 -->
-    <ScalarVariable name="contact_forces" valueReference="0" causality="parameter" variability="fixed" description="wheel/rail contact forces on">
+    <ScalarVariable name="contact_forces" valueReference="250" causality="parameter" variability="fixed" description="wheel/rail contact forces on">
       <Boolean start="true"/>
     </ScalarVariable>
     <!-- 138 -->
-    <ScalarVariable name="fix_front" valueReference="1" causality="parameter" variability="fixed" description="hold the front wheelset fixed at its initial state">
+    <ScalarVariable name="fix_front" valueReference="251" causality="parameter" variability="fixed" description="hold the front wheelset fixed at its initial state">
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- 139 -->
-    <ScalarVariable name="fix_rear" valueReference="2" causality="parameter" variability="fixed" description="hold the rear wheelset fixed">
+    <ScalarVariable name="fix_rear" valueReference="252" causality="parameter" variability="fixed" description="hold the rear wheelset fixed">
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- 140 -->
-    <ScalarVariable name="fix_frame" valueReference="3" causality="parameter" variability="fixed" description="hold the frame fixed">
+    <ScalarVariable name="fix_frame" valueReference="253" causality="parameter" variability="fixed" description="hold the frame fixed">
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- 141 -->
-    <ScalarVariable name="contact_table" valueReference="0" causality="parameter" variability="fixed" description="path of an RSGEO contact table; empty: the table in the FMU's resources/">
+    <ScalarVariable name="contact_table" valueReference="254" causality="parameter" variability="fixed" description="path of an RSGEO contact table; empty: the table in the FMU's resources/">
       <String start=""/>
     </ScalarVariable>
     <!-- 142 -->
-    <ScalarVariable name="max_internal_steps" valueReference="3" causality="parameter" variability="tunable" description="budget of internal integrator steps for one fmi2DoStep; beyond it the step ends with fmi2Discard at the last accepted time">
+    <ScalarVariable name="max_internal_steps" valueReference="255" causality="parameter" variability="tunable" description="budget of internal integrator steps for one fmi2DoStep; beyond it the step ends with fmi2Discard at the last accepted time">
       <Integer min="1" start="500000"/>
     </ScalarVariable>
     <!-- 143 -->
-    <ScalarVariable name="initial_state" valueReference="1" causality="parameter" variability="fixed" description="initial state rule: 'spec' (wheelsets at the centred static height z0, all else zero, plus the disturbances; the published runs), 'quasi-static' (heights and rolls of wheelsets and frame in quasi-static equilibrium at the disturbed lateral positions and yaws) or 'curving' (every position and spin in equilibrium with the track at the start, the steady curving state in a curve, plus the disturbances)">
+    <ScalarVariable name="initial_state" valueReference="256" causality="parameter" variability="fixed" description="initial state rule: 'spec' (wheelsets at the centred static height z0, all else zero, plus the disturbances; the published runs), 'quasi-static' (heights and rolls of wheelsets and frame in quasi-static equilibrium at the disturbed lateral positions and yaws) or 'curving' (every position and spin in equilibrium with the track at the start, the steady curving state in a curve, plus the disturbances)">
       <String start="spec"/>
     </ScalarVariable>
     <!-- 144 -->
-    <ScalarVariable name="integration_method" valueReference="2" causality="parameter" variability="fixed" description="the internal integrator: 'dopri5' (Dormand-Prince 5(4), ode45, the published results; the default), 'tsit5' (Tsitouras 5(4)) or 'ros34pw2' (the Rosenbrock-W method ROS34PW2 of order 3 with a reused finite-difference Jacobian); rel_tol and abs_tol apply to each">
+    <ScalarVariable name="integration_method" valueReference="257" causality="parameter" variability="fixed" description="the internal integrator: 'dopri5' (Dormand-Prince 5(4), ode45, the published results; the default), 'tsit5' (Tsitouras 5(4)) or 'ros34pw2' (the Rosenbrock-W method ROS34PW2 of order 3 with a reused finite-difference Jacobian); rel_tol and abs_tol apply to each">
       <String start="dopri5"/>
     </ScalarVariable>
     <!-- 145 -->
@@ -668,7 +668,7 @@
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- 157 -->
-    <ScalarVariable name="track" valueReference="3" causality="parameter" variability="fixed" description="path of a track file (JSON: straights, transitions, curves with cant; docs/track.md), absolute or relative to the working directory; empty: no track file">
+    <ScalarVariable name="track" valueReference="258" causality="parameter" variability="fixed" description="path of a track file (JSON: straights, transitions, curves with cant; docs/track.md), absolute or relative to the working directory; empty: no track file">
       <String start=""/>
     </ScalarVariable>
     <!-- 158 -->
@@ -816,7 +816,7 @@
       <Real unit="N"/>
     </ScalarVariable>
     <!-- 194 -->
-    <ScalarVariable name="dampers" valueReference="4" causality="parameter" variability="fixed" description="path of a dampers file (JSON: force-velocity curves, a table or a blow-off law, in place of the linear D1, D2, D3; docs/vehicle.md, Nonlinear dampers), absolute or relative to the working directory; empty: the spec's linear dampers">
+    <ScalarVariable name="dampers" valueReference="259" causality="parameter" variability="fixed" description="path of a dampers file (JSON: force-velocity curves, a table or a blow-off law, in place of the linear D1, D2, D3; docs/vehicle.md, Nonlinear dampers), absolute or relative to the working directory; empty: the spec's linear dampers">
       <String start=""/>
     </ScalarVariable>
     <!-- 195 -->
@@ -828,7 +828,7 @@
       <Real unit="N"/>
     </ScalarVariable>
     <!-- 197 -->
-    <ScalarVariable name="car_body_share" valueReference="4" causality="parameter" variability="fixed" description="on a track: the frame carries the car body's quasi-static lateral load (m_c/2)(V^2 kappa - g phi_t), as for the spec's car body held in the track-following frame; false when the car_body.* inputs come from CarBody.fmu on the same track, which has the car body's own equations (docs/track.md, eq. (T8)); on the spec's straight it changes nothing">
+    <ScalarVariable name="car_body_share" valueReference="260" causality="parameter" variability="fixed" description="on a track: the frame carries the car body's quasi-static lateral load (m_c/2)(V^2 kappa - g phi_t), as for the spec's car body held in the track-following frame; false when the car_body.* inputs come from CarBody.fmu on the same track, which has the car body's own equations (docs/track.md, eq. (T8)); on the spec's straight it changes nothing">
       <Boolean start="true"/>
     </ScalarVariable>
     <!-- 198 -->
@@ -862,6 +862,10 @@
     <!-- 205 -->
     <ScalarVariable name="rear.sum_Y_rms_100m_peak" valueReference="246" causality="output" variability="continuous" description="rear wheelset: the largest 100 m rms of Σ Y over full windows since the start, every 1 ms sample counted: the stability criterion, against half of Prud'homme's limit; 0 until the run has covered 100 m">
       <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 206 -->
+    <ScalarVariable name="time" valueReference="261" causality="independent" variability="continuous" description="simulation time">
+      <Real unit="s"/>
     </ScalarVariable>
   </ModelVariables>
   <!-- Outputs: none depends on an input within zero time. Each is the state at the

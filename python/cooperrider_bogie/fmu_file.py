@@ -29,7 +29,9 @@ def checked_model_description(path):
         raise FmuFault(f"cannot be read ({type(e).__name__}: {e})") from None
     if md.coSimulation is None:
         raise FmuFault("is no co-simulation FMU")
-    binary = f"binaries/{fmpy.platform}/{md.coSimulation.modelIdentifier}{fmpy.sharedLibraryExtension}"
+    # FMI 3.0 names a platform by its tuple (x86_64-linux), FMI 2.0 by its folder (linux64).
+    folder = fmpy.platform_tuple if md.fmiVersion.startswith("3.") else fmpy.platform
+    binary = f"binaries/{folder}/{md.coSimulation.modelIdentifier}{fmpy.sharedLibraryExtension}"
     with zipfile.ZipFile(path) as z:
         binaries = sorted(n for n in z.namelist() if n.startswith("binaries/") and not n.endswith("/"))
     if binary not in binaries:

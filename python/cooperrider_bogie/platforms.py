@@ -10,7 +10,7 @@ the crate's own release build. The cross builds use Debian's own Rust (`rustc-we
 - aarch64 Linux, for `aarch64-unknown-linux-gnu`, with Debian's precompiled standard
   library for arm64 (`libstd-rust-web-dev:arm64`) and the aarch64 cross gcc; run under
   qemu-user in the tests. FMI 2.0 names no folder for it (its `linux64` is x86-64's), so
-  no FMI 2.0 FMU carries it: the tests check that it computes the x86-64 numbers.
+  only the FMI 3.0 FMUs carry it (`aarch64-linux`).
 
 What they compile is kept in a cache outside the work tree, so that only the first
 build on a machine compiles the dependencies (and Windows' standard library).
@@ -21,6 +21,7 @@ Where the tools are missing, the build installs them with apt-get when it runs a
 
 import os
 import pathlib
+import platform
 import shutil
 import subprocess
 import sys
@@ -47,15 +48,21 @@ AARCH64_SYSROOT = pathlib.Path("/usr/aarch64-linux-gnu")
 
 @dataclass(frozen=True)
 class Platform:
-    name: str  # the FMI 2.0 folder under binaries/
+    name: str  # its name for --platforms: the FMI 2.0 folder under binaries/ where it has one
     suffix: str  # the binary's file suffix
     cargo_library: str  # the library's name as cargo writes it
+    fmi3: str  # the FMI 3.0 platform tuple, its folder under binaries/
+    fmi2: bool = True  # whether FMI 2.0 has a folder for it
 
 
-LINUX64 = Platform("linux64", ".so", "libcooperrider_bogie.so")
-DARWIN64 = Platform("darwin64", ".dylib", "libcooperrider_bogie.dylib")
-WIN64 = Platform("win64", ".dll", "cooperrider_bogie.dll")
-PLATFORMS = {p.name: p for p in (LINUX64, DARWIN64, WIN64)}
+LINUX64 = Platform("linux64", ".so", "libcooperrider_bogie.so", "x86_64-linux")
+DARWIN64 = Platform("darwin64", ".dylib", "libcooperrider_bogie.dylib",
+                    "aarch64-darwin" if platform.machine() == "arm64" else "x86_64-darwin")
+WIN64 = Platform("win64", ".dll", "cooperrider_bogie.dll", "x86_64-windows")
+# FMI 2.0's linux64 is x86-64's: an aarch64 Linux binary goes into the FMI 3.0 FMUs only.
+AARCH64_LINUX = Platform("aarch64-linux", ".so", "libcooperrider_bogie.so", "aarch64-linux",
+                         fmi2=False)
+PLATFORMS = {p.name: p for p in (LINUX64, DARWIN64, WIN64, AARCH64_LINUX)}
 
 
 def native() -> Platform:
@@ -239,9 +246,11 @@ def build_windows_command_line(say) -> pathlib.Path:
 
 
 def build_aarch64_library(say) -> pathlib.Path:
-    """Builds the FMI library for aarch64 Linux (for the tests: no FMI 2.0 folder takes
-    it) and returns the shared object, as `build_windows_library`."""
-    return AARCH64.build(["--lib"], LINUX64.cargo_library, say)
+    """Builds the FMI library for aarch64 Linux (for the FMI 3.0 FMUs: no FMI 2.0 folder
+    takes it) and returns the shared object, as `build_windows_library`."""
+    say(f"building the aarch64-linux library (cargo build --target {AARCH64_TARGET}; "
+        f"cache {AARCH64.cache()})")
+    return AARCH64.build(["--lib"], AARCH64_LINUX.cargo_library, say)
 
 
 def main():

@@ -45,9 +45,78 @@ pub enum Call {
 
 use Phase::{Error, InitializationMode, Instantiated, StepComplete, StepFailed, Terminated};
 
+/// The version of the standard an instance is driven through. The state machine is the
+/// same for both (FMI 3.0's Step Mode is FMI 2.0's stepComplete); the functions' names in
+/// the messages differ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Standard {
+    Fmi2,
+    Fmi3,
+}
+
+/// The functions that messages name and that [`Call`] does not list, because every phase
+/// allows them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Function {
+    Instantiate,
+    SetDebugLogging,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    SetString,
+    SetFmuState,
+    SerializeFmuState,
+    DeserializeFmuState,
+}
+
+impl Function {
+    /// The function's name in the C API of `standard`.
+    pub const fn name(self, standard: Standard) -> &'static str {
+        let fmi3 = matches!(standard, Standard::Fmi3);
+        match self {
+            Self::Instantiate if fmi3 => "fmi3InstantiateCoSimulation",
+            Self::Instantiate => "fmi2Instantiate",
+            Self::SetDebugLogging if fmi3 => "fmi3SetDebugLogging",
+            Self::SetDebugLogging => "fmi2SetDebugLogging",
+            Self::SetReal if fmi3 => "fmi3SetFloat64",
+            Self::SetReal => "fmi2SetReal",
+            Self::SetInteger if fmi3 => "fmi3SetInt32",
+            Self::SetInteger => "fmi2SetInteger",
+            Self::SetBoolean if fmi3 => "fmi3SetBoolean",
+            Self::SetBoolean => "fmi2SetBoolean",
+            Self::SetString if fmi3 => "fmi3SetString",
+            Self::SetString => "fmi2SetString",
+            Self::SetFmuState if fmi3 => "fmi3SetFMUState",
+            Self::SetFmuState => "fmi2SetFMUstate",
+            Self::SerializeFmuState if fmi3 => "fmi3SerializeFMUState",
+            Self::SerializeFmuState => "fmi2SerializeFMUstate",
+            Self::DeserializeFmuState if fmi3 => "fmi3DeserializeFMUState",
+            Self::DeserializeFmuState => "fmi2DeSerializeFMUstate",
+        }
+    }
+}
+
 impl Call {
-    /// The function's name in the C API, as messages give it.
-    pub const fn name(self) -> &'static str {
+    /// The function's name in the C API of `standard`, as messages give it. FMI 3.0 has
+    /// no setup call (fmi3EnterInitializationMode takes its arguments), no input
+    /// derivatives and no status queries (fmi3DoStep returns what they told): those keep
+    /// their FMI 2.0 names, and the FMI 3.0 layer never makes them.
+    pub const fn name(self, standard: Standard) -> &'static str {
+        if let Standard::Fmi3 = standard {
+            match self {
+                Self::SetupExperiment | Self::EnterInitializationMode => {
+                    return "fmi3EnterInitializationMode"
+                }
+                Self::ExitInitializationMode => return "fmi3ExitInitializationMode",
+                Self::Terminate => return "fmi3Terminate",
+                Self::DoStep => return "fmi3DoStep",
+                Self::GetReal => return "fmi3GetFloat64",
+                Self::GetInteger => return "fmi3GetInt32",
+                Self::GetBoolean => return "fmi3GetBoolean",
+                Self::GetString => return "fmi3GetString",
+                _ => {}
+            }
+        }
         match self {
             Self::SetupExperiment => "fmi2SetupExperiment",
             Self::EnterInitializationMode => "fmi2EnterInitializationMode",

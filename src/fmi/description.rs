@@ -81,6 +81,14 @@ impl ModelDescription {
             .find(|v| v.kind == kind && v.value_reference == vr)
     }
 
+    /// The variables the model serves: all but the independent variable `time`, which
+    /// the FMI layer serves from the run's clock.
+    pub fn model_variables(&self) -> impl Iterator<Item = &'static Variable> + '_ {
+        self.variables
+            .iter()
+            .filter(|v| v.causality != Causality::Independent)
+    }
+
     /// The variable called `name`.
     pub fn by_name(&self, name: &str) -> Option<&'static Variable> {
         self.variables.iter().find(|v| v.name == name)

@@ -10,7 +10,8 @@ use std::path::PathBuf;
 use crate::support::figure::Figure;
 
 pub use super::calling_sequence::Phase;
-use super::calling_sequence::{settable, Call};
+pub use super::calling_sequence::Standard;
+use super::calling_sequence::{settable, Call, Function};
 use super::description::{Causality, Kind, ModelDescription, Variable, ALL};
 use super::fmu_state;
 use super::model::{
@@ -260,6 +261,9 @@ impl<M: FmuModel> Core<M> {
 /// The variable and binding behind each value reference, per type.
 struct Bindings<B> {
     by_kind: [Vec<Option<(&'static Variable, B)>>; 4],
+    /// The value reference of the independent variable (`time`), which the instance
+    /// serves itself.
+    time: Option<u32>,
 }
 
 fn kind_slot(kind: Kind) -> usize {
@@ -277,7 +281,12 @@ impl<B: Copy> Bindings<B> {
         bind: impl Fn(&Variable) -> Result<B, String>,
     ) -> Result<Self, String> {
         let mut by_kind: [Vec<Option<(&'static Variable, B)>>; 4] = Default::default();
+        let mut time = None;
         for v in description.variables {
+            if v.causality == Causality::Independent {
+                time = Some(v.value_reference);
+                continue;
+            }
             let binding = bind(v)?;
             let table = &mut by_kind[kind_slot(v.kind)];
             let vr = v.value_reference as usize;
@@ -286,7 +295,7 @@ impl<B: Copy> Bindings<B> {
             }
             table[vr] = Some((v, binding));
         }
-        Ok(Self { by_kind })
+        Ok(Self { by_kind, time })
     }
 
     fn get(&self, kind: Kind, vr: u32) -> Option<(&'static Variable, B)> {
@@ -335,6 +344,10 @@ pub trait Slave {
     fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, Status>;
     fn do_step(&mut self, t: f64, h: f64) -> Status;
     fn real_status(&mut self, kind: StatusKind) -> Result<f64, Status>;
+    /// What fmi3DoStep reports beside its status, in any phase: whether the run has
+    /// ended (terminateSimulation) and the time of its last accepted state
+    /// (lastSuccessfulTime).
+    fn step_report(&self) -> (bool, f64);
     fn boolean_status(&mut self, kind: StatusKind) -> Result<bool, Status>;
     /// fmi2GetStatus, fmi2GetIntegerStatus, fmi2GetStringStatus: no kind applies to a
     /// slave that never returns fmi2Pending.
@@ -352,6 +365,8 @@ pub trait Slave {
 
 /// One instance of the FMU of model `M`.
 pub struct Instance<M: FmuModel> {
+    /// Which functions drive it: the names its messages give.
+    standard: Standard,
     /// The FMU's `resources/` folder, or why it is not known.
     resources: Result<PathBuf, String>,
     bindings: Bindings<Binding<M>>,
@@ -374,24 +389,51 @@ pub fn resource_folder(location: &str) -> Result<PathBuf, String> {
         .map_err(|()| format!("fmuResourceLocation '{location}' is not a local path"))
 }
 
-/// fmi2Instantiate: the instance of the FMU whose GUID is `guid`.
+/// Where the FMU's `resources/` folder is, as the master said it: FMI 2.0 gives a URI
+/// (fmuResourceLocation), FMI 3.0 a path (resourcePath); either may be missing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ResourceLocation<'a> {
+    Uri(&'a str),
+    Path(&'a str),
+    Missing,
+}
+
+impl ResourceLocation<'_> {
+    /// The folder, or why it is not known (reported when a resource is needed).
+    fn folder(self) -> Result<PathBuf, String> {
+        match self {
+            Self::Uri(uri) if !uri.is_empty() => resource_folder(uri),
+            Self::Path(path) if !path.is_empty() => Ok(PathBuf::from(path)),
+            Self::Uri(_) | Self::Missing => Err("no fmuResourceLocation was given".to_string()),
+            Self::Path(_) => Err("no resourcePath was given".to_string()),
+        }
+    }
+}
+
+/// The token that identifies an FMU's build: FMI 2.0's GUID, FMI 3.0's instantiationToken.
+const fn token_name(standard: Standard) -> &'static str {
+    match standard {
+        Standard::Fmi2 => "GUID",
+        Standard::Fmi3 => "instantiationToken",
+    }
+}
+
+/// fmi2Instantiate or fmi3InstantiateCoSimulation: the instance of the FMU whose GUID
+/// (instantiation token) is `guid`.
 pub fn instantiate(
+    standard: Standard,
     guid: &str,
-    resource_location: Option<&str>,
+    resources: ResourceLocation,
     logging_on: bool,
 ) -> Result<Box<dyn Slave>, String> {
     use super::{bogie_fmu::BogieFmu, car_body_fmu::CarBodyFmu};
     if guid == BogieFmu::DESCRIPTION.guid {
-        Ok(Box::new(Instance::<BogieFmu>::new(
-            guid,
-            resource_location,
-            logging_on,
+        Ok(Box::new(Instance::<BogieFmu>::with_standard(
+            standard, guid, resources, logging_on,
         )?))
     } else if guid == CarBodyFmu::DESCRIPTION.guid {
-        Ok(Box::new(Instance::<CarBodyFmu>::new(
-            guid,
-            resource_location,
-            logging_on,
+        Ok(Box::new(Instance::<CarBodyFmu>::with_standard(
+            standard, guid, resources, logging_on,
         )?))
     } else {
         let known: Vec<String> = ALL
@@ -399,8 +441,10 @@ pub fn instantiate(
             .map(|d| format!("{} {}", d.model_identifier, d.guid))
             .collect();
         Err(format!(
-            "fmi2Instantiate: GUID {guid} is none of this binary's FMUs ({}); the \
+            "{}: {} {guid} is none of this binary's FMUs ({}); the \
              modelDescription.xml and the binary come from different builds",
+            Function::Instantiate.name(standard),
+            token_name(standard),
             known.join(", ")
         ))
     }
@@ -414,22 +458,33 @@ impl<M: FmuModel> Instance<M> {
         resource_location: Option<&str>,
         logging_on: bool,
     ) -> Result<Self, String> {
+        let resources = resource_location.map_or(ResourceLocation::Missing, ResourceLocation::Uri);
+        Self::with_standard(Standard::Fmi2, guid, resources, logging_on)
+    }
+
+    /// An instance driven through `standard`'s functions.
+    pub fn with_standard(
+        standard: Standard,
+        guid: &str,
+        resources: ResourceLocation,
+        logging_on: bool,
+    ) -> Result<Self, String> {
         let description = M::DESCRIPTION;
         if guid != description.guid {
             return Err(format!(
-                "fmi2Instantiate: GUID {guid} does not match {}'s {}; the \
+                "{}: {} {guid} does not match {}'s {}; the \
                  modelDescription.xml and the binary come from different builds",
-                description.model_identifier, description.guid
+                Function::Instantiate.name(standard),
+                token_name(standard),
+                description.model_identifier,
+                description.guid
             ));
         }
         let bindings = Bindings::new(description, M::Settings::bind)?;
         let start_settings = start_settings::<M>()?;
-        let resources = match resource_location {
-            Some(loc) if !loc.is_empty() => resource_folder(loc),
-            _ => Err("no fmuResourceLocation was given".to_string()),
-        };
         let instance = Instance {
-            resources,
+            standard,
+            resources: resources.folder(),
             bindings,
             core: Core::new(start_settings.clone()),
             start_settings,
@@ -456,7 +511,7 @@ impl<M: FmuModel> Instance<M> {
         } else {
             Err(self.error(format!(
                 "{} is not allowed in state {:?} (allowed in {allowed:?})",
-                call.name(),
+                call.name(self.standard),
                 self.core.phase
             )))
         }
@@ -486,6 +541,12 @@ impl<M: FmuModel> Instance<M> {
     ) -> Result<(&'static Variable, Binding<M>), Status> {
         match self.bindings.get(kind, vr) {
             Some(found) => Ok(found),
+            None if kind == Kind::Real && self.bindings.time == Some(vr) => {
+                Err(self.error(format!(
+                    "{call}: value reference {vr} is the independent variable 'time', which only \
+                 the FMU advances"
+                )))
+            }
             None => Err(self.error(format!(
                 "{call}: there is no {} variable with value reference {vr}",
                 kind.name()
@@ -683,8 +744,9 @@ impl<M: FmuModel> Slave for Instance<M> {
         // category changes nothing, so its error is never muted by the same call.
         if let Some(name) = categories.iter().find(|name| !known.contains(name)) {
             return self.error(format!(
-                "fmi2SetDebugLogging: unknown log category '{name}' (known: {}); no category \
+                "{}: unknown log category '{name}' (known: {}); no category \
                  was switched",
+                Function::SetDebugLogging.name(self.standard),
                 known.join(", ")
             ));
         }
@@ -705,24 +767,25 @@ impl<M: FmuModel> Slave for Instance<M> {
         if let Err(s) = self.require(Call::SetupExperiment) {
             return s;
         }
+        let setup = Call::SetupExperiment.name(self.standard);
         if let Some(tol) = tolerance {
             if !(tol.is_finite() && tol > 0.0) {
                 return self.error(format!(
-                    "fmi2SetupExperiment: tolerance {} must be finite and > 0",
+                    "{setup}: tolerance {} must be finite and > 0",
                     Figure(tol)
                 ));
             }
         }
         if !start_time.is_finite() {
             return self.error(format!(
-                "fmi2SetupExperiment: start time {} is not finite",
+                "{setup}: start time {} is not finite",
                 Figure(start_time)
             ));
         }
         if let Some(stop) = stop_time {
             if !(stop.is_finite() && stop >= start_time) {
                 return self.error(format!(
-                    "fmi2SetupExperiment: stop time {} must be finite and not before the start time {}",
+                    "{setup}: stop time {} must be finite and not before the start time {}",
                     Figure(stop),
                     Figure(start_time)
                 ));
@@ -730,7 +793,7 @@ impl<M: FmuModel> Slave for Instance<M> {
         }
         if let Some(tol) = tolerance {
             if let Some(note) = self.core.settings.set_tolerance(tol) {
-                self.log.event(format!("fmi2SetupExperiment: {note}"));
+                self.log.event(format!("{setup}: {note}"));
             }
         }
         self.core.start_time = start_time;
@@ -751,9 +814,10 @@ impl<M: FmuModel> Slave for Instance<M> {
         if let Err(s) = self.require(Call::ExitInitializationMode) {
             return s;
         }
+        let exit = Call::ExitInitializationMode.name(self.standard);
         if let Err(message) = self.prepare() {
             self.core.phase = Phase::Error;
-            return self.error(format!("fmi2ExitInitializationMode: {message}"));
+            return self.error(format!("{exit}: {message}"));
         }
         self.core.phase = Phase::StepComplete;
         let warnings = match self.core.run.get() {
@@ -764,7 +828,7 @@ impl<M: FmuModel> Slave for Instance<M> {
             return Status::Ok;
         }
         for w in warnings {
-            self.log.warning(format!("fmi2ExitInitializationMode: {w}"));
+            self.log.warning(format!("{exit}: {w}"));
         }
         Status::Warning
     }
@@ -786,30 +850,41 @@ impl<M: FmuModel> Slave for Instance<M> {
     }
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        self.set_values("fmi2SetReal", Kind::Real, vrs, |i| Value::Real(values[i]))
+        self.set_values(
+            Function::SetReal.name(self.standard),
+            Kind::Real,
+            vrs,
+            |i| Value::Real(values[i]),
+        )
     }
 
     fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
-        self.set_values("fmi2SetInteger", Kind::Integer, vrs, |i| {
-            Value::Integer(values[i])
-        })
+        self.set_values(
+            Function::SetInteger.name(self.standard),
+            Kind::Integer,
+            vrs,
+            |i| Value::Integer(values[i]),
+        )
     }
 
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Status {
-        self.set_values("fmi2SetBoolean", Kind::Boolean, vrs, |i| {
-            Value::Boolean(values[i])
-        })
+        self.set_values(
+            Function::SetBoolean.name(self.standard),
+            Kind::Boolean,
+            vrs,
+            |i| Value::Boolean(values[i]),
+        )
     }
 
     fn set_string(&mut self, vrs: &[u32], values: &[&CStr]) -> Status {
-        const CALL: &str = "fmi2SetString";
+        let call = Function::SetString.name(self.standard);
         // Grown, not reserved: `values` has the length the master claimed.
         let mut texts = Vec::new();
         for (&vr, value) in vrs.iter().zip(values) {
             match value.to_str() {
                 Ok(text) => texts.push(text),
                 Err(e) => {
-                    let (variable, _) = match self.lookup(CALL, Kind::String, vr) {
+                    let (variable, _) = match self.lookup(call, Kind::String, vr) {
                         Ok(found) => found,
                         Err(s) => return s,
                     };
@@ -818,7 +893,7 @@ impl<M: FmuModel> Slave for Instance<M> {
                     // An invalid sequence starts at `at`, so the byte is there.
                     let byte = bytes.get(at).copied().unwrap_or_default();
                     return self.error(format!(
-                        "{CALL}: {} = \"{}\" is not UTF-8, as FMI 2.0's strings must be: \
+                        "{call}: {} = \"{}\" is not UTF-8, as FMI's strings must be: \
                          byte {} (0x{:02x}) is not valid",
                         variable.name,
                         bytes.escape_ascii(),
@@ -828,7 +903,7 @@ impl<M: FmuModel> Slave for Instance<M> {
                 }
             }
         }
-        self.set_values(CALL, Kind::String, vrs, |i| Value::String(texts[i]))
+        self.set_values(call, Kind::String, vrs, |i| Value::String(texts[i]))
     }
 
     /// First derivatives of the inputs, applied over the next communication step.
@@ -870,7 +945,7 @@ impl<M: FmuModel> Slave for Instance<M> {
     }
 
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        const CALL: &str = Call::GetReal.name();
+        let call = Call::GetReal.name(self.standard);
         if let Err(s) = self.require(Call::GetReal) {
             return s;
         }
@@ -882,14 +957,18 @@ impl<M: FmuModel> Slave for Instance<M> {
         });
         let mut outputs: Option<M::Outputs> = None;
         for (i, &vr) in vrs.iter().enumerate() {
-            let (variable, binding) = match self.lookup(CALL, Kind::Real, vr) {
+            if self.bindings.time == Some(vr) {
+                out[i] = self.core.time();
+                continue;
+            }
+            let (variable, binding) = match self.lookup(call, Kind::Real, vr) {
                 Ok(found) => found,
                 Err(s) => return s,
             };
             out[i] = match M::Settings::real_output(binding) {
                 Some(k) => {
                     if outputs.is_none() {
-                        match self.outputs(CALL, costly) {
+                        match self.outputs(call, costly) {
                             Ok(o) => outputs = Some(o),
                             Err(s) => return s,
                         }
@@ -899,10 +978,10 @@ impl<M: FmuModel> Slave for Instance<M> {
                         .and_then(|o| o.as_ref().get(k).copied())
                         .unwrap_or(f64::NAN)
                 }
-                None => match self.setting(CALL, variable, binding) {
+                None => match self.setting(call, variable, binding) {
                     Ok(Value::Real(x)) => x,
                     Ok(_) => {
-                        return self.error(format!("{CALL}: value reference {vr} is not Real"))
+                        return self.error(format!("{call}: value reference {vr} is not Real"))
                     }
                     Err(s) => return s,
                 },
@@ -912,27 +991,27 @@ impl<M: FmuModel> Slave for Instance<M> {
     }
 
     fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        const CALL: &str = Call::GetInteger.name();
+        let call = Call::GetInteger.name(self.standard);
         if let Err(s) = self.require(Call::GetInteger) {
             return s;
         }
-        if let Err(s) = self.prepare_for_outputs(CALL) {
+        if let Err(s) = self.prepare_for_outputs(call) {
             return s;
         }
         for (i, &vr) in vrs.iter().enumerate() {
-            let (variable, binding) = match self.lookup(CALL, Kind::Integer, vr) {
+            let (variable, binding) = match self.lookup(call, Kind::Integer, vr) {
                 Ok(found) => found,
                 Err(s) => return s,
             };
             let Some(count) = M::integer_output(self.core.run.get(), binding) else {
-                match self.setting(CALL, variable, binding) {
+                match self.setting(call, variable, binding) {
                     Ok(Value::Integer(v)) => {
                         out[i] = v;
                         continue;
                     }
                     Ok(_) => {
                         return self.error(format!(
-                            "{CALL}: '{}' is not an Integer variable",
+                            "{call}: '{}' is not an Integer variable",
                             variable.name
                         ))
                     }
@@ -943,7 +1022,7 @@ impl<M: FmuModel> Slave for Instance<M> {
                 Ok(v) => v,
                 Err(_) => {
                     self.log.warning(format!(
-                        "{CALL}: '{}' = {count} exceeds the range of fmi2Integer; reported as {}",
+                        "{call}: '{}' = {count} exceeds the range of a 32-bit Integer; reported as {}",
                         variable.name,
                         i32::MAX
                     ));
@@ -955,18 +1034,18 @@ impl<M: FmuModel> Slave for Instance<M> {
     }
 
     fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
-        const CALL: &str = Call::GetBoolean.name();
+        let call = Call::GetBoolean.name(self.standard);
         if let Err(s) = self.require(Call::GetBoolean) {
             return s;
         }
         for (i, &vr) in vrs.iter().enumerate() {
-            let (variable, binding) = match self.lookup(CALL, Kind::Boolean, vr) {
+            let (variable, binding) = match self.lookup(call, Kind::Boolean, vr) {
                 Ok(found) => found,
                 Err(s) => return s,
             };
-            match self.setting(CALL, variable, binding) {
+            match self.setting(call, variable, binding) {
                 Ok(Value::Boolean(b)) => out[i] = b,
-                Ok(_) => return self.error(format!("{CALL}: value reference {vr} is not Boolean")),
+                Ok(_) => return self.error(format!("{call}: value reference {vr} is not Boolean")),
                 Err(s) => return s,
             }
         }
@@ -974,15 +1053,15 @@ impl<M: FmuModel> Slave for Instance<M> {
     }
 
     fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, Status> {
-        const CALL: &str = Call::GetString.name();
+        let call = Call::GetString.name(self.standard);
         self.require(Call::GetString)?;
         // Grown, not reserved: `vrs` has the length the master claimed.
         let mut out = Vec::new();
         for &vr in vrs {
-            let (variable, binding) = self.lookup(CALL, Kind::String, vr)?;
-            match self.setting(CALL, variable, binding)? {
+            let (variable, binding) = self.lookup(call, Kind::String, vr)?;
+            match self.setting(call, variable, binding)? {
                 Value::String(s) => out.push(s.to_string()),
-                _ => return Err(self.error(format!("{CALL}: value reference {vr} is not String"))),
+                _ => return Err(self.error(format!("{call}: value reference {vr} is not String"))),
             }
         }
         Ok(out)
@@ -990,27 +1069,27 @@ impl<M: FmuModel> Slave for Instance<M> {
 
     /// fmi2DoStep from `t` (must be the current time) over `h`.
     fn do_step(&mut self, t: f64, h: f64) -> Status {
-        const CALL: &str = "fmi2DoStep";
+        let call = Call::DoStep.name(self.standard);
         if let Err(s) = self.require(Call::DoStep) {
             return s;
         }
         self.log.trace(|| {
             format!(
-                "{CALL}(currentCommunicationPoint = {}, communicationStepSize = {})",
+                "{call}(currentCommunicationPoint = {}, communicationStepSize = {})",
                 Figure(t),
                 Figure(h)
             )
         });
         if !(h.is_finite() && h > 0.0) {
             return self.error(format!(
-                "{CALL}: communication step size {} must be finite and > 0",
+                "{call}: communication step size {} must be finite and > 0",
                 Figure(h)
             ));
         }
         let now = self.core.time();
         if !(t.is_finite() && (t - now).abs() <= 1e-9 * now.abs().max(1.0)) {
             return self.error(format!(
-                "{CALL}: currentCommunicationPoint {} is not the FMU's current time {}",
+                "{call}: currentCommunicationPoint {} is not the FMU's current time {}",
                 Figure(t),
                 Figure(now)
             ));
@@ -1019,15 +1098,16 @@ impl<M: FmuModel> Slave for Instance<M> {
         if let Some(stop) = self.core.stop_time {
             if target > stop + 1e-9 * stop.abs().max(1.0) {
                 return self.error(format!(
-                    "{CALL}: the step to t = {} s passes the stop time {} s set by fmi2SetupExperiment",
+                    "{call}: the step to t = {} s passes the stop time {} s set by {}",
                     Figure(target),
-                    Figure(stop)
+                    Figure(stop),
+                    Call::SetupExperiment.name(self.standard)
                 ));
             }
         }
         let rates = std::mem::take(&mut self.core.rates);
         let Some(run) = self.core.run.get_mut() else {
-            return self.error(format!("{CALL}: no simulation state exists"));
+            return self.error(format!("{call}: no simulation state exists"));
         };
         let outcome = M::step(run, &self.core.settings, &rates, now, target);
         let reached = M::time(run);
@@ -1035,13 +1115,13 @@ impl<M: FmuModel> Slave for Instance<M> {
         match outcome {
             StepOutcome::Ok => Status::Ok,
             StepOutcome::Warning(message) => {
-                self.log.warning(format!("{CALL}: {message}"));
+                self.log.warning(format!("{call}: {message}"));
                 Status::Warning
             }
             StepOutcome::Error(message) => {
                 self.core.phase = Phase::Error;
                 self.error(format!(
-                    "{CALL}: from t = {} s to {} s: {message}",
+                    "{call}: from t = {} s to {} s: {message}",
                     Figure(t),
                     Figure(target)
                 ))
@@ -1057,7 +1137,7 @@ impl<M: FmuModel> Slave for Instance<M> {
                     "The step was not completed"
                 };
                 self.log.discard(format!(
-                    "{CALL}: from t = {} s to {} s: {why}. {what}; the last accepted state is at t = {} s",
+                    "{call}: from t = {} s to {} s: {why}. {what}; the last accepted state is at t = {} s",
                     Figure(t),
                     Figure(target),
                     Figure(reached)
@@ -1075,15 +1155,21 @@ impl<M: FmuModel> Slave for Instance<M> {
         self.require(Call::GetRealStatus)?;
         match kind {
             StatusKind::LastSuccessfulTime => Ok(self.core.last_successful_time),
-            other => Err(self.unsupported_status(Call::GetRealStatus.name(), other)),
+            other => Err(self.unsupported_status(Call::GetRealStatus.name(self.standard), other)),
         }
+    }
+
+    fn step_report(&self) -> (bool, f64) {
+        (self.core.terminated, self.core.last_successful_time)
     }
 
     fn boolean_status(&mut self, kind: StatusKind) -> Result<bool, Status> {
         self.require(Call::GetBooleanStatus)?;
         match kind {
             StatusKind::Terminated => Ok(self.core.terminated),
-            other => Err(self.unsupported_status(Call::GetBooleanStatus.name(), other)),
+            other => {
+                Err(self.unsupported_status(Call::GetBooleanStatus.name(self.standard), other))
+            }
         }
     }
 
@@ -1091,7 +1177,7 @@ impl<M: FmuModel> Slave for Instance<M> {
         if let Err(s) = self.require(call) {
             return s;
         }
-        self.unsupported_status(call.name(), kind)
+        self.unsupported_status(call.name(self.standard), kind)
     }
 
     fn not_provided(&mut self, call: &str, why: &str) -> Status {
@@ -1103,7 +1189,7 @@ impl<M: FmuModel> Slave for Instance<M> {
     }
 
     fn set_state(&mut self, state: &SavedState) -> Status {
-        match self.own_state("fmi2SetFMUstate", state) {
+        match self.own_state(Function::SetFmuState.name(self.standard), state) {
             Ok(core) => {
                 self.core = core.clone();
                 Status::Ok
@@ -1113,15 +1199,15 @@ impl<M: FmuModel> Slave for Instance<M> {
     }
 
     fn serialize(&mut self, state: &SavedState) -> Result<Vec<u8>, Status> {
-        let core = self.own_state("fmi2SerializeFMUstate", state)?;
+        let core = self.own_state(Function::SerializeFmuState.name(self.standard), state)?;
         Ok(fmu_state::serialize(core))
     }
 
     fn deserialize(&mut self, bytes: &[u8]) -> Result<SavedState, Status> {
-        const CALL: &str = "fmi2DeSerializeFMUstate";
+        let call = Function::DeserializeFmuState.name(self.standard);
         let (mut core, saved) = match fmu_state::deserialize::<M>(bytes) {
             Ok(d) => d,
-            Err(e) => return Err(self.error(format!("{CALL}: {e}"))),
+            Err(e) => return Err(self.error(format!("{call}: {e}"))),
         };
         if let Some(saved) = saved {
             let services = Services {
@@ -1131,7 +1217,7 @@ impl<M: FmuModel> Slave for Instance<M> {
             };
             match M::State::restore(services, &core.settings, saved) {
                 Ok(run) => core.run.set(Some(run)),
-                Err(e) => return Err(self.error(format!("{CALL}: {e}"))),
+                Err(e) => return Err(self.error(format!("{call}: {e}"))),
             }
         }
         Ok(Box::new(core))
@@ -1159,10 +1245,75 @@ mod tests {
 
     #[test]
     fn an_unknown_guid_names_the_known_ones() {
-        let err = instantiate("{0}", None, false).err().unwrap_or_default();
+        let err = instantiate(Standard::Fmi2, "{0}", ResourceLocation::Missing, false)
+            .err()
+            .unwrap_or_default();
         assert!(
             err.contains("CooperriderBogie") && err.contains("CarBody"),
             "{err}"
         );
+        let err = instantiate(Standard::Fmi3, "{0}", ResourceLocation::Missing, false)
+            .err()
+            .unwrap_or_default();
+        assert!(
+            err.starts_with("fmi3InstantiateCoSimulation: instantiationToken {0}"),
+            "{err}"
+        );
+    }
+
+    /// The messages name the functions of the standard the instance is driven by, and
+    /// the independent variable reads the run's time in both.
+    #[test]
+    fn messages_name_the_functions_of_the_instances_standard() {
+        use super::super::bogie_fmu::BogieFmu;
+        use super::super::description::BOGIE;
+        let v = BOGIE.by_name("V").map(|v| v.value_reference).unwrap_or(0);
+        let time = BOGIE
+            .by_name("time")
+            .map(|v| v.value_reference)
+            .unwrap_or(0);
+        for (standard, set, step, get) in [
+            (Standard::Fmi2, "fmi2SetReal", "fmi2DoStep", "fmi2GetReal"),
+            (
+                Standard::Fmi3,
+                "fmi3SetFloat64",
+                "fmi3DoStep",
+                "fmi3GetFloat64",
+            ),
+        ] {
+            let mut instance = Instance::<BogieFmu>::with_standard(
+                standard,
+                BOGIE.guid,
+                ResourceLocation::Missing,
+                false,
+            )
+            .unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(instance.set_real(&[v], &[-1.0]), Status::Error);
+            assert_eq!(instance.do_step(0.0, 0.01), Status::Error);
+            assert_eq!(instance.get_real(&[time], &mut [0.0]), Status::Error);
+            assert_eq!(instance.set_real(&[time], &[1.0]), Status::Error);
+            let messages: Vec<String> = instance
+                .take_records()
+                .into_iter()
+                .map(|r| r.message)
+                .collect();
+            assert!(
+                messages[0].starts_with(&format!("{set}: V = -1")),
+                "{messages:?}"
+            );
+            assert!(
+                messages[1].starts_with(&format!("{step} is not allowed")),
+                "{messages:?}"
+            );
+            assert!(
+                messages[2].starts_with(&format!("{get} is not allowed")),
+                "{messages:?}"
+            );
+            assert!(
+                messages[3]
+                    .starts_with(&format!("{set}: value reference {time} is the independent")),
+                "{messages:?}"
+            );
+        }
     }
 }

@@ -166,7 +166,7 @@ pub type Binding<M> = <<M as FmuModel>::Settings as FmuSettings>::Binding;
 /// The settings as the model description's start values define them.
 pub fn start_settings<M: FmuModel>() -> Result<M::Settings, String> {
     let mut settings = M::Settings::blank();
-    for v in M::DESCRIPTION.variables {
+    for v in M::DESCRIPTION.model_variables() {
         let binding = M::Settings::bind(v)?;
         let value = match v.start {
             Start::Real(x) => Value::Real(x),

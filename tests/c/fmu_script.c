@@ -1,10 +1,10 @@
-/* Runs an FMI 2.0 Co-Simulation binary through a script of calls read from standard
- * input, one call a line, and prints each call's result. The same source builds for
+/* Runs an FMI 2.0 (or, with --fmi3, FMI 3.0) Co-Simulation binary through a script of
+ * calls read from standard input, one call a line, and prints each call's result. The same source builds for
  * Linux (gcc, dlopen) and for Windows (mingw-w64, LoadLibrary; run under Wine), so that
  * the tests of tests/python/test_platforms.py drive both binaries of one FMU through the
  * same calls and compare what they print.
  *
- *   usage: fmu_script BINARY            (the script on standard input)
+ *   usage: fmu_script [--fmi3] BINARY   (the script on standard input)
  *
  * Reals cross the script as the 16 hex digits of their IEEE bits ("3ff0000000000000"
  * is 1.0), never as decimal text, so that no C library's conversion can change a bit.
@@ -20,7 +20,14 @@
  * Each call prints one line: the call, the instance and the status (ok, warning,
  * discard, error, fatal, pending) or its values. The logger prints "log I STATUS
  * CATEGORY: MESSAGE". Exit status 0 once the script is read, 2 for a malformed script or
- * a binary that cannot be loaded. */
+ * a binary that cannot be loaded.
+ *
+ * With --fmi3 the same script drives the FMI 3.0 functions: "instantiate I TOKEN PATH
+ * [early]" takes the resources' path (and allows early return), "setup" keeps its times
+ * for "enter" (fmi3EnterInitializationMode), "step" prints fmi3DoStep's reports too
+ * ("step I STATUS terminate=0|1 early=0|1 last=BITS"), the getters and setters are
+ * fmi3GetFloat64 and the like; debug, get_integer, get_boolean, get_string,
+ * set_integer and set_boolean are FMI 2.0's only. */
 
 #ifdef _WIN32
 /* mingw-w64's own C99 printf: msvcrt's lacks %zu and %llx. */
@@ -103,6 +110,41 @@ static struct {
     deserialize_t deserialize;
 } fmi;
 
+typedef unsigned char fmi3Boolean;
+typedef void (*log3_t)(void *, int, const char *, const char *);
+typedef void *(*instantiate3_t)(const char *, const char *, const char *, fmi3Boolean,
+                                fmi3Boolean, fmi3Boolean, fmi3Boolean, const unsigned int *,
+                                size_t, void *, log3_t, void *);
+typedef int (*enter3_t)(void *, fmi3Boolean, double, double, fmi3Boolean, double);
+typedef int (*step3_t)(void *, double, double, fmi3Boolean, fmi3Boolean *, fmi3Boolean *,
+                       fmi3Boolean *, double *);
+typedef int (*float64_get_t)(void *, const unsigned int[], size_t, double[], size_t);
+typedef int (*float64_set_t)(void *, const unsigned int[], size_t, const double[], size_t);
+typedef int (*string3_set_t)(void *, const unsigned int[], size_t, const char *const[], size_t);
+typedef int (*serialize3_t)(void *, void *, unsigned char[], size_t);
+typedef int (*deserialize3_t)(void *, const unsigned char[], size_t, void **);
+
+static struct {
+    instantiate3_t instantiate;
+    free_instance_t free_instance;
+    enter3_t enter;
+    one_t exit, terminate, reset;
+    step3_t step;
+    float64_get_t get_real;
+    float64_set_t set_real;
+    string3_set_t set_string;
+    state_t get_state, free_state;
+    set_state_t set_state;
+    size_t_t serialized_size;
+    serialize3_t serialize;
+    deserialize3_t deserialize;
+} fmi3;
+
+static int fmi3_mode;
+/* "setup"'s times, which FMI 3.0 passes to fmi3EnterInitializationMode. */
+static double start_times[8], stop_times[8];
+static int stop_defined[8];
+
 #define SLOTS 8
 static fmi2Component instances[SLOTS];
 static fmi2FMUstate states[SLOTS];
@@ -137,6 +179,19 @@ static void logger(void *env, fmi2String instance, fmi2Status status, fmi2String
 }
 
 static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+
+/* FMI 3.0's logger: a message, no format; the environment names the instance. */
+static void logger3(void *env, int status, const char *category, const char *message) {
+    printf("log %d %s %s: ", (int)(intptr_t)env - 1, status_name(status),
+           category ? category : "");
+    for (const char *c = message ? message : ""; *c; c++) {
+        if (*c == '\n')
+            fputs("\\n", stdout);
+        else
+            putchar(*c);
+    }
+    putchar('\n');
+}
 
 static void fail(const char *what, const char *detail) {
     fprintf(stderr, "fmu_script: %s: %s\n", what, detail);
@@ -224,7 +279,140 @@ static void bind_functions(library_t lib) {
     BIND(serialized_size, "fmi2SerializedFMUstateSize");
     BIND(serialize, "fmi2SerializeFMUstate");
     BIND(deserialize, "fmi2DeSerializeFMUstate");
+    if (fmi3_mode) {
+#define BIND3(field, name)                                                                 \
+    do {                                                                                   \
+        *(void **)&fmi3.field = symbol(lib, name);                                         \
+        if (!fmi3.field)                                                                   \
+            fail("the binary does not export", name);                                      \
+    } while (0)
+        BIND3(instantiate, "fmi3InstantiateCoSimulation");
+        BIND3(free_instance, "fmi3FreeInstance");
+        BIND3(enter, "fmi3EnterInitializationMode");
+        BIND3(exit, "fmi3ExitInitializationMode");
+        BIND3(terminate, "fmi3Terminate");
+        BIND3(reset, "fmi3Reset");
+        BIND3(step, "fmi3DoStep");
+        BIND3(get_real, "fmi3GetFloat64");
+        BIND3(set_real, "fmi3SetFloat64");
+        BIND3(set_string, "fmi3SetString");
+        BIND3(get_state, "fmi3GetFMUState");
+        BIND3(set_state, "fmi3SetFMUState");
+        BIND3(free_state, "fmi3FreeFMUState");
+        BIND3(serialized_size, "fmi3SerializedFMUStateSize");
+        BIND3(serialize, "fmi3SerializeFMUState");
+        BIND3(deserialize, "fmi3DeserializeFMUState");
+#undef BIND3
+    }
 #undef BIND
+}
+
+/* An FMI 3.0 call of the script (the calls that differ from FMI 2.0's); 0 when `call`
+ * is not one of them. */
+static int run3(const char *call, char *who, char *rest) {
+    unsigned int vr[64];
+    int status;
+    if (!strcmp(call, "instantiate")) {
+        int k = slot(who);
+        char *token = rest ? strtok(rest, " ") : NULL;
+        char *path = token ? strtok(NULL, " ") : NULL;
+        char *early = path ? strtok(NULL, " ") : NULL;
+        if (!path)
+            fail("instantiate I TOKEN PATH [early]", "missing TOKEN or PATH");
+        snprintf(names[k], sizeof names[k], "%d", k);
+        instances[k] = fmi3.instantiate(names[k], token, path, 0, 1, 0,
+                                        early && !strcmp(early, "early"), NULL, 0,
+                                        (void *)(intptr_t)(k + 1), logger3, NULL);
+        printf("instantiate %d %s\n", k, instances[k] ? "ok" : "null");
+        return 1;
+    }
+    if (!strcmp(call, "free")) {
+        fmi3.free_instance(live(who));
+        instances[slot(who)] = NULL;
+        printf("free %s\n", who);
+        return 1;
+    }
+    if (!strcmp(call, "setup")) {
+        int k = slot(who);
+        char *start = rest ? strtok(rest, " ") : NULL;
+        char *stop = start ? strtok(NULL, " ") : NULL;
+        start_times[k] = real_of_bits(start);
+        stop_defined[k] = stop && strcmp(stop, "-");
+        stop_times[k] = stop_defined[k] ? real_of_bits(stop) : 0.0;
+        printf("setup %s ok\n", who);
+        return 1;
+    }
+    if (!strcmp(call, "corrupt") || !strcmp(call, "truncate"))
+        return 0;
+    void *c = live(who);
+    if (!strcmp(call, "enter")) {
+        int k = slot(who);
+        status = fmi3.enter(c, 0, 0.0, start_times[k], (fmi3Boolean)stop_defined[k],
+                            stop_times[k]);
+    } else if (!strcmp(call, "exit")) {
+        status = fmi3.exit(c);
+    } else if (!strcmp(call, "terminate")) {
+        status = fmi3.terminate(c);
+    } else if (!strcmp(call, "reset")) {
+        status = fmi3.reset(c);
+    } else if (!strcmp(call, "step")) {
+        char *t = rest ? strtok(rest, " ") : NULL;
+        char *h = t ? strtok(NULL, " ") : NULL;
+        fmi3Boolean event = 0, terminate = 0, early = 0;
+        double last = 0.0;
+        status = fmi3.step(c, real_of_bits(t), real_of_bits(h), 1, &event, &terminate, &early,
+                           &last);
+        printf("step %s %s event=%d terminate=%d early=%d last=%016llx\n", who,
+               status_name(status), event, terminate, early, bits_of_real(last));
+        return 1;
+    } else if (!strcmp(call, "set_real")) {
+        char *ref = rest ? strtok(rest, " ") : NULL;
+        char *value = ref ? strtok(NULL, " ") : NULL;
+        vr[0] = (unsigned int)number(ref);
+        double v = real_of_bits(value);
+        status = fmi3.set_real(c, vr, 1, &v, 1);
+    } else if (!strcmp(call, "set_string")) {
+        char *ref = rest ? strtok(rest, " ") : NULL;
+        char *text = ref ? strtok(NULL, "") : NULL;
+        vr[0] = (unsigned int)number(ref);
+        const char *value = text ? text : "";
+        status = fmi3.set_string(c, vr, 1, &value, 1);
+    } else if (!strcmp(call, "get_real")) {
+        size_t n = rest ? references(rest, vr) : 0;
+        double reals[64];
+        status = fmi3.get_real(c, vr, n, reals, n);
+        printf("get_real %s %s", who, status_name(status));
+        for (size_t k = 0; status == 0 && k < n; k++)
+            printf(" %u=%016llx", vr[k], bits_of_real(reals[k]));
+        putchar('\n');
+        return 1;
+    } else if (!strcmp(call, "get_state")) {
+        status = fmi3.get_state(c, &states[slot(rest)]);
+    } else if (!strcmp(call, "set_state")) {
+        status = fmi3.set_state(c, states[slot(rest)]);
+    } else if (!strcmp(call, "free_state")) {
+        status = fmi3.free_state(c, &states[slot(rest)]);
+    } else if (!strcmp(call, "serialize")) {
+        int s = slot(rest);
+        size_t size = 0;
+        status = fmi3.serialized_size(c, states[s], &size);
+        if (status == 0) {
+            free(bytes[s]);
+            bytes[s] = malloc(size ? size : 1);
+            byte_count[s] = size;
+            status = fmi3.serialize(c, states[s], (unsigned char *)bytes[s], size);
+        }
+        printf("serialize %s %s %zu\n", who, status_name(status), byte_count[s]);
+        return 1;
+    } else if (!strcmp(call, "deserialize")) {
+        int s = slot(rest);
+        status = fmi3.deserialize(c, (const unsigned char *)bytes[s], byte_count[s], &states[s]);
+    } else {
+        fail("not an FMI 3.0 call of the script", call);
+        return 0;
+    }
+    printf("%s %s %s\n", call, who, status_name(status));
+    return 1;
 }
 
 static void run(char *line) {
@@ -234,6 +422,8 @@ static void run(char *line) {
     char *who = strtok(NULL, " ");
     char *rest = strtok(NULL, "");
     fmi2Status status = 0;
+    if (fmi3_mode && run3(call, who, rest))
+        return;
     if (!strcmp(call, "instantiate")) {
         int k = slot(who);
         char *guid = rest ? strtok(rest, " ") : NULL;
@@ -363,11 +553,13 @@ static void run(char *line) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 2)
-        fail("usage", "fmu_script BINARY < SCRIPT");
-    library_t lib = open_library(argv[1]);
+    fmi3_mode = argc == 3 && !strcmp(argv[1], "--fmi3");
+    if (argc != 2 + fmi3_mode)
+        fail("usage", "fmu_script [--fmi3] BINARY < SCRIPT");
+    const char *binary = argv[1 + fmi3_mode];
+    library_t lib = open_library(binary);
     if (!lib)
-        fail("cannot load", argv[1]);
+        fail("cannot load", binary);
     bind_functions(lib);
     /* Line by line, so that what was printed before a crash is not lost in a buffer. */
     setvbuf(stdout, NULL, _IOLBF, 1 << 16);

@@ -431,7 +431,7 @@ def test_a_string_that_is_not_utf8_is_refused_by_the_variables_name(model):
     with pytest.raises(FMICallException) as e:
         s.fmu.fmi2SetString(s.fmu.component, vrs, 2, values)
     assert e.value.status == ERROR
-    assert s.errors()[-1] == ("fmi2SetString: initial_state = \"sp\\xe9c\" is not UTF-8, as FMI 2.0's "
+    assert s.errors()[-1] == ("fmi2SetString: initial_state = \"sp\\xe9c\" is not UTF-8, as FMI's "
                               "strings must be: byte 3 (0xe9) is not valid"), s.errors()
     # Nothing of the call is written, the good value before the bad one neither.
     assert s.fmu.getString([s.vr["initial_state"], s.vr["contact_table"]]) == [b"quasi-static", b""]

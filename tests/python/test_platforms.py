@@ -43,24 +43,35 @@ def linux_paths(line: str) -> str:
 
 
 class Platform:
-    """One binary of an FMU and the driver that runs it."""
+    """One binary of an FMU and the driver that runs it (through FMI 3.0's functions
+    with `fmi3`)."""
 
-    def __init__(self, name, driver, binary, resources, environment=None, launcher=()):
+    def __init__(self, name, driver, binary, resources, environment=None, launcher=(),
+                 fmi3=False):
         self.name, self.driver, self.binary = name, driver, binary
         self.resources, self.environment, self.launcher = resources, environment, launcher
+        self.fmi3 = fmi3
+
+    def windows(self) -> bool:
+        return self.name in ("win64", "x86_64-windows")
 
     def uri(self) -> str:
-        if self.name == "win64":
+        """Where the resources are, as the standard says it: FMI 2.0's URI, FMI 3.0's
+        path with its trailing separator."""
+        if self.fmi3:
+            return windows_path(self.resources) + "\\" if self.windows() else f"{self.resources}/"
+        if self.windows():
             return "file:///" + windows_path(self.resources).replace("\\", "/")
         return self.resources.resolve().as_uri()
 
     def path(self, path: pathlib.Path) -> str:
-        return windows_path(path) if self.name == "win64" else str(path)
+        return windows_path(path) if self.windows() else str(path)
 
     def run(self, script: str) -> list[str]:
-        binary = windows_path(self.binary) if self.name == "win64" else str(self.binary)
-        done = subprocess.run([*self.launcher, str(self.driver), binary], input=script, text=True,
-                              capture_output=True, env=self.environment, timeout=600)
+        binary = windows_path(self.binary) if self.windows() else str(self.binary)
+        standard = ["--fmi3"] if self.fmi3 else []
+        done = subprocess.run([*self.launcher, str(self.driver), *standard, binary], input=script,
+                              text=True, capture_output=True, env=self.environment, timeout=600)
         assert done.returncode == 0, f"{self.name}: exit {done.returncode}\n{done.stderr[-3000:]}"
         return [linux_paths(line) for line in done.stdout.splitlines()]
 
@@ -411,11 +422,15 @@ def test_build_fmu_without_the_cross_tools_leaves_win64_out_and_says_why(
     build_fmu.main()
     err = capsys.readouterr().err
     assert "build-fmu: warning: left out win64: missing the linker x86_64-w64-mingw32-gcc" in err
-    assert "build-fmu: platforms: linux64\n" in err
+    assert "build-fmu: platforms: FMI 2.0 linux64; FMI 3.0 x86_64-linux" in err
     for name in ("CooperriderBogie.fmu", "CarBody.fmu"):
         with zipfile.ZipFile(tmp_path / name) as z:
             binaries = [n for n in z.namelist() if n.startswith("binaries/")]
         assert binaries == [f"binaries/linux64/{name[:-4]}.so"], binaries
+        with zipfile.ZipFile(tmp_path / "fmi3" / name) as z:
+            binaries = [n for n in z.namelist() if n.startswith("binaries/")]
+        assert f"binaries/x86_64-linux/{name[:-4]}.so" in binaries, binaries
+        assert not any("windows" in n for n in binaries), binaries
     monkeypatch.setattr("sys.argv", ["build-fmu", "--out", str(tmp_path / "b.fmu"),
                                      "--platforms", "linux64,win64"])
     with pytest.raises(SystemExit) as e:
@@ -446,9 +461,10 @@ def test_the_stability_analysis_on_windows_gives_the_linux_figures(
 
 
 def test_the_aarch64_build_computes_the_x86_64_numbers_bit_for_bit(model, tmp_path_factory):
-    """The library built for aarch64 Linux (which no FMI 2.0 folder takes: FMI 3.0's
-    aarch64-linux will), driven under qemu-user by the same driver and script: the 5 s at
-    135 m/s on the project's table, every output, equal to the x86-64 binary's."""
+    """The library built for aarch64 Linux (which no FMI 2.0 folder takes: the FMI 3.0
+    FMUs carry it), driven under qemu-user by the same driver and script through FMI
+    2.0's functions: the 5 s at 135 m/s on the project's table, every output, equal to the
+    x86-64 binary's."""
     from cooperrider_bogie import platforms
     qemu, gcc = shutil.which(platforms.QEMU_AARCH64), shutil.which(platforms.AARCH64_LINKER)
     if qemu is None or gcc is None:
@@ -475,3 +491,134 @@ def test_the_aarch64_build_computes_the_x86_64_numbers_bit_for_bit(model, tmp_pa
         "terminate 0", "free 0"])
     assert len([line for line in ours if line.startswith("get_real 0 ok")]) == 500
     assert theirs == ours, first_difference(ours, theirs)
+
+
+# ---------------------------------------------------------------------------------
+# The FMI 3.0 FMUs: each of their binaries through FMI 3.0's functions
+# ---------------------------------------------------------------------------------
+
+@pytest.fixture(scope="session")
+def fmi3_bogie(fmu_path, model, tmp_path_factory):
+    """The FMI 3.0 bogie's binaries that can run here, each with its driver: x86_64-linux
+    always, x86_64-windows under Wine and aarch64-linux under qemu-user where the FMU
+    carries them and the runner and cross compiler are present."""
+    from cooperrider_bogie import platforms
+    md, _ = model
+    unpacked = tmp_path_factory.mktemp("fmi3-bogie")
+    with zipfile.ZipFile(fmu_path.parent / "fmi3" / "CooperriderBogie.fmu") as z:
+        z.extractall(unpacked)
+    folder = tmp_path_factory.mktemp("fmi3-drivers")
+    resources = unpacked / "resources"
+    binaries = unpacked / "binaries"
+    compile_driver("gcc", folder / "fmu_script")
+    found = {"x86_64-linux": Platform("x86_64-linux", folder / "fmu_script",
+                                      binaries / "x86_64-linux" / "CooperriderBogie.so", resources,
+                                      fmi3=True)}
+    missing = {}
+    wine, mingw = wine_program(), shutil.which("x86_64-w64-mingw32-gcc")
+    if not (binaries / "x86_64-windows").is_dir():
+        missing["x86_64-windows"] = "the FMU carries no binaries/x86_64-windows"
+    elif wine is None or mingw is None:
+        missing["x86_64-windows"] = "Wine or mingw-w64 is absent (apt-get install wine64 gcc-mingw-w64-x86-64)"
+    else:
+        compile_driver(mingw, folder / "fmu_script.exe")
+        subprocess.run([mingw, "-O1", "-shared", "-o", str(folder / "bcryptprimitives.dll"),
+                        str(SOURCES / "process_prng.c"), "-lbcrypt"], check=True)
+        environment = dict(os.environ, WINEPREFIX=str(tmp_path_factory.mktemp("wine3")),
+                           WINEDEBUG="-all")
+        subprocess.run([wine, "cmd", "/c", "exit"], env=environment, capture_output=True, timeout=300)
+        found["x86_64-windows"] = Platform(
+            "x86_64-windows", folder / "fmu_script.exe",
+            binaries / "x86_64-windows" / "CooperriderBogie.dll", resources, environment, (wine,),
+            fmi3=True)
+    qemu, gcc = shutil.which(platforms.QEMU_AARCH64), shutil.which(platforms.AARCH64_LINKER)
+    if not (binaries / "aarch64-linux").is_dir():
+        missing["aarch64-linux"] = "the FMU carries no binaries/aarch64-linux"
+    elif qemu is None or gcc is None:
+        missing["aarch64-linux"] = "qemu-user or gcc-aarch64-linux-gnu is absent"
+    else:
+        compile_driver(gcc, folder / "fmu_script_aarch64")
+        found["aarch64-linux"] = Platform(
+            "aarch64-linux", folder / "fmu_script_aarch64",
+            binaries / "aarch64-linux" / "CooperriderBogie.so", resources,
+            launcher=(qemu, "-L", str(platforms.AARCH64_SYSROOT)), fmi3=True)
+    return md, found, missing
+
+
+def fmi3_platform(fmi3_bogie, name):
+    md, found, missing = fmi3_bogie
+    if name not in found:
+        pytest.skip(f"{name}: {missing[name]}")
+    return md, found["x86_64-linux"], found[name]
+
+
+def test_the_fmi3_fmu_runs_the_fmi2_numbers_on_x86_64_linux(fmi3_bogie, model):
+    """The FMI 3.0 functions of the x86-64 binary against its FMI 2.0 functions: the
+    same 5 s at 135 m/s, every output after every step, bit for bit."""
+    md, unpacked = model
+    md3, found, _ = fmi3_bogie
+    fmi3 = found["x86_64-linux"]
+    fmi2 = Platform("linux64", fmi3.driver, pathlib.Path(unpacked) / "binaries" / "linux64" /
+                    "CooperriderBogie.so", pathlib.Path(unpacked) / "resources")
+    outputs = real_outputs(md)
+    runs = both((fmi2, fmi3), lambda p: [
+        *started(md, p, real_values={"V": 135.0}),
+        *steps(0, 0.0, 0.01, 500, read=outputs), "terminate 0", "free 0"])
+    values = [[line for line in run if line.startswith("get_real")] for run in runs]
+    assert len(values[0]) == 500 and values[1] == values[0], first_difference(*values)
+    reports = [line for line in runs[1] if line.startswith("step")]
+    assert len(reports) == 500
+    assert all(line.startswith("step 0 ok event=0 terminate=0 early=0 ") for line in reports)
+
+
+@pytest.mark.parametrize("name", ["x86_64-windows", "aarch64-linux"])
+def test_each_fmi3_binary_gives_the_x86_64_linux_numbers_bit_for_bit(fmi3_bogie, name):
+    """The FMI 3.0 bogie's Windows binary under Wine and its aarch64 binary under qemu,
+    through FMI 3.0's functions: the 5 s at 135 m/s with every output, states and their
+    bytes replayed, equal to x86_64-linux's line by line."""
+    md, linux, other = fmi3_platform(fmi3_bogie, name)
+    outputs = real_outputs(md)
+    read = [references(md)[n] for n in ("front.y", "rear.psi", "frame.y")]
+    script = lambda p: [  # noqa: E731
+        *started(md, p, real_values={"V": 135.0}),
+        *steps(0, 0.0, 0.01, 500, read=outputs),
+        "get_state 0 1", "serialize 0 1", *steps(0, 5.0, 0.05, 4, read=read),
+        "deserialize 0 1", "set_state 0 1", *steps(0, 5.0, 0.05, 4, read=read),
+        "corrupt 1 40 7", "deserialize 0 1",
+        "terminate 0", "free 0"]
+    ours, theirs = both((linux, other), script)
+    assert len([line for line in ours if line.startswith("get_real 0 ok")]) == 508
+    assert theirs == ours, first_difference(ours, theirs)
+    replay = [line for line in ours if line.startswith("get_real 0 ok")][-8:]
+    assert replay[:4] == replay[4:]
+    assert any(line.startswith("deserialize 0 error") for line in ours)
+
+
+@pytest.mark.parametrize("name", ["x86_64-linux", "x86_64-windows", "aarch64-linux"])
+def test_derailment_returns_early_on_every_fmi3_binary(fmi3_bogie, name, tmp_path):
+    """A wheel off a narrowed table ends the step early at the last accepted state where
+    the master allows it (fmi3OK, earlyReturn, terminateSimulation), and is a discard
+    where it does not: the same instant and outputs on each binary."""
+    md, linux, other = fmi3_platform(fmi3_bogie, name)
+    table = tmp_path / "narrow.dat"
+    narrow_table(PROJECT_TABLE, table, 0.002)
+    outputs = [references(md)[n] for n in ("front.y", "rear.y", "time")]
+
+    def script(p, early):
+        lines = started(md, p, strings={"contact_table": p.path(table)})
+        lines[0] += " early" if early else ""
+        return [*lines, *steps(0, 0.0, 0.01, 8, read=outputs), "terminate 0", "free 0"]
+
+    for early in (True, False):
+        ours, theirs = both((linux, other), lambda p: script(p, early))
+        assert theirs == ours, first_difference(ours, theirs)
+        ended = [line for line in ours if "terminate=1" in line]
+        assert ended, ours
+        expected = "step 0 ok event=0 terminate=1 early=1" if early else \
+            "step 0 discard event=0 terminate=1 early=0"
+        assert ended[0].startswith(expected), ended[0]
+        last = ended[0].split("last=")[1]
+        after = ours[ours.index(ended[0]) + 1]
+        assert after.startswith("get_real 0 ok") and after.endswith(f"={last}"), after
+        later = [line for line in ours[ours.index(ended[0]) + 1:] if line.startswith("step 0")]
+        assert later and all(line.startswith("step 0 error") for line in later), later

@@ -19,6 +19,71 @@ from .grid import steps_per_output, whole_multiple
 from .ssp import real_output, start_value, start_values_of
 
 
+class Fmi3Slave:
+    """An FMI 3.0 FMU behind the FMI 2.0 calls the master makes: FMPy's FMU3Slave with
+    the setup's times passed to fmi3EnterInitializationMode, the getters and setters
+    by their FMI 3.0 names (nValues = nvr: every variable is a scalar), and fmi3DoStep,
+    whose discard and terminateSimulation end the run as fmi2DoStep's would. FMI 3.0 has
+    no input derivatives: the master holds inputs over a step."""
+
+    def __init__(self, **kwargs):
+        from fmpy.fmi3 import FMU3Slave
+        self.fmu = FMU3Slave(**kwargs)
+        self.instanceName = kwargs["instanceName"]
+        self.start_time = 0.0
+
+    @property
+    def component(self):
+        return self.fmu.component
+
+    def instantiate(self, log):
+        name = self.instanceName.encode()
+        self.fmu.instantiate(logMessage=lambda env, status, category, message: log(
+            None, name, status, category, message))
+
+    def setupExperiment(self, startTime=0.0):
+        self.start_time = startTime
+
+    def enterInitializationMode(self):
+        self.fmu.enterInitializationMode(startTime=self.start_time)
+
+    def exitInitializationMode(self):
+        self.fmu.exitInitializationMode()
+
+    def setReal(self, vrs, values):
+        self.fmu.setFloat64(vrs, values)
+
+    def setInteger(self, vrs, values):
+        self.fmu.setInt32(vrs, values)
+
+    def setBoolean(self, vrs, values):
+        self.fmu.setBoolean(vrs, values)
+
+    def setString(self, vrs, values):
+        self.fmu.setString(vrs, values)
+
+    def getReal(self, vrs):
+        return self.fmu.getFloat64(vrs)
+
+    def fmi2GetReal(self, component, vrs, n, values):
+        self.fmu.fmi3GetFloat64(component, vrs, n, values, n)
+
+    def fmi2SetReal(self, component, vrs, n, values):
+        self.fmu.fmi3SetFloat64(component, vrs, n, values, n)
+
+    def fmi2DoStep(self, component, t, h, no_prior_state):
+        self.fmu.doStep(t, h)
+
+    def terminate(self):
+        self.fmu.terminate()
+
+    def freeInstance(self):
+        self.fmu.freeInstance()
+
+    def freeLibrary(self):
+        self.fmu.freeLibrary()
+
+
 @dataclass
 class Buffer:
     """One FMU's side of the exchange: its value references, and the values (and for
@@ -51,6 +116,8 @@ class FmpyMaster:
 
         def log(env, instance, status, category, message):
             self.messages.append((instance.decode(), status, message.decode(errors="replace")))
+
+        self.log = log
 
         # The FMUs' messages (warnings, errors, why a step was discarded) are kept for the
         # error a failed step raises.
@@ -95,19 +162,28 @@ class FmpyMaster:
         `start_values` ([(type, value reference, value)], `start_values_of`) over them."""
 
         md = component.model_description
+        fmi3 = md.fmiVersion.startswith("3.")
+        if fmi3 and self.extrapolate:
+            raise WiringError(f"component '{name}': {component.source} is an FMI 3.0 FMU, which "
+                              "takes no input derivatives; run it with the inputs held")
         unzipped = extract(str(component.path))
         self.unzipped.append(unzipped)
         try:
-            slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
-                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+            slave = (Fmi3Slave if fmi3 else FMU2Slave)(
+                guid=md.guid, unzipDirectory=unzipped,
+                modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
         except Exception as e:  # FMPy's, for a library the system cannot load
             raise WiringError(f"component '{name}': {component.source} cannot be loaded ({e})") from None
         try:
-            slave.instantiate(callbacks=self.callbacks)
-        except Exception:  # FMPy's, for fmi2Instantiate returning NULL
+            if fmi3:
+                slave.instantiate(self.log)
+            else:
+                slave.instantiate(callbacks=self.callbacks)
+        except Exception:  # FMPy's, for an instantiation that returns NULL
             slave.freeLibrary()
             said = [m for instance, _, m in self.messages if instance == name]
-            raise WiringError(f"component '{name}': fmi2Instantiate of {component.source} failed: "
+            call = "fmi3InstantiateCoSimulation" if fmi3 else "fmi2Instantiate"
+            raise WiringError(f"component '{name}': {call} of {component.source} failed: "
                               f"{said[-1] if said else 'the FMU logged nothing'}") from None
         self.slaves[name] = slave
         slave.setupExperiment(startTime=0.0)
@@ -203,7 +279,8 @@ class FmpyMaster:
         try:
             slave.fmi2DoStep(slave.component, t, h, fmi2True)
         except FMICallException as e:
-            raise self.refused(name, f"fmi2DoStep from t = {t:.6g} s", e) from None
+            call = "fmi3DoStep" if isinstance(slave, Fmi3Slave) else "fmi2DoStep"
+            raise self.refused(name, f"{call} from t = {t:.6g} s", e) from None
 
     def close(self):
         for slave in self.slaves.values():

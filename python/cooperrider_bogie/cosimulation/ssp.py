@@ -150,8 +150,9 @@ def _read(ssp, folder):
                 what = "no variable" if variable is None else f"an {variable.causality}"
                 raise WiringError(f"component '{name}': parameter '{pname}' is {what} of {source}")
             real = parameter.find("ssv:Real", NS)
-            if real is None or variable.type != "Real":
-                raise WiringError(f"component '{name}': parameter '{pname}' needs an ssv:{variable.type} value")
+            if real is None or kind_of(variable) != "Real":
+                raise WiringError(f"component '{name}': parameter '{pname}' needs an "
+                                  f"ssv:{kind_of(variable)} value")
             try:
                 value = float(real.get("value"))
             except (TypeError, ValueError):
@@ -183,8 +184,8 @@ def _read(ssp, folder):
                                   f"the connection needs an {role} there")
             ends.append(variable)
         source, sink = ends
-        if source.type != sink.type:
-            raise WiringError(f"{where}: type {source.type} into {sink.type}")
+        if kind_of(source) != kind_of(sink):
+            raise WiringError(f"{where}: type {kind_of(source)} into {kind_of(sink)}")
         if _unit(source) != _unit(sink):
             raise WiringError(f"{where}: unit {_unit(source)} into {_unit(sink)}")
         if connection.end in fed:
@@ -279,10 +280,20 @@ def real_output(system, name):
     variable = component.variables.get(vname)
     if variable is None:
         raise WiringError(f"output '{name}': {component.source} has no variable '{vname}'")
-    if variable.type != "Real":
-        raise WiringError(f"output '{name}' is {variable.type}; the masters sample Real "
+    if kind_of(variable) != "Real":
+        raise WiringError(f"output '{name}' is {kind_of(variable)}; the masters sample Real "
                           "variables only")
     return element, variable.valueReference
+
+
+# The FMI 3.0 types of the FMUs' variables, as the FMI 2.0 types they are (SSP's ssv:Real
+# and the masters' getters and setters by FMI 2.0's names).
+FMI2_KINDS = {"Float64": "Real", "Int32": "Integer"}
+
+
+def kind_of(variable):
+    """A variable's type in FMI 2.0's words, for an FMU of either standard."""
+    return FMI2_KINDS.get(variable.type, variable.type)
 
 
 def start_value(element, component, vname, value):
@@ -294,7 +305,7 @@ def start_value(element, component, vname, value):
     if variable is None:
         raise WiringError(f"start value for '{element}.{vname}': {component.source} has no "
                           "such variable")
-    kind = variable.type
+    kind = kind_of(variable)
     is_bool = isinstance(value, (bool, np.bool_))
     accepted = {
         "Real": isinstance(value, numbers.Real) and not is_bool,

@@ -603,7 +603,7 @@ mod tests {
 
     #[test]
     fn every_variable_of_the_model_description_is_wired() {
-        for v in BOGIE.variables {
+        for v in BOGIE.model_variables() {
             if let Err(e) = BogieSettings::bind(v) {
                 panic!("{e}");
             }
@@ -648,8 +648,7 @@ mod tests {
     #[test]
     fn every_engine_quantity_and_parameter_is_in_the_model_description() {
         let bindings: Vec<BogieBinding> = BOGIE
-            .variables
-            .iter()
+            .model_variables()
             .map(|v| BogieSettings::bind(v).unwrap())
             .collect();
         for k in 0..QUANTITY_COUNT {

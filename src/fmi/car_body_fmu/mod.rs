@@ -231,8 +231,7 @@ mod tests {
     #[test]
     fn every_variable_is_wired_and_every_quantity_declared() {
         let bindings: Vec<CarBodyBinding> = CAR_BODY
-            .variables
-            .iter()
+            .model_variables()
             .map(|v| CarBodySettings::bind(v).unwrap_or_else(|e| panic!("{e}")))
             .collect();
         for i in 0..CarBodyParameters::NAMES.len() {

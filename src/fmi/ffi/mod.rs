@@ -11,23 +11,20 @@
 #![allow(non_snake_case)]
 
 mod arguments;
+mod common;
+mod fmi3;
 mod registry;
 
-use std::cell::UnsafeCell;
-use std::collections::HashSet;
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr};
-use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::ffi::{c_char, c_int, c_uint, c_void};
+use std::sync::atomic::Ordering;
 
 use super::calling_sequence::Call;
-use super::float_env::DefaultFloatingPoint;
-use super::instance::{instantiate, LogRecord, Phase, SavedState, Slave, Status, StatusKind};
+use super::instance::{instantiate, Phase, ResourceLocation, Slave, Standard, Status, StatusKind};
 
-use arguments::{array, array_mut, bad_argument, null_argument, room, status_kind, with_buffer};
+use arguments::{array, bad_argument, null_argument, status_kind};
+use common::{register, utf8};
 pub use registry::registry_heap_bytes;
-use registry::{
-    c_string, live, occupy, refuse_concurrent_call, send, with_handle, Entry, Handle, Logger,
-};
+use registry::{occupy, with_handle, Callback};
 
 pub type Fmi2Component = *mut c_void;
 pub type Fmi2ComponentEnvironment = *mut c_void;
@@ -90,71 +87,35 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: Fmi2Boolean,
     logging_on: Fmi2Boolean,
 ) -> Fmi2Component {
+    const CALL: &str = "fmi2Instantiate";
     if functions.is_null() {
         return std::ptr::null_mut();
     }
-    let _environment = DefaultFloatingPoint::enter();
     // SAFETY: non-NULL, and the master passes a valid callback struct.
     let functions = unsafe { &*functions };
-    let (logger, environment) = (functions.logger, functions.component_environment);
-    // SAFETY: a non-NULL C string from the master.
-    let text = |p: *const c_char| (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) });
-    let name_c = text(instance_name).map(CStr::to_owned).unwrap_or_default();
-    let fail = |message: String| {
-        let record = LogRecord {
-            status: Status::Error,
-            category: "logStatusError",
-            message,
-        };
-        // SAFETY: logger and environment come from the master.
-        unsafe { send(logger, environment, &name_c, &record) };
-        std::ptr::null_mut()
-    };
-    let result = catch_unwind(AssertUnwindSafe(|| -> Result<Entry, String> {
-        let name = text(instance_name)
-            .ok_or("fmi2Instantiate: instanceName is NULL")?
-            .to_str()
-            .map_err(|_| "fmi2Instantiate: instanceName is not UTF-8")?;
-        if fmu_type != FMI2_COSIMULATION {
-            return Err(format!(
-                "fmi2Instantiate: fmuType {fmu_type} requested; this FMU implements \
-                 Co-Simulation (fmi2CoSimulation = 1) only"
-            ));
-        }
-        let guid = text(fmu_guid)
-            .ok_or("fmi2Instantiate: fmuGUID is NULL")?
-            .to_str()
-            .map_err(|_| "fmi2Instantiate: fmuGUID is not UTF-8")?;
-        let location = match text(fmu_resource_location) {
-            Some(l) => Some(
-                l.to_str()
-                    .map_err(|_| "fmi2Instantiate: fmuResourceLocation is not UTF-8")?,
-            ),
-            None => None,
-        };
-        let instance = instantiate(guid, location, logging_on != 0)?;
-        Ok(Entry {
-            busy: AtomicBool::new(false),
-            logger: Logger {
-                callback: logger,
-                environment,
-                name: c_string(name),
+    let logger = Callback::Fmi2(functions.logger);
+    // SAFETY: the master's arguments, as the FMI 2.0 standard has them.
+    unsafe {
+        register(
+            CALL,
+            logger,
+            functions.component_environment,
+            instance_name,
+            false,
+            || {
+                if fmu_type != FMI2_COSIMULATION {
+                    return Err(format!(
+                        "{CALL}: fmuType {fmu_type} requested; this FMU implements \
+                     Co-Simulation (fmi2CoSimulation = 1) only"
+                    ));
+                }
+                let guid =
+                    utf8(fmu_guid, CALL, "fmuGUID")?.ok_or("fmi2Instantiate: fmuGUID is NULL")?;
+                let resources = utf8(fmu_resource_location, CALL, "fmuResourceLocation")?
+                    .map_or(ResourceLocation::Missing, ResourceLocation::Uri);
+                instantiate(Standard::Fmi2, guid, resources, logging_on != 0)
             },
-            handle: UnsafeCell::new(Handle {
-                instance,
-                strings: Vec::new(),
-                states: HashSet::new(),
-            }),
-        })
-    }));
-    match result {
-        Ok(Ok(entry)) => {
-            let ptr = Box::into_raw(Box::new(entry));
-            live().push(ptr as usize);
-            ptr as Fmi2Component
-        }
-        Ok(Err(message)) => fail(message),
-        Err(_) => fail("fmi2Instantiate: internal error".to_string()),
+        )
     }
 }
 
@@ -162,35 +123,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 /// `c` from fmi2Instantiate (or NULL); not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
-    let _environment = DefaultFloatingPoint::enter();
-    {
-        let mut set = live();
-        let Some(i) = set.iter().position(|&p| !c.is_null() && p == c as usize) else {
-            return;
-        };
-        // SAFETY: `c` is a live entry (found above, the lock held).
-        let entry = unsafe { &*(c as *const Entry) };
-        if entry.busy.load(Ordering::Acquire) {
-            let logger = entry.logger.clone();
-            drop(set);
-            refuse_concurrent_call(&logger, "fmi2FreeInstance", " (the instance is not freed)");
-            return;
-        }
-        set.swap_remove(i);
-        if set.is_empty() {
-            *set = Vec::new();
-        }
-    }
-    // SAFETY: `c` was created by Box::into_raw in fmi2Instantiate, was live and not busy,
-    // and is live no more: no call can reach it now.
-    let handle = unsafe { Box::from_raw(c as *mut Entry) }
-        .handle
-        .into_inner();
-    for state in &handle.states {
-        // SAFETY: every registered state is a Box<SavedState> made by this module.
-        drop(unsafe { Box::from_raw(*state as *mut SavedState) });
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| drop(handle)));
+    unsafe { common::free_instance(c, "fmi2FreeInstance") }
 }
 
 /// # Safety
@@ -203,36 +136,13 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const *const c_char,
 ) -> Fmi2Status {
     unsafe {
-        with_handle(c, "fmi2SetDebugLogging", |h| {
-            let list = match array(categories, n_categories) {
-                Ok(list) => list,
-                Err(fault) => return bad_argument(h, "fmi2SetDebugLogging", "categories[]", fault),
-            };
-            let mut names = match room(list.len()) {
-                Ok(names) => names,
-                Err(why) => {
-                    return h
-                        .instance
-                        .report_error(format!("fmi2SetDebugLogging: {why}"))
-                }
-            };
-            for &p in list {
-                if p.is_null() {
-                    return null_argument(h, "fmi2SetDebugLogging", "a category");
-                }
-                // SAFETY: a non-NULL C string from the master.
-                match CStr::from_ptr(p).to_str() {
-                    Ok(s) => names.push(s),
-                    Err(_) => {
-                        return h.instance.report_error(format!(
-                            "fmi2SetDebugLogging: a category is not UTF-8 (known: {})",
-                            super::instance::CATEGORIES.join(", ")
-                        ))
-                    }
-                }
-            }
-            h.instance.set_debug_logging(logging_on != 0, &names)
-        })
+        common::set_debug_logging(
+            c,
+            "fmi2SetDebugLogging",
+            logging_on != 0,
+            n_categories,
+            categories,
+        )
     }
 }
 
@@ -302,72 +212,57 @@ pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
 // Getting and setting variables
 // ---------------------------------------------------------------------------------
 
-// The getters fill a buffer first and copy it out only on success, so that a failed
-// call leaves the master's array as it was.
-macro_rules! getter {
-    ($name:ident, $call:literal, $c_type:ty, $method:ident, $convert:expr, $rust:ty, $default:expr) => {
-        /// # Safety
-        /// FMI 2.0 contract.
-        #[no_mangle]
-        pub unsafe extern "C" fn $name(
-            c: Fmi2Component,
-            vr: *const Fmi2ValueReference,
-            nvr: usize,
-            value: *mut $c_type,
-        ) -> Fmi2Status {
-            unsafe {
-                with_handle(c, $call, |h| {
-                    let vrs = match array(vr, nvr) {
-                        Ok(vrs) => vrs,
-                        Err(fault) => return bad_argument(h, $call, "vr[]", fault),
-                    };
-                    let out = match array_mut(value, nvr) {
-                        Ok(out) => out,
-                        Err(fault) => return bad_argument(h, $call, "value[]", fault),
-                    };
-                    let done = with_buffer(nvr, $default, |buffer: &mut [$rust]| {
-                        let status = h.instance.$method(vrs, buffer);
-                        if status <= Status::Warning {
-                            for (o, &v) in out.iter_mut().zip(buffer.iter()) {
-                                *o = $convert(v);
-                            }
-                        }
-                        status
-                    });
-                    done.unwrap_or_else(|why| h.instance.report_error(format!("{}: {why}", $call)))
-                })
-            }
-        }
-    };
+/// # Safety
+/// FMI 2.0 contract.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut f64,
+) -> Fmi2Status {
+    let get = |i: &mut dyn Slave, v: &[u32], o: &mut [f64]| i.get_real(v, o);
+    unsafe { common::get_values(c, "fmi2GetReal", vr, nvr, value, nvr, 0.0, get, |v| v) }
 }
 
-getter!(
-    fmi2GetReal,
-    "fmi2GetReal",
-    f64,
-    get_real,
-    |v: f64| v,
-    f64,
-    0.0
-);
-getter!(
-    fmi2GetInteger,
-    "fmi2GetInteger",
-    c_int,
-    get_integer,
-    |v: i32| v,
-    i32,
-    0
-);
-getter!(
-    fmi2GetBoolean,
-    "fmi2GetBoolean",
-    Fmi2Boolean,
-    get_boolean,
-    |v: bool| c_int::from(v),
-    bool,
-    false
-);
+/// # Safety
+/// FMI 2.0 contract.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut c_int,
+) -> Fmi2Status {
+    let get = |i: &mut dyn Slave, v: &[u32], o: &mut [i32]| i.get_integer(v, o);
+    unsafe { common::get_values(c, "fmi2GetInteger", vr, nvr, value, nvr, 0, get, |v| v) }
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    let get = |i: &mut dyn Slave, v: &[u32], o: &mut [bool]| i.get_boolean(v, o);
+    let convert = |v: bool| c_int::from(v);
+    unsafe {
+        common::get_values(
+            c,
+            "fmi2GetBoolean",
+            vr,
+            nvr,
+            value,
+            nvr,
+            false,
+            get,
+            convert,
+        )
+    }
+}
 
 /// # Safety
 /// FMI 2.0 contract. The returned strings stay valid until the next call on `c`.
@@ -378,29 +273,7 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut *const c_char,
 ) -> Fmi2Status {
-    const CALL: &str = "fmi2GetString";
-    unsafe {
-        with_handle(c, CALL, |h| {
-            let vrs = match array(vr, nvr) {
-                Ok(vrs) => vrs,
-                Err(fault) => return bad_argument(h, CALL, "vr[]", fault),
-            };
-            let out = match array_mut(value, nvr) {
-                Ok(out) => out,
-                Err(fault) => return bad_argument(h, CALL, "value[]", fault),
-            };
-            match h.instance.get_string(vrs) {
-                Ok(strings) => {
-                    h.strings = strings.iter().map(|s| c_string(s)).collect();
-                    for (o, s) in out.iter_mut().zip(&h.strings) {
-                        *o = s.as_ptr();
-                    }
-                    Status::Ok
-                }
-                Err(status) => status,
-            }
-        })
-    }
+    unsafe { common::get_strings(c, "fmi2GetString", vr, nvr, value, nvr) }
 }
 
 /// # Safety
@@ -412,15 +285,8 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const f64,
 ) -> Fmi2Status {
-    unsafe {
-        with_handle(c, "fmi2SetReal", |h| {
-            let (vrs, values) = match array(vr, nvr).and_then(|vrs| Ok((vrs, array(value, nvr)?))) {
-                Ok(arrays) => arrays,
-                Err(fault) => return bad_argument(h, "fmi2SetReal", "vr[] or value[]", fault),
-            };
-            h.instance.set_real(vrs, values)
-        })
-    }
+    let set = |i: &mut dyn Slave, v: &[u32], x: &[f64]| i.set_real(v, x);
+    unsafe { common::set_values(c, "fmi2SetReal", vr, nvr, value, nvr, set) }
 }
 
 /// # Safety
@@ -432,15 +298,8 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const c_int,
 ) -> Fmi2Status {
-    unsafe {
-        with_handle(c, "fmi2SetInteger", |h| {
-            let (vrs, values) = match array(vr, nvr).and_then(|vrs| Ok((vrs, array(value, nvr)?))) {
-                Ok(arrays) => arrays,
-                Err(fault) => return bad_argument(h, "fmi2SetInteger", "vr[] or value[]", fault),
-            };
-            h.instance.set_integer(vrs, values)
-        })
-    }
+    let set = |i: &mut dyn Slave, v: &[u32], x: &[i32]| i.set_integer(v, x);
+    unsafe { common::set_values(c, "fmi2SetInteger", vr, nvr, value, nvr, set) }
 }
 
 /// # Safety
@@ -452,16 +311,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const Fmi2Boolean,
 ) -> Fmi2Status {
-    unsafe {
-        with_handle(c, "fmi2SetBoolean", |h| {
-            let (vrs, values) = match array(vr, nvr).and_then(|vrs| Ok((vrs, array(value, nvr)?))) {
-                Ok(arrays) => arrays,
-                Err(fault) => return bad_argument(h, "fmi2SetBoolean", "vr[] or value[]", fault),
-            };
-            let values: Vec<bool> = values.iter().map(|&v| v != 0).collect();
-            h.instance.set_boolean(vrs, &values)
-        })
-    }
+    unsafe { common::set_booleans(c, "fmi2SetBoolean", vr, nvr, value, nvr) }
 }
 
 /// # Safety
@@ -473,88 +323,25 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const *const c_char,
 ) -> Fmi2Status {
-    const CALL: &str = "fmi2SetString";
-    unsafe {
-        with_handle(c, CALL, |h| {
-            let (vrs, values) = match array(vr, nvr).and_then(|vrs| Ok((vrs, array(value, nvr)?))) {
-                Ok(arrays) => arrays,
-                Err(fault) => return bad_argument(h, CALL, "vr[] or value[]", fault),
-            };
-            let mut strings = match room(nvr) {
-                Ok(strings) => strings,
-                Err(why) => return h.instance.report_error(format!("{CALL}: {why}")),
-            };
-            for &p in values {
-                if p.is_null() {
-                    return null_argument(h, CALL, "a string in value[]");
-                }
-                // SAFETY: a non-NULL C string from the master.
-                strings.push(CStr::from_ptr(p));
-            }
-            h.instance.set_string(vrs, &strings)
-        })
-    }
+    unsafe { common::set_strings(c, "fmi2SetString", vr, nvr, value, nvr) }
 }
 
 // ---------------------------------------------------------------------------------
 // FMU state
 // ---------------------------------------------------------------------------------
 
-fn registered(h: &Handle, state: Fmi2FmuState) -> bool {
-    !state.is_null() && h.states.contains(&(state as usize))
-}
-
-/// Stores `core` in `*slot`: overwrites a state of this instance, or makes a new one.
-unsafe fn store_state(h: &mut Handle, slot: *mut Fmi2FmuState, core: SavedState) {
-    // SAFETY: `slot` is non-NULL (checked by callers).
-    let current = unsafe { *slot };
-    if registered(h, current) {
-        // SAFETY: registered states are live Box<SavedState> of this instance.
-        unsafe { *(current as *mut SavedState) = core };
-    } else {
-        let ptr = Box::into_raw(Box::new(core)) as Fmi2FmuState;
-        h.states.insert(ptr as usize);
-        // SAFETY: as above.
-        unsafe { *slot = ptr };
-    }
-}
-
-fn foreign_state(h: &mut Handle, call: &str) -> Status {
-    h.instance.report_error(format!(
-        "{call}: the FMU state pointer was not created by this instance (or was freed)"
-    ))
-}
-
 /// # Safety
 /// FMI 2.0 contract.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    unsafe {
-        with_handle(c, "fmi2GetFMUstate", |h| {
-            if state.is_null() {
-                return null_argument(h, "fmi2GetFMUstate", "FMUstate");
-            }
-            let core = h.instance.get_state();
-            store_state(h, state, core);
-            Status::Ok
-        })
-    }
+    unsafe { common::get_state(c, "fmi2GetFMUstate", state) }
 }
 
 /// # Safety
 /// FMI 2.0 contract.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
-    unsafe {
-        with_handle(c, "fmi2SetFMUstate", |h| {
-            if !registered(h, state) {
-                return foreign_state(h, "fmi2SetFMUstate");
-            }
-            // SAFETY: a registered state of this instance.
-            let core = &*(state as *const SavedState);
-            h.instance.set_state(core)
-        })
-    }
+    unsafe { common::set_state(c, "fmi2SetFMUstate", state) }
 }
 
 /// # Safety
@@ -564,24 +351,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: Fmi2Component,
     state: *mut Fmi2FmuState,
 ) -> Fmi2Status {
-    unsafe {
-        with_handle(c, "fmi2FreeFMUstate", |h| {
-            if state.is_null() {
-                return null_argument(h, "fmi2FreeFMUstate", "FMUstate");
-            }
-            let current = *state;
-            if current.is_null() {
-                return Status::Ok;
-            }
-            if !h.states.remove(&(current as usize)) {
-                return foreign_state(h, "fmi2FreeFMUstate");
-            }
-            // SAFETY: it was registered, hence a Box<SavedState> made here.
-            drop(Box::from_raw(current as *mut SavedState));
-            *state = std::ptr::null_mut();
-            Status::Ok
-        })
-    }
+    unsafe { common::free_state(c, "fmi2FreeFMUstate", state) }
 }
 
 /// # Safety
@@ -592,24 +362,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     state: Fmi2FmuState,
     size: *mut usize,
 ) -> Fmi2Status {
-    unsafe {
-        with_handle(c, "fmi2SerializedFMUstateSize", |h| {
-            if size.is_null() {
-                return null_argument(h, "fmi2SerializedFMUstateSize", "size");
-            }
-            if !registered(h, state) {
-                return foreign_state(h, "fmi2SerializedFMUstateSize");
-            }
-            // SAFETY: a registered state of this instance.
-            match h.instance.serialize(&*(state as *const SavedState)) {
-                Ok(data) => {
-                    *size = data.len();
-                    Status::Ok
-                }
-                Err(status) => status,
-            }
-        })
-    }
+    unsafe { common::serialized_size(c, "fmi2SerializedFMUstateSize", state, size) }
 }
 
 /// # Safety
@@ -622,31 +375,8 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> Fmi2Status {
     const CALL: &str = "fmi2SerializeFMUstate";
-    unsafe {
-        with_handle(c, CALL, |h| {
-            if !registered(h, state) {
-                return foreign_state(h, CALL);
-            }
-            // SAFETY: a registered state of this instance.
-            let data = match h.instance.serialize(&*(state as *const SavedState)) {
-                Ok(data) => data,
-                Err(status) => return status,
-            };
-            if size < data.len() {
-                return h.instance.report_error(format!(
-                    "{CALL}: buffer of {size} bytes given, the state needs {} \
-                     (fmi2SerializedFMUstateSize)",
-                    data.len()
-                ));
-            }
-            let out = match array_mut(bytes as *mut u8, data.len()) {
-                Ok(out) => out,
-                Err(fault) => return bad_argument(h, CALL, "serializedState[]", fault),
-            };
-            out.copy_from_slice(&data);
-            Status::Ok
-        })
-    }
+    const SIZE: &str = "fmi2SerializedFMUstateSize";
+    unsafe { common::serialize(c, CALL, SIZE, state, bytes.cast(), size) }
 }
 
 /// # Safety
@@ -658,25 +388,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     state: *mut Fmi2FmuState,
 ) -> Fmi2Status {
-    const CALL: &str = "fmi2DeSerializeFMUstate";
-    unsafe {
-        with_handle(c, CALL, |h| {
-            if state.is_null() {
-                return null_argument(h, CALL, "FMUstate");
-            }
-            let data = match array(bytes as *const u8, size) {
-                Ok(data) => data,
-                Err(fault) => return bad_argument(h, CALL, "serializedState[]", fault),
-            };
-            match h.instance.deserialize(data) {
-                Ok(core) => {
-                    store_state(h, state, core);
-                    Status::Ok
-                }
-                Err(status) => status,
-            }
-        })
-    }
+    unsafe { common::deserialize(c, "fmi2DeSerializeFMUstate", bytes.cast(), size, state) }
 }
 
 /// # Safety
@@ -692,12 +404,11 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dv_unknown: *mut f64,
 ) -> Fmi2Status {
     unsafe {
-        with_handle(c, "fmi2GetDirectionalDerivative", |h| {
-            h.instance.not_provided(
-                "fmi2GetDirectionalDerivative",
-                "directional derivatives are not provided (providesDirectionalDerivative=\"false\")",
-            )
-        })
+        common::not_provided(
+            c,
+            "fmi2GetDirectionalDerivative",
+            "directional derivatives are not provided (providesDirectionalDerivative=\"false\")",
+        )
     }
 }
 

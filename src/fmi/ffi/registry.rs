@@ -1,26 +1,47 @@
-//! The live instances. What an `fmi2Component` points to, the registry that admits a
-//! pointer only while it is one of them, one call at a time per instance, and the run of
-//! a call: in the default floating-point environment, a panic caught and made an error,
-//! the instance's messages sent to the master's logger as data behind `"%s"`.
+//! The live instances. What an `fmi2Component` or `fmi3Instance` points to, the registry
+//! that admits a pointer only while it is one of them, one call at a time per instance,
+//! and the run of a call: in the default floating-point environment, a panic caught and
+//! made an error, the instance's messages sent to the master's logger (FMI 2.0's as data
+//! behind `"%s"`).
 
 use std::cell::UnsafeCell;
 use std::collections::HashSet;
-use std::ffi::{CStr, CString};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
 use super::{Fmi2CallbackLogger, Fmi2Component, Fmi2ComponentEnvironment, Fmi2Status};
 use crate::fmi::float_env::DefaultFloatingPoint;
-use crate::fmi::instance::{LogRecord, Slave, Status};
+use crate::fmi::instance::{LogRecord, Slave, Standard, Status};
 
 const ERROR: Fmi2Status = Status::Error as Fmi2Status;
 
-/// Where an instance's messages go, fixed by fmi2Instantiate: the master's logger, its
+/// `fmi3LogMessageCallback`: not variadic, and without the instance's name.
+pub type Fmi3LogMessageCallback =
+    Option<unsafe extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char)>;
+
+/// The master's logger, of either standard.
+#[derive(Clone, Copy)]
+pub(super) enum Callback {
+    Fmi2(Fmi2CallbackLogger),
+    Fmi3(Fmi3LogMessageCallback),
+}
+
+impl Callback {
+    fn standard(self) -> Standard {
+        match self {
+            Self::Fmi2(_) => Standard::Fmi2,
+            Self::Fmi3(_) => Standard::Fmi3,
+        }
+    }
+}
+
+/// Where an instance's messages go, fixed at instantiation: the master's logger, its
 /// environment pointer and the instance's name.
 #[derive(Clone)]
 pub(super) struct Logger {
-    pub(super) callback: Fmi2CallbackLogger,
+    pub(super) callback: Callback,
     pub(super) environment: Fmi2ComponentEnvironment,
     pub(super) name: CString,
 }
@@ -50,6 +71,9 @@ pub(super) struct Handle {
     pub(super) strings: Vec<CString>,
     /// FMU states created for this instance and not yet freed.
     pub(super) states: HashSet<usize>,
+    /// FMI 3.0's earlyReturnAllowed: fmi3DoStep may end a step early when the run ends
+    /// within it (a wheel off the table).
+    pub(super) early_return_allowed: bool,
 }
 
 /// Addresses of the live entries: a pointer that is not one of them is refused instead
@@ -73,27 +97,44 @@ pub(super) fn c_string(text: &str) -> CString {
     CString::new(text.replace('\0', "\\0")).unwrap_or_default()
 }
 
-/// Sends one message through the master's logger as data behind "%s".
+/// Sends one message through the master's logger: FMI 2.0's as data behind "%s".
 pub(super) unsafe fn send(
-    logger: Fmi2CallbackLogger,
+    logger: Callback,
     environment: Fmi2ComponentEnvironment,
     name: &CStr,
     record: &LogRecord,
 ) {
-    let Some(logger) = logger else { return };
     let category = c_string(record.category);
     let message = c_string(&record.message);
-    // SAFETY: the master promised a printf-like logger; every pointer passed is a valid
-    // NUL-terminated string that outlives the call, and "%s" consumes exactly one.
-    unsafe {
-        logger(
-            environment,
-            name.as_ptr(),
-            record.status as Fmi2Status,
-            category.as_ptr(),
-            c"%s".as_ptr(),
-            message.as_ptr(),
-        );
+    match logger {
+        Callback::Fmi2(Some(logger)) => {
+            // SAFETY: the master promised a printf-like logger; every pointer passed is a
+            // valid NUL-terminated string that outlives the call, and "%s" consumes
+            // exactly one.
+            unsafe {
+                logger(
+                    environment,
+                    name.as_ptr(),
+                    record.status as Fmi2Status,
+                    category.as_ptr(),
+                    c"%s".as_ptr(),
+                    message.as_ptr(),
+                );
+            }
+        }
+        Callback::Fmi3(Some(logger)) => {
+            // SAFETY: the master's logger, with valid NUL-terminated strings that outlive
+            // the call.
+            unsafe {
+                logger(
+                    environment,
+                    record.status as c_int,
+                    category.as_ptr(),
+                    message.as_ptr(),
+                );
+            }
+        }
+        Callback::Fmi2(None) | Callback::Fmi3(None) => {}
     }
 }
 
@@ -140,13 +181,15 @@ pub(super) fn refuse_concurrent_call(logger: &Logger, call: &str, consequence: &
         category: "logStatusError",
         message: format!(
             "{call}: refused{consequence}: another call on this instance is still running. \
-             FMI 2.0 admits one call at a time per instance: from one thread at a time, and \
+             FMI admits one call at a time per instance: from one thread at a time, and \
              none from within the logger while the instance logs"
         ),
     });
 }
 
-/// Runs `body` on the instance behind `c`, catching panics and flushing the log.
+/// Runs `body` on the instance behind `c`, catching panics and flushing the log. An
+/// instance made by one standard's instantiation is driven by that standard's functions
+/// only (`call` names the function, `fmi2…` or `fmi3…`).
 pub(super) unsafe fn with_handle(
     c: Fmi2Component,
     call: &str,
@@ -162,6 +205,28 @@ pub(super) unsafe fn with_handle(
             return ERROR;
         }
     };
+    let standard = entry.logger.callback.standard();
+    let called = if call.starts_with("fmi3") {
+        Standard::Fmi3
+    } else {
+        Standard::Fmi2
+    };
+    if standard != called {
+        entry.logger.send(&LogRecord {
+            status: Status::Error,
+            category: "logStatusError",
+            message: format!(
+                "{call}: the instance was made by {}, so it takes that standard's \
+                 functions only",
+                match standard {
+                    Standard::Fmi2 => "fmi2Instantiate (FMI 2.0)",
+                    Standard::Fmi3 => "fmi3InstantiateCoSimulation (FMI 3.0)",
+                }
+            ),
+        });
+        entry.busy.store(false, Ordering::Release);
+        return ERROR;
+    }
     // SAFETY: this call has marked the entry busy, so no other reference to the handle
     // exists until it clears the mark.
     let handle = unsafe { &mut *entry.handle.get() };
