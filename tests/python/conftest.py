@@ -73,6 +73,26 @@ def car_body_model(car_body_path):
 
 
 @pytest.fixture(scope="session")
+def fmi3_paths(fmu_path):
+    """The FMI 3.0 FMUs, which the same scripts/build-fmu run writes in fmi3/."""
+    folder = fmu_path.parent / "fmi3"
+    paths = {name: folder / f"{name}.fmu" for name in ("CooperriderBogie", "CarBody")}
+    for path in paths.values():
+        assert path.is_file(), f"scripts/build-fmu did not write {path}"
+    return paths
+
+
+@pytest.fixture(scope="session")
+def fmi3_model(fmi3_paths):
+    return extracted(fmi3_paths["CooperriderBogie"])
+
+
+@pytest.fixture(scope="session")
+def fmi3_car_body_model(fmi3_paths):
+    return extracted(fmi3_paths["CarBody"])
+
+
+@pytest.fixture(scope="session")
 def bogie_cli(fmu_path):
     # fmu_path has run `cargo build --release`, which builds the command line too.
     path = ROOT / "target" / "release" / "bogie"

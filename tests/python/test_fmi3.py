@@ -14,22 +14,6 @@ from conftest import PROJECT_TABLE, Slave
 OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
 
 
-@pytest.fixture(scope="session")
-def fmi3_paths(fmu_path):
-    folder = fmu_path.parent / "fmi3"
-    paths = {name: folder / f"{name}.fmu" for name in ("CooperriderBogie", "CarBody")}
-    for path in paths.values():
-        assert path.is_file(), f"scripts/build-fmu did not write {path}"
-    return paths
-
-
-@pytest.fixture(scope="session")
-def fmi3_model(fmi3_paths):
-    from fmpy import extract, read_model_description
-    path = str(fmi3_paths["CooperriderBogie"])
-    return read_model_description(path), extract(path)
-
-
 class Slave3:
     """An FMU3Slave that records its instance's messages, with a raw fmi3DoStep that
     returns the status and the four reports instead of raising."""

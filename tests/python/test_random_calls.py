@@ -1,5 +1,6 @@
 """Both FMUs driven by random sequences of FMI calls, as a careless or hostile master
-might make them: any call in any state, with arguments drawn from good and bad values.
+might make them: any call in any state, with arguments drawn from good and bad values,
+through FMI 2.0's functions and, by the same machine, through FMI 3.0's (`Fmi3Names`).
 
 Hypothesis's stateful testing draws the sequences (and, when a property fails, shrinks
 the sequence to the shortest one that still fails). The properties are those the FMU
@@ -29,6 +30,7 @@ from hypothesis import strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, rule, run_state_machine_as_test
 
 from conftest import Slave
+from test_fmi3 import Slave3
 
 OK, WARNING, DISCARD, ERROR, FATAL = range(5)
 UNKNOWN_REFERENCE = 987654
@@ -56,7 +58,66 @@ def status_of(call, *args):
         return e.status, None
 
 
-def machine_for(model, name):
+class Fmi3Names:
+    """FMPy's FMU3Slave behind the FMI 2.0 names the machine calls. FMI 3.0 passes
+    fmi2SetupExperiment's arguments to fmi3EnterInitializationMode, so they are kept
+    until then; the calls FMI 3.0 does not have become FMI 3.0 calls this FMU refuses
+    (fmi2CancelStep: fmi3EnterEventMode; fmi2SetRealInputDerivatives:
+    fmi3GetOutputDerivatives), and fmi2GetBooleanStatus, asked after every call, reads
+    the independent variable `time`, which is answered or refused likewise."""
+
+    def __init__(self, fmu, time_reference):
+        self.fmu3, self.time_reference = fmu, time_reference
+        self.setup = (None, 0.0, None)
+
+    def setupExperiment(self, tolerance=None, startTime=0.0, stopTime=None):
+        self.setup = (tolerance, startTime, stopTime)
+
+    def enterInitializationMode(self):
+        return self.fmu3.enterInitializationMode(*self.setup)
+
+    def cancelStep(self):
+        return self.fmu3.enterEventMode()
+
+    def setRealInputDerivatives(self, vrs, orders, values):
+        return self.fmu3.getOutputDerivatives(vrs, orders)
+
+    def getBooleanStatus(self, kind):
+        return self.fmu3.getFloat64([self.time_reference])
+
+    def __getattr__(self, method):
+        renamed = {"setReal": "setFloat64", "getReal": "getFloat64", "setInteger": "setInt32",
+                   "getInteger": "getInt32", "getFMUstate": "getFMUState",
+                   "setFMUstate": "setFMUState", "freeFMUstate": "freeFMUState",
+                   "serializeFMUstate": "serializeFMUState",
+                   "deSerializeFMUstate": "deserializeFMUState"}
+        return getattr(self.fmu3, renamed.get(method, method))
+
+
+def fmi3_slave(fmi3_model):
+    """A maker of Slaves (as conftest's) driven through FMI 3.0's functions."""
+
+    class Fmi3Slave(Slave3):
+        def __init__(self, model, name, logging=False):
+            super().__init__(fmi3_model, name=name)
+            self.fmu3 = self.fmu
+            self.fmu = Fmi3Names(self.fmu3, self.vr["time"])
+
+        def start(self):
+            self.fmu3.enterInitializationMode()
+            self.fmu3.exitInitializationMode()
+            return self
+
+        def close(self):
+            self.fmu3.freeInstance()
+
+    return Fmi3Slave
+
+
+def machine_for(model, name, slave_class=Slave):
+    """The machine over `model`'s variables (its FMI 2.0 description: the FMI 3.0 one
+    has the same value references), with instances made by `slave_class`."""
+    Slave = slave_class  # noqa: N806
     md = model[0]
     variables = {v.type: [] for v in md.modelVariables}
     for v in md.modelVariables:
@@ -347,6 +408,16 @@ def test_random_call_sequences_on_the_bogie(model):
 
 def test_random_call_sequences_on_the_car_body(car_body_model):
     run_state_machine_as_test(machine_for(car_body_model, "car_body"), settings=SETTINGS)
+
+
+def test_random_call_sequences_on_the_fmi3_bogie(model, fmi3_model):
+    machine = machine_for(model, "bogie3", fmi3_slave(fmi3_model))
+    run_state_machine_as_test(machine, settings=SETTINGS)
+
+
+def test_random_call_sequences_on_the_fmi3_car_body(car_body_model, fmi3_car_body_model):
+    machine = machine_for(car_body_model, "car_body3", fmi3_slave(fmi3_car_body_model))
+    run_state_machine_as_test(machine, settings=SETTINGS)
 
 
 class Dropping(list):

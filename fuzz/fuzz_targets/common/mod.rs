@@ -1,5 +1,5 @@
-//! What the targets share: an empty folder; for the C ABI callbacks, resources folders,
-//! an instance, its Reals and its serialized states.
+//! What the targets share: an empty folder; for the C ABI the input's decoder, callbacks,
+//! resources folders, an instance, its Reals and its serialized states.
 
 #![allow(dead_code)]
 
@@ -18,6 +18,66 @@ pub fn callbacks() -> Fmi2CallbackFunctions {
         free_memory: None,
         step_finished: None,
         component_environment: null_mut(),
+    }
+}
+
+/// Reads the input a piece at a time; an exhausted input reads zeros.
+pub struct Bytes<'a>(pub &'a [u8]);
+
+impl Bytes<'_> {
+    pub fn u8(&mut self) -> u8 {
+        let Some((&b, rest)) = self.0.split_first() else {
+            return 0;
+        };
+        self.0 = rest;
+        b
+    }
+
+    pub fn u32(&mut self) -> u32 {
+        u32::from_le_bytes([self.u8(), self.u8(), self.u8(), self.u8()])
+    }
+
+    pub fn f64(&mut self) -> f64 {
+        const AWKWARD: [f64; 15] = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1e-3,
+            0.01,
+            40.0,
+            135.0,
+            1e308,
+            -1e308,
+            5e-324,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e9,
+        ];
+        let pick = self.u8();
+        match AWKWARD.get(usize::from(pick)) {
+            Some(&v) => v,
+            None if pick < 128 => f64::from(pick) * 0.01,
+            None => f64::from_bits(u64::from(self.u32()) << 32 | u64::from(self.u32())),
+        }
+    }
+
+    /// A value reference of `kind` of `model` (most of the time) or a raw one.
+    pub fn vr(&mut self, model: &ModelDescription, kind: Kind) -> u32 {
+        let pick = self.u8();
+        let known = references(model, kind);
+        if pick < 240 && !known.is_empty() {
+            known[usize::from(pick) % known.len()]
+        } else {
+            self.u32()
+        }
+    }
+
+    pub fn text(&mut self) -> CString {
+        let n = usize::from(self.u8() % 24);
+        let bytes: Vec<u8> = (0..n).map(|_| self.u8()).filter(|&b| b != 0).collect();
+        CString::new(bytes).unwrap_or_default()
     }
 }
 

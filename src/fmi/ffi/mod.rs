@@ -12,7 +12,7 @@
 
 mod arguments;
 mod common;
-mod fmi3;
+pub mod fmi3;
 mod registry;
 
 use std::ffi::{c_char, c_int, c_uint, c_void};
