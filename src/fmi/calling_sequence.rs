@@ -23,6 +23,23 @@ pub enum Phase {
     Error,
 }
 
+impl Phase {
+    /// The phase's name in the messages of `standard`: FMI 3.0 calls FMI 2.0's
+    /// stepComplete Step Mode.
+    pub const fn name(self, standard: Standard) -> &'static str {
+        match (self, standard) {
+            (Self::Instantiated, _) => "Instantiated",
+            (Self::InitializationMode, _) => "InitializationMode",
+            (Self::StepComplete, Standard::Fmi2) => "StepComplete",
+            (Self::StepComplete, Standard::Fmi3) => "StepMode",
+            (Self::StepFailed, Standard::Fmi2) => "StepFailed",
+            (Self::StepFailed, Standard::Fmi3) => "StepMode after a discarded step",
+            (Self::Terminated, _) => "Terminated",
+            (Self::Error, _) => "Error",
+        }
+    }
+}
+
 /// The functions allowed in some phases only.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Call {

@@ -509,10 +509,12 @@ impl<M: FmuModel> Instance<M> {
         if allowed.contains(&self.core.phase) {
             Ok(())
         } else {
+            let names: Vec<&str> = allowed.iter().map(|p| p.name(self.standard)).collect();
             Err(self.error(format!(
-                "{} is not allowed in state {:?} (allowed in {allowed:?})",
+                "{} is not allowed in state {} (allowed in {})",
                 call.name(self.standard),
-                self.core.phase
+                self.core.phase.name(self.standard),
+                names.join(", ")
             )))
         }
     }

@@ -328,3 +328,31 @@ def test_the_wagon_as_an_ssp_of_fmi3_fmus_runs_the_fmi2_ssp_bit_for_bit(fmu_path
     system = cosim.read_system(fmu_path.parent / "fmi3" / "vehicle.ssp")
     with pytest.raises(cosim.WiringError, match="FMI 3.0 FMU, which takes no input derivatives"):
         fmpy_master.FmpyMaster(system, extrapolate=True)
+
+
+def test_the_conversion_refuses_what_fmi3_cannot_say():
+    """The FMI 3.0 description is generated: a text naming an FMI 2.0 function without
+    an FMI 3.0 counterpart, or a type it does not convert, stops the build by name."""
+    from cooperrider_bogie.fmi3_description import ConversionError, convert
+    from conftest import ROOT
+    original = (ROOT / "fmus" / "CarBody" / "modelDescription.xml").read_text()
+    named = original.replace('description="initialization and other events"',
+                             'description="see fmi2SetRealInputDerivatives"')
+    with pytest.raises(ConversionError, match="log category logEvents: names "
+                                              "fmi2SetRealInputDerivatives"):
+        convert(named.encode(), False)
+    with pytest.raises(ConversionError, match="fmiVersion '1.0'"):
+        convert(original.replace('fmiVersion="2.0"', 'fmiVersion="1.0"').encode(), False)
+    # What it writes for a String's start, and the dependencies by value reference.
+    root = ET.fromstring(convert(original.encode(), False))
+    track = root.find("ModelVariables/String[@name='track']")
+    assert track.find("Start").get("value") == "" and "start" not in track.attrib
+    references = {v.get("name"): v.get("valueReference") for v in root.find("ModelVariables")}
+    first = root.find("ModelStructure/InitialUnknown")
+    old = ET.fromstring(original.encode())
+    old_first = old.find("ModelStructure/InitialUnknowns/Unknown")
+    assert len(old_first.get("dependencies").split()) == 12
+    names = [v.get("name") for v in old.find("ModelVariables")]
+    assert first.get("valueReference") == references[names[int(old_first.get("index")) - 1]]
+    assert first.get("dependencies").split() == [
+        references[names[int(i) - 1]] for i in old_first.get("dependencies").split()]

@@ -577,3 +577,24 @@ def test_ctrl_c_of_a_study_prints_its_one_line_and_nothing_of_dask(study, tmp_pa
     lines = stderr.splitlines()
     assert lines[-1] == "study: interrupted" and lines[0].startswith("study: Dask dashboard "), stderr
     assert len(lines) == 2, stderr
+
+
+def test_v_s_above_the_search_is_a_bound_not_a_failure(study, cluster, tmp_path):
+    """A point of the v_C Morris study on the project's table where the settled cycle is
+    symmetric up to 200 m/s: its v_S is recorded as a bound, v_C and the ramp as values,
+    and the sample counts as finished, not failed."""
+    point = {"k1": 1883766.6666666667, "k2": 3524466.6666666665, "k4": 188376.66666666666,
+             "k6": 2981000.0, "D2": 32120.0, "D3": 550000.0}
+    spec = study.validate_spec({
+        "name": "test_bound", "quantities": ["v_C", "v_S", "v_H"], "samples": 1, "seed": 1,
+        "design": {"method": "latin_hypercube"},
+        "parameters": {n: {"range": [v, v * (1 + 1e-12)]} for n, v in point.items()},
+    })
+    _, client = cluster
+    assert study.run_study(spec, tmp_path / "out", client=client, progress=False) == 1
+    [row] = rows_of(tmp_path / "out")
+    assert row["error"] == "" and row["v_S"] == "", row
+    assert row["bounds"].startswith("v_S > 200 m/s"), row
+    assert 20 < float(row["v_C"]) < 50 and abs(float(row["v_H"]) - 56.3) < 1.0, row
+    summary = study.summarise(spec, tmp_path / "out")
+    assert summary["failed"] == [] and [b["sample"] for b in summary["bounded"]] == [0]

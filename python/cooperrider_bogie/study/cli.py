@@ -129,8 +129,9 @@ def main(argv=None):
     print(f"study: {total} samples computed in {wall:.1f} s ({total / wall if wall else 0:.1f} per s)")
     for sub_spec, folder in study_per_table(spec, out):
         summary = summarise(sub_spec, folder)
-        print(f"study: {summary['finished']} of {summary['samples']} finished, {len(summary['failed'])} failed "
-              f"on {pathlib.Path(sub_spec['table']).name} -> {folder}")
+        bounded = f", {len(summary['bounded'])} with a bound instead of a value" if summary["bounded"] else ""
+        print(f"study: {summary['finished']} of {summary['samples']} finished{bounded}, "
+              f"{len(summary['failed'])} failed on {pathlib.Path(sub_spec['table']).name} -> {folder}")
         for q, entry in summary["quantities"].items():
             if "mean" in entry:
                 print(f"study: {q}: mean {entry['mean']:.4g}, std {entry['std']:.3g}, "

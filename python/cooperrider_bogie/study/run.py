@@ -97,8 +97,10 @@ def check_parameter_names(spec, matrix):
 
 
 def columns_of(spec):
+    # `bounds`: a quantity the analysis bounds instead of giving (v_S above the search's
+    # top), a result and no failure; `error`: the parts that failed, and why.
     return (["sample"] + list(spec["parameters"]) + spec["quantities"]
-            + ["error", "seconds", "table", "table_sha256", "version", "spec"])
+            + ["bounds", "error", "seconds", "table", "table_sha256", "version", "spec"])
 
 
 def finished_samples(results, spec, retry_failed):

@@ -18,6 +18,7 @@ def summarise(spec, out):
     matrix = design_matrix(spec)
     names = list(spec["parameters"])
     summary = {"name": spec["name"], "samples": len(matrix), "finished": len(rows),
+               "bounded": [{"sample": int(r["sample"]), "bounds": r["bounds"]} for r in rows if r["bounds"]],
                "failed": [{"sample": int(r["sample"]), "error": r["error"]} for r in rows if r["error"]],
                "table": spec["table"], "table_sha256": rows[0]["table_sha256"] if rows else None,
                "version": VERSION, "quantities": {}}
@@ -42,7 +43,8 @@ def summarise(spec, out):
             entry["morris"] = {n: {"mu_star": float(s["mu_star"][i]), "mu_star_conf": float(s["mu_star_conf"][i]),
                                    "sigma": float(s["sigma"][i])} for i, n in enumerate(names)}
         elif spec["design"]["method"] in ("sobol", "morris"):
-            entry["indices"] = "not computed: the study is incomplete or some samples failed"
+            entry["indices"] = ("not computed: the study is incomplete, or some samples have no "
+                                "value (a failure, or a bound such as v_S above the search's top)")
         summary["quantities"][q] = entry
     (pathlib.Path(out) / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     plot(spec, out, x, y, summary)

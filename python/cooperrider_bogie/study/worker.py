@@ -93,7 +93,7 @@ def run_sample(payload, sample, names, row, quantities, speed, duration, timeout
     """One task: the quantities at one parameter set. Failures are results too."""
     started = time.perf_counter()
     values = dict(zip(names, (float(v) for v in row)))
-    out = {"sample": sample, **values, "error": ""}
+    out = {"sample": sample, **values, "bounds": "", "error": ""}
     try:
         paths = materialise(payload)
         sets = [a for n, v in values.items() for a in ("--set", f"{n}={v!r}")]
@@ -124,8 +124,8 @@ def run_sample(payload, sample, names, row, quantities, speed, duration, timeout
         failed = [f"{q}: {errors[PART_OF[q]]}" for q in quantities if PART_OF.get(q) in errors]
         # Not a failure, but no figure either: v_S lies above the search's top.
         if "v_S" in quantities and report.get("v_S_above") is not None:
-            failed.append(f"v_S: above {report['v_S_above']:g} m/s (the settled cycle is symmetric "
-                          "at every speed of the search)")
+            out["bounds"] = (f"v_S > {report['v_S_above']:g} m/s (the settled cycle is symmetric "
+                             "at every speed of the search)")
         out["error"] = "; ".join(failed)
     except Exception as e:  # recorded with the sample, never stops the study
         out["error"] = str(e).replace("\n", " ")
