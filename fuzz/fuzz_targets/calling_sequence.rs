@@ -107,23 +107,7 @@ fuzz_target!(|data: &[u8]| {
                     fmi2GetString(c, vr.as_ptr(), 1, value.as_mut_ptr());
                 }
                 9 | 10 => {
-                    // Steps of at most 10 ms keep an input well within the time limit.
-                    // A raw step that can run (finite, above 50 ms) runs 50 ms: a step
-                    // over 1 s of hunting takes 0.7 s in this instrumented build, too
-                    // near libFuzzer's 1 s limit on a loaded machine. Long steps and the
-                    // step budget have their own tests (tests/step_budget.rs).
-                    let h = match input.u8() {
-                        0 => match input.f64() {
-                            raw if raw.is_finite() && raw > 0.05 => 0.05,
-                            raw => raw,
-                        },
-                        k => f64::from(k % 10 + 1) * 1e-3,
-                    };
-                    let at = if input.u8() < 250 {
-                        i.time
-                    } else {
-                        input.f64()
-                    };
+                    let (at, h) = input.step(i.time);
                     if fmi2DoStep(c, at, h, 1) == OK {
                         i.time = at + h;
                     }

@@ -159,19 +159,7 @@ fuzz_target!(|data: &[u8]| {
                     fmi3GetString(c, vr.as_ptr(), 1, value.as_mut_ptr(), 1);
                 }
                 7 | 8 => {
-                    // As calling_sequence: steps of at most 10 ms, a raw one at most 50 ms.
-                    let h = match input.u8() {
-                        0 => match input.f64() {
-                            raw if raw.is_finite() && raw > 0.05 => 0.05,
-                            raw => raw,
-                        },
-                        k => f64::from(k % 10 + 1) * 1e-3,
-                    };
-                    let at = if input.u8() < 250 {
-                        i.time
-                    } else {
-                        input.f64()
-                    };
+                    let (at, h) = input.step(i.time);
                     let (mut event, mut terminate, mut early) = (0u8, 0u8, 0u8);
                     let mut last = 0.0;
                     let status = if input.u8() == 255 {

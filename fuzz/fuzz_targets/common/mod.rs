@@ -74,6 +74,23 @@ impl Bytes<'_> {
         }
     }
 
+    /// A communication step from `now`: (its start, its size). Steps of at most 10 ms
+    /// keep an input well within the time limit. A raw step that can run (finite, above
+    /// 50 ms) runs 50 ms: a step over 1 s of hunting takes 0.7 s in the instrumented
+    /// build, too near libFuzzer's 1 s limit on a loaded machine. Long steps and the step
+    /// budget have their own tests (tests/step_budget.rs). The start is mostly `now`.
+    pub fn step(&mut self, now: f64) -> (f64, f64) {
+        let h = match self.u8() {
+            0 => match self.f64() {
+                raw if raw.is_finite() && raw > 0.05 => 0.05,
+                raw => raw,
+            },
+            k => f64::from(k % 10 + 1) * 1e-3,
+        };
+        let at = if self.u8() < 250 { now } else { self.f64() };
+        (at, h)
+    }
+
     pub fn text(&mut self) -> CString {
         let n = usize::from(self.u8() % 24);
         let bytes: Vec<u8> = (0..n).map(|_| self.u8()).filter(|&b| b != 0).collect();

@@ -109,6 +109,44 @@ fn scalars(h: &mut Handle, call: &str, nvr: usize, n_values: usize) -> Result<()
     }
 }
 
+/// The value references and the master's array to fill, checked: `nValues`, NULL and
+/// impossible lengths are errors with their message.
+///
+/// # Safety
+/// `vr` holds `nvr` references and `value` room for `nvr` values (when `n_values` is nvr).
+unsafe fn output_arrays<'a, C>(
+    h: &mut Handle,
+    call: &str,
+    (vr, nvr): (*const u32, usize),
+    value: *mut C,
+    n_values: usize,
+) -> Result<(&'a [u32], &'a mut [C]), Status> {
+    scalars(h, call, nvr, n_values)?;
+    // SAFETY: as the function's contract says.
+    let vrs = unsafe { array(vr, nvr) }.map_err(|fault| bad_argument(h, call, "vr[]", fault))?;
+    // SAFETY: as above.
+    let out = unsafe { array_mut(value, nvr) }
+        .map_err(|fault| bad_argument(h, call, "value[]", fault))?;
+    Ok((vrs, out))
+}
+
+/// The value references and the master's values, checked as [`output_arrays`].
+///
+/// # Safety
+/// `vr` and `value` hold `nvr` elements (when `n_values` is nvr).
+unsafe fn input_arrays<'a, C>(
+    h: &mut Handle,
+    call: &str,
+    (vr, nvr): (*const u32, usize),
+    value: *const C,
+    n_values: usize,
+) -> Result<(&'a [u32], &'a [C]), Status> {
+    scalars(h, call, nvr, n_values)?;
+    // SAFETY: as the function's contract says.
+    unsafe { array(vr, nvr).and_then(|vrs| Ok((vrs, array(value, nvr)?))) }
+        .map_err(|fault| bad_argument(h, call, "vr[] or value[]", fault))
+}
+
 /// A getter: fills a buffer first and copies it out only on success, so that a failed
 /// call leaves the master's array as it was.
 ///
@@ -128,16 +166,9 @@ pub(super) unsafe fn get_values<C, R: Copy>(
 ) -> FmiStatus {
     unsafe {
         with_handle(c, call, |h| {
-            if let Err(s) = scalars(h, call, nvr, n_values) {
-                return s;
-            }
-            let vrs = match array(vr, nvr) {
-                Ok(vrs) => vrs,
-                Err(fault) => return bad_argument(h, call, "vr[]", fault),
-            };
-            let out = match array_mut(value, nvr) {
-                Ok(out) => out,
-                Err(fault) => return bad_argument(h, call, "value[]", fault),
+            let (vrs, out) = match output_arrays(h, call, (vr, nvr), value, n_values) {
+                Ok(arrays) => arrays,
+                Err(s) => return s,
             };
             let done = with_buffer(nvr, default, |buffer: &mut [R]| {
                 let status = get(h.instance.as_mut(), vrs, buffer);
@@ -168,12 +199,9 @@ pub(super) unsafe fn set_values<C>(
 ) -> FmiStatus {
     unsafe {
         with_handle(c, call, |h| {
-            if let Err(s) = scalars(h, call, nvr, n_values) {
-                return s;
-            }
-            let (vrs, values) = match array(vr, nvr).and_then(|vrs| Ok((vrs, array(value, nvr)?))) {
+            let (vrs, values) = match input_arrays(h, call, (vr, nvr), value, n_values) {
                 Ok(arrays) => arrays,
-                Err(fault) => return bad_argument(h, call, "vr[] or value[]", fault),
+                Err(s) => return s,
             };
             set(h.instance.as_mut(), vrs, values)
         })
@@ -194,12 +222,9 @@ pub(super) unsafe fn set_booleans<C: Copy + Default + PartialEq>(
 ) -> FmiStatus {
     unsafe {
         with_handle(c, call, |h| {
-            if let Err(s) = scalars(h, call, nvr, n_values) {
-                return s;
-            }
-            let (vrs, values) = match array(vr, nvr).and_then(|vrs| Ok((vrs, array(value, nvr)?))) {
+            let (vrs, values) = match input_arrays(h, call, (vr, nvr), value, n_values) {
                 Ok(arrays) => arrays,
-                Err(fault) => return bad_argument(h, call, "vr[] or value[]", fault),
+                Err(s) => return s,
             };
             let values: Vec<bool> = values.iter().map(|&v| v != C::default()).collect();
             h.instance.set_boolean(vrs, &values)
@@ -221,16 +246,9 @@ pub(super) unsafe fn get_strings(
 ) -> FmiStatus {
     unsafe {
         with_handle(c, call, |h| {
-            if let Err(s) = scalars(h, call, nvr, n_values) {
-                return s;
-            }
-            let vrs = match array(vr, nvr) {
-                Ok(vrs) => vrs,
-                Err(fault) => return bad_argument(h, call, "vr[]", fault),
-            };
-            let out = match array_mut(value, nvr) {
-                Ok(out) => out,
-                Err(fault) => return bad_argument(h, call, "value[]", fault),
+            let (vrs, out) = match output_arrays(h, call, (vr, nvr), value, n_values) {
+                Ok(arrays) => arrays,
+                Err(s) => return s,
             };
             match h.instance.get_string(vrs) {
                 Ok(strings) => {
@@ -258,12 +276,9 @@ pub(super) unsafe fn set_strings(
 ) -> FmiStatus {
     unsafe {
         with_handle(c, call, |h| {
-            if let Err(s) = scalars(h, call, nvr, n_values) {
-                return s;
-            }
-            let (vrs, values) = match array(vr, nvr).and_then(|vrs| Ok((vrs, array(value, nvr)?))) {
+            let (vrs, values) = match input_arrays(h, call, (vr, nvr), value, n_values) {
                 Ok(arrays) => arrays,
-                Err(fault) => return bad_argument(h, call, "vr[] or value[]", fault),
+                Err(s) => return s,
             };
             let mut strings = match room(nvr) {
                 Ok(strings) => strings,
