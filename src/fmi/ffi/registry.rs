@@ -181,8 +181,12 @@ pub(super) fn refuse_concurrent_call(logger: &Logger, call: &str, consequence: &
         category: "logStatusError",
         message: format!(
             "{call}: refused{consequence}: another call on this instance is still running. \
-             FMI admits one call at a time per instance: from one thread at a time, and \
-             none from within the logger while the instance logs"
+             FMI {} admits one call at a time per instance: from one thread at a time, and \
+             none from within the logger while the instance logs",
+            match logger.callback.standard() {
+                Standard::Fmi2 => "2.0",
+                Standard::Fmi3 => "3.0",
+            }
         ),
     });
 }
