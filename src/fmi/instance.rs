@@ -535,6 +535,9 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// The variable and binding of `vr`: a table lookup on the master's every call, its
+    /// error kept out of line.
+    #[inline]
     fn lookup(
         &mut self,
         call: &str,
@@ -543,17 +546,23 @@ impl<M: FmuModel> Instance<M> {
     ) -> Result<(&'static Variable, Binding<M>), Status> {
         match self.bindings.get(kind, vr) {
             Some(found) => Ok(found),
-            None if kind == Kind::Real && self.bindings.time == Some(vr) => {
-                Err(self.error(format!(
-                    "{call}: value reference {vr} is the independent variable 'time', which only \
-                 the FMU advances"
-                )))
-            }
-            None => Err(self.error(format!(
-                "{call}: there is no {} variable with value reference {vr}",
-                kind.name()
-            ))),
+            None => Err(self.unknown_reference(call, kind, vr)),
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn unknown_reference(&mut self, call: &str, kind: Kind, vr: u32) -> Status {
+        if kind == Kind::Real && self.bindings.time == Some(vr) {
+            return self.error(format!(
+                "{call}: value reference {vr} is the independent variable 'time', which only \
+                 the FMU advances"
+            ));
+        }
+        self.error(format!(
+            "{call}: there is no {} variable with value reference {vr}",
+            kind.name()
+        ))
     }
 
     /// Whether `variable` may be set in the current phase (the standard's table).
@@ -959,13 +968,13 @@ impl<M: FmuModel> Slave for Instance<M> {
         });
         let mut outputs: Option<M::Outputs> = None;
         for (i, &vr) in vrs.iter().enumerate() {
-            if self.bindings.time == Some(vr) {
-                out[i] = self.core.time();
-                continue;
-            }
-            let (variable, binding) = match self.lookup(call, Kind::Real, vr) {
-                Ok(found) => found,
-                Err(s) => return s,
+            let (variable, binding) = match self.bindings.get(Kind::Real, vr) {
+                Some(found) => found,
+                None if self.bindings.time == Some(vr) => {
+                    out[i] = self.core.time();
+                    continue;
+                }
+                None => return self.unknown_reference(call, Kind::Real, vr),
             };
             out[i] = match M::Settings::real_output(binding) {
                 Some(k) => {
