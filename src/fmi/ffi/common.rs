@@ -184,7 +184,7 @@ pub(super) unsafe fn get_values<C, R: Copy>(
     }
 }
 
-/// A setter of Reals or Integers, whose C type is the instance's.
+/// A setter: the arrays checked, then `set` (the instance's setter, or [`set_booleans`]) on them.
 ///
 /// # Safety
 /// The standard's contract: `vr` holds `nvr` references and `value` `n_values` values.
@@ -208,28 +208,15 @@ pub(super) unsafe fn set_values<C>(
     }
 }
 
-/// A setter of Booleans, whatever their C type: any value but 0 is true.
-///
-/// # Safety
-/// As [`set_values`].
-pub(super) unsafe fn set_booleans<C: Copy + Default + PartialEq>(
-    c: *mut c_void,
-    call: &str,
-    vr: *const u32,
-    nvr: usize,
-    value: *const C,
-    n_values: usize,
-) -> FmiStatus {
-    unsafe {
-        with_handle(c, call, |h| {
-            let (vrs, values) = match input_arrays(h, call, (vr, nvr), value, n_values) {
-                Ok(arrays) => arrays,
-                Err(s) => return s,
-            };
-            let values: Vec<bool> = values.iter().map(|&v| v != C::default()).collect();
-            h.instance.set_boolean(vrs, &values)
-        })
-    }
+/// The setter of Booleans, for `set_values`, whatever their C type: any value but 0 is
+/// true.
+pub(super) fn set_booleans<C: Copy + Default + PartialEq>(
+    instance: &mut dyn Slave,
+    vrs: &[u32],
+    values: &[C],
+) -> Status {
+    let values: Vec<bool> = values.iter().map(|&v| v != C::default()).collect();
+    instance.set_boolean(vrs, &values)
 }
 
 /// The strings of `vr`, valid until the next call on the instance.

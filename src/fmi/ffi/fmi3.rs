@@ -351,7 +351,17 @@ pub unsafe extern "C" fn fmi3SetBoolean(
     values: *const Fmi3Boolean,
     n_values: usize,
 ) -> FmiStatus {
-    unsafe { common::set_booleans(instance, "fmi3SetBoolean", vr, nvr, values, n_values) }
+    unsafe {
+        common::set_values(
+            instance,
+            "fmi3SetBoolean",
+            vr,
+            nvr,
+            values,
+            n_values,
+            common::set_booleans,
+        )
+    }
 }
 
 /// # Safety

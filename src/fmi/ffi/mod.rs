@@ -311,7 +311,17 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const Fmi2Boolean,
 ) -> Fmi2Status {
-    unsafe { common::set_booleans(c, "fmi2SetBoolean", vr, nvr, value, nvr) }
+    unsafe {
+        common::set_values(
+            c,
+            "fmi2SetBoolean",
+            vr,
+            nvr,
+            value,
+            nvr,
+            common::set_booleans,
+        )
+    }
 }
 
 /// # Safety
