@@ -187,6 +187,7 @@ pub fn quasi_static_state(
     let newton = Newton {
         iterations: 50,
         stride: None,
+        strided: every_position,
     };
     newton.solve(bogie, 0.0, *x, &unknowns)
 }
@@ -227,6 +228,7 @@ pub fn curving_state(
     let newton = Newton {
         iterations: 100,
         stride: Some(1e-3),
+        strided: every_position,
     };
     newton.solve(bogie, time, state, &unknowns)
 }
@@ -235,12 +237,29 @@ pub fn curving_state(
 pub(crate) type RightHandSide<'a, const N: usize> =
     dyn Fn(&[f64; N], &mut [f64; N]) -> Result<(), ModelError> + 'a;
 
+/// Every state index: the bogie's stride limits each of its positions.
+pub(crate) fn every_position(_: usize) -> bool {
+    true
+}
+
+/// Whether state `index` of a bogie, or of a bogie in the wagon (its state at a multiple
+/// of [`STATES`]), is a wheelset's.
+pub(crate) fn wheelset_position(index: usize) -> bool {
+    index % STATES < Body::Frame.base()
+}
+
 /// Damped Newton's method on chosen rows of the right-hand side.
 pub(crate) struct Newton {
     pub iterations: usize,
     /// The largest change of a position (an unknown that is not its own rate) in one
     /// iteration; with a stride a trial off the table is a step too long, not the end.
     pub stride: Option<f64>,
+    /// Whether the stride limits the position of a state index: a bogie's every
+    /// position ([`every_position`]); in the wagon only the wheelsets', whose flanges
+    /// stiffen ([`wheelset_position`]), not the frames' and the car body's, whose springs
+    /// are linear and whose balance in a curve lies many strides away (the car body's a
+    /// hundred millimetres out on its soft secondary springs).
+    pub strided: fn(usize) -> bool,
 }
 
 impl Newton {
@@ -296,7 +315,7 @@ impl Newton {
             let longest = unknowns
                 .iter()
                 .zip(step.iter())
-                .filter(|((unknown, rate), _)| unknown != rate)
+                .filter(|((unknown, rate), _)| unknown != rate && (self.strided)(*unknown))
                 .fold(0.0f64, |m, (_, s)| m.max(s.abs()));
             let first = match self.stride {
                 Some(stride) if longest > stride => stride / longest,

@@ -3,7 +3,8 @@
 //! and kinks defeat the linearisation), Newton's method along the curve's continuation
 //! from the straight (κ and φ_t scaled up from zero in steps, each step's state the next
 //! one's start: unstable states too, above v_H); where that fails, the motion itself let
-//! settle on the same curve and Newton's method finishing from there.
+//! settle on the same curve (or run for 30 s, where it keeps oscillating by micrometres
+//! in the table's contact jumps) and Newton's method finishing from there.
 
 use std::sync::Arc;
 
@@ -30,8 +31,11 @@ pub enum CurvingError {
     NotOnOneCurve { newton: QuasiStaticError, time: f64 },
     /// The motion did not settle: the bogie hunts, or creeps on, at this speed in
     /// this curve.
-    #[error("quasi-static curving state: none found, and the motion did not settle within {} s on this curve (largest velocity {} at the end): the bogie hunts at this speed here, it has no steady curving state", Figure(SETTLING_TIME), Figure(*largest_rate))]
-    NotSettled { largest_rate: f64 },
+    #[error("quasi-static curving state: none found, and the motion did not settle within {} s on this curve (largest velocity {} at the end; from there: {newton}): the bogie hunts at this speed here, it has no steady curving state", Figure(SETTLING_TIME), Figure(*largest_rate))]
+    NotSettled {
+        largest_rate: f64,
+        newton: QuasiStaticError,
+    },
     /// A wheel left the table while the motion settled: the curve is too tight for the
     /// table, or the speed too high for it.
     #[error("quasi-static curving state: none found, and while the motion settled {0}")]
@@ -60,8 +64,17 @@ pub fn steady_curving(
     if let Some(state) = continued(bogie, time, x) {
         return Ok(state);
     }
-    let settled = settle(frozen, x, time)?;
-    curving_state(bogie, time, &settled).map_err(CurvingError::Newton)
+    // A bogie that rides a flange in the table's contact jumps may keep oscillating by
+    // micrometres about its curving state: Newton's method finishes from the motion's
+    // end whether it settled or not, and only a failure there is the bogie hunting.
+    let (end, unsettled) = settle(frozen, x, time)?;
+    curving_state(bogie, time, &end).map_err(|newton| match unsettled {
+        None => CurvingError::Newton(newton),
+        Some(largest_rate) => CurvingError::NotSettled {
+            largest_rate,
+            newton,
+        },
+    })
 }
 
 /// The curving state by continuation from `x` on the straight: the curve's κ and φ_t
@@ -167,8 +180,14 @@ pub(crate) fn frozen_track(
     })
 }
 
-/// Integrates `bogie` from `x` at `time` until every velocity is below [`SETTLED_RATE`].
-fn settle(bogie: Bogie, x: &[f64; STATES], time: f64) -> Result<[f64; STATES], CurvingError> {
+/// Integrates `bogie` from `x` at `time` until every velocity is below [`SETTLED_RATE`],
+/// or for [`SETTLING_TIME`]: the state at the end, and where it did not settle the
+/// largest velocity there.
+fn settle(
+    bogie: Bogie,
+    x: &[f64; STATES],
+    time: f64,
+) -> Result<([f64; STATES], Option<f64>), CurvingError> {
     let mut simulation = Simulation::new(
         bogie,
         *x,
@@ -192,10 +211,8 @@ fn settle(bogie: Bogie, x: &[f64; STATES], time: f64) -> Result<[f64; STATES], C
         watch.sample(t, largest(x))
     });
     match result {
-        Err(SimulationError::Stopped { .. }) => Ok(*simulation.state()),
-        Ok(()) => Err(CurvingError::NotSettled {
-            largest_rate: watch.last,
-        }),
+        Err(SimulationError::Stopped { .. }) => Ok((*simulation.state(), None)),
+        Ok(()) => Ok((*simulation.state(), Some(watch.last))),
         Err(e) => Err(CurvingError::Derailed(e.to_string())),
     }
 }

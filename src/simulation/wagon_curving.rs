@@ -8,7 +8,8 @@
 //! continuation from the straight; where that fails, the motion let settle on the same
 //! curve and Newton's method finishing from there.
 
-use crate::bogie::equilibrium::Newton;
+use crate::bogie::equilibrium::{wheelset_position, Newton};
+use crate::bogie::model::Bogie;
 use crate::bogie::state::{position_index, velocity_index, Body, Coordinate, STATES};
 use crate::bogie::track_following::TrackFollowing;
 use crate::integrator::{IntegratorOptions, Method};
@@ -35,15 +36,7 @@ pub fn wagon_curving_state(wagon: &Wagon, time: f64) -> Result<[f64; WAGON_STATE
     for position in BogiePosition::BOTH {
         let bogie = wagon.bogie(position);
         let failed = |e: &dyn std::fmt::Display| format!("the {position} bogie: {e}");
-        // Alone on its track, carrying its half of the car body's unbalanced load: the
-        // frame's load the car body in balance puts on it through the secondary
-        // suspension.
-        let mut alone = bogie.clone();
-        let own = bogie.track().map(|t| TrackFollowing {
-            car_body_share: true,
-            ..t.clone()
-        });
-        alone.set_track(own).map_err(|e| failed(&e))?;
+        let alone = bogie_alone(wagon, position).map_err(|e| failed(&e))?;
         let centred = initial_state(&alone, &[]).map_err(|e| failed(&e))?;
         let start = steady_curving(&alone, time, &centred).map_err(|e| failed(&e))?;
         let offset = bogie_offset(position);
@@ -75,6 +68,7 @@ pub fn wagon_curving_state(wagon: &Wagon, time: f64) -> Result<[f64; WAGON_STATE
     let free = Newton {
         iterations: 20,
         stride: None,
+        strided: |i| i < CAR_BODY_OFFSET && wheelset_position(i),
     };
     x = free
         .solve_system(&rhs_of(wagon, time), x, &car_body)
@@ -83,6 +77,7 @@ pub fn wagon_curving_state(wagon: &Wagon, time: f64) -> Result<[f64; WAGON_STATE
     let newton = Newton {
         iterations: 100,
         stride: Some(1e-3),
+        strided: |i| i < CAR_BODY_OFFSET && wheelset_position(i),
     };
     let first = match newton.solve_system(&rhs_of(wagon, time), x, &unknowns) {
         Ok(state) => return Ok(state),
@@ -124,10 +119,51 @@ pub fn wagon_curving_state(wagon: &Wagon, time: f64) -> Result<[f64; WAGON_STATE
     if lambda == 1.0 {
         return Ok(state);
     }
-    let settled = settle(frozen, &x, time).map_err(|e| failed(&e))?;
+    let reached = || {
+        format!(
+            "{first}; along the continuation from the straight the curve's scale reached \
+             only {} of 1",
+            Figure(lambda)
+        )
+    };
+    let (end, settled) =
+        settle(frozen, &x, time).map_err(|e| failed(&format!("{}; {e}", reached())))?;
+    // The motion of a wagon that rides a flange in the table's contact jumps may keep
+    // oscillating by micrometres about its curving state: Newton's method finishes from
+    // its end whether it settled or not, and only a failure there is the wagon hunting.
     newton
-        .solve_system(&rhs_of(wagon, time), settled, &unknowns)
-        .map_err(|e| failed(&format!("from the settled motion: {e}")))
+        .solve_system(&rhs_of(wagon, time), end, &unknowns)
+        .map_err(|e| match settled {
+            Settled::Yes => failed(&format!("from the settled motion: {e}")),
+            Settled::No { largest } => failed(&format!(
+                "{}; none found, and the motion did not settle within {} s on this curve \
+                 (largest velocity {} at the end; from there: {e}): the wagon hunts at this \
+                 speed here, it has no steady curving state",
+                reached(),
+                Figure(SETTLING_TIME),
+                Figure(largest)
+            )),
+        })
+}
+
+/// Whether [`settle`]'s motion settled, or its largest velocity at the end.
+enum Settled {
+    Yes,
+    No { largest: f64 },
+}
+
+/// The bogie at `position` of `wagon` on its own track, under the spec's fixed car body:
+/// on a track carrying its half of the car body's unbalanced load, the load the car body
+/// in balance puts on its frame through the secondary suspension.
+pub fn bogie_alone(wagon: &Wagon, position: BogiePosition) -> Result<Bogie, String> {
+    let bogie = wagon.bogie(position);
+    let mut alone = bogie.clone();
+    let own = bogie.track().map(|t| TrackFollowing {
+        car_body_share: true,
+        ..t.clone()
+    });
+    alone.set_track(own).map_err(|e| e.to_string())?;
+    Ok(alone)
 }
 
 /// The wagon's right-hand side at `time`, its bogies' errors the model's.
@@ -171,8 +207,12 @@ fn frozen_curve(wagon: &Wagon, time: f64, scale: f64) -> Option<Wagon> {
 }
 
 /// Integrates `wagon` from `x` at `time` until it has settled ([`SettlingWatch`]), as
-/// the bogie's settling does.
-fn settle(wagon: Wagon, x: &[f64; WAGON_STATES], time: f64) -> Result<[f64; WAGON_STATES], String> {
+/// the bogie's settling does, or for [`SETTLING_TIME`]: the state at the end.
+fn settle(
+    wagon: Wagon,
+    x: &[f64; WAGON_STATES],
+    time: f64,
+) -> Result<([f64; WAGON_STATES], Settled), String> {
     let options = IntegratorOptions {
         rtol: 1e-9,
         atol: 1e-9,
@@ -196,13 +236,14 @@ fn settle(wagon: Wagon, x: &[f64; WAGON_STATES], time: f64) -> Result<[f64; WAGO
         watch.sample(t, largest(x))
     });
     match result {
-        Err(crate::simulation::wagon::WagonRunError::Stopped { .. }) => Ok(*simulation.state()),
-        Ok(()) => Err(format!(
-            "none found, and the motion did not settle within {} s on this curve (largest \
-             velocity {} at the end): the wagon hunts at this speed here, it has no steady \
-             curving state",
-            Figure(SETTLING_TIME),
-            Figure(watch.last)
+        Err(crate::simulation::wagon::WagonRunError::Stopped { .. }) => {
+            Ok((*simulation.state(), Settled::Yes))
+        }
+        Ok(()) => Ok((
+            *simulation.state(),
+            Settled::No {
+                largest: watch.last,
+            },
         )),
         Err(e) => Err(format!("none found, and while the motion settled {e}")),
     }
