@@ -394,16 +394,47 @@ pub fn hopf_speed<M: Linearisable>(
         match result {
             Ok(mode) => modes.push(mode),
             Err(e) => {
-                failure = Some(e);
+                failure = Some((speeds[modes.len()], e));
                 break;
             }
         }
     }
-    let crossing = modes
-        .windows(2)
-        .any(|w| w[0].real < 0.0 && w[1].real >= 0.0);
-    if let (false, Some(e)) = (crossing, failure) {
-        return Err(e);
+    let crossed = |modes: &[Mode]| {
+        modes
+            .windows(2)
+            .any(|w| w[0].real < 0.0 && w[1].real >= 0.0)
+    };
+    if let (false, Some((lost, e))) = (crossed(&modes), failure) {
+        // Lost before any crossing: the gap from the last speed the steady state was
+        // found at is scanned again, in tenths, up to where it is lost. A crossing in
+        // it is v_H; the wagon's curving state in a 1600 m curve on the reference table
+        // is lost at 59.8 m/s, its hunting crossing at 56–57 m/s.
+        let Some(&last) = modes.last() else {
+            return Err(e);
+        };
+        let mut lost_at = (lost, e);
+        for k in 1..GAP_STEPS {
+            let v = last.speed + (lost - last.speed) * k as f64 / GAP_STEPS as f64;
+            match least_damped_mode(bogie, v) {
+                Ok(mode) => modes.push(mode),
+                Err(e) => {
+                    lost_at = (v, e);
+                    break;
+                }
+            }
+            if crossed(&modes) {
+                break;
+            }
+        }
+        if !crossed(&modes) {
+            let (v, e) = lost_at;
+            return Err(format!(
+                "the steady state is lost at {} m/s before any crossing (found up to {} \
+                 m/s): {e}",
+                Figure(v),
+                Figure(modes.last().map_or(low, |m| m.speed))
+            ));
+        }
     }
     let bracket = modes
         .windows(2)
@@ -413,7 +444,14 @@ pub fn hopf_speed<M: Linearisable>(
         })?;
     let (mut lo, mut hi) = (bracket[0], bracket[1]);
     while hi.speed - lo.speed > tolerance {
-        let mid = least_damped_mode(bogie, 0.5 * (lo.speed + hi.speed))?;
+        let mid = least_damped_mode(bogie, 0.5 * (lo.speed + hi.speed)).map_err(|e| {
+            format!(
+                "the least damped mode crosses between {} and {} m/s, where the steady state \
+                 is lost: {e}",
+                Figure(lo.speed),
+                Figure(hi.speed)
+            )
+        })?;
         if mid.real < 0.0 {
             lo = mid;
         } else {
@@ -434,6 +472,10 @@ pub fn hopf_speed<M: Linearisable>(
         modes,
     ))
 }
+
+/// The steps in which [`hopf_speed`] scans again the gap of its scan where the steady
+/// state was lost before any crossing.
+const GAP_STEPS: usize = 10;
 
 /// Jacobian steps of the check in [`check_resolved`], relative to the analysis's.
 const CHECK_STEP_SCALE: f64 = 0.5;
@@ -487,6 +529,76 @@ fn check_resolved<M: Linearisable>(model: &M, lo: &Mode, hi: &Mode) -> Result<()
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An oscillator of 2 Hz whose damping changes sign at `crossing` m/s, and whose
+    /// steady state (the origin) is "lost" above `lost` m/s, as a curving state is.
+    #[derive(Clone, Copy)]
+    struct LostAbove {
+        speed: f64,
+        crossing: f64,
+        lost: f64,
+    }
+
+    impl Linearisable for LostAbove {
+        fn states(&self) -> usize {
+            2
+        }
+        fn steady_unknowns(&self) -> Vec<(usize, usize, f64)> {
+            vec![(0, 0, 1e-6), (1, 1, 1e-6)]
+        }
+        fn static_state(&self) -> Result<Vec<f64>, String> {
+            if self.speed > self.lost {
+                return Err(format!("no steady state at {} m/s", self.speed));
+            }
+            Ok(vec![0.0; 2])
+        }
+        fn rhs(&self, x: &[f64], dx: &mut [f64]) -> Result<(), String> {
+            let (sigma, omega) = (
+                0.1 * (self.speed - self.crossing),
+                4.0 * std::f64::consts::PI,
+            );
+            dx[0] = sigma * x[0] - omega * x[1];
+            dx[1] = omega * x[0] + sigma * x[1];
+            Ok(())
+        }
+        fn jacobian_step(&self, _: usize) -> f64 {
+            1e-6
+        }
+        fn at_speed(&self, speed: f64) -> Result<Self, String> {
+            Ok(Self { speed, ..*self })
+        }
+        fn speed(&self) -> f64 {
+            self.speed
+        }
+    }
+
+    #[test]
+    fn a_crossing_just_below_where_the_steady_state_is_lost_is_found() {
+        // The scan's speeds are 5 m/s apart (20, 25, … 200): 55 is stable, 60 is lost.
+        let model = LostAbove {
+            speed: 20.0,
+            crossing: 57.3,
+            lost: 59.8,
+        };
+        let (mode, _) = hopf_speed(&model, 20.0, 200.0, 36, 1e-3, 1).expect("v_H in the gap");
+        assert!((mode.speed - 57.3).abs() < 1e-3, "{mode:?}");
+        assert!((mode.frequency - 2.0).abs() < 1e-6, "{mode:?}");
+    }
+
+    #[test]
+    fn a_steady_state_lost_before_any_crossing_says_where() {
+        let model = LostAbove {
+            speed: 20.0,
+            crossing: 59.9,
+            lost: 59.8,
+        };
+        let e = hopf_speed(&model, 20.0, 200.0, 36, 1e-3, 1).expect_err("lost before crossing");
+        // The gap 55–60 m/s in tenths: found up to 59.5, lost at 60.
+        assert!(
+            e.starts_with("the steady state is lost at 60 m/s before any crossing (found up to 59.5 m/s): no steady state at 60 m/s"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn eigenvalues_of_a_matrix_with_known_spectrum() {
