@@ -953,8 +953,9 @@ fn v_c_about_the_curving_state_collapses_the_flange_cycle() {
         report.upper_fold.map(|f| f.0)
     );
     assert_eq!(json["curve"]["radius"], 3000.0);
-    // The project table's curving state is lost before any crossing at 3000 m: no v_H,
-    // said once, and the analysis says it is incomplete.
+    // Where the linearisation gives no v_H (the project table's contact jumps), it is
+    // said once and the analysis says it is incomplete; where it does (81.48 m/s here),
+    // the analysis is whole.
     assert_eq!(ok, report.hopf.is_ok(), "{stderr}");
     let errors = json["errors"].as_object().expect("errors");
     assert_eq!(errors.contains_key("v_H"), report.hopf.is_err(), "{stdout}");

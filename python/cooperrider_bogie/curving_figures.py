@@ -3,7 +3,8 @@ against the curve's radius: `bogie curving` and `bogie stability` for each radiu
 with the cant that balances the speed (at most 0.2 rad) and once with 110 mm of cant
 (0.0733 rad over the 1.5 m between the rails), and the straight track's analysis for
 comparison; a Markdown table on standard output and a plot. `--linear-only` leaves out
-v_C (seconds instead of a minute)."""
+v_C (seconds instead of a minute). `--wagon` runs `bogie vehicle stability` on the same
+cases instead: the wagon's v_H and each bogie's v_C about the wagon's curving state."""
 
 import csv
 import json
@@ -69,6 +70,79 @@ def speeds(table, radius, cant, linear_only, bogie=engine_cli.BOGIE):
     }
 
 
+# How much of a reason the wagon's table shows.
+WAGON_REASON = 160
+
+
+def wagon_speeds(table, radius, cant, bogie=engine_cli.BOGIE):
+    """`bogie vehicle stability --json` about the wagon's curving state (radius None: the
+    straight): {"v_H", "bogie_v_H": speed or None, "v_C_leading", "v_C_trailing":
+    (bracket's middle, amplitude at its top [m]) or None, "why_not": {quantity:
+    reason}}; a refused analysis (exit status 2) gives only its reason, under "v_H"."""
+    args = ["vehicle", "stability", "--json", "--table", str(table)]
+    if radius is not None:
+        args += ["--curve-radius", str(radius), "--cant", str(cant)]
+    done = subprocess.run([str(bogie), *args], capture_output=True, text=True)
+    if not done.stdout.strip():
+        why = engine_cli.error_line(done.stderr).removeprefix(engine_cli.ERROR)
+        return {"v_H": None, "bogie_v_H": None, "v_C_leading": None, "v_C_trailing": None,
+                "why_not": {"v_H": why}}
+    found = json.loads(done.stdout)
+    row, why_not = {}, {}
+    for name in ("v_H", "bogie_v_H"):
+        value = found[name]
+        row[name] = value if isinstance(value, (int, float)) else None
+        if row[name] is None:
+            why_not[name] = value["error"].removeprefix("wagon: ").removeprefix("single bogie: ")
+    for position in ("leading", "trailing"):
+        v_c = found[f"v_C_{position}"]
+        name = f"v_C_{position}"
+        if "error" in v_c:
+            row[name] = None
+            why_not[name] = v_c["error"].removeprefix(f"the wagon's v_C at the {position} bogie: ")
+        else:
+            row[name] = (sum(v_c["bracket"]) / 2, v_c["amplitude_at_high_m"])
+    return {**row, "why_not": why_not}
+
+
+def wagon_cases(table, speed, progress):
+    progress("the wagon on the straight track")
+    rows = [{"radius": None, "cant_label": "straight", "cant": 0.0,
+             **wagon_speeds(table, None, 0.0)}]
+    for radius in RADII:
+        for label, cant in (("balanced", balanced(speed, radius)), ("110 mm", CANT_110_MM)):
+            progress(f"the wagon, R = {radius:.0f} m, {label} cant")
+            rows.append({"radius": radius, "cant_label": label, "cant": cant,
+                         **wagon_speeds(table, radius, cant)})
+    return rows
+
+
+def wagon_markdown(rows, speed, table_name):
+    def v_c(r, name):
+        value = r.get(name)
+        if value is None:
+            return figure(r, name, width=WAGON_REASON)
+        middle, amplitude = value
+        return f"{middle:.2f} ({amplitude * 1e3:.2f} mm)"
+
+    lines = [
+        f"The wagon's v_H and each bogie's v_C (the front wheelset's amplitude at the "
+        f"bracket's top) about the wagon's curving state, the cant balancing {speed:g} m/s "
+        f"or 110 mm, table {table_name}:",
+        "",
+        "| R [m] | cant [rad] | wagon v_H [m/s] | bogie alone v_H [m/s] | v_C leading [m/s] "
+        "| v_C trailing [m/s] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        where = "straight | 0" if r["radius"] is None else \
+            f"{r['radius']:.0f} | {r['cant']:.4f} ({r['cant_label']})"
+        lines.append(f"| {where} | {figure(r, 'v_H', width=WAGON_REASON)} "
+                     f"| {figure(r, 'bogie_v_H', width=WAGON_REASON)} "
+                     f"| {v_c(r, 'v_C_leading')} | {v_c(r, 'v_C_trailing')} |")
+    return "\n".join(lines)
+
+
 def cases(table, speed, folder, progress, linear_only=False):
     progress("the straight track")
     rows = [{"radius": None, "cant_label": "straight", "cant": 0.0, "state": None, "why": None,
@@ -82,13 +156,13 @@ def cases(table, speed, folder, progress, linear_only=False):
     return rows
 
 
-def figure(r, name, digits=2):
-    """A speed of the row, or why it has none (the first 60 characters)."""
+def figure(r, name, digits=2, width=60):
+    """A speed of the row, or why it has none (the first `width` characters)."""
     value = r.get(name)
     if value is not None:
         return f"{value:.{digits}f}"
     why = r["why_not"].get(name)
-    return f"none: {why[:60]}" if why else "—"
+    return f"none: {why[:width]}" if why else "—"
 
 
 def markdown(rows, speed, table_name):
@@ -165,7 +239,11 @@ def main():
     p.add_argument("--speed", type=float, default=30.0)
     p.add_argument("--plot", help="PNG file")
     p.add_argument("--linear-only", action="store_true", help="v_H alone, without v_C and the ramp")
+    p.add_argument("--wagon", action="store_true",
+                   help="the whole wagon's v_H and v_C at each bogie (`bogie vehicle stability`)")
     args = p.parse_args()
+    if args.wagon and (args.plot or args.linear_only):
+        raise cli_args.refused("curving-figures: error: --wagon takes neither --plot nor --linear-only")
     fault = engine_cli.table_fault(args.table)
     if fault:
         raise cli_args.refused(f"curving-figures: error: {fault}")
@@ -175,10 +253,12 @@ def main():
         except preflight.PreflightError as e:
             raise cli_args.refused(f"curving-figures: error: {e}")
     name = pathlib.Path(args.table).name
+    progress = lambda what: print(f"curving-figures: {what}", file=sys.stderr, flush=True)  # noqa: E731
+    if args.wagon:
+        print(wagon_markdown(wagon_cases(args.table, args.speed, progress), args.speed, name))
+        return
     with tempfile.TemporaryDirectory() as folder:
-        rows = cases(args.table, args.speed, folder,
-                     lambda what: print(f"curving-figures: {what}", file=sys.stderr, flush=True),
-                     args.linear_only)
+        rows = cases(args.table, args.speed, folder, progress, args.linear_only)
     print(markdown(rows, args.speed, name))
     if args.plot:
         plot(rows, args.speed, name, args.plot)

@@ -88,6 +88,10 @@ impl fmt::Display for WagonDisturbance {
 pub enum WagonRunError {
     #[error("{0}")]
     Setup(String),
+    /// No steady curving state to start from ([`InitialState::Curving`] on a track): the
+    /// wagon hunts, or rides its flange unsteadily, at this speed in this curve.
+    #[error("{0}")]
+    Curving(String),
     #[error(
         "integration failed: {}; last accepted state at t = {} s",
         error.describe(wagon_state_name),
@@ -188,7 +192,7 @@ impl WagonSetup {
     pub fn initial_state(&self, wagon: &Wagon) -> Result<[f64; WAGON_STATES], WagonRunError> {
         let curving = self.initial_state == InitialState::Curving && wagon.track().is_some();
         let mut x = if curving {
-            wagon_curving_state(wagon, self.start_time).map_err(WagonRunError::Setup)?
+            wagon_curving_state(wagon, self.start_time).map_err(WagonRunError::Curving)?
         } else {
             [0.0; WAGON_STATES]
         };

@@ -7,6 +7,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 
 use crate::bogie::speed::SpeedProfile;
 use crate::bogie::state::{Body, Coordinate, STATES};
+use crate::simulation::wagon_curving::{bogie_alone, wagon_curving_state};
 use crate::stability::analysis::StabilitySettings;
 use crate::stability::linear::{
     bogie_fd_step, hopf_speed, jacobian_of, state_size, steady_state_of, try_eigenvalues,
@@ -42,6 +43,12 @@ impl Linearisable for Wagon {
     }
 
     fn static_state(&self) -> Result<Vec<f64>, String> {
+        if self.track().is_some() {
+            // On a curve the steady state is the wagon's curving state (docs/track.md).
+            let curving = wagon_curving_state(self, 0.0)
+                .map_err(|e| format!("at V = {} m/s: {e}", Figure(self.speed())))?;
+            return Ok(curving.to_vec());
+        }
         let mut x = vec![0.0; WAGON_STATES];
         for position in BogiePosition::BOTH {
             let offset = bogie_offset(position);
@@ -271,13 +278,12 @@ pub struct WagonLinearReport {
     pub modes: Vec<CarBodyMode>,
 }
 
-/// v_H of the wagon and of its bogie alone, over the scan of `s`, and the car body's
-/// modes at `speed`.
-pub fn linear_report(
+/// v_H of the wagon and of its leading bogie alone (under the spec's fixed car body,
+/// carrying its share of the car body's load on a curve), over the scan of `s`.
+pub fn hopf_speeds(
     wagon: &Wagon,
-    speed: f64,
     s: &StabilitySettings,
-) -> Result<WagonLinearReport, String> {
+) -> (Result<Mode, String>, Result<Mode, String>) {
     fn hopf<M: Linearisable>(model: &M, s: &StabilitySettings) -> Result<Mode, String> {
         hopf_speed(
             model,
@@ -289,9 +295,22 @@ pub fn linear_report(
         )
         .map(|(mode, _)| mode)
     }
-    let wagon_hopf = hopf(wagon, s).map_err(|e| format!("wagon: {e}"))?;
-    let bogie_hopf =
-        hopf(wagon.bogie(BogiePosition::Leading), s).map_err(|e| format!("single bogie: {e}"))?;
+    let wagon_hopf = hopf(wagon, s).map_err(|e| format!("wagon: {e}"));
+    let bogie_hopf = bogie_alone(wagon, BogiePosition::Leading)
+        .and_then(|bogie| hopf(&bogie, s))
+        .map_err(|e| format!("single bogie: {e}"));
+    (wagon_hopf, bogie_hopf)
+}
+
+/// v_H of the wagon and of its bogie alone ([`hopf_speeds`]), and the car body's modes
+/// at `speed`.
+pub fn linear_report(
+    wagon: &Wagon,
+    speed: f64,
+    s: &StabilitySettings,
+) -> Result<WagonLinearReport, String> {
+    let (wagon_hopf, bogie_hopf) = hopf_speeds(wagon, s);
+    let (wagon_hopf, bogie_hopf) = (wagon_hopf?, bogie_hopf?);
     let modes = car_body_modes(wagon, speed)?;
     Ok(WagonLinearReport {
         wagon_hopf,

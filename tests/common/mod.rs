@@ -261,14 +261,12 @@ pub fn reference_wagon_v_c(
         &table,
         watched,
         coupling,
-        s.sweep_start,
-        cooperrider_bogie::stability::critical_speeds::lowest_sweep_start(v_h),
-        s.sweep_step,
-        s.bracket,
-        &s.settle,
+        Some(v_h),
+        &s,
         None,
     )
     .expect("the wagon's v_C")
+    .critical
 }
 
 /// A wheel's static load by the spec: N_z ≈ 1/8 of the total wagon weight

@@ -45,3 +45,22 @@ def test_the_speeds_are_the_analysis_json_on_the_straight_and_on_a_curve(bogie_c
     curved = cf.speeds(PROJECT_TABLE, 600.0, 0.0733, True, bogie_cli)
     # About the curving state of a 600 m curve v_H is far below the straight's.
     assert curved["v_H"][0] < straight["v_H"][0] - 10.0, curved
+
+
+def test_the_wagons_speeds_are_its_analysis_json_and_a_refusal_says_why(bogie_cli):
+    # 600 m with the cant that balances 30 m/s: v_H about the wagon's curving state, and
+    # no v_C, every start above it leaving the table (a second).
+    found = cf.wagon_speeds(PROJECT_TABLE, 600.0, cf.balanced(30.0, 600.0), bogie_cli)
+    assert 30.0 < found["v_H"] < 60.0 and 30.0 < found["bogie_v_H"] < 60.0, found
+    for position in ("leading", "trailing"):
+        assert found[f"v_C_{position}"] is None, found
+        assert found["why_not"][f"v_C_{position}"].startswith(
+            "the motion leaves the contact table at the start speeds 135, 130"), found
+    refused = cf.wagon_speeds(PROJECT_TABLE, 0.5, 0.0, bogie_cli)
+    assert refused["v_H"] is None and "--curve-radius 0.5" in refused["why_not"]["v_H"], refused
+    row = {"radius": 600.0, "cant_label": "balanced", "cant": 0.1529,
+           "v_H": 43.68, "bogie_v_H": 47.07, "v_C_leading": (85.0975, 3.38e-3),
+           "v_C_trailing": None, "why_not": {"v_C_trailing": "no hunting cycle at the start speed 90 m/s"}}
+    line = cf.wagon_markdown([row], 30.0, "rsgeo.dat").splitlines()[-1]
+    assert line == ("| 600 | 0.1529 (balanced) | 43.68 | 47.07 | 85.10 (3.38 mm) "
+                    "| none: no hunting cycle at the start speed 90 m/s |"), line

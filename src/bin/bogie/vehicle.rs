@@ -44,14 +44,17 @@ pub(super) enum VehicleCommand {
     #[command(allow_hyphen_values = true)]
     Simulate(Box<VehicleSimulateArgs>),
     /// The wagon's linear analysis: its v_H beside the single bogie's, and the car
-    /// body's modes (lower and upper sway, bounce, pitch, yaw) at a speed.
+    /// body's modes (lower and upper sway, bounce, pitch, yaw) at a speed; with
+    /// --curve-radius about the wagon's curving state on that constant curve.
     #[command(allow_hyphen_values = true)]
     Linear(VehicleLinearArgs),
     /// The wagon's v_C from settled cycles, at each bogie: the single bogie's search
     /// (from the hunting cycle at 135 m/s down in 5 m/s steps, then bisection to
     /// 0.05 m/s), run on the whole wagon; a line per settling run on standard error.
     /// With --cosim-step the sweep runs on the co-simulated wagon, from the end of the
-    /// same (chaotic) approach at 135 m/s as the monolithic search.
+    /// same (chaotic) approach at 135 m/s as the monolithic search. With --curve-radius
+    /// on that constant curve, every run from the wagon's curving state at its speed
+    /// (docs/track.md, "The analyses on a curve").
     #[command(allow_hyphen_values = true)]
     Stability(VehicleStabilityArgs),
     /// Measure whole wagon runs: 25 s at 135 and 40 m/s (single thread).
@@ -63,6 +66,8 @@ pub(super) enum VehicleCommand {
 pub(super) struct VehicleLinearArgs {
     #[command(flatten)]
     wagon: WagonArgs,
+    #[command(flatten)]
+    curve: super::track::CurveArgs,
     /// Speed of the mode analysis [m/s] (below v_H: about the centred running).
     #[arg(long, default_value_t = 40.0)]
     speed: f64,
@@ -78,6 +83,8 @@ pub(super) struct VehicleLinearArgs {
 pub(super) struct VehicleStabilityArgs {
     #[command(flatten)]
     wagon: WagonArgs,
+    #[command(flatten)]
+    curve: super::track::CurveArgs,
     #[command(flatten)]
     budget: BudgetArg,
     /// Print one JSON object instead of a summary.
@@ -384,6 +391,7 @@ fn benchmark(args: BenchArgs) -> Result<(), Failure> {
 
 fn stability(args: VehicleStabilityArgs) -> Result<(), Failure> {
     use cooperrider_bogie::stability::wagon::{wagon_critical_speed, Progress};
+    use cooperrider_bogie::stability::wagon_modes::hopf_speeds;
     use cooperrider_bogie::vehicle::BogiePosition;
     let (table, params, car_body) = args.wagon.load()?;
     let coupling = args.coupling.coupling()?;
@@ -394,17 +402,22 @@ fn stability(args: VehicleStabilityArgs) -> Result<(), Failure> {
         dampers: args.wagon.params.dampers()?,
         speed: SpeedProfile::constant(settings.sweep_start),
         integrator: args.budget.integrator(),
+        track: args.curve.track(&params)?,
         ..WagonSetup::default()
     };
+    let on_curve = setup.track.is_some();
     let start = std::time::Instant::now();
-    let linear = linear_report(
+    let (wagon_hopf, bogie_hopf) = hopf_speeds(
         &setup.wagon(table.clone()).map_err(|e| e.to_string())?,
-        40.0,
         &settings,
-    )
-    .failed()?;
-    let v_h = linear.wagon_hopf.speed;
-    let lowest_start = cooperrider_bogie::stability::critical_speeds::lowest_sweep_start(v_h);
+    );
+    // On the straight the search needs v_H; on a curve a curving state lost before any
+    // crossing leaves no v_H, and the search still runs (docs/track.md).
+    let v_h = match &wagon_hopf {
+        Ok(mode) => Some(mode.speed),
+        Err(_) if on_curve => None,
+        Err(e) => return Err(Failure::Failed(e.clone())),
+    };
     let bar = Arc::new(Bar::spinner("the wagon's v_C at each bogie"));
     let lines = bar.clone();
     let progress: Progress = Arc::new(move |bogie, speed, hunting, amplitude| {
@@ -420,11 +433,8 @@ fn stability(args: VehicleStabilityArgs) -> Result<(), Failure> {
             &table,
             position,
             coupling,
-            settings.sweep_start,
-            lowest_start,
-            settings.sweep_step,
-            settings.bracket,
-            &settings.settle,
+            v_h,
+            &settings,
             Some(progress.clone()),
         )
     };
@@ -442,10 +452,27 @@ fn stability(args: VehicleStabilityArgs) -> Result<(), Failure> {
     bar.clear();
     let seconds = start.elapsed().as_secs_f64();
     let results = [leading, trailing];
+    // The front wheelset's amplitude on the cycle at the bracket's top: on a curve a
+    // bogie may follow the other's hunting at a small amplitude, whose "collapse" is
+    // where it falls below the hunting amplitude (docs/track.md).
+    let top_amplitude = |c: &cooperrider_bogie::stability::critical_speeds::CriticalSpeed<
+        { cooperrider_bogie::vehicle::WAGON_STATES },
+    >| {
+        c.runs
+            .iter()
+            .filter(|(speed, hunting, _)| *hunting && *speed == c.high)
+            .map(|run| run.2)
+            .next_back()
+    };
+    let speed_or_error = |mode: &Result<_, String>| match mode {
+        Ok(cooperrider_bogie::stability::linear::Mode { speed, .. }) => serde_json::json!(speed),
+        Err(e) => serde_json::json!({ "error": e }),
+    };
     if args.json {
         let mut json = serde_json::json!({
-            "v_H": v_h,
-            "bogie_v_H": linear.bogie_hopf.speed,
+            "v_H": speed_or_error(&wagon_hopf),
+            "bogie_v_H": speed_or_error(&bogie_hopf),
+            "curve": args.curve.json(),
             "table": table.source_name(),
             "table_sha256": table.sha256(),
             "parameters": parameter_values(&setup.params),
@@ -458,19 +485,32 @@ fn stability(args: VehicleStabilityArgs) -> Result<(), Failure> {
         for (position, result) in BogiePosition::BOTH.iter().zip(&results) {
             json[format!("v_C_{position}")] = match result {
                 Ok(r) => serde_json::json!({
-                    "bracket": [r.low, r.high],
-                    "start": r.start,
-                    "derailed_starts": r.derailed_starts,
-                    "runs": r.runs.len(),
+                    "bracket": [r.critical.low, r.critical.high],
+                    "start": r.critical.start,
+                    "derailed_starts": r.critical.derailed_starts,
+                    "runs": r.critical.runs.len(),
+                    "upper_fold": r.upper_fold.map(|(low, high)| [low, high]),
+                    "amplitude_at_high_m": top_amplitude(&r.critical),
                 }),
                 Err(e) => serde_json::json!({ "error": e }),
             };
         }
         println!("{json}");
     } else {
+        if let Some(curve) = args.curve.json().as_object() {
+            println!(
+                "on a constant curve of R = {} m, cant {} rad: about the wagon's curving state",
+                curve["radius"], curve["cant"]
+            );
+        }
+        let v_h_line = |mode: &Result<cooperrider_bogie::stability::linear::Mode, String>| {
+            mode.as_ref()
+                .map_or_else(|e| format!("none ({e})"), |m| format!("{:.2} m/s", m.speed))
+        };
         println!(
-            "v_H wagon {:.2} m/s (single bogie {:.2} m/s)",
-            v_h, linear.bogie_hopf.speed
+            "v_H wagon {} (single bogie {})",
+            v_h_line(&wagon_hopf),
+            v_h_line(&bogie_hopf)
         );
         if let Some(c) = coupling {
             println!("v_C of the co-simulated wagon: {c}");
@@ -478,16 +518,21 @@ fn stability(args: VehicleStabilityArgs) -> Result<(), Failure> {
         for (position, result) in BogiePosition::BOTH.iter().zip(&results) {
             match result {
                 Ok(r) => println!(
-                    "v_C at the {position} bogie: in [{:.3}, {:.3}] m/s ({} settling runs from {} m/s{})",
-                    r.low,
-                    r.high,
-                    r.runs.len(),
-                    r.start,
-                    if r.derailed_starts.is_empty() {
+                    "v_C at the {position} bogie: in [{:.3}, {:.3}] m/s ({} settling runs from {} m/s; front wheelset amplitude {:.3} mm at {:.3} m/s{}{})",
+                    r.critical.low,
+                    r.critical.high,
+                    r.critical.runs.len(),
+                    r.critical.start,
+                    top_amplitude(&r.critical).unwrap_or(f64::NAN) * 1e3,
+                    r.critical.high,
+                    if r.critical.derailed_starts.is_empty() {
                         String::new()
                     } else {
-                        format!("; starts left the table at {:?} m/s", r.derailed_starts)
-                    }
+                        format!("; starts left the table at {:?} m/s", r.critical.derailed_starts)
+                    },
+                    r.upper_fold.map_or(String::new(), |(low, high)| format!(
+                        "; a higher branch folds in [{low:.3}, {high:.3}] m/s"
+                    ))
                 ),
                 Err(e) => println!("v_C at the {position} bogie: failed: {e}"),
             }
@@ -496,6 +541,9 @@ fn stability(args: VehicleStabilityArgs) -> Result<(), Failure> {
     }
     if results.iter().any(Result::is_err) {
         return Err(Failure::Failed("a v_C search failed (above)".into()));
+    }
+    if let Err(e) = &wagon_hopf {
+        return Err(Failure::Failed(format!("the analysis is incomplete: {e}")));
     }
     Ok(())
 }
@@ -516,6 +564,7 @@ fn linear(args: VehicleLinearArgs) -> Result<(), Failure> {
         car_body,
         dampers: args.wagon.params.dampers()?,
         speed: SpeedProfile::constant(args.speed),
+        track: args.curve.track(&params)?,
         ..WagonSetup::default()
     };
     let wagon = setup.wagon(table.clone()).map_err(|e| e.to_string())?;
@@ -535,8 +584,15 @@ fn linear(args: VehicleLinearArgs) -> Result<(), Failure> {
             .collect::<serde_json::Map<_, _>>()
             .into();
         json["seconds"] = seconds.into();
+        json["curve"] = args.curve.json();
         println!("{json}");
     } else {
+        if let Some(curve) = args.curve.json().as_object() {
+            println!(
+                "on a constant curve of R = {} m, cant {} rad: about the wagon's curving state",
+                curve["radius"], curve["cant"]
+            );
+        }
         print!("{report}");
         eprintln!("bogie: linear analysis in {seconds:.2} s");
     }
