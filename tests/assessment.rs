@@ -330,7 +330,7 @@ fn the_example_cases_are_a_valid_file() {
 }
 
 /// A wagon's case judges the wagon: its figures and its car body's accelerations are
-/// those `bogie vehicle simulate` reports for the same run (the quasi-static start, the
+/// those `bogie vehicle simulate` reports for the same run (the curving start, the
 /// leading bogie's front wheelset 1 mm out, 40 m/s over 200 m), to the notice's rounding;
 /// a bogie's case has no car-body figures.
 #[test]
@@ -364,7 +364,7 @@ fn a_wagon_case_is_the_wagons_run_in_bogie_vehicle_simulate() {
         "--t-end".as_ref(),
         "5".as_ref(),
         "--initial-state".as_ref(),
-        "quasi-static".as_ref(),
+        "curving".as_ref(),
         "--out".as_ref(),
         run.as_os_str(),
     ]);

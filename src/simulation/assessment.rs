@@ -77,8 +77,8 @@ pub struct Case {
     pub track: TrackOptions,
     /// The start: the curving rule (every position in equilibrium with the track at the
     /// start) unless the case gives another, so that a case judges the running, not a
-    /// start far from equilibrium (the spec's rule starts a wheel at 98 kN); for the
-    /// wagon, whose curving state is not built on a track, the quasi-static rule.
+    /// start far from equilibrium (the spec's rule starts a wheel at 98 kN), the wagon's
+    /// its own curving state.
     pub initial_state: InitialState,
     /// The disturbances of the start; `bogie simulate`'s default front.y = 1 mm unless
     /// the case gives its own (an empty list: none).
@@ -183,9 +183,6 @@ fn case(value: &Value, at: &str, folder: &Path) -> Result<Case, String> {
             .map(|f| folder.join(f)))
     };
     let initial_state = match optional_string(map, &dot, "initial_state").map_err(field)? {
-        // The wagon's curving state is not built on a track: its heights and rolls in
-        // equilibrium instead.
-        None if vehicle == Vehicle::Wagon => InitialState::QuasiStatic,
         None => InitialState::Curving,
         Some(rule) => InitialState::from_name(rule).ok_or_else(|| {
             format!(
