@@ -33,12 +33,18 @@ pub fn wagon_curving_state(wagon: &Wagon, time: f64) -> Result<[f64; WAGON_STATE
     };
     let mut x = [0.0; WAGON_STATES];
     let mut unknowns = Vec::new();
+    let mut without_own = Vec::new();
     for position in BogiePosition::BOTH {
         let bogie = wagon.bogie(position);
         let failed = |e: &dyn std::fmt::Display| format!("the {position} bogie: {e}");
         let alone = bogie_alone(wagon, position).map_err(|e| failed(&e))?;
         let centred = initial_state(&alone, &[]).map_err(|e| failed(&e))?;
-        let start = steady_curving(&alone, time, &centred).map_err(|e| failed(&e))?;
+        // A bogie alone may hunt where the wagon does not (under the fixed car body its
+        // v_H may lie far lower): its centred state is its part of the start then.
+        let start = steady_curving(&alone, time, &centred).unwrap_or_else(|_| {
+            without_own.push(position.to_string());
+            centred
+        });
         let offset = bogie_offset(position);
         x[offset..offset + STATES].copy_from_slice(&start);
         let free = Body::ALL
@@ -81,7 +87,14 @@ pub fn wagon_curving_state(wagon: &Wagon, time: f64) -> Result<[f64; WAGON_STATE
     };
     let first = match newton.solve_system(&rhs_of(wagon, time), x, &unknowns) {
         Ok(state) => return Ok(state),
-        Err(e) => e,
+        Err(e) if without_own.is_empty() => e.to_string(),
+        Err(e) if without_own.len() == 1 => format!(
+            "{e} (from the {} bogie's centred state: it has no curving state alone)",
+            without_own[0]
+        ),
+        Err(e) => {
+            format!("{e} (from both bogies' centred states: neither has a curving state alone)")
+        }
     };
     let not_on_one_curve = || {
         failed(&format!(
