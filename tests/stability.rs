@@ -7,10 +7,10 @@ use std::sync::Arc;
 
 use common::{project_table, reference_table};
 use cooperrider_bogie::bogie::state::STATES;
-use cooperrider_bogie::stability::analysis::StabilityReport;
 use cooperrider_bogie::stability::analysis::{
     analyse, bifurcation, on_the_ramps_branch, StabilitySettings, BRANCH_GAP,
 };
+use cooperrider_bogie::stability::analysis::{StabilityReport, LARGER_START};
 use cooperrider_bogie::stability::critical_speeds::{
     critical_speed, CriticalSpeed, SymmetryBreaking,
 };
@@ -233,22 +233,43 @@ fn characteristic_speeds_of_the_project_table() {
     assert!(ramp.decayed < ramp.collapse);
     // Below v_C another form of the small cycle hunts (docs/stability.md, "Three
     // branches of v_C"): the disturbed start 1 m/s below v_C hunts, and its own v_C is
-    // lower still; the JSON names it and the lowest found.
+    // lower still; below that one the 1 mm start decays and a 3 mm start reaches the
+    // tread-jump cycle, whose fold is the lowest branch's (23.6–25.6 m/s over k2 ± 10 %);
+    // the JSON names each, its start, and the lowest found.
     let (lower, failed) = &report.lower_branches;
     assert!(failed.is_none(), "{failed:?}");
-    let first = lower.first().expect("a lower branch below the spec's v_C");
     println!(
         "lower branches: {:?}",
-        lower.iter().map(|l| [l.low, l.high]).collect::<Vec<_>>()
+        lower
+            .iter()
+            .map(|l| ([l.critical.low, l.critical.high], l.disturbance_scale))
+            .collect::<Vec<_>>()
     );
+    let first = &lower
+        .first()
+        .expect("a lower branch below the spec's v_C")
+        .critical;
     assert_eq!(first.start, v_c.low - 1.0);
     assert!(first.runs[0].1, "its start hunts: {:?}", first.runs[0]);
     assert!(first.high < first.start && first.high < v_c.low - 1.0);
     assert_eq!(json["v_C_lower_branches"][0]["v_C"][1], first.high);
     let lowest = lower.last().unwrap();
+    assert_eq!(lowest.disturbance_scale, LARGER_START);
+    assert!(
+        lowest.critical.runs[0].1,
+        "its start hunts: {:?}",
+        lowest.critical.runs[0]
+    );
+    let (low, high) = (lowest.critical.low, lowest.critical.high);
+    assert!(
+        low > 23.6 && high < 25.6,
+        "the lowest branch at [{low}, {high}] m/s"
+    );
+    assert_eq!(json["v_C_lowest"], serde_json::json!([low, high]));
+    let last = lower.len() - 1;
     assert_eq!(
-        json["v_C_lowest"],
-        serde_json::json!([lowest.low, lowest.high])
+        json["v_C_lower_branches"][last]["start_disturbance_scale"],
+        LARGER_START
     );
 }
 

@@ -15,7 +15,7 @@ use crate::table::ContactTable;
 
 use super::critical_speeds::{
     critical_speed, lowest_sweep_start, symmetry_breaking_speed, CriticalSpeed, NoSymmetryBreaking,
-    SymmetryBreaking, NO_CYCLE_AT_START,
+    SymmetryBreaking, LEAVES_AT_START, NO_CYCLE_AT_START,
 };
 use super::cycles::{growth_rate, settle, Outcome, SettleOptions, Start};
 use super::linear::{hopf_speed, Mode};
@@ -86,7 +86,7 @@ pub struct StabilityReport {
     /// Below v_C, the branches of cycles the down-sweep's cycle does not reach, each
     /// below the one before (see [`lower_branches`]), and why the search for a further
     /// one failed, if it did. On the straight only (empty on a curve).
-    pub lower_branches: (Vec<CriticalSpeed>, Option<String>),
+    pub lower_branches: (Vec<LowerBranch>, Option<String>),
     pub ramp: Result<RampEstimate, String>,
     /// v_S; `None` on a curve, which breaks the symmetry itself (every cycle there is
     /// asymmetric, about the curving state). A cycle symmetric up to the search's top
@@ -429,28 +429,48 @@ pub const LOWER_BRANCH_GAP: f64 = 1.0;
 /// The most lower branches [`lower_branches`] looks for.
 pub const MAX_LOWER_BRANCHES: usize = 4;
 
+/// How much larger than the set-up's disturbance [`lower_branches`]'s second start is:
+/// on the project's table at the spec's parameters the 1 mm start at 33.78 m/s decays,
+/// where 3 mm reaches the tread-jump cycle (0.57 mm) whose fold is the lowest v_C.
+pub const LARGER_START: f64 = 3.0;
+
+/// A branch of cycles below v_C, and the start it was found from.
+#[derive(Debug, Clone)]
+pub struct LowerBranch {
+    pub critical: CriticalSpeed,
+    /// The start's disturbance as a multiple of the set-up's: 1, or [`LARGER_START`].
+    pub disturbance_scale: f64,
+}
+
 /// The sweep follows one form of the cycle down, and its v_C is where that form stops
 /// hunting. Another form may hunt below it, unreached from the sweep's states: on the
 /// project's table the tread-jump cycle's (`docs/stability.md`, "Three branches of v_C").
 /// So a further search starts [`LOWER_BRANCH_GAP`] below v_C from the setup's own start
-/// (its disturbance, 1 mm by default): where that start hunts it is on a lower branch,
-/// whose v_C the search gives, and the next search starts below that one; where it
-/// decays (or stays below the hunting threshold), the search ends. The branches found,
-/// highest first, and why a search failed, if one did.
+/// (its disturbance, 1 mm by default), and where that does not hunt from a start
+/// [`LARGER_START`] times larger (a cycle's basin may lie beyond 1 mm): where a start
+/// hunts it is on a lower branch, whose v_C the search gives, and the next search starts
+/// below that one; where neither does (it decays, stays below the hunting threshold, or
+/// the larger one leaves the table), the search ends. The branches found, highest
+/// first, and why a search failed, if one did.
 pub fn lower_branches(
     setup: &Setup,
     table: &Arc<ContactTable>,
     s: &StabilitySettings,
     critical: &CriticalSpeed,
-) -> (Vec<CriticalSpeed>, Option<String>) {
-    let mut found: Vec<CriticalSpeed> = Vec::new();
-    while found.len() < MAX_LOWER_BRANCHES {
-        let above = found.last().unwrap_or(critical);
-        let start = above.low - LOWER_BRANCH_GAP;
-        if start <= s.scan_low {
-            break;
-        }
-        match critical_speed(
+) -> (Vec<LowerBranch>, Option<String>) {
+    let larger = Setup {
+        disturbances: setup
+            .disturbances
+            .iter()
+            .map(|d| crate::simulation::Disturbance {
+                value: LARGER_START * d.value,
+                ..*d
+            })
+            .collect(),
+        ..setup.clone()
+    };
+    let search = |setup: &Setup, start: f64| {
+        critical_speed(
             setup,
             table,
             None,
@@ -459,11 +479,47 @@ pub fn lower_branches(
             s.sweep_step,
             s.bracket,
             &s.settle,
-        ) {
-            Ok(lower) => found.push(lower),
-            // The start does not hunt: no lower branch from there.
-            Err(e) if e.starts_with(NO_CYCLE_AT_START) => break,
+        )
+    };
+    let mut found: Vec<LowerBranch> = Vec::new();
+    'branches: while found.len() < MAX_LOWER_BRANCHES {
+        let above = found.last().map_or(critical, |b| &b.critical);
+        let start = above.low - LOWER_BRANCH_GAP;
+        if start <= s.scan_low {
+            break;
+        }
+        let own = match search(setup, start) {
+            Ok(lower) => {
+                found.push(LowerBranch {
+                    critical: lower,
+                    disturbance_scale: 1.0,
+                });
+                continue;
+            }
+            Err(e) if e.starts_with(NO_CYCLE_AT_START) => e,
             Err(e) => return (found, Some(format!("from {start} m/s: {e}"))),
+        };
+        if setup.disturbances.is_empty() {
+            break;
+        }
+        match search(&larger, start) {
+            Ok(lower) => found.push(LowerBranch {
+                critical: lower,
+                disturbance_scale: LARGER_START,
+            }),
+            // Neither start hunts: no lower branch from there.
+            Err(e) if e.starts_with(NO_CYCLE_AT_START) || e.starts_with(LEAVES_AT_START) => {
+                break 'branches
+            }
+            Err(e) => {
+                return (
+                    found,
+                    Some(format!(
+                        "from {start} m/s ({own}), with the disturbance {LARGER_START} times \
+                         larger: {e}"
+                    )),
+                )
+            }
         }
     }
     (found, None)
@@ -523,8 +579,8 @@ impl StabilityReport {
         let rest = serde_json::json!({
             "v_C": critical.map(|c| [c.low, c.high]),
             "v_C_upper_branch_fold": self.upper_fold.map(|f| [f.0, f.1]),
-            "v_C_lower_branches": self.lower_branches.0.iter().map(|l| serde_json::json!({"v_C": [l.low, l.high], "start": l.start})).collect::<Vec<_>>(),
-            "v_C_lowest": critical.map(|c| { let l = self.lower_branches.0.last().unwrap_or(c); [l.low, l.high] }),
+            "v_C_lower_branches": self.lower_branches.0.iter().map(|l| serde_json::json!({"v_C": [l.critical.low, l.critical.high], "start": l.critical.start, "start_disturbance_scale": l.disturbance_scale})).collect::<Vec<_>>(),
+            "v_C_lowest": critical.map(|c| { let l = self.lower_branches.0.last().map_or(c, |b| &b.critical); [l.low, l.high] }),
             "v_C_ramp": ramp.map(|r| r.collapse),
             "v_C_ramp_decayed": ramp.map(|r| r.decayed),
             "v_S": symmetry.map(|v| [v.low, v.high]),

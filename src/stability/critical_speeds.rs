@@ -80,6 +80,9 @@ pub fn critical_speed(
 /// How [`critical_speed_of`]'s error begins when its start's motion does not hunt.
 pub const NO_CYCLE_AT_START: &str = "no hunting cycle at the start speed";
 
+/// How [`critical_speed_of`]'s error begins when every start's motion leaves the table.
+pub const LEAVES_AT_START: &str = "the motion leaves the contact table at the start speed";
+
 /// [`critical_speed`] of any [`Settling`] model.
 pub fn critical_speed_of<const N: usize, M: Settling<N>>(
     model: &M,
@@ -103,7 +106,7 @@ pub fn critical_speed_of<const N: usize, M: Settling<N>>(
             Err(e) if e.left_table() => {
                 derailed_starts.push(start_speed);
                 return Err(format!(
-                    "the motion leaves the contact table at the start speed{} {} m/s, and the sweep starts no lower than {lowest_start} m/s: {e}",
+                    "{LEAVES_AT_START}{} {} m/s, and the sweep starts no lower than {lowest_start} m/s: {e}",
                     if derailed_starts.len() > 1 { "s" } else { "" },
                     list_speeds(&derailed_starts)
                 ));

@@ -131,17 +131,22 @@ pub(super) fn characteristic_speeds(args: StabilityArgs) -> Result<(), Failure> 
             ))
         );
         for l in &report.lower_branches.0 {
+            let larger = if l.disturbance_scale == 1.0 {
+                String::new()
+            } else {
+                format!(" ({} times the disturbance)", l.disturbance_scale)
+            };
             println!(
-                "a lower branch: the disturbed start at {:.3} m/s hunts, on a form of the cycle \
-                 the sweep above does not reach; its v_C in [{:.3}, {:.3}] m/s",
-                l.start, l.low, l.high
+                "a lower branch: the disturbed start{larger} at {:.3} m/s hunts, on a form of \
+                 the cycle the sweep above does not reach; its v_C in [{:.3}, {:.3}] m/s",
+                l.critical.start, l.critical.low, l.critical.high
             );
         }
         if let (Some(lowest), Ok(_)) = (report.lower_branches.0.last(), &report.critical) {
             println!(
                 "the lowest speed with hunting found: [{:.3}, {:.3}] m/s (docs/stability.md, \
                  \"Three branches of v_C\")",
-                lowest.low, lowest.high
+                lowest.critical.low, lowest.critical.high
             );
         }
         println!(
