@@ -139,8 +139,11 @@ pub fn wagon_curving_state(wagon: &Wagon, time: f64) -> Result<[f64; WAGON_STATE
             Figure(lambda)
         )
     };
+    // The motion settles from the continuation's last state, the steady state of a
+    // curve a little milder, where it got that far, else from the parts' start.
+    let from = if lambda > 0.0 { &state } else { &x };
     let (end, settled) =
-        settle(frozen, &x, time).map_err(|e| failed(&format!("{}; {e}", reached())))?;
+        settle(frozen, from, time).map_err(|e| failed(&format!("{}; {e}", reached())))?;
     // The motion of a wagon that rides a flange in the table's contact jumps may keep
     // oscillating by micrometres about its curving state: Newton's method finishes from
     // its end whether it settled or not, and only a failure there is the wagon hunting.
