@@ -43,6 +43,10 @@ fuzz_target!(|data: &[u8]| {
                 // SAFETY: the callbacks outlive every instance (freed below).
                 let c = unsafe { instantiate(model, &uri, &callbacks) };
                 if !c.is_null() {
+                    if let Some(budget) = step_budget_reference(model) {
+                        // SAFETY: a live instance; one value for one reference.
+                        unsafe { fmi2SetInteger(c, [budget].as_ptr(), 1, [STEP_BUDGET].as_ptr()) };
+                    }
                     live.push(Instance {
                         c,
                         model,
@@ -90,7 +94,7 @@ fuzz_target!(|data: &[u8]| {
                 }
                 6 => {
                     let vr = [input.vr(model, Kind::Integer)];
-                    let value = [input.u32() as i32];
+                    let value = [within_budget(model, vr[0], input.u32() as i32)];
                     fmi2SetInteger(c, vr.as_ptr(), 1, value.as_ptr());
                     let vr = [input.vr(model, Kind::Boolean)];
                     let value = [i32::from(input.u8() & 1)];

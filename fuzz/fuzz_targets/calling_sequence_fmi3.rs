@@ -89,6 +89,10 @@ fuzz_target!(|data: &[u8]| {
                     )
                 };
                 if !c.is_null() {
+                    if let Some(budget) = step_budget_reference(model) {
+                        // SAFETY: a live instance; one value for one reference.
+                        unsafe { fmi3SetInt32(c, [budget].as_ptr(), 1, [STEP_BUDGET].as_ptr(), 1) };
+                    }
                     live.push(Instance {
                         c,
                         model,
@@ -143,7 +147,7 @@ fuzz_target!(|data: &[u8]| {
                 }
                 5 => {
                     let vr = [input.vr(model, Kind::Integer)];
-                    let value = [input.u32() as i32];
+                    let value = [within_budget(model, vr[0], input.u32() as i32)];
                     fmi3SetInt32(c, vr.as_ptr(), 1, value.as_ptr(), 1);
                     let vr = [input.vr(model, Kind::Boolean)];
                     let value = [input.u8()];

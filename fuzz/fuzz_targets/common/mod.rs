@@ -159,6 +159,33 @@ pub unsafe fn instantiate(
     }
 }
 
+/// The step budget (`max_internal_steps`) of every instance of the calling sequences, and
+/// the most a sequence may set it to: a step of hunting at 135 m/s takes a few hundred
+/// internal steps, one of 6 ms at V = 0.001 m/s (below the model's valid speeds, a
+/// warning) 55 000, 0.6 s under AddressSanitizer, so that a few such steps passed for a
+/// hang. With this budget such a step ends in Discard after 5 000, and the instance
+/// refuses further steps. The budget's own behaviour has its tests (`tests/step_budget.rs`,
+/// `tests/python/test_fmu.py`).
+pub const STEP_BUDGET: i32 = 5_000;
+
+/// `model`'s step budget's value reference, if it has one.
+pub fn step_budget_reference(model: &ModelDescription) -> Option<u32> {
+    model
+        .variables
+        .iter()
+        .find(|v| v.name == "max_internal_steps")
+        .map(|v| v.value_reference)
+}
+
+/// `value` for the Integer `vr` of `model`, a step budget above [`STEP_BUDGET`] cut to it.
+pub fn within_budget(model: &ModelDescription, vr: u32, value: i32) -> i32 {
+    if Some(vr) == step_budget_reference(model) && value > STEP_BUDGET {
+        STEP_BUDGET
+    } else {
+        value
+    }
+}
+
 /// The value references of `model`'s variables of `kind`.
 pub fn references(model: &ModelDescription, kind: Kind) -> Vec<u32> {
     model
