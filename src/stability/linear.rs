@@ -407,8 +407,8 @@ pub fn hopf_speed<M: Linearisable>(
     if let (false, Some((lost, e))) = (crossed(&modes), failure) {
         // Lost before any crossing: the gap from the last speed the steady state was
         // found at is scanned again, in tenths, up to where it is lost. A crossing in
-        // it is v_H; the wagon's curving state in a 1600 m curve on the reference table
-        // is lost at 59.8 m/s, its hunting crossing at 56–57 m/s.
+        // it is v_H: on a curve the curving state may be lost, at the flange, a little
+        // above a crossing that the scan's steps would otherwise step over.
         let Some(&last) = modes.last() else {
             return Err(e);
         };
