@@ -142,16 +142,16 @@ pub fn wagon_curving_state(wagon: &Wagon, time: f64) -> Result<[f64; WAGON_STATE
     // The motion settles from the continuation's last state, the steady state of a
     // curve a little milder, where it got that far, else from the parts' start.
     let from = if lambda > 0.0 { &state } else { &x };
-    let (end, settled) =
+    let (end, unsettled) =
         settle(frozen, from, time).map_err(|e| failed(&format!("{}; {e}", reached())))?;
     // The motion of a wagon that rides a flange in the table's contact jumps may keep
     // oscillating by micrometres about its curving state: Newton's method finishes from
     // its end whether it settled or not, and only a failure there is the wagon hunting.
     newton
         .solve_system(&rhs_of(wagon, time), end, &unknowns)
-        .map_err(|e| match settled {
-            Settled::Yes => failed(&format!("from the settled motion: {e}")),
-            Settled::No { largest } => failed(&format!(
+        .map_err(|e| match unsettled {
+            None => failed(&format!("from the settled motion: {e}")),
+            Some(largest) => failed(&format!(
                 "{}; none found, and the motion did not settle within {} s on this curve \
                  (largest velocity {} at the end; from there: {e}): the wagon hunts at this \
                  speed here, it has no steady curving state",
@@ -160,12 +160,6 @@ pub fn wagon_curving_state(wagon: &Wagon, time: f64) -> Result<[f64; WAGON_STATE
                 Figure(largest)
             )),
         })
-}
-
-/// Whether [`settle`]'s motion settled, or its largest velocity at the end.
-enum Settled {
-    Yes,
-    No { largest: f64 },
 }
 
 /// The bogie at `position` of `wagon` on its own track, under the spec's fixed car body:
@@ -223,12 +217,13 @@ fn frozen_curve(wagon: &Wagon, time: f64, scale: f64) -> Option<Wagon> {
 }
 
 /// Integrates `wagon` from `x` at `time` until it has settled ([`SettlingWatch`]), as
-/// the bogie's settling does, or for [`SETTLING_TIME`]: the state at the end.
+/// the bogie's settling does, or for [`SETTLING_TIME`]: the state at the end, and where
+/// it did not settle the largest velocity there.
 fn settle(
     wagon: Wagon,
     x: &[f64; WAGON_STATES],
     time: f64,
-) -> Result<([f64; WAGON_STATES], Settled), String> {
+) -> Result<([f64; WAGON_STATES], Option<f64>), String> {
     let options = IntegratorOptions {
         rtol: 1e-9,
         atol: 1e-9,
@@ -253,14 +248,9 @@ fn settle(
     });
     match result {
         Err(crate::simulation::wagon::WagonRunError::Stopped { .. }) => {
-            Ok((*simulation.state(), Settled::Yes))
+            Ok((*simulation.state(), None))
         }
-        Ok(()) => Ok((
-            *simulation.state(),
-            Settled::No {
-                largest: watch.last,
-            },
-        )),
+        Ok(()) => Ok((*simulation.state(), Some(watch.last))),
         Err(e) => Err(format!("none found, and while the motion settled {e}")),
     }
 }

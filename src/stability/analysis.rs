@@ -482,7 +482,7 @@ pub fn lower_branches(
         )
     };
     let mut found: Vec<LowerBranch> = Vec::new();
-    'branches: while found.len() < MAX_LOWER_BRANCHES {
+    while found.len() < MAX_LOWER_BRANCHES {
         let above = found.last().map_or(critical, |b| &b.critical);
         let start = above.low - LOWER_BRANCH_GAP;
         if start <= s.scan_low {
@@ -508,9 +508,7 @@ pub fn lower_branches(
                 disturbance_scale: LARGER_START,
             }),
             // Neither start hunts: no lower branch from there.
-            Err(e) if e.starts_with(NO_CYCLE_AT_START) || e.starts_with(LEAVES_AT_START) => {
-                break 'branches
-            }
+            Err(e) if e.starts_with(NO_CYCLE_AT_START) || e.starts_with(LEAVES_AT_START) => break,
             Err(e) => {
                 return (
                     found,
